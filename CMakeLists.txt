@@ -1,0 +1,67 @@
+cmake_minimum_required(VERSION 3.20)
+project(eyeinhand VERSION 0.1.0 LANGUAGES CXX)
+
+# eyeinhand: calibrate a camera carried by a robot arm, end to end (INRIA RR-0994 and beyond).
+# Modules are layered (never include upward):
+#   util -> geometry -> camera -> image -> calib -> robot, handeye -> sim -> io -> apps
+# Each module is a static library eyeinhand_<module>; `eyeinhand` (alias eyeinhand::eyeinhand) is the
+# whole library.
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(EYEINHAND_BUILD_TESTS "Build the unit and end-to-end tests" ON)
+option(EYEINHAND_BUILD_BENCHMARKS "Build the benchmarks (peers side by side when installed)" ON)
+option(EYEINHAND_BUILD_APPS "Build the eyeinhand command-line tool" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.2 REQUIRED)
+find_package(PNG REQUIRED)
+
+include(GNUInstallDirs)
+include(cmake/EyeinhandModule.cmake)
+
+if(EYEINHAND_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+
+add_subdirectory(src)
+
+if(EYEINHAND_BUILD_APPS)
+  find_package(CLI11 REQUIRED)
+  add_subdirectory(apps/eyeinhand)
+endif()
+
+if(EYEINHAND_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+
+if(EYEINHAND_BUILD_BENCHMARKS)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  else()
+    message(STATUS "Google Benchmark not found: benchmarks are not built")
+  endif()
+endif()
+
+# ---- install + CMake package config (find_package(eyeinhand)) ----
+install(DIRECTORY include/eyeinhand DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT eyeinhandTargets NAMESPACE eyeinhand::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/eyeinhand)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/eyeinhandConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/eyeinhandConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/eyeinhand)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/eyeinhandConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/eyeinhandConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/eyeinhandConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/eyeinhand)

@@ -1,0 +1,60 @@
+# eyeinhand_add_module(<name> [DEPS <eyeinhand modules...>] [LIBS <other libraries...>])
+#
+# Called from src/<name>/CMakeLists.txt. Builds the static library eyeinhand_<name> from every *.cc of
+# the folder that is not a test, and, when tests are on, one test executable from its *_test.cc files
+# and one from its *_slowtest.cc files (labelled `slow`: long Monte-Carlo runs).
+function(eyeinhand_add_module name)
+  cmake_parse_arguments(M "" "" "DEPS;LIBS" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+  list(FILTER sources EXCLUDE REGEX "_(slow)?test\\.cc$")
+  file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+  file(GLOB slowtests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_slowtest.cc)
+  set(deps)
+  foreach(dep IN LISTS M_DEPS)
+    list(APPEND deps eyeinhand_${dep})
+  endforeach()
+  set(target eyeinhand_${name})
+  if(sources)
+    add_library(${target} STATIC ${sources})
+    set(scope PUBLIC)
+  else()
+    add_library(${target} INTERFACE)
+    set(scope INTERFACE)
+  endif()
+  target_include_directories(${target} ${scope}
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(${target} ${scope} ${deps} ${M_LIBS} Eigen3::Eigen)
+  if(sources)
+    target_compile_options(${target} PRIVATE -Wall -Wextra)
+  endif()
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${name})
+  add_library(eyeinhand::${name} ALIAS ${target})
+  install(TARGETS ${target} EXPORT eyeinhandTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  set_property(GLOBAL APPEND PROPERTY EYEINHAND_MODULES ${target})
+
+  if(EYEINHAND_BUILD_TESTS)
+    foreach(kind IN ITEMS test slowtest)
+      if(kind STREQUAL "test")
+        set(files ${tests})
+      else()
+        set(files ${slowtests})
+      endif()
+      if(files)
+        set(exe eyeinhand_${name}_${kind})
+        add_executable(${exe} ${files})
+        target_link_libraries(${exe} PRIVATE ${target} GTest::gtest GTest::gtest_main)
+        target_compile_definitions(${exe} PRIVATE
+          EYEINHAND_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+          EYEINHAND_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
+        if(kind STREQUAL "slowtest")
+          gtest_discover_tests(${exe} PROPERTIES LABELS slow DISCOVERY_TIMEOUT 60)
+        else()
+          gtest_discover_tests(${exe} DISCOVERY_TIMEOUT 60)
+        endif()
+      endif()
+    endforeach()
+  endif()
+endfunction()

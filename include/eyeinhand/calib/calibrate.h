@@ -1,0 +1,112 @@
+// Camera calibration, RR-0994 ch. 3: a linear initial estimate, then nonlinear least squares (3.15)
+//
+//   C2 = sum_i (Xd_i - Xm_i)^2 + (Yd_i - Ym_i)^2
+//
+// over the intrinsics and one pose per view (rotation vector T = t U, translation), Kd (or k1..k3,
+// p1, p2) starting at 0. Any number of views share the intrinsics. Views with non-coplanar points
+// start from the Lagrange method (3.6)-(3.14); planar views from homographies (Zhang).
+// Pose only, RR-0994 (3.16): EstimatePose, with known intrinsics.
+//
+// Uncertainty: covariance = sigma^2 (J^T J)^-1 at the solution, with the noise variance estimated
+// from the residuals, sigma^2 = C2 / (2 N - p), N points and p free parameters.
+#pragma once
+
+#include <Eigen/Core>
+#include <map>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "eyeinhand/calib/observations.h"
+#include "eyeinhand/camera/camera.h"
+#include "eyeinhand/geometry/rigid3.h"
+#include "eyeinhand/util/status.h"
+
+namespace eyeinhand {
+
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+
+struct CalibrationOptions {
+  CameraModelId model = CameraModelId::kRr0994;
+  // Parameters held fixed, by name ("kd", "k3", "cx", ...), at the given value; NaN means "at the
+  // initial estimate" (0 for distortion coefficients).
+  std::map<std::string, double> fixed;
+  // Fx = Fy (one shared focal length).
+  bool equal_focal = false;
+  // Stop after the linear step (rr0994 model only, Kd = 0).
+  bool linear_only = false;
+  // Start from this camera instead of the linear step (model and size must match).
+  std::optional<Camera> initial_camera;
+  bool compute_covariance = true;
+  int max_iterations = 100;
+  double function_tolerance = 1e-14;
+  double parameter_tolerance = 1e-12;
+
+  // Checks the names of fixed parameters against the model; the reason on failure.
+  bool IsValid(std::string* why = nullptr) const;
+};
+
+struct ViewCalibration {
+  std::string name;
+  Rigid3 cam_from_object;
+  // Standard deviations of (rotation vector [rad], translation [object units]); zero when the
+  // covariance was not computed.
+  Vector6d pose_stddev = Vector6d::Zero();
+  int num_points = 0;
+  double rms_px = 0.0;
+  double max_px = 0.0;
+};
+
+struct CalibrationResult {
+  Status status = Status::kInvalidInput;
+  std::string message;
+  Camera camera;
+  // One per camera parameter (0 for fixed ones); covariance of the camera parameters.
+  std::vector<double> stddev;
+  Eigen::MatrixXd covariance;
+  std::vector<ViewCalibration> views;
+  double c2 = 0.0;       // RR-0994 (3.15), px^2
+  double rms_px = 0.0;   // sqrt(C2 / N): RMS distance between measured and modelled points
+  double max_px = 0.0;   // largest point distance
+  double sigma_px = 0.0; // estimated per-coordinate noise, sqrt(C2 / (2N - p))
+  int num_points = 0;
+  int num_free_params = 0;
+  int dof = 0;           // 2N - p
+  int iterations = 0;
+  bool linear_only = false;
+
+  bool IsUsable() const { return status == Status::kOk; }
+};
+
+CalibrationResult CalibrateCamera(const std::vector<View>& views, int width, int height,
+                                  const CalibrationOptions& options = {});
+
+struct PoseOptions {
+  bool linear_only = false;
+  bool compute_covariance = true;
+  int max_iterations = 100;
+};
+
+struct PoseResult {
+  Status status = Status::kInvalidInput;
+  std::string message;
+  Rigid3 cam_from_object;
+  Rigid3 linear_cam_from_object;  // the linear (3.16) estimate it started from
+  // Covariance and standard deviations of (rotation vector [rad], translation).
+  Matrix6d covariance = Matrix6d::Zero();
+  Vector6d stddev = Vector6d::Zero();
+  double c2 = 0.0;
+  double rms_px = 0.0;
+  double max_px = 0.0;
+  double sigma_px = 0.0;
+  int iterations = 0;
+  bool IsUsable() const { return status == Status::kOk; }
+};
+
+// RR-0994 (3.16) then the nonlinear refinement of the 6 extrinsics.
+PoseResult EstimatePose(const Camera& camera, std::span<const PointObservation> points,
+                        const PoseOptions& options = {});
+
+}  // namespace eyeinhand

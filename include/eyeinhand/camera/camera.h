@@ -1,0 +1,87 @@
+// A calibrated (or to-be-calibrated) camera: model, image size and parameter vector.
+// Models and their parameter order are in camera_models.h; conventions in docs/conventions.md.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "eyeinhand/camera/camera_models.h"
+
+namespace eyeinhand {
+
+// "rr0994" / "opencv".
+std::string_view CameraModelName(CameraModelId model);
+std::optional<CameraModelId> CameraModelFromName(std::string_view name);
+int NumCameraParams(CameraModelId model);
+std::span<const std::string_view> CameraParamNames(CameraModelId model);
+
+class Camera {
+ public:
+  Camera() = default;
+  // params.size() must equal NumCameraParams(model) (checked: a caller bug otherwise).
+  Camera(CameraModelId model, int width, int height, std::vector<double> params);
+
+  // RR-0994 model (3.4) with Fx, Fy, Xc, Yc, Kd.
+  static Camera Rr0994(double fx, double fy, double cx, double cy, double kd, int width, int height);
+  // OpenCV-compatible Brown-Conrady model.
+  static Camera OpenCv(double fx, double fy, double cx, double cy, double k1, double k2, double p1,
+                       double p2, double k3, int width, int height);
+
+  CameraModelId model() const { return model_; }
+  int width() const { return width_; }
+  int height() const { return height_; }
+  const std::vector<double>& params() const { return params_; }
+  std::vector<double>& params() { return params_; }
+  int NumParams() const { return static_cast<int>(params_.size()); }
+  std::span<const std::string_view> ParamNames() const { return CameraParamNames(model_); }
+  // Index of a parameter by name ("fx", "kd", ...), or -1.
+  int ParamIndex(std::string_view name) const;
+  double Param(std::string_view name) const;  // throws InvalidArgument for an unknown name
+
+  double fx() const { return params_[0]; }
+  double fy() const { return params_[1]; }
+  double cx() const { return params_[2]; }
+  double cy() const { return params_[3]; }
+  // True when every distortion coefficient is zero.
+  bool HasNoDistortion() const;
+  // Pinhole matrix [fx 0 cx; 0 fy cy; 0 0 1].
+  Eigen::Matrix3d K() const;
+
+  // Pixel of a point in the camera frame; false if the point is not in front (z <= 0) or not
+  // finite. Optional analytic Jacobians with respect to the point and the parameters.
+  bool Project(const Eigen::Vector3d& x_in_cam, Eigen::Vector2d* pixel,
+               Eigen::Matrix<double, 2, 3>* J_pixel_point = nullptr,
+               Eigen::Matrix<double, 2, Eigen::Dynamic>* J_pixel_params = nullptr) const;
+  // Pixel of normalised coordinates m = (x/z, y/z).
+  Eigen::Vector2d ImageFromNormalized(const Eigen::Vector2d& m) const;
+  // Inverse of ImageFromNormalized to 1e-10 px; nullopt where the distortion cannot be inverted.
+  std::optional<Eigen::Vector2d> NormalizedFromImage(const Eigen::Vector2d& pixel) const;
+  // Unit ray (z > 0) through a pixel.
+  std::optional<Eigen::Vector3d> RayFromImage(const Eigen::Vector2d& pixel) const;
+
+  // Checks finite parameters, positive focal lengths and image size; the reason on failure.
+  bool IsValid(std::string* why = nullptr) const;
+
+ private:
+  CameraModelId model_ = CameraModelId::kRr0994;
+  int width_ = 0;
+  int height_ = 0;
+  std::vector<double> params_ = std::vector<double>(Rr0994Model::kNumParams, 0.0);
+};
+
+// Calls f(ModelStruct{}) with the model type for `id`, e.g.
+//   VisitCameraModel(cam.model(), [&](auto model) { using M = decltype(model); ... });
+template <typename F>
+decltype(auto) VisitCameraModel(CameraModelId id, F&& f) {
+  switch (id) {
+    case CameraModelId::kOpenCv: return f(OpenCvModel{});
+    case CameraModelId::kRr0994: break;
+  }
+  return f(Rr0994Model{});
+}
+
+}  // namespace eyeinhand

@@ -1,0 +1,118 @@
+#include "eyeinhand/camera/camera.h"
+
+#include <cmath>
+
+#include "eyeinhand/util/error.h"
+
+namespace eyeinhand {
+
+std::string_view CameraModelName(CameraModelId model) {
+  return model == CameraModelId::kOpenCv ? "opencv" : "rr0994";
+}
+
+std::optional<CameraModelId> CameraModelFromName(std::string_view name) {
+  if (name == "rr0994") return CameraModelId::kRr0994;
+  if (name == "opencv") return CameraModelId::kOpenCv;
+  return std::nullopt;
+}
+
+int NumCameraParams(CameraModelId model) {
+  return VisitCameraModel(model, [](auto m) { return decltype(m)::kNumParams; });
+}
+
+std::span<const std::string_view> CameraParamNames(CameraModelId model) {
+  if (model == CameraModelId::kOpenCv) return OpenCvModel::kParamNames;
+  return Rr0994Model::kParamNames;
+}
+
+Camera::Camera(CameraModelId model, int width, int height, std::vector<double> params)
+    : model_(model), width_(width), height_(height), params_(std::move(params)) {
+  EYEINHAND_CHECK(static_cast<int>(params_.size()) == NumCameraParams(model),
+                  "camera model " << CameraModelName(model) << " takes " << NumCameraParams(model)
+                                  << " parameters, got " << params_.size());
+}
+
+Camera Camera::Rr0994(double fx, double fy, double cx, double cy, double kd, int width, int height) {
+  return Camera(CameraModelId::kRr0994, width, height, {fx, fy, cx, cy, kd});
+}
+
+Camera Camera::OpenCv(double fx, double fy, double cx, double cy, double k1, double k2, double p1,
+                      double p2, double k3, int width, int height) {
+  return Camera(CameraModelId::kOpenCv, width, height, {fx, fy, cx, cy, k1, k2, p1, p2, k3});
+}
+
+int Camera::ParamIndex(std::string_view name) const {
+  const auto names = ParamNames();
+  for (int i = 0; i < static_cast<int>(names.size()); ++i)
+    if (names[i] == name) return i;
+  return -1;
+}
+
+double Camera::Param(std::string_view name) const {
+  const int i = ParamIndex(name);
+  EYEINHAND_CHECK(i >= 0, "camera model " << CameraModelName(model_) << " has no parameter '"
+                                          << name << "'");
+  return params_[i];
+}
+
+bool Camera::HasNoDistortion() const {
+  for (int i = 4; i < NumParams(); ++i)
+    if (params_[i] != 0.0) return false;
+  return true;
+}
+
+Eigen::Matrix3d Camera::K() const {
+  Eigen::Matrix3d k;
+  k << fx(), 0.0, cx(), 0.0, fy(), cy(), 0.0, 0.0, 1.0;
+  return k;
+}
+
+bool Camera::Project(const Eigen::Vector3d& x_in_cam, Eigen::Vector2d* pixel,
+                     Eigen::Matrix<double, 2, 3>* J_pixel_point,
+                     Eigen::Matrix<double, 2, Eigen::Dynamic>* J_pixel_params) const {
+  if (!(x_in_cam.z() > 0.0) || !x_in_cam.allFinite()) return false;
+  VisitCameraModel(model_, [&](auto model) {
+    using M = decltype(model);
+    typename M::ParamJacobian J;
+    *pixel = ProjectWithModel<M>(params_.data(), x_in_cam, J_pixel_point,
+                                 J_pixel_params ? &J : nullptr);
+    if (J_pixel_params) *J_pixel_params = J;
+  });
+  return pixel->allFinite();
+}
+
+Eigen::Vector2d Camera::ImageFromNormalized(const Eigen::Vector2d& m) const {
+  return VisitCameraModel(model_, [&](auto model) {
+    return decltype(model)::ImageFromNormalized(params_.data(), m);
+  });
+}
+
+std::optional<Eigen::Vector2d> Camera::NormalizedFromImage(const Eigen::Vector2d& pixel) const {
+  Eigen::Vector2d m;
+  const bool ok = VisitCameraModel(model_, [&](auto model) {
+    return decltype(model)::NormalizedFromImage(params_.data(), pixel, &m);
+  });
+  if (!ok) return std::nullopt;
+  return m;
+}
+
+std::optional<Eigen::Vector3d> Camera::RayFromImage(const Eigen::Vector2d& pixel) const {
+  const auto m = NormalizedFromImage(pixel);
+  if (!m) return std::nullopt;
+  return Eigen::Vector3d(m->x(), m->y(), 1.0).normalized();
+}
+
+bool Camera::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& reason) {
+    if (why) *why = reason;
+    return false;
+  };
+  for (int i = 0; i < NumParams(); ++i)
+    if (!std::isfinite(params_[i]))
+      return fail("camera parameter '" + std::string(ParamNames()[i]) + "' is not finite");
+  if (!(fx() > 0.0) || !(fy() > 0.0)) return fail("focal lengths fx and fy must be positive");
+  if (width_ <= 0 || height_ <= 0) return fail("image_size must be positive");
+  return true;
+}
+
+}  // namespace eyeinhand

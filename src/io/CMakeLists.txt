@@ -1,0 +1,1 @@
+eyeinhand_add_module(io DEPS sim LIBS nlohmann_json::nlohmann_json)
