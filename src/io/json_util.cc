@@ -1,0 +1,391 @@
+#include "eyeinhand/io/json_util.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+
+#include "eyeinhand/util/error.h"
+
+namespace eyeinhand {
+
+using json = nlohmann::json;
+
+namespace {
+
+// Builds the DOM like nlohmann's own SAX DOM parser, and also tracks the field path of the value
+// being parsed so that errors (overflowing numbers, duplicate keys) can name it, and the byte offset
+// of a syntax error so that it can be reported as line and column.
+class TrackingDomBuilder {
+ public:
+  explicit TrackingDomBuilder(json* root) : root_(root) {}
+
+  bool null() { return Value(nullptr); }
+  bool boolean(bool v) { return Value(v); }
+  bool number_integer(json::number_integer_t v) { return Value(v); }
+  bool number_unsigned(nlohmann::json::number_unsigned_t v) { return Value(v); }
+  bool number_float(json::number_float_t v, const json::string_t&) { return Value(v); }
+  bool string(json::string_t& v) { return Value(v); }
+  bool binary(json::binary_t& v) { return Value(std::move(v)); }
+
+  bool start_object(std::size_t) {
+    json* j = Insert(json::value_t::object);
+    frames_.push_back({j, false, 0, "", {}});
+    return true;
+  }
+  bool key(json::string_t& k) {
+    Frame& f = frames_.back();
+    f.key = k;
+    if (!f.keys.insert(k).second) {
+      error_path_ = Path();
+      error_ = "duplicate key";
+      return false;
+    }
+    return true;
+  }
+  bool end_object() { return EndContainer(); }
+  bool start_array(std::size_t) {
+    json* j = Insert(json::value_t::array);
+    frames_.push_back({j, true, 0, "", {}});
+    return true;
+  }
+  bool end_array() { return EndContainer(); }
+
+  bool parse_error(std::size_t position, const std::string& last_token,
+                   const json::exception& ex) {
+    error_offset_ = position;
+    error_path_ = Path();
+    if (ex.id == 406) {  // out_of_range.406: number overflow
+      error_ = "number " + last_token + " is out of range (not finite)";
+      overflow_ = true;
+    } else {
+      std::string what = ex.what();
+      // "[json.exception.parse_error.101] parse error at line 1, column 5: syntax error ..."
+      const auto colon = what.find(": ");
+      if (what.rfind("[json.exception.", 0) == 0 && colon != std::string::npos) {
+        what = what.substr(colon + 2);
+      }
+      error_ = what;
+    }
+    return false;
+  }
+
+  const std::string& error() const { return error_; }
+  const std::string& error_path() const { return error_path_; }
+  std::size_t error_offset() const { return error_offset_; }
+  bool is_syntax_error() const { return !overflow_ && error_offset_ != kNoOffset; }
+
+ private:
+  static constexpr std::size_t kNoOffset = std::numeric_limits<std::size_t>::max();
+  struct Frame {
+    json* value;
+    bool is_array;
+    std::size_t index;  // of the element being parsed (arrays)
+    std::string key;    // of the member being parsed (objects)
+    std::set<std::string> keys;
+  };
+
+  template <typename V>
+  bool Value(V&& v) {
+    Insert(std::forward<V>(v));
+    Advance();
+    return true;
+  }
+
+  template <typename V>
+  json* Insert(V&& v) {
+    if (frames_.empty()) {
+      *root_ = json(std::forward<V>(v));
+      return root_;
+    }
+    Frame& f = frames_.back();
+    if (f.is_array) {
+      f.value->push_back(json(std::forward<V>(v)));
+      return &f.value->back();
+    }
+    json& slot = (*f.value)[f.key];
+    slot = json(std::forward<V>(v));
+    return &slot;
+  }
+
+  bool EndContainer() {
+    frames_.pop_back();
+    Advance();
+    return true;
+  }
+
+  void Advance() {
+    if (!frames_.empty() && frames_.back().is_array) ++frames_.back().index;
+  }
+
+  std::string Path() const {
+    std::string path;
+    for (const Frame& f : frames_) {
+      if (f.is_array) {
+        path += "[" + std::to_string(f.index) + "]";
+      } else {
+        if (!path.empty()) path += ".";
+        path += f.key;
+      }
+    }
+    return path;
+  }
+
+  json* root_;
+  std::vector<Frame> frames_;
+  std::string error_;
+  std::string error_path_;
+  std::size_t error_offset_ = kNoOffset;
+  bool overflow_ = false;
+};
+
+std::string FormatNumber(double x) {
+  std::ostringstream s;
+  s.precision(17);
+  s << x;
+  return s.str();
+}
+
+}  // namespace
+
+void LineAndColumn(std::string_view text, std::size_t offset, int* line, int* column) {
+  offset = std::min(offset, text.size());
+  int l = 1;
+  std::size_t line_start = 0;
+  for (std::size_t i = 0; i < offset; ++i) {
+    if (text[i] == '\n') {
+      ++l;
+      line_start = i + 1;
+    }
+  }
+  *line = l;
+  *column = static_cast<int>(offset - line_start) + 1;
+}
+
+std::string FieldMessage(const std::string& file, const std::string& path,
+                         const std::string& condition) {
+  if (path.empty()) return file + ": top level: " + condition;
+  return file + ": field '" + path + "': " + condition;
+}
+
+json ParseJsonText(std::string_view text, const std::string& file) {
+  json root;
+  TrackingDomBuilder builder(&root);
+  bool ok = false;
+  try {
+    ok = json::sax_parse(text.begin(), text.end(), &builder);
+  } catch (const json::exception& e) {
+    throw InputError(file + ": malformed JSON: " + e.what());
+  }
+  if (ok) return root;
+  if (builder.is_syntax_error()) {
+    // nlohmann reports the offset of the last character read (one past the offending one).
+    const std::size_t offset = builder.error_offset() > 0 ? builder.error_offset() - 1 : 0;
+    int line = 0, column = 0;
+    LineAndColumn(text, offset, &line, &column);
+    throw InputError(file + ": malformed JSON at line " + std::to_string(line) + ", column " +
+                     std::to_string(column) + ": " + builder.error());
+  }
+  throw InputError(FieldMessage(file, builder.error_path(), builder.error()));
+}
+
+JsonDocument ReadJsonFile(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": cannot open (is a directory)");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    const int err = errno;
+    throw InputError(path + ": cannot open (" + (err ? std::strerror(err) : "unknown error") + ")");
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw InputError(path + ": cannot read");
+  const std::string text = ss.str();
+  return {path, ParseJsonText(text, path)};
+}
+
+JsonField::JsonField(const nlohmann::json& value, std::string file, std::string path)
+    : value_(&value), file_(std::move(file)), path_(std::move(path)) {}
+
+std::string JsonField::Describe() const {
+  return path_.empty() ? std::string("top level") : "'" + path_ + "'";
+}
+
+void JsonField::Fail(const std::string& condition) const {
+  throw InputError(FieldMessage(file_, path_, condition));
+}
+
+const JsonField& JsonField::RequireObject() const {
+  if (!value_->is_object()) Fail("expected an object");
+  return *this;
+}
+
+const JsonField& JsonField::RequireArray() const {
+  if (!value_->is_array()) Fail("expected an array");
+  return *this;
+}
+
+std::string JsonField::ChildPath(std::string_view key) const {
+  return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
+}
+
+std::string JsonField::ChildPath(std::size_t index) const {
+  return path_ + "[" + std::to_string(index) + "]";
+}
+
+bool JsonField::Has(std::string_view key) const {
+  return value_->is_object() && value_->contains(key);
+}
+
+JsonField JsonField::operator[](std::string_view key) const {
+  RequireObject();
+  const auto it = value_->find(key);
+  if (it == value_->end()) Fail("missing '" + std::string(key) + "'");
+  return JsonField(*it, file_, ChildPath(key));
+}
+
+std::optional<JsonField> JsonField::Find(std::string_view key) const {
+  RequireObject();
+  const auto it = value_->find(key);
+  if (it == value_->end()) return std::nullopt;
+  return JsonField(*it, file_, ChildPath(key));
+}
+
+std::vector<std::string> JsonField::Keys() const {
+  RequireObject();
+  std::vector<std::string> keys;
+  for (auto it = value_->begin(); it != value_->end(); ++it) keys.push_back(it.key());
+  return keys;
+}
+
+std::size_t JsonField::Size() const {
+  RequireArray();
+  return value_->size();
+}
+
+JsonField JsonField::operator[](std::size_t index) const {
+  if (index >= Size()) {
+    Fail("expected at least " + std::to_string(index + 1) + " elements, got " +
+         std::to_string(Size()));
+  }
+  return JsonField((*value_)[index], file_, ChildPath(index));
+}
+
+double JsonField::Number() const {
+  if (!value_->is_number()) Fail("expected a finite number");
+  const double x = value_->get<double>();
+  if (!std::isfinite(x)) Fail("expected a finite number");
+  return x;
+}
+
+int JsonField::Int() const {
+  if (!value_->is_number()) Fail("expected an integer");
+  if (value_->is_number_integer()) {
+    if (value_->is_number_unsigned()) {
+      const auto u = value_->get<nlohmann::json::number_unsigned_t>();
+      if (u > static_cast<nlohmann::json::number_unsigned_t>(std::numeric_limits<int>::max())) {
+        Fail("integer out of range");
+      }
+      return static_cast<int>(u);
+    }
+    const auto i = value_->get<nlohmann::json::number_integer_t>();
+    if (i > std::numeric_limits<int>::max() || i < std::numeric_limits<int>::min()) {
+      Fail("integer out of range");
+    }
+    return static_cast<int>(i);
+  }
+  const double x = value_->get<double>();
+  if (!std::isfinite(x) || x != std::floor(x)) Fail("expected an integer, got " + FormatNumber(x));
+  if (x > std::numeric_limits<int>::max() || x < std::numeric_limits<int>::min()) {
+    Fail("integer out of range");
+  }
+  return static_cast<int>(x);
+}
+
+bool JsonField::Bool() const {
+  if (!value_->is_boolean()) Fail("expected true or false");
+  return value_->get<bool>();
+}
+
+std::string JsonField::String() const {
+  if (!value_->is_string()) Fail("expected a string");
+  return value_->get<std::string>();
+}
+
+std::string JsonField::NonEmptyString() const {
+  std::string s = String();
+  if (s.empty()) Fail("expected a non-empty string");
+  return s;
+}
+
+void JsonField::ReadNumbers(int n, double* out) const {
+  const std::string expected = "expected " + std::to_string(n) + " finite numbers";
+  if (!value_->is_array()) Fail(expected);
+  if (static_cast<int>(value_->size()) != n) {
+    Fail(expected + ", got " + std::to_string(value_->size()) + " elements");
+  }
+  for (int i = 0; i < n; ++i) {
+    const nlohmann::json& e = (*value_)[static_cast<std::size_t>(i)];
+    if (!e.is_number()) Fail(expected + " (element " + std::to_string(i) + " is " + e.type_name() + ")");
+    const double x = e.get<double>();
+    if (!std::isfinite(x)) Fail(expected);
+    out[i] = x;
+  }
+}
+
+std::vector<double> JsonField::Numbers(std::size_t min_size) const {
+  if (!value_->is_array()) Fail("expected an array of finite numbers");
+  if (value_->size() < min_size) {
+    Fail("expected at least " + std::to_string(min_size) + " finite numbers, got " +
+         std::to_string(value_->size()));
+  }
+  std::vector<double> v(value_->size());
+  for (std::size_t i = 0; i < v.size(); ++i) v[i] = JsonField((*value_)[i], file_, ChildPath(i)).Number();
+  return v;
+}
+
+Eigen::MatrixXd JsonField::Matrix(int rows, int cols) const {
+  const std::string expected = "expected a " + std::to_string(rows) + "x" + std::to_string(cols) +
+                               " matrix of finite numbers (row-major)";
+  if (!value_->is_array()) Fail(expected);
+  Eigen::MatrixXd m(rows, cols);
+  auto number = [&](const nlohmann::json& e) {
+    if (!e.is_number()) Fail(expected);
+    const double x = e.get<double>();
+    if (!std::isfinite(x)) Fail(expected);
+    return x;
+  };
+  if (static_cast<int>(value_->size()) == rows * cols &&
+      (value_->empty() || !(*value_)[0].is_array())) {
+    for (int r = 0; r < rows; ++r)
+      for (int c = 0; c < cols; ++c) m(r, c) = number((*value_)[static_cast<std::size_t>(r * cols + c)]);
+    return m;
+  }
+  if (static_cast<int>(value_->size()) != rows) Fail(expected);
+  for (int r = 0; r < rows; ++r) {
+    const nlohmann::json& row = (*value_)[static_cast<std::size_t>(r)];
+    if (!row.is_array() || static_cast<int>(row.size()) != cols) Fail(expected);
+    for (int c = 0; c < cols; ++c) m(r, c) = number(row[static_cast<std::size_t>(c)]);
+  }
+  return m;
+}
+
+nlohmann::json JsonNumber(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+
+nlohmann::json JsonArray(const Eigen::VectorXd& v) {
+  json a = json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(JsonNumber(v[i]));
+  return a;
+}
+
+nlohmann::json JsonMatrix(const Eigen::MatrixXd& m) {
+  json a = json::array();
+  for (Eigen::Index r = 0; r < m.rows(); ++r) a.push_back(JsonArray(m.row(r).transpose()));
+  return a;
+}
+
+}  // namespace eyeinhand
