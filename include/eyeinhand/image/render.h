@@ -1,0 +1,87 @@
+// Synthetic images of the disk target (geometry/disk_target.h) through the full camera model.
+//
+// Each disk's projected boundary (image/disk_projection.h: every vertex through Camera::Project,
+// distortion included, chord error <= 1e-4 px) is rasterised with EXACT area coverage: a pixel's
+// coverage is the area of its unit square inside the polygon (signed-area accumulation along the
+// edges, then a prefix sum along each row; the polygon is first clipped to the image). The grey
+// level is
+//
+//   I(x, y) = gain(x, y) * (background - (background - disk) * coverage(x, y))   (* then blur, noise)
+//
+// with gain(x, y) = 1 + g_x (x - w/2) / w + g_y (y - h/2) / h (an illumination gradient), an
+// optional Gaussian blur (sigma in px, separable, mirrored borders), white Gaussian sensor noise
+// (sigma in grey levels, seeded) and rounding to the output's bit depth. Without blur, noise and
+// gradient, the intensity-weighted centroid of a disk's pixels equals the area centroid of its
+// projected region to the rounding of the grey levels (tested: < 0.002 px at 8 bits).
+//
+// Pixel convention: pixel (0, 0) is the centre of the top-left pixel; pixel i covers [i-0.5, i+0.5].
+// Ground truth per disk: the projection of its centre (what calibration needs) and the area
+// centroid (what an unbiased centre-of-gravity detector measures).
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "eyeinhand/camera/camera.h"
+#include "eyeinhand/geometry/disk_target.h"
+#include "eyeinhand/geometry/rigid3.h"
+#include "eyeinhand/image/gray_image.h"
+#include "eyeinhand/util/status.h"
+
+namespace eyeinhand {
+
+struct RenderOptions {
+  // Image size; 0 = the camera's size (the report: 256 x 256).
+  int width = 0;
+  int height = 0;
+  int bit_depth = 8;  // 8 or 16
+  // Grey levels as fractions of white (max_value): dark disks on a bright background by default;
+  // swap them for bright disks.
+  double background = 0.8;
+  double disk = 0.15;
+  // Relative illumination gain change across the image in x and y (0 = uniform).
+  Eigen::Vector2d gradient = Eigen::Vector2d::Zero();
+  double blur_sigma_px = 0.0;  // Gaussian blur (0 = none)
+  double noise_sigma = 0.0;    // sensor noise, standard deviation in grey levels of the output
+  uint64_t seed = 1;
+  double max_chord_error_px = 1e-4;
+
+  bool IsValid(std::string* why = nullptr) const;
+};
+
+struct RenderedDisk {
+  int stage = 0, row = 0, col = 0;
+  Eigen::Vector3d object = Eigen::Vector3d::Zero();       // centre in the object frame
+  bool in_front = false;                                  // the whole disk is in front of the camera
+  bool inside = false;                                    // fully inside the image (1 px margin)
+  Eigen::Vector2d centre_px = Eigen::Vector2d::Zero();    // Project(cam_from_object * centre)
+  Eigen::Vector2d centroid_px = Eigen::Vector2d::Zero();  // area centroid of the projected disk
+  double area_px = 0.0;
+};
+
+struct RenderResult {
+  Status status = Status::kInvalidInput;
+  std::string message;
+  GrayImage image;
+  std::vector<RenderedDisk> disks;  // row-major, rows * cols entries
+  bool IsUsable() const { return status == Status::kOk; }
+};
+
+// One image of the target at stage position `stage` (index into target.stage_z).
+RenderResult RenderTarget(const Camera& camera, const Rigid3& cam_from_object,
+                          const DiskGridTarget& target, int stage, const RenderOptions& options = {});
+
+// The report's image set: one image per stage position (stage_z.size() images), same camera and
+// pose; image k uses noise seed options.seed + k.
+std::vector<RenderResult> RenderStageImages(const Camera& camera, const Rigid3& cam_from_object,
+                                            const DiskGridTarget& target,
+                                            const RenderOptions& options = {});
+
+// Adds the exact area coverage of a polygon (pixel coordinates, any orientation, may extend beyond
+// the image) to `coverage` (width * height, row-major). Exposed for tests.
+void AccumulatePolygonCoverage(const std::vector<Eigen::Vector2d>& polygon, int width, int height,
+                               std::vector<double>* coverage);
+
+}  // namespace eyeinhand

@@ -1,0 +1,593 @@
+#include "eyeinhand/image/disk_detector.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numbers>
+#include <numeric>
+
+namespace eyeinhand {
+namespace {
+
+struct Run {
+  int y, x0, x1;  // inclusive
+};
+
+int Find(std::vector<int>& parent, int i) {
+  while (parent[i] != i) {
+    parent[i] = parent[parent[i]];
+    i = parent[i];
+  }
+  return i;
+}
+
+struct Component {
+  long long area = 0;
+  double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
+  int x_min = std::numeric_limits<int>::max(), y_min = std::numeric_limits<int>::max();
+  int x_max = -1, y_max = -1;
+};
+
+double SumSquares(long long k) { return k * (k + 1.0) * (2.0 * k + 1.0) / 6.0; }
+
+// Background-subtracted centroid over the bounding box grown by `margin` (clipped so that it stays
+// at least 1 px inside the image); background plane from the window's perimeter.
+bool WeightedCentroid(const GrayImage& img, const DetectedBlob& b, int margin, bool dark,
+                      Eigen::Vector2d* centroid, std::string* why) {
+  const int wx0 = std::max(0, b.x_min - margin), wy0 = std::max(0, b.y_min - margin);
+  const int wx1 = std::min(img.width - 1, b.x_max + margin), wy1 = std::min(img.height - 1, b.y_max + margin);
+  if (b.x_min - wx0 < 2 || b.y_min - wy0 < 2 || wx1 - b.x_max < 2 || wy1 - b.y_max < 2) {
+    *why = "cut by or too close to the image border";
+    return false;
+  }
+  const double xc = 0.5 * (wx0 + wx1), yc = 0.5 * (wy0 + wy1);
+  // Plane fit B = a + b (x - xc) + c (y - yc) on the perimeter.
+  Eigen::Matrix3d N = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+  auto add = [&](int x, int y) {
+    const Eigen::Vector3d a(1.0, x - xc, y - yc);
+    N += a * a.transpose();
+    rhs += a * static_cast<double>(img(x, y));
+  };
+  for (int x = wx0; x <= wx1; ++x) {
+    add(x, wy0);
+    add(x, wy1);
+  }
+  for (int y = wy0 + 1; y < wy1; ++y) {
+    add(wx0, y);
+    add(wx1, y);
+  }
+  const Eigen::Vector3d plane = N.ldlt().solve(rhs);
+  double sw = 0.0, swx = 0.0, swy = 0.0;
+  for (int y = wy0 + 1; y < wy1; ++y) {
+    const uint16_t* row = img.Row(y);
+    const double dy = y - yc;
+    const double base = plane[0] + plane[2] * dy;
+    double rw = 0.0, rwx = 0.0;
+    for (int x = wx0 + 1; x < wx1; ++x) {
+      const double dx = x - xc;
+      double w = base + plane[1] * dx - row[x];
+      if (!dark) w = -w;
+      rw += w;
+      rwx += w * dx;
+    }
+    sw += rw;
+    swx += rwx;
+    swy += rw * dy;
+  }
+  if (!(sw > 0.0)) {
+    *why = "no contrast against the local background";
+    return false;
+  }
+  *centroid = Eigen::Vector2d(xc + swx / sw, yc + swy / sw);
+  return true;
+}
+
+// Normalised DLT homography lattice (i, j) -> pixel.
+bool FitHomography(const std::vector<Eigen::Vector2d>& from, const std::vector<Eigen::Vector2d>& to,
+                   Eigen::Matrix3d* H) {
+  const int n = static_cast<int>(from.size());
+  if (n < 4) return false;
+  auto normaliser = [](const std::vector<Eigen::Vector2d>& p) {
+    Eigen::Vector2d m = Eigen::Vector2d::Zero();
+    for (const auto& q : p) m += q;
+    m /= p.size();
+    double d = 0.0;
+    for (const auto& q : p) d += (q - m).norm();
+    d /= p.size();
+    const double s = d > 0 ? std::sqrt(2.0) / d : 1.0;
+    Eigen::Matrix3d T;
+    T << s, 0, -s * m.x(), 0, s, -s * m.y(), 0, 0, 1;
+    return T;
+  };
+  const Eigen::Matrix3d Ta = normaliser(from), Tb = normaliser(to);
+  Eigen::MatrixXd A(2 * n, 9);
+  for (int k = 0; k < n; ++k) {
+    const Eigen::Vector3d a = Ta * from[k].homogeneous(), b = Tb * to[k].homogeneous();
+    A.row(2 * k) << 0, 0, 0, -a.transpose(), b.y() * a.transpose();
+    A.row(2 * k + 1) << a.transpose(), 0, 0, 0, -b.x() * a.transpose();
+  }
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
+  const Eigen::VectorXd h = svd.matrixV().col(8);
+  if (svd.singularValues()(7) < 1e-9 * svd.singularValues()(0)) return false;
+  Eigen::Matrix3d Hn;
+  Hn << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), h(8);
+  *H = Tb.inverse() * Hn * Ta;
+  return H->allFinite();
+}
+
+Eigen::Vector2d Apply(const Eigen::Matrix3d& H, const Eigen::Vector2d& p) {
+  return (H * p.homogeneous()).hnormalized();
+}
+
+struct Lattice {
+  std::map<std::pair<int, int>, int> at;  // (i, j) -> blob
+};
+
+Lattice GrowLattice(const std::vector<Eigen::Vector2d>& pts, int seed, const Eigen::Vector2d& e1,
+                    const Eigen::Vector2d& e2, double tol) {
+  Lattice lat;
+  struct Node {
+    int i, j;
+    Eigen::Vector2d e[2];
+  };
+  std::vector<int> taken(pts.size(), 0);
+  std::vector<Node> queue;
+  queue.push_back({0, 0, {e1, e2}});
+  lat.at[{0, 0}] = seed;
+  taken[seed] = 1;
+  for (size_t q = 0; q < queue.size(); ++q) {
+    const Node a = queue[q];
+    const Eigen::Vector2d pa = pts[lat.at[{a.i, a.j}]];
+    static const int kDirs[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+    for (const auto& d : kDirs) {
+      const std::pair<int, int> key{a.i + d[0], a.j + d[1]};
+      if (lat.at.count(key)) continue;
+      const int axis = d[0] != 0 ? 0 : 1;
+      const int sign = d[0] + d[1];
+      Eigen::Vector2d step = sign * a.e[axis];
+      const auto back = lat.at.find({a.i - d[0], a.j - d[1]});
+      if (back != lat.at.end()) step = pa - pts[back->second];
+      const Eigen::Vector2d pred = pa + step;
+      int best = -1;
+      double best_d = tol * step.norm();
+      for (size_t k = 0; k < pts.size(); ++k) {
+        const double dist = (pts[k] - pred).norm();
+        if (dist < best_d) {
+          best_d = dist;
+          best = static_cast<int>(k);
+        }
+      }
+      if (best < 0 || taken[best]) continue;
+      taken[best] = 1;
+      lat.at[key] = best;
+      Node n{key.first, key.second, {a.e[0], a.e[1]}};
+      n.e[axis] = sign * (pts[best] - pa);
+      queue.push_back(n);
+    }
+  }
+  return lat;
+}
+
+}  // namespace
+
+bool DiskDetectorOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (min_area_px < 1) return fail("min_area_px must be >= 1");
+  if (!(max_area_fraction > 0.0 && max_area_fraction <= 1.0)) return fail("max_area_fraction must be in (0, 1]");
+  if (!(max_ellipse_misfit > 0.0)) return fail("max_ellipse_misfit must be > 0");
+  if (!(max_axis_ratio >= 1.0)) return fail("max_axis_ratio must be >= 1");
+  if (window_margin_px < 2 || window_margin_px > 100) return fail("window_margin_px must be in [2, 100]");
+  if (!(match_tolerance > 0.0 && match_tolerance < 0.5)) return fail("match_tolerance must be in (0, 0.5)");
+  if (!x_axis_hint.allFinite() || x_axis_hint.norm() == 0.0) return fail("x_axis_hint must be a nonzero vector");
+  for (const auto& p : predicted_px)
+    if (!p.allFinite()) return fail("predicted_px must be finite");
+  return true;
+}
+
+std::vector<std::pair<int, int>> DiskGridDetection::Missing() const {
+  std::vector<std::pair<int, int>> out;
+  for (const GridDisk& g : grid)
+    if (!g.found) out.emplace_back(g.row, g.col);
+  return out;
+}
+
+int OtsuThreshold(const GrayImage& image) {
+  std::array<double, 256> hist{};
+  const int step = static_cast<size_t>(image.width) * image.height > (1u << 19) ? 2 : 1;
+  const double scale = 256.0 / (image.max_value + 1.0);
+  for (int y = 0; y < image.height; y += step) {
+    const uint16_t* row = image.Row(y);
+    for (int x = 0; x < image.width; x += step) ++hist[std::min(255, static_cast<int>(row[x] * scale))];
+  }
+  double total = 0.0, sum = 0.0;
+  for (int b = 0; b < 256; ++b) {
+    total += hist[b];
+    sum += b * hist[b];
+  }
+  double w0 = 0.0, s0 = 0.0, best = -1.0;
+  int best_t = 127;
+  for (int t = 0; t < 255; ++t) {
+    w0 += hist[t];
+    s0 += t * hist[t];
+    const double w1 = total - w0;
+    if (w0 <= 0.0 || w1 <= 0.0) continue;
+    const double m0 = s0 / w0, m1 = (sum - s0) / w1;
+    const double between = w0 * w1 * (m0 - m1) * (m0 - m1);
+    if (between > best) {
+      best = between;
+      best_t = t;
+    }
+  }
+  // Dark class = bins <= best_t, i.e. grey levels below (best_t + 1) / scale.
+  return static_cast<int>(std::ceil((best_t + 1) / scale));
+}
+
+DiskGridDetection DetectDiskGrid(const GrayImage& image, int rows, int cols,
+                                 const DiskDetectorOptions& options) {
+  DiskGridDetection det;
+  det.rows = rows;
+  det.cols = cols;
+  std::string why;
+  if (!options.IsValid(&why)) {
+    det.message = "detector options: " + why;
+    return det;
+  }
+  if (rows < 1 || cols < 1) {
+    det.message = "grid must have at least one row and one column";
+    return det;
+  }
+  if (!options.predicted_px.empty() && options.predicted_px.size() != static_cast<size_t>(rows * cols)) {
+    det.message = "predicted_px must have rows * cols entries";
+    return det;
+  }
+  if (image.width < 8 || image.height < 8 ||
+      image.pixels.size() != static_cast<size_t>(image.width) * image.height) {
+    det.message = "image is empty, smaller than 8x8 or inconsistent";
+    return det;
+  }
+  const bool dark = options.dark_disks;
+  det.threshold = options.threshold >= 0 ? options.threshold : OtsuThreshold(image);
+  const int T = det.threshold;
+
+  // 1-2. Runs of foreground pixels and 8-connected union-find.
+  std::vector<Run> runs;
+  std::vector<int> parent;
+  runs.reserve(4096);
+  size_t prev_begin = 0, prev_end = 0;
+  for (int y = 0; y < image.height; ++y) {
+    const uint16_t* row = image.Row(y);
+    const size_t cur_begin = runs.size();
+    int x = 0;
+    const int w = image.width;
+    while (x < w) {
+      if (dark) {
+        while (x < w && row[x] >= T) ++x;
+      } else {
+        while (x < w && row[x] < T) ++x;
+      }
+      if (x >= w) break;
+      const int x0 = x;
+      if (dark) {
+        while (x < w && row[x] < T) ++x;
+      } else {
+        while (x < w && row[x] >= T) ++x;
+      }
+      runs.push_back({y, x0, x - 1});
+      parent.push_back(static_cast<int>(runs.size() - 1));
+    }
+    // Merge with overlapping runs of the previous row (8-connectivity).
+    size_t p = prev_begin;
+    for (size_t c = cur_begin; c < runs.size(); ++c) {
+      while (p < prev_end && runs[p].x1 < runs[c].x0 - 1) ++p;
+      for (size_t q = p; q < prev_end && runs[q].x0 <= runs[c].x1 + 1; ++q) {
+        const int a = Find(parent, static_cast<int>(c)), b = Find(parent, static_cast<int>(q));
+        if (a != b) parent[std::max(a, b)] = std::min(a, b);
+      }
+    }
+    prev_begin = cur_begin;
+    prev_end = runs.size();
+  }
+  std::vector<int> comp_of(runs.size());
+  std::vector<Component> comps;
+  std::vector<int> root_to_comp(runs.size(), -1);
+  for (size_t i = 0; i < runs.size(); ++i) {
+    const int r = Find(parent, static_cast<int>(i));
+    if (root_to_comp[r] < 0) {
+      root_to_comp[r] = static_cast<int>(comps.size());
+      comps.emplace_back();
+    }
+    Component& c = comps[root_to_comp[r]];
+    const Run& run = runs[i];
+    const long long n = run.x1 - run.x0 + 1;
+    const double sx = n * (run.x0 + run.x1) / 2.0;
+    c.area += n;
+    c.sx += sx;
+    c.sy += static_cast<double>(n) * run.y;
+    c.sxx += SumSquares(run.x1) - SumSquares(run.x0 - 1);
+    c.syy += static_cast<double>(n) * run.y * run.y;
+    c.sxy += sx * run.y;
+    c.x_min = std::min(c.x_min, run.x0);
+    c.x_max = std::max(c.x_max, run.x1);
+    c.y_min = std::min(c.y_min, run.y);
+    c.y_max = std::max(c.y_max, run.y);
+  }
+
+  // 3-4. Disk tests and centroids.
+  const double max_area = options.max_area_fraction * image.width * image.height;
+  for (const Component& c : comps) {
+    if (c.area < options.min_area_px) continue;
+    DetectedBlob b;
+    b.area_px = static_cast<int>(c.area);
+    b.x_min = c.x_min;
+    b.x_max = c.x_max;
+    b.y_min = c.y_min;
+    b.y_max = c.y_max;
+    const double n = static_cast<double>(c.area);
+    const Eigen::Vector2d m(c.sx / n, c.sy / n);
+    b.centroid = m;
+    Eigen::Matrix2d S;
+    S << c.sxx / n - m.x() * m.x() + 1.0 / 12.0, c.sxy / n - m.x() * m.y(),  //
+        c.sxy / n - m.x() * m.y(), c.syy / n - m.y() * m.y() + 1.0 / 12.0;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(S);
+    const double l0 = std::max(es.eigenvalues()(0), 1e-12), l1 = es.eigenvalues()(1);
+    b.axis_ratio = std::sqrt(l1 / l0);
+    b.ellipse_misfit = n / (4.0 * std::numbers::pi * std::sqrt(l0 * l1)) - 1.0;
+    if (c.area > max_area) {
+      b.reject_reason = "too large";
+    } else if (c.x_min == 0 || c.y_min == 0 || c.x_max == image.width - 1 || c.y_max == image.height - 1) {
+      b.reject_reason = "cut by the image border";
+    } else if (std::abs(b.ellipse_misfit) > options.max_ellipse_misfit) {
+      b.reject_reason = "not an ellipse (area / ellipse area = " + std::to_string(1.0 + b.ellipse_misfit) + ")";
+    } else if (b.axis_ratio > options.max_axis_ratio) {
+      b.reject_reason = "too elongated";
+    } else {
+      std::string reason;
+      Eigen::Vector2d centroid;
+      if (WeightedCentroid(image, b, options.window_margin_px, dark, &centroid, &reason)) {
+        b.centroid = centroid;
+        b.accepted = true;
+      } else {
+        b.reject_reason = reason;
+      }
+    }
+    det.blobs.push_back(b);
+  }
+  // Blobs far from the typical disk size.
+  std::vector<int> areas;
+  for (const auto& b : det.blobs)
+    if (b.accepted) areas.push_back(b.area_px);
+  if (!areas.empty()) {
+    std::nth_element(areas.begin(), areas.begin() + areas.size() / 2, areas.end());
+    const double median = areas[areas.size() / 2];
+    for (auto& b : det.blobs)
+      if (b.accepted && (b.area_px > 6.0 * median || b.area_px < median / 6.0)) {
+        b.accepted = false;
+        b.reject_reason = "size unlike the other disks";
+      }
+  }
+  if (!options.identify_grid) {
+    det.status = Status::kOk;
+    return det;
+  }
+
+  // 5. Grid identification.
+  std::vector<int> idx;
+  std::vector<Eigen::Vector2d> pts;
+  for (size_t k = 0; k < det.blobs.size(); ++k)
+    if (det.blobs[k].accepted) {
+      idx.push_back(static_cast<int>(k));
+      pts.push_back(det.blobs[k].centroid);
+    }
+  const int K = static_cast<int>(pts.size());
+  det.grid.resize(rows * cols);
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      det.grid[r * cols + c].row = r;
+      det.grid[r * cols + c].col = c;
+    }
+  if (K < 4) {
+    det.status = Status::kDegenerate;
+    det.message = "found " + std::to_string(K) + " disk-like blobs, need at least 4 to identify the grid";
+    return det;
+  }
+  // Seeds: local lattice vectors from the nearest neighbours; prefer blobs with all 4 neighbours.
+  struct Seed {
+    int k;
+    Eigen::Vector2d e1, e2;
+    int score;
+    double centrality;
+  };
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const auto& p : pts) mean += p;
+  mean /= K;
+  std::vector<Seed> seeds;
+  for (int k = 0; k < K; ++k) {
+    std::vector<std::pair<double, int>> nb;
+    for (int l = 0; l < K; ++l)
+      if (l != k) nb.emplace_back((pts[l] - pts[k]).norm(), l);
+    std::sort(nb.begin(), nb.end());
+    if (nb.empty()) continue;
+    const Eigen::Vector2d e1 = pts[nb[0].second] - pts[k];
+    Eigen::Vector2d e2 = Eigen::Vector2d::Zero();
+    for (size_t t = 1; t < nb.size() && t < 8; ++t) {
+      const Eigen::Vector2d v = pts[nb[t].second] - pts[k];
+      if (v.norm() > 2.5 * e1.norm()) break;
+      if (std::abs(e1.x() * v.y() - e1.y() * v.x()) > 0.5 * e1.norm() * v.norm()) {
+        e2 = v;
+        break;
+      }
+    }
+    if (e2.norm() == 0.0) continue;
+    int score = 0;
+    for (const Eigen::Vector2d& v : {e1, Eigen::Vector2d(-e1), e2, Eigen::Vector2d(-e2)})
+      for (int l = 0; l < K; ++l)
+        if ((pts[l] - pts[k] - v).norm() < options.match_tolerance * v.norm()) {
+          ++score;
+          break;
+        }
+    seeds.push_back({k, e1, e2, score, (pts[k] - mean).norm()});
+  }
+  if (seeds.empty()) {
+    det.status = Status::kDegenerate;
+    det.message = "the disks do not form a 2-D lattice";
+    return det;
+  }
+  std::sort(seeds.begin(), seeds.end(), [](const Seed& a, const Seed& b) {
+    return a.score != b.score ? a.score > b.score : a.centrality < b.centrality;
+  });
+  Lattice lat;
+  for (size_t s = 0; s < seeds.size() && s < 5; ++s) {
+    Lattice l = GrowLattice(pts, seeds[s].k, seeds[s].e1, seeds[s].e2, options.match_tolerance);
+    if (l.at.size() > lat.at.size()) lat = std::move(l);
+    if (static_cast<int>(lat.at.size()) == K) break;
+  }
+  int imin = 1 << 20, imax = -(1 << 20), jmin = 1 << 20, jmax = -(1 << 20);
+  for (const auto& [key, k] : lat.at) {
+    imin = std::min(imin, key.first);
+    imax = std::max(imax, key.first);
+    jmin = std::min(jmin, key.second);
+    jmax = std::max(jmax, key.second);
+  }
+  std::vector<Eigen::Vector2d> lat_pts, img_pts;
+  for (const auto& [key, k] : lat.at) {
+    lat_pts.emplace_back(key.first - imin, key.second - jmin);
+    img_pts.push_back(pts[k]);
+  }
+  Eigen::Matrix3d H;
+  if (lat.at.size() < 4 || imax == imin || jmax == jmin || !FitHomography(lat_pts, img_pts, &H)) {
+    det.status = Status::kDegenerate;
+    det.message = "the disks found (" + std::to_string(lat.at.size()) +
+                  " on a lattice) do not span two grid directions";
+    return det;
+  }
+  int ni = imax - imin + 1, nj = jmax - jmin + 1;
+  const Eigen::Vector2d lc(0.5 * (ni - 1), 0.5 * (nj - 1));
+  const Eigen::Vector2d di = Apply(H, lc + Eigen::Vector2d(0.5, 0)) - Apply(H, lc - Eigen::Vector2d(0.5, 0));
+  const Eigen::Vector2d dj = Apply(H, lc + Eigen::Vector2d(0, 0.5)) - Apply(H, lc - Eigen::Vector2d(0, 0.5));
+  // Lattice coordinates with positive handedness (image x right, y down: col x row > 0 when the
+  // target's front faces the camera).
+  const bool swap = di.x() * dj.y() - di.y() * dj.x() < 0.0;
+  auto to_latt = [&](int i, int j) -> Eigen::Vector2i {  // (i, j) in [0, ni) x [0, nj), swapped
+    return swap ? Eigen::Vector2i(j, i) : Eigen::Vector2i(i, j);
+  };
+  const int na = swap ? nj : ni, nb = swap ? ni : nj;
+  // Lattice point (a, b) in the swapped frame -> pixel.
+  auto lattice_pixel = [&](double a, double b) {
+    return swap ? Apply(H, Eigen::Vector2d(b, a)) : Apply(H, Eigen::Vector2d(a, b));
+  };
+  double r_est = 0.0;
+  for (const auto& [key, k] : lat.at) r_est += std::sqrt(det.blobs[idx[k]].area_px / std::numbers::pi);
+  r_est /= lat.at.size();
+  const double border_margin = 1.5 * r_est + 3.0;
+
+  struct Placement {
+    int rot, t_col, t_row;
+    int inconsistent = 0;
+    double cost = 0.0;
+    double hint_score = 0.0;
+  };
+  std::vector<Placement> cands;
+  static const int kRot[4][4] = {{1, 0, 0, 1}, {0, -1, 1, 0}, {-1, 0, 0, -1}, {0, 1, -1, 0}};
+  for (int rot = 0; rot < 4; ++rot) {
+    const int* M = kRot[rot];
+    // (col, row) = M (a, b) + o; o chosen so that the minimum is 0.
+    int cmin = 1 << 20, cmax = -(1 << 20), rmin = 1 << 20, rmax = -(1 << 20);
+    for (int a : {0, na - 1})
+      for (int b : {0, nb - 1}) {
+        const int c = M[0] * a + M[1] * b, r = M[2] * a + M[3] * b;
+        cmin = std::min(cmin, c);
+        cmax = std::max(cmax, c);
+        rmin = std::min(rmin, r);
+        rmax = std::max(rmax, r);
+      }
+    const int ext_c = cmax - cmin + 1, ext_r = rmax - rmin + 1;
+    if (ext_c > cols || ext_r > rows) continue;
+    // Inverse of M (a rotation): M^T.
+    Eigen::Vector2d col_dir = lattice_pixel(lc.x() + 0.5 * M[0], lc.y() + 0.5 * M[1]) -
+                              lattice_pixel(lc.x() - 0.5 * M[0], lc.y() - 0.5 * M[1]);
+    if (swap) {
+      // lc is in (i, j); the swapped frame centre is (lc.y, lc.x).
+      col_dir = lattice_pixel(lc.y() + 0.5 * M[0], lc.x() + 0.5 * M[1]) -
+                lattice_pixel(lc.y() - 0.5 * M[0], lc.x() - 0.5 * M[1]);
+    }
+    const double hint = col_dir.normalized().dot(options.x_axis_hint.normalized());
+    for (int tc = 0; tc <= cols - ext_c; ++tc)
+      for (int tr = 0; tr <= rows - ext_r; ++tr) {
+        Placement p{rot, tc - cmin, tr - rmin};
+        p.hint_score = hint;
+        // Grid (row, col) -> swapped lattice (a, b) = M^T ((col, row) - o).
+        std::vector<char> covered(rows * cols, 0);
+        for (const auto& [key, k] : lat.at) {
+          const Eigen::Vector2i ab = to_latt(key.first - imin, key.second - jmin);
+          const int c = M[0] * ab.x() + M[1] * ab.y() + p.t_col, r = M[2] * ab.x() + M[3] * ab.y() + p.t_row;
+          covered[r * cols + c] = 1;
+          if (!options.predicted_px.empty()) p.cost += (pts[k] - options.predicted_px[r * cols + c]).squaredNorm();
+        }
+        for (int r = 0; r < rows; ++r)
+          for (int c = 0; c < cols; ++c) {
+            if (covered[r * cols + c]) continue;
+            const int dc = c - p.t_col, dr = r - p.t_row;
+            const double a = M[0] * dc + M[2] * dr, b = M[1] * dc + M[3] * dr;
+            const Eigen::Vector2d q = lattice_pixel(a, b);
+            if (q.allFinite() && q.x() > border_margin && q.y() > border_margin &&
+                q.x() < image.width - 1 - border_margin && q.y() < image.height - 1 - border_margin)
+              ++p.inconsistent;
+          }
+        cands.push_back(p);
+      }
+  }
+  if (cands.empty()) {
+    det.status = Status::kDegenerate;
+    det.message = "the lattice found (" + std::to_string(ni) + " x " + std::to_string(nj) +
+                  ") does not fit in the " + std::to_string(rows) + " x " + std::to_string(cols) +
+                  " grid (stray blobs on the lattice?)";
+    return det;
+  }
+  const Placement* chosen = nullptr;
+  if (!options.predicted_px.empty()) {
+    chosen = &*std::min_element(cands.begin(), cands.end(),
+                                [](const Placement& a, const Placement& b) { return a.cost < b.cost; });
+  } else {
+    int best_inc = std::numeric_limits<int>::max();
+    for (const auto& p : cands) best_inc = std::min(best_inc, p.inconsistent);
+    double best_hint = -2.0;
+    for (const auto& p : cands)
+      if (p.inconsistent == best_inc) best_hint = std::max(best_hint, p.hint_score);
+    int count = 0;
+    for (const auto& p : cands)
+      if (p.inconsistent == best_inc && p.hint_score == best_hint) {
+        ++count;
+        if (!chosen) chosen = &p;
+      }
+    if (count > 1) {
+      det.status = Status::kDegenerate;
+      det.message = "partial view: the " + std::to_string(ni) + " x " + std::to_string(nj) +
+                    " disks found fit " + std::to_string(count) +
+                    " positions in the grid; give predicted positions (an approximate pose)";
+      return det;
+    }
+  }
+  const int* M = kRot[chosen->rot];
+  for (const auto& [key, k] : lat.at) {
+    const Eigen::Vector2i ab = to_latt(key.first - imin, key.second - jmin);
+    const int c = M[0] * ab.x() + M[1] * ab.y() + chosen->t_col, r = M[2] * ab.x() + M[3] * ab.y() + chosen->t_row;
+    GridDisk& g = det.grid[r * cols + c];
+    g.found = true;
+    g.blob = idx[k];
+    g.image = pts[k];
+    det.blobs[idx[k]].row = r;
+    det.blobs[idx[k]].col = c;
+    ++det.num_found;
+  }
+  det.status = Status::kOk;
+  return det;
+}
+
+}  // namespace eyeinhand
