@@ -374,6 +374,19 @@ Eigen::MatrixXd JsonField::Matrix(int rows, int cols) const {
   return m;
 }
 
+bool IsSameFile(const std::string& a, const std::string& b) {
+  std::error_code ec;
+  const bool same = std::filesystem::equivalent(a, b, ec);
+  return !ec && same;
+}
+
+std::string OneLine(std::string message) {
+  for (char& c : message) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  return message;
+}
+
 nlohmann::json JsonNumber(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 
 nlohmann::json JsonArray(const Eigen::VectorXd& v) {

@@ -191,6 +191,17 @@ json PoseToJson(const Rigid3& cam_from_object) {
           {"cam_from_object", JsonMatrix(cam_from_object.ToMatrix())}};
 }
 
+std::string DescribePointBehindCamera(const View& view, const Rigid3& cam_from_object) {
+  for (std::size_t i = 0; i < view.points.size(); ++i) {
+    const double z = (cam_from_object * view.points[i].object).z();
+    if (!(z > 0.0)) {
+      return "point " + std::to_string(i) + " (of " + std::to_string(view.points.size()) +
+             ") is behind the camera (z = " + Num(z) + ")";
+    }
+  }
+  return "";
+}
+
 namespace {
 
 json PoseStddevJson(const Vector6d& sd) {

@@ -122,6 +122,12 @@ class JsonField {
   std::string path_;
 };
 
+// True when two paths name the same existing file (after resolving links and "..").
+bool IsSameFile(const std::string& a, const std::string& b);
+
+// `message` with line breaks replaced by spaces (CLI errors are one line).
+std::string OneLine(std::string message);
+
 // Writing helpers: a JSON array of the numbers of a vector or of a matrix (row-major, nested rows).
 // Non-finite values are written as null (JSON has no NaN/Inf); readers reject them.
 nlohmann::json JsonNumber(double x);

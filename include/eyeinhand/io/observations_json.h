@@ -64,6 +64,10 @@ Rigid3 PoseFromJson(const JsonField& pose);
 // {"rotation_vector_deg", "translation", "cam_from_object"} of a pose.
 nlohmann::json PoseToJson(const Rigid3& cam_from_object);
 
+// "" when every object point of `view` is in front of the camera (z > 0 in the camera frame), else a
+// description of the first one that is not, e.g. "point 12 (of 48) is behind the camera (z = -3.5)".
+std::string DescribePointBehindCamera(const View& view, const Rigid3& cam_from_object);
+
 // RESULT.json: camera, stddev (same keys), per-view poses with standard deviations, residuals,
 // C2, sigma, dof, iterations, status, message, fixed parameters, equal_focal, linear_only.
 nlohmann::json CalibrationResultToJson(const CalibrationResult& result,

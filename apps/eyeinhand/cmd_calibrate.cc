@@ -1,0 +1,209 @@
+// eyeinhand calibrate OBS.json: intrinsics + one pose per view, RR-0994 (3.6)-(3.15) (docs/cli.md).
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "cli_util.h"
+#include "command.h"
+#include "eyeinhand/calib/calibrate.h"
+#include "eyeinhand/calib/observations.h"
+#include "eyeinhand/io/json_util.h"
+#include "eyeinhand/io/observations_json.h"
+#include "eyeinhand/util/status.h"
+
+namespace eyeinhand::cli {
+namespace {
+
+std::string ParamList(CameraModelId model) {
+  std::string list;
+  for (std::string_view n : CameraParamNames(model)) list += (list.empty() ? "" : ", ") + std::string(n);
+  return list;
+}
+
+// --fix NAME[=VALUE]: NaN means "at its initial value".
+void ParseFixes(const std::vector<std::string>& fixes, CameraModelId model,
+                std::map<std::string, double>* fixed) {
+  const std::string model_name(CameraModelName(model));
+  for (const std::string& f : fixes) {
+    const auto eq = f.find('=');
+    const std::string name = f.substr(0, eq);
+    double value = std::nan("");
+    if (eq != std::string::npos) {
+      const std::string text = f.substr(eq + 1);
+      const char* end = text.data() + text.size();
+      const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+      if (text.empty() || ec != std::errc() || ptr != end || !std::isfinite(value)) {
+        throw CommandError{kExitBadInput, "--fix " + f + ": '" + text + "' is not a finite number"};
+      }
+    }
+    bool known = false;
+    for (std::string_view n : CameraParamNames(model)) known |= n == name;
+    if (!known) {
+      throw CommandError{kExitBadInput, "--fix " + f + ": unknown parameter '" + name +
+                                            "' for model " + model_name + " (its parameters: " +
+                                            ParamList(model) + ")"};
+    }
+    if (!fixed->emplace(name, value).second) {
+      throw CommandError{kExitBadInput, "--fix: parameter '" + name + "' given twice"};
+    }
+  }
+}
+
+std::string Fmt(const char* format, double x) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, x);
+  return buf;
+}
+
+void PrintText(const std::string& obs_path, const CalibrationResult& r,
+               const CalibrationOptions& options) {
+  constexpr double kDeg = 180.0 / std::numbers::pi;
+  std::cout << "calibration of " << obs_path << ": model " << CameraModelName(r.camera.model())
+            << ", " << r.views.size() << (r.views.size() == 1 ? " view, " : " views, ")
+            << r.num_points << " points, image " << r.camera.width() << "x" << r.camera.height()
+            << (r.linear_only ? ", linear step only" : "") << "\n";
+  std::cout << "status: " << StatusName(r.status) << " (" << r.iterations << " iterations)"
+            << (r.message.empty() ? "" : ": " + OneLine(r.message)) << "\n\n";
+  std::printf("%-10s %22s %14s\n", "parameter", "value", "sd");
+  const auto names = r.camera.ParamNames();
+  for (int i = 0; i < r.camera.NumParams(); ++i) {
+    const std::string name(names[i]);
+    const bool is_fixed = options.fixed.count(name) > 0;
+    const double sd = i < static_cast<int>(r.stddev.size()) ? r.stddev[i] : std::nan("");
+    std::printf("%-10s %22.12g %14s\n", name.c_str(), r.camera.params()[i],
+                is_fixed ? "(fixed)" : Fmt("%.6g", sd).c_str());
+  }
+  std::printf("\nrms %.6g px, max %.6g px, C2 %.6g px^2, sigma %.6g px, dof %d\n", r.rms_px,
+              r.max_px, r.c2, r.sigma_px, r.dof);
+  std::printf("\n%-16s %7s %10s %10s  %-36s %s\n", "view", "points", "rms_px", "max_px",
+              "rotation_vector_deg", "translation");
+  for (const ViewCalibration& v : r.views) {
+    const Eigen::Vector3d rv = v.cam_from_object.RotationVector() * kDeg;
+    const Eigen::Vector3d& t = v.cam_from_object.translation;
+    char rot[64], tr[64];
+    std::snprintf(rot, sizeof rot, "%.6g %.6g %.6g", rv.x(), rv.y(), rv.z());
+    std::snprintf(tr, sizeof tr, "%.6g %.6g %.6g", t.x(), t.y(), t.z());
+    std::printf("%-16s %7d %10.4g %10.4g  %-36s %s\n", v.name.c_str(), v.num_points, v.rms_px,
+                v.max_px, rot, tr);
+  }
+}
+
+struct CalibrateArgs {
+  std::string obs_path;
+  std::string model = "rr0994";
+  bool linear_only = false;
+  std::vector<std::string> fix;
+  bool equal_focal = false;
+  std::string out;
+  std::string format;
+};
+
+int RunCalibrate(const CalibrateArgs& a) {
+  if (!a.out.empty() && IsSameFile(a.out, a.obs_path)) {
+    throw CommandError{kExitBadInput, "--out " + a.out + ": is the input file (refusing to overwrite it)"};
+  }
+  try {
+    const CameraModelId model = *CameraModelFromName(a.model);
+    CalibrationOptions options;
+    options.model = model;
+    options.linear_only = a.linear_only;
+    options.equal_focal = a.equal_focal;
+    ParseFixes(a.fix, model, &options.fixed);
+    if (a.linear_only) {
+      if (model != CameraModelId::kRr0994) {
+        throw CommandError{kExitBadInput,
+                           "--linear-only: only for --model rr0994 (the linear step has no "
+                           "distortion; the opencv model needs the nonlinear step)"};
+      }
+      if (a.equal_focal) {
+        throw CommandError{kExitBadInput, "--equal-focal cannot be combined with --linear-only"};
+      }
+      for (const auto& [name, value] : options.fixed) {
+        if (name != "kd" || !(std::isnan(value) || value == 0.0)) {
+          throw CommandError{kExitBadInput,
+                             "--fix " + name + ": cannot be combined with --linear-only (the linear "
+                             "step estimates fx, fy, cx, cy with kd = 0)"};
+        }
+      }
+    }
+    std::string why;
+    if (!options.IsValid(&why)) throw CommandError{kExitBadInput, OneLine(why)};
+
+    const Observations obs = ReadObservations(a.obs_path);
+    for (const View& v : obs.views) {
+      const PointSetShape shape = AnalysePointSet(v.points);
+      if (shape.collinear) {
+        throw CommandError{kExitFailed, a.obs_path + ": view '" + v.name +
+                                            "': degenerate: the object points are collinear"};
+      }
+      if (a.linear_only && obs.views.size() == 1 && shape.coplanar) {
+        throw CommandError{kExitFailed,
+                           a.obs_path + ": view '" + v.name +
+                               "': degenerate: the object points are coplanar; the linear 3-D "
+                               "method (--linear-only) needs non-coplanar points"};
+      }
+    }
+
+    const CalibrationResult result = CalibrateCamera(obs.views, obs.width, obs.height, options);
+    if (!result.IsUsable()) {
+      const int code = result.status == Status::kInvalidInput ? kExitBadInput : kExitFailed;
+      throw CommandError{code, a.obs_path + ": calibration failed (" +
+                                   std::string(StatusName(result.status)) + "): " +
+                                   OneLine(result.message)};
+    }
+    for (std::size_t i = 0; i < result.views.size() && i < obs.views.size(); ++i) {
+      const std::string behind = DescribePointBehindCamera(obs.views[i], result.views[i].cam_from_object);
+      if (!behind.empty()) {
+        throw CommandError{kExitFailed, a.obs_path + ": view '" + obs.views[i].name +
+                                            "': degenerate: " + behind + " in the solution"};
+      }
+    }
+
+    nlohmann::json j = CalibrationResultToJson(result, options);
+    j["observations"] = a.obs_path;
+    if (!a.out.empty()) WriteFileAtomically(a.out, j.dump(2) + "\n");
+    if (a.format == "json") {
+      PrintJson(j);
+    } else {
+      PrintText(a.obs_path, result, options);
+      if (!a.out.empty()) std::cout << "\nwrote " << a.out << "\n";
+    }
+    return kExitOk;
+  } catch (...) {
+    RemoveStaleOutput(a.out);
+    throw;
+  }
+}
+
+Command MakeCalibrateCommand() {
+  return {"calibrate",
+          "Calibrate the camera from point correspondences (OBS.json): intrinsics and one pose per "
+          "view, RR-0994 ch. 3",
+          [](CLI::App& sub) -> std::function<int()> {
+            auto a = std::make_shared<CalibrateArgs>();
+            sub.add_option("OBS.json", a->obs_path, "Observations (docs/formats.md)")->required();
+            sub.add_option("--model", a->model, "Camera model")
+                ->check(CLI::IsMember({"rr0994", "opencv"}))
+                ->capture_default_str();
+            sub.add_flag("--linear-only", a->linear_only,
+                         "Stop after the linear step, RR-0994 (3.6)-(3.14) (rr0994 only, kd = 0)");
+            sub.add_option("--fix", a->fix,
+                           "Hold a parameter fixed: NAME (at its initial value; 0 for distortion) "
+                           "or NAME=VALUE; repeat or separate by commas")
+                ->delimiter(',')
+                ->allow_extra_args(false);
+            sub.add_flag("--equal-focal", a->equal_focal, "One focal length: fx = fy");
+            sub.add_option("--out", a->out, "Write RESULT.json here (atomically)");
+            AddFormatOption(sub, &a->format);
+            return [a] { return RunCalibrate(*a); };
+          }};
+}
+
+EYEINHAND_REGISTER_COMMAND(kCalibrateRegistered, MakeCalibrateCommand());
+
+}  // namespace
+}  // namespace eyeinhand::cli
