@@ -1,0 +1,25 @@
+// Private helpers of the calib module shared by observations.cc, linear.cc and homography.cc
+// (not installed, not part of the public API).
+#pragma once
+
+#include <Eigen/Core>
+#include <span>
+
+#include "eyeinhand/calib/observations.h"
+#include "eyeinhand/geometry/rigid3.h"
+
+namespace eyeinhand::internal {
+
+// Centroid, singular values (descending) and right singular vectors (columns, det +1) of the
+// centred object points, computed by a streaming Givens QR of the N x 3 centred matrix (no heap,
+// singular values accurate to ~1e-16 of the largest, unlike the eigenvalues of the scatter matrix).
+// Returns false when a point is not finite (outputs untouched) or there are no points.
+bool CentredPointSvd(std::span<const PointObservation> points, Eigen::Vector3d* centroid,
+                     Eigen::Vector3d* singular_values, Eigen::Matrix3d* right_vectors);
+
+// Zhang (2000) sec. 3.1 / RR-0994 pinhole: cam_from_plane from H = K [r1 r2 t] (up to scale), with
+// lambda = 1 / |K^-1 h1|, r3 = r1 x r2, the rotation projected onto SO(3), the sign of lambda
+// chosen so that the plane origin has positive depth.
+Rigid3 CamFromPlaneFromHomography(const Eigen::Matrix3d& K, const Eigen::Matrix3d& image_from_plane);
+
+}  // namespace eyeinhand::internal

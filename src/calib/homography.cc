@@ -1,0 +1,416 @@
+#include "eyeinhand/calib/homography.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <Eigen/SVD>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "calib_internal.h"
+#include "eyeinhand/geometry/rotation.h"
+#include "eyeinhand/util/error.h"
+
+namespace eyeinhand {
+namespace {
+
+using Vector9d = Eigen::Matrix<double, 9, 1>;
+using Matrix9d = Eigen::Matrix<double, 9, 9>;
+
+// Hartley's normalisation: centroid to the origin, mean distance sqrt(2). x_n = T x.
+bool NormalizingTransform(std::span<const Eigen::Vector2d> pts, Eigen::Matrix3d* T) {
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();
+  for (const auto& p : pts) c += p;
+  c /= static_cast<double>(pts.size());
+  double mean = 0.0;
+  for (const auto& p : pts) mean += (p - c).norm();
+  mean /= static_cast<double>(pts.size());
+  if (!(mean > 0.0) || !std::isfinite(mean)) return false;
+  const double s = std::sqrt(2.0) / mean;
+  *T << s, 0.0, -s * c.x(), 0.0, s, -s * c.y(), 0.0, 0.0, 1.0;
+  return true;
+}
+
+Eigen::Vector2d Apply(const Eigen::Matrix3d& T, const Eigen::Vector2d& p) {
+  const Eigen::Vector3d q = T * p.homogeneous();
+  return q.head<2>() / q.z();
+}
+
+// Twice the signed area of the triangle abc.
+double Area2(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
+  const Eigen::Vector2d u = b - a, v = c - a;
+  return u.x() * v.y() - u.y() * v.x();
+}
+
+// Sum of squared image errors of h (row-major 3x3) on normalised data; +inf if a point maps to
+// w <= 0.
+double HomographyCost(const Vector9d& h, std::span<const Eigen::Vector2d> x,
+                      std::span<const Eigen::Vector2d> u) {
+  double cost = 0.0;
+  for (size_t i = 0; i < x.size(); ++i) {
+    const double w = h(6) * x[i].x() + h(7) * x[i].y() + h(8);
+    if (!(w > 0.0)) return std::numeric_limits<double>::infinity();
+    const double px = (h(0) * x[i].x() + h(1) * x[i].y() + h(2)) / w;
+    const double py = (h(3) * x[i].x() + h(4) * x[i].y() + h(5)) / w;
+    cost += (px - u[i].x()) * (px - u[i].x()) + (py - u[i].y()) * (py - u[i].y());
+  }
+  return cost;
+}
+
+}  // namespace
+
+namespace internal {
+
+Rigid3 CamFromPlaneFromHomography(const Eigen::Matrix3d& K, const Eigen::Matrix3d& H) {
+  // Zhang (2000) eq. (2)/(13): H = lambda^-1 K [r1 r2 t].
+  const Eigen::Matrix3d M = K.inverse() * H;
+  double lambda = 1.0 / M.col(0).norm();
+  if (lambda * M(2, 2) < 0.0) lambda = -lambda;  // plane origin in front: t_z > 0
+  const Eigen::Vector3d r1 = lambda * M.col(0), r2 = lambda * M.col(1);
+  Eigen::Matrix3d R;
+  R.col(0) = r1;
+  R.col(1) = r2;
+  R.col(2) = r1.cross(r2);
+  return Rigid3(ProjectToSO3(R), lambda * M.col(2));
+}
+
+}  // namespace internal
+
+HomographyResult EstimateHomography(std::span<const Eigen::Vector2d> plane_points,
+                                    std::span<const Eigen::Vector2d> pixels) {
+  EYEINHAND_CHECK(plane_points.size() == pixels.size(),
+                  "EstimateHomography: " << plane_points.size() << " plane points but "
+                                         << pixels.size() << " pixels");
+  HomographyResult result;
+  const int n = static_cast<int>(plane_points.size());
+  for (int i = 0; i < n; ++i) {
+    if (!plane_points[i].allFinite() || !pixels[i].allFinite()) {
+      result.message = "homography: point " + std::to_string(i) + " is NaN or infinite";
+      return result;
+    }
+  }
+  if (n < 4) {
+    result.message = "homography needs at least 4 points, got " + std::to_string(n);
+    return result;
+  }
+  result.status = Status::kDegenerate;
+  Eigen::Matrix3d Tx, Tu;
+  if (!NormalizingTransform(plane_points, &Tx) || !NormalizingTransform(pixels, &Tu)) {
+    result.message = "homography: all points coincide";
+    return result;
+  }
+  std::vector<Eigen::Vector2d> x(n), u(n);
+  for (int i = 0; i < n; ++i) {
+    x[i] = Apply(Tx, plane_points[i]);
+    u[i] = Apply(Tu, pixels[i]);
+  }
+  // Collinearity: the plane points (and for 4 points, any 3 of them, in both sets) must span 2-D.
+  auto collinear = [&](const std::vector<Eigen::Vector2d>& p) {
+    Eigen::Matrix2d s = Eigen::Matrix2d::Zero();
+    for (const auto& q : p) s += q * q.transpose();  // centred, mean distance sqrt(2)
+    const Eigen::Vector2d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(s).eigenvalues();
+    if (ev(0) <= 1e-18 * ev(1)) return true;
+    if (p.size() == 4) {
+      for (int skip = 0; skip < 4; ++skip) {
+        int idx[3], k = 0;
+        for (int j = 0; j < 4; ++j)
+          if (j != skip) idx[k++] = j;
+        if (std::abs(Area2(p[idx[0]], p[idx[1]], p[idx[2]])) <= 1e-9) return true;
+      }
+    }
+    return false;
+  };
+  if (collinear(x) || collinear(u)) {
+    result.message = n == 4 ? "homography: 3 of the 4 points are collinear (or all of them are)"
+                            : "homography: the points are collinear";
+    return result;
+  }
+  // DLT: rows [x y 1 0 0 0 -u x -u y -u], [0 0 0 x y 1 -v x -v y -v] on normalised data.
+  Matrix9d M = Matrix9d::Zero();
+  for (int i = 0; i < n; ++i) {
+    Vector9d r1, r2;
+    const double X = x[i].x(), Y = x[i].y(), U = u[i].x(), V = u[i].y();
+    r1 << X, Y, 1.0, 0.0, 0.0, 0.0, -U * X, -U * Y, -U;
+    r2 << 0.0, 0.0, 0.0, X, Y, 1.0, -V * X, -V * Y, -V;
+    M.selfadjointView<Eigen::Upper>().rankUpdate(r1);
+    M.selfadjointView<Eigen::Upper>().rankUpdate(r2);
+  }
+  M = M.selfadjointView<Eigen::Upper>();
+  const Eigen::SelfAdjointEigenSolver<Matrix9d> eig(M);
+  const Eigen::Matrix<double, 9, 1> ev = eig.eigenvalues();
+  if (eig.info() != Eigen::Success || !(ev(1) > 1e-12 * ev(8))) {
+    result.message = "homography: the points do not determine a unique homography (degenerate "
+                     "configuration)";
+    return result;
+  }
+  Vector9d h = eig.eigenvectors().col(0).normalized();
+  // Sign: the points map with w > 0 (in front of the camera).
+  int positive = 0;
+  for (int i = 0; i < n; ++i) positive += (h(6) * x[i].x() + h(7) * x[i].y() + h(8)) > 0.0;
+  if (positive < n - positive) {
+    h = -h;
+    positive = n - positive;
+  }
+  if (positive != n) {
+    result.message = "homography: " + std::to_string(n - positive) + " of " + std::to_string(n) +
+                     " points map behind the camera (across the plane's horizon)";
+    return result;
+  }
+  // Gauss-Newton on the image error sum |u_i - H(x_i)|^2 (normalised units, equivalent to pixels up
+  // to the isotropic scale of Tu). The scale gauge is fixed by |h| = 1: the step solves
+  // (J^T J + h h^T) dh = -J^T r, which is orthogonal to h since J h = 0.
+  double cost = HomographyCost(h, x, u);
+  for (int iter = 0; iter < 20 && cost > 0.0; ++iter) {
+    Matrix9d JtJ = h * h.transpose();
+    Vector9d Jtr = Vector9d::Zero();
+    for (int i = 0; i < n; ++i) {
+      const double X = x[i].x(), Y = x[i].y();
+      const double w = h(6) * X + h(7) * Y + h(8);
+      const double px = (h(0) * X + h(1) * Y + h(2)) / w;
+      const double py = (h(3) * X + h(4) * Y + h(5)) / w;
+      Vector9d jx, jy;
+      jx << X / w, Y / w, 1.0 / w, 0.0, 0.0, 0.0, -px * X / w, -px * Y / w, -px / w;
+      jy << 0.0, 0.0, 0.0, X / w, Y / w, 1.0 / w, -py * X / w, -py * Y / w, -py / w;
+      JtJ.selfadjointView<Eigen::Upper>().rankUpdate(jx);
+      JtJ.selfadjointView<Eigen::Upper>().rankUpdate(jy);
+      Jtr += jx * (px - u[i].x()) + jy * (py - u[i].y());
+    }
+    const Vector9d step = -JtJ.selfadjointView<Eigen::Upper>().ldlt().solve(Jtr);
+    if (!step.allFinite()) break;
+    double scale = 1.0;
+    bool improved = false;
+    for (int k = 0; k < 8; ++k, scale *= 0.5) {
+      const Vector9d trial = (h + scale * step).normalized();
+      const double c = HomographyCost(trial, x, u);
+      if (c < cost) {
+        h = trial;
+        const double previous = cost;
+        cost = c;
+        improved = previous - c > 1e-15 * previous;
+        break;
+      }
+    }
+    if (!improved || step.norm() < 1e-15) break;
+  }
+  Eigen::Matrix3d Hn;
+  Hn << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), h(8);
+  if (!(std::abs(Hn.determinant()) > 1e-12)) {
+    result.message = "homography: singular (the plane is seen edge-on or the pixels are collinear)";
+    return result;
+  }
+  // Back to pixels: H = Tu^-1 Hn Tx, scaled to |H| = 1 with w > 0 at the points.
+  Eigen::Matrix3d H = Tu.inverse() * Hn * Tx;
+  H /= H.norm();
+  if (!H.allFinite()) {
+    result.message = "homography: the solution is not finite";
+    return result;
+  }
+  result.image_from_plane = H;
+  result.status = Status::kOk;
+  return result;
+}
+
+Rigid3 PlaneFrame(std::span<const PointObservation> points) {
+  Eigen::Vector3d centroid, s;
+  Eigen::Matrix3d v;
+  if (!internal::CentredPointSvd(points, &centroid, &s, &v)) return Rigid3();
+  Eigen::Matrix3d r;
+  r.col(0) = v.col(0);
+  r.col(1) = v.col(1);
+  r.col(2) = v.col(0).cross(v.col(1));
+  return Rigid3(r, centroid);
+}
+
+namespace {
+
+// Zhang (2000) eq. (8)-(9) with zero skew. B = K^-T K^-1 = [b11 0 b13; 0 b22 b23; b13 b23 b33].
+// Row of the constraint h_i^T B h_j for the unknowns (b11, b22, b13, b23, b33).
+Eigen::Matrix<double, 1, 5> ConstraintRow(const Eigen::Vector3d& hi, const Eigen::Vector3d& hj) {
+  Eigen::Matrix<double, 1, 5> v;
+  v << hi(0) * hj(0), hi(1) * hj(1), hi(2) * hj(0) + hi(0) * hj(2), hi(2) * hj(1) + hi(1) * hj(2),
+      hi(2) * hj(2);
+  return v;
+}
+
+}  // namespace
+
+PlanarInitResult InitializeFromPlanarViews(const std::vector<View>& views, CameraModelId model,
+                                           int width, int height, bool equal_focal) {
+  PlanarInitResult result;
+  if (views.empty()) {
+    result.message = "planar initialisation: no views";
+    return result;
+  }
+  if (width <= 0 || height <= 0) {
+    result.message = "planar initialisation: image size must be positive, got " +
+                     std::to_string(width) + "x" + std::to_string(height);
+    return result;
+  }
+  const int num_views = static_cast<int>(views.size());
+  auto view_label = [&](int k) {
+    return "view " + std::to_string(k) + (views[k].name.empty() ? "" : " '" + views[k].name + "'");
+  };
+  // Image normalisation N (isotropic, centred): K' = N K keeps zero skew; improves conditioning of
+  // the closed form (pixel homographies have entries of very different sizes).
+  const double scale = 2.0 / (width + height);
+  const Eigen::Vector2d centre(0.5 * (width - 1), 0.5 * (height - 1));  // pixel-centre convention
+  Eigen::Matrix3d N;
+  N << scale, 0.0, -scale * centre.x(), 0.0, scale, -scale * centre.y(), 0.0, 0.0, 1.0;
+
+  std::vector<Eigen::Matrix3d> homographies(num_views);  // normalised image from plane
+  std::vector<Rigid3> object_from_plane(num_views);
+  for (int k = 0; k < num_views; ++k) {
+    const auto& pts = views[k].points;
+    const PointSetShape shape = AnalysePointSet(pts);
+    if (!shape.all_finite) {
+      result.status = Status::kInvalidInput;
+      result.message = "planar initialisation: " + view_label(k) + ": a coordinate is NaN or infinite";
+      return result;
+    }
+    if (pts.size() < 4) {
+      result.status = Status::kInvalidInput;
+      result.message = "planar initialisation: " + view_label(k) + " needs at least 4 points, got " +
+                       std::to_string(pts.size());
+      return result;
+    }
+    if (!shape.coplanar) {
+      result.status = Status::kDegenerate;
+      result.message = "planar initialisation: " + view_label(k) +
+                       " is not planar (use the 3-D linear method for non-coplanar points)";
+      return result;
+    }
+    if (shape.collinear) {
+      result.status = Status::kDegenerate;
+      result.message = "planar initialisation: " + view_label(k) + ": the points are collinear";
+      return result;
+    }
+    object_from_plane[k] = PlaneFrame(pts);
+    const Rigid3 plane_from_object = object_from_plane[k].Inverse();
+    std::vector<Eigen::Vector2d> plane(pts.size()), pixels(pts.size());
+    for (size_t i = 0; i < pts.size(); ++i) {
+      plane[i] = (plane_from_object * pts[i].object).head<2>();
+      pixels[i] = pts[i].image;
+    }
+    const HomographyResult h = EstimateHomography(plane, pixels);
+    if (!h.IsUsable()) {
+      result.status = h.status;
+      result.message = "planar initialisation: " + view_label(k) + ": " + h.message;
+      return result;
+    }
+    homographies[k] = N * h.image_from_plane;
+    homographies[k] /= homographies[k].norm();
+  }
+
+  // Closed form for K' = N K (zero skew).
+  double fx, fy, cx, cy;  // of K'
+  const char* kTooSimilar =
+      "planar initialisation: the views do not determine the intrinsics (views too similar or "
+      "fronto-parallel: tilt the board differently between views)";
+  result.status = Status::kDegenerate;
+  if (num_views == 1) {
+    // Principal point at the image centre (0 in normalised coordinates), fx = fy = f:
+    // B ~ diag(1, 1, f^2)^-1 scaled: omega (h1x h2x + h1y h2y) + h1z h2z = 0 and
+    // omega (|h1xy|^2 - |h2xy|^2) + h1z^2 - h2z^2 = 0 with omega = 1/f^2, least squares.
+    const Eigen::Vector3d h1 = homographies[0].col(0), h2 = homographies[0].col(1);
+    const double a1 = h1(0) * h2(0) + h1(1) * h2(1), b1 = h1(2) * h2(2);
+    const double a2 = h1.head<2>().squaredNorm() - h2.head<2>().squaredNorm();
+    const double b2 = h1(2) * h1(2) - h2(2) * h2(2);
+    const double den = a1 * a1 + a2 * a2;
+    const double omega = -(a1 * b1 + a2 * b2) / den;
+    if (!(den > 0.0) || !(omega > 0.0) || !std::isfinite(omega)) {
+      result.message = kTooSimilar;
+      return result;
+    }
+    fx = fy = 1.0 / std::sqrt(omega);
+    cx = cy = 0.0;
+  } else {
+    const int cols = equal_focal ? 4 : 5;
+    Eigen::MatrixXd V(2 * num_views, cols);
+    for (int k = 0; k < num_views; ++k) {
+      const Eigen::Vector3d h1 = homographies[k].col(0), h2 = homographies[k].col(1);
+      const Eigen::Matrix<double, 1, 5> r12 = ConstraintRow(h1, h2);
+      const Eigen::Matrix<double, 1, 5> rd = ConstraintRow(h1, h1) - ConstraintRow(h2, h2);
+      for (int j = 0; j < 2; ++j) {
+        const Eigen::Matrix<double, 1, 5>& r = j == 0 ? r12 : rd;
+        if (equal_focal) {
+          V.row(2 * k + j) << r(0) + r(1), r(2), r(3), r(4);  // b11 = b22
+        } else {
+          V.row(2 * k + j) = r;
+        }
+      }
+    }
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(V, Eigen::ComputeFullV);
+    const Eigen::VectorXd sv = svd.singularValues();
+    // The null space must be one-dimensional: singular value cols-2 separated from zero.
+    if (V.rows() < cols - 1 || !(sv(cols - 2) > 1e-10 * sv(0))) {
+      result.message = kTooSimilar;
+      return result;
+    }
+    Eigen::VectorXd b = svd.matrixV().col(cols - 1);
+    double b11, b22, b13, b23, b33;
+    if (equal_focal) {
+      b11 = b22 = b(0);
+      b13 = b(1);
+      b23 = b(2);
+      b33 = b(3);
+    } else {
+      b11 = b(0);
+      b22 = b(1);
+      b13 = b(2);
+      b23 = b(3);
+      b33 = b(4);
+    }
+    if (b11 < 0.0) {
+      b11 = -b11, b22 = -b22, b13 = -b13, b23 = -b23, b33 = -b33;
+    }
+    // B = s K'^-T K'^-1: b11 = s/fx^2, b22 = s/fy^2, b13 = -s cx/fx^2, b23 = -s cy/fy^2,
+    // b33 = s (cx^2/fx^2 + cy^2/fy^2 + 1).
+    if (!(b11 > 0.0) || !(b22 > 0.0)) {
+      result.message = kTooSimilar;
+      return result;
+    }
+    cx = -b13 / b11;
+    cy = -b23 / b22;
+    const double s = b33 - b13 * b13 / b11 - b23 * b23 / b22;
+    if (!(s > 0.0)) {
+      result.message = std::string(kTooSimilar) + " (B is not positive definite)";
+      return result;
+    }
+    fx = std::sqrt(s / b11);
+    fy = std::sqrt(s / b22);
+  }
+  // K = N^-1 K'.
+  const double fx_px = fx / scale, fy_px = fy / scale;
+  const double cx_px = cx / scale + centre.x(), cy_px = cy / scale + centre.y();
+  if (!std::isfinite(fx_px) || !std::isfinite(fy_px) || !std::isfinite(cx_px) ||
+      !std::isfinite(cy_px)) {
+    result.message = kTooSimilar;
+    return result;
+  }
+  std::vector<double> params(NumCameraParams(model), 0.0);
+  params[0] = fx_px;
+  params[1] = fy_px;
+  params[2] = cx_px;
+  params[3] = cy_px;
+  result.camera = Camera(model, width, height, std::move(params));
+  const Eigen::Matrix3d Kn = N * result.camera.K();
+  result.cam_from_object.resize(num_views);
+  for (int k = 0; k < num_views; ++k) {
+    const Rigid3 cam_from_plane = internal::CamFromPlaneFromHomography(Kn, homographies[k]);
+    result.cam_from_object[k] = cam_from_plane * object_from_plane[k].Inverse();
+    int behind = 0;
+    for (const auto& p : views[k].points) behind += !((result.cam_from_object[k] * p.object).z() > 0.0);
+    if (behind > 0) {
+      result.cam_from_object.clear();
+      result.message = "planar initialisation: " + view_label(k) + ": " + std::to_string(behind) +
+                       " of " + std::to_string(views[k].points.size()) +
+                       " points lie behind the camera in the recovered pose";
+      return result;
+    }
+  }
+  result.status = Status::kOk;
+  return result;
+}
+
+}  // namespace eyeinhand
