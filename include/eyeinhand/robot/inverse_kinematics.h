@@ -1,0 +1,89 @@
+// Closed-form inverse kinematics for 6R arms with a concurrent (spherical) wrist.
+//
+// Requirements (checked by IkGeometry::Build): axes 2 and 3 parallel, axes 4, 5, 6 meeting in one
+// point (the wrist centre) at the zero configuration. Any first axis is allowed (shoulder offsets
+// too). The method is the product-of-exponentials form of the chain with Paden-Kahan subproblems:
+//   1. wrist centre p = base_from_wrist * last_from_wrist^-1 * ... (fixed by joints 4-6);
+//   2. theta_1 from "p rotated back about axis 1 lies in the plane of motion of joints 2-3":
+//      A cos(theta_1) + B sin(theta_1) = C   (0, 1 or 2 solutions; shoulder flag);
+//   3. theta_3 from the distance between the wrist centre and axis 2 (law of cosines in the plane
+//      of joints 2-3: 0, 1 or 2 solutions; elbow flag), theta_2 by a planar rotation;
+//   4. theta_4, theta_5 from the direction of axis 6 (subproblem 2: 2 solutions; wrist flag),
+//      theta_6 by subproblem 1.
+// Up to 8 solutions, fixed-size storage, no heap. Singular cases (the report's procedures use them):
+//   shoulder: the wrist centre is on axis 1 (theta_1 free: set to the hint);
+//   elbow:    the arm fully extended or folded (the two elbow solutions coincide: one is returned);
+//   wrist:    axes 4 and 6 aligned (only theta_4 + theta_6 is determined: theta_4 = hint).
+// A pose outside the workspace gives Status::kUnreachable.
+#pragma once
+
+#include <array>
+#include <string>
+
+#include "eyeinhand/robot/robot_model.h"
+#include "eyeinhand/util/status.h"
+
+namespace eyeinhand {
+
+struct IkConfiguration {
+  // shoulder: "front" when the wrist centre lies on the positive side of the arm's forward
+  // direction (axis 1 x axis 2 at theta_1), else "back".
+  bool shoulder_front = true;
+  // elbow: "up" when the elbow (axis 3) lies above the line from axis 2 to the wrist centre,
+  // "above" measured along axis 1.
+  bool elbow_up = true;
+  // wrist: "flip" when sin(theta_5) < 0.
+  bool wrist_flip = false;
+  std::string Label() const;  // e.g. "front/up/noflip"
+};
+
+struct IkSolution {
+  JointVector q = JointVector::Zero();  // joint readings (theta + zero), each within zero +- pi
+  IkConfiguration configuration;
+  bool shoulder_singular = false;
+  bool elbow_singular = false;
+  bool wrist_singular = false;
+};
+
+struct IkOptions {
+  // Distances (in length units) and sines below which a case is treated as singular.
+  double singular_tolerance = 1e-9;
+  // Values used for the free joint at a singularity (readings, radians).
+  double hint_q1 = 0.0;
+  double hint_q4 = 0.0;
+  bool IsValid(std::string* why = nullptr) const;
+};
+
+struct IkResult {
+  Status status = Status::kUnreachable;
+  std::string message;
+  int num_solutions = 0;
+  std::array<IkSolution, 8> solutions;
+};
+
+// Geometry of the chain at the zero configuration, precomputed once per model and zeros.
+class InverseKinematics {
+ public:
+  // Fails (ok() false, reason in why()) when the model does not have parallel axes 2-3 and a
+  // concurrent wrist within `tolerance` (length units / radians).
+  explicit InverseKinematics(const RobotModel& model, double tolerance = 1e-9);
+  bool ok() const { return ok_; }
+  const std::string& why() const { return why_; }
+  const RobotModel& model() const { return model_; }
+
+  // All solutions for a wanted base_from_wrist. Requires ok() (checked).
+  IkResult Solve(const Rigid3& base_from_wrist, const IkOptions& options = {}) const;
+
+ private:
+  RobotModel model_;
+  bool ok_ = false;
+  std::string why_;
+  // Axes (unit) and points in the base frame at theta = 0.
+  std::array<Eigen::Vector3d, kNumJoints> w_;
+  std::array<Eigen::Vector3d, kNumJoints> p_;
+  Eigen::Vector3d wrist_centre_;  // base frame, theta = 0
+  Rigid3 base_from_wrist_zero_;   // M at theta = 0
+  Rigid3 wrist_from_last_;        // last_from_wrist^-1
+};
+
+}  // namespace eyeinhand

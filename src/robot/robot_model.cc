@@ -1,0 +1,220 @@
+#include "eyeinhand/robot/robot_model.h"
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <cmath>
+
+#include "eyeinhand/geometry/rotation.h"
+#include "eyeinhand/util/error.h"
+
+namespace eyeinhand {
+
+Eigen::Matrix3d AxisRotation(const Eigen::Vector3d& u, double angle) {
+  // RR-0994 eq. (1.5).
+  const double c = std::cos(angle), s = std::sin(angle);
+  Eigen::Matrix3d r = (1.0 - c) * (u * u.transpose());
+  r.diagonal().array() += c;
+  r(0, 1) -= s * u.z();
+  r(1, 0) += s * u.z();
+  r(0, 2) += s * u.y();
+  r(2, 0) -= s * u.y();
+  r(1, 2) -= s * u.x();
+  r(2, 1) += s * u.x();
+  return r;
+}
+
+double WrapAngle(double a) {
+  a = std::remainder(a, 2.0 * kPi);
+  if (a <= -kPi) a += 2.0 * kPi;
+  return a;
+}
+
+RobotModel::RobotModel(std::string name, std::vector<RevoluteJoint> joints, Rigid3 last_from_wrist)
+    : name_(std::move(name)), joints_(std::move(joints)), last_from_wrist_(last_from_wrist) {
+  EYEINHAND_CHECK(static_cast<int>(joints_.size()) == kNumJoints,
+                  "a robot has " << kNumJoints << " joints, got " << joints_.size());
+  for (auto& j : joints_) {
+    EYEINHAND_CHECK(j.axis.allFinite() && j.axis.norm() > 1e-12, "joint '" << j.name << "': zero axis");
+    j.axis.normalize();
+    const Eigen::Matrix3d& r = j.prev_from_joint_rest.rotation;
+    EYEINHAND_CHECK(r.allFinite() && (r.transpose() * r - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
+                        r.determinant() > 0.0,
+                    "joint '" << j.name << "': fixed rotation is not a rotation");
+  }
+  Prepare();
+}
+
+void RobotModel::Prepare() {
+  for (int i = 0; i < kNumJoints; ++i) {
+    axis_index_[i] = -1;
+    axis_sign_[i] = 1.0;
+    for (int k = 0; k < 3; ++k) {
+      const double a = joints_[i].axis[k];
+      if (std::abs(std::abs(a) - 1.0) < 1e-15) {
+        axis_index_[i] = k;
+        axis_sign_[i] = a > 0 ? 1.0 : -1.0;
+      }
+    }
+  }
+  last_is_identity_ = last_from_wrist_.rotation.isIdentity(0.0) && last_from_wrist_.translation.isZero(0.0);
+}
+
+JointVector RobotModel::Zeros() const {
+  JointVector z;
+  for (int i = 0; i < kNumJoints; ++i) z[i] = joints_[i].zero;
+  return z;
+}
+
+void RobotModel::SetZeros(const JointVector& q0) {
+  for (int i = 0; i < kNumJoints; ++i) joints_[i].zero = q0[i];
+}
+
+void RobotModel::SetPrevFromJointRest(int i, const Rigid3& t) {
+  EYEINHAND_CHECK(i >= 0 && i < kNumJoints, "joint index " << i);
+  joints_[i].prev_from_joint_rest = t;
+}
+
+namespace {
+
+// fixed * Rot(axis, theta) without forming the general rotation when the axis is a coordinate axis.
+inline void ComposeJoint(const Rigid3& fixed, int axis_index, double sign, const Eigen::Vector3d& axis,
+                         double theta, Rigid3* out) {
+  out->translation = fixed.translation;
+  if (axis_index < 0) {
+    out->rotation = fixed.rotation * AxisRotation(axis, theta);
+    return;
+  }
+  const double c = std::cos(theta), s = sign * std::sin(theta);
+  const int a = (axis_index + 1) % 3, b = (axis_index + 2) % 3;
+  // Rotation about e_k: columns a, b rotate in their plane, column k stays.
+  out->rotation.col(axis_index) = fixed.rotation.col(axis_index);
+  const Eigen::Vector3d ca = fixed.rotation.col(a), cb = fixed.rotation.col(b);
+  out->rotation.col(a) = c * ca + s * cb;
+  out->rotation.col(b) = c * cb - s * ca;
+}
+
+}  // namespace
+
+Rigid3 RobotModel::PrevFromJoint(int i, double q_i) const {
+  Rigid3 out;
+  ComposeJoint(joints_[i].prev_from_joint_rest, axis_index_[i], axis_sign_[i], joints_[i].axis,
+               q_i - joints_[i].zero, &out);
+  return out;
+}
+
+Rigid3 RobotModel::BaseFromWrist(const JointVector& q) const {
+  Rigid3 acc;
+  ComposeJoint(joints_[0].prev_from_joint_rest, axis_index_[0], axis_sign_[0], joints_[0].axis,
+               q[0] - joints_[0].zero, &acc);
+  for (int i = 1; i < kNumJoints; ++i) {
+    // acc * fixed_i * Rot_i  ==  ComposeJoint(acc * fixed_i)
+    const Rigid3 f = acc * joints_[i].prev_from_joint_rest;
+    ComposeJoint(f, axis_index_[i], axis_sign_[i], joints_[i].axis, q[i] - joints_[i].zero, &acc);
+  }
+  if (last_is_identity_) return acc;
+  return acc * last_from_wrist_;
+}
+
+void RobotModel::Frames(const JointVector& q, JointFrames* frames) const {
+  (*frames)[0] = Rigid3();
+  for (int i = 0; i < kNumJoints; ++i) {
+    const Rigid3 f = (*frames)[i] * joints_[i].prev_from_joint_rest;
+    ComposeJoint(f, axis_index_[i], axis_sign_[i], joints_[i].axis, q[i] - joints_[i].zero,
+                 &(*frames)[i + 1]);
+  }
+}
+
+Jacobian6 RobotModel::GeometricJacobian(const JointVector& q) const {
+  JointFrames frames;
+  Frames(q, &frames);
+  const Eigen::Vector3d o = (frames[kNumJoints] * last_from_wrist_).translation;
+  Jacobian6 J;
+  for (int i = 0; i < kNumJoints; ++i) {
+    const Eigen::Vector3d w = frames[i + 1].rotation * joints_[i].axis;
+    const Eigen::Vector3d p = frames[i + 1].translation;
+    J.col(i) << w.cross(o - p), w;
+  }
+  return J;
+}
+
+namespace {
+
+Rigid3 Rot(int axis, double angle) {
+  Rigid3 r;
+  r.rotation = AxisRotation(Eigen::Vector3d::Unit(axis), angle);
+  return r;
+}
+Rigid3 Trans(double x, double y, double z) { return Rigid3(Eigen::Matrix3d::Identity(), {x, y, z}); }
+
+Rigid3 FromRows(std::initializer_list<double> rows) {
+  Eigen::Matrix<double, 3, 4> m;
+  auto it = rows.begin();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) m(r, c) = *it++;
+  return Rigid3::FromMatrix(m);
+}
+
+}  // namespace
+
+RobotModel RobotModel::AidV5(double l1, double l2, double l3) {
+  // RR-0994 eq. (2.1): each printed matrix is [R_fixed | t] * Rot(axis, q_i - q0_i), with R_fixed and
+  // t read at q_i = q0_i. M_1^2 turns about -z (its x column is (-sin, 0, cos)); the others about +z.
+  std::vector<RevoluteJoint> j(kNumJoints);
+  j[0] = {"q1", Rigid3(), Eigen::Vector3d::UnitZ(), 0.0};
+  j[1] = {"q2", FromRows({0, 1, 0, 0, 0, 0, 1, 0, 1, 0, 0, l1}), -Eigen::Vector3d::UnitZ(), 0.0};
+  j[2] = {"q3", Trans(l2, 0, 0), Eigen::Vector3d::UnitZ(), 0.0};
+  j[3] = {"q4", FromRows({0, 0, 1, l3, 1, 0, 0, 0, 0, 1, 0, 0}), Eigen::Vector3d::UnitZ(), 0.0};
+  j[4] = {"q5", FromRows({0, 1, 0, 0, 0, 0, 1, 0, 1, 0, 0, 0}), Eigen::Vector3d::UnitZ(), 0.0};
+  j[5] = {"q6", FromRows({0, 0, 1, 0, 1, 0, 0, 0, 0, 1, 0, 0}), Eigen::Vector3d::UnitZ(), 0.0};
+  return RobotModel("aid-v5", std::move(j));
+}
+
+RobotModel RobotModel::FromStandardDh(std::string name, const std::array<DhRow, kNumJoints>& rows) {
+  // Chain: prod_i Rz(q_i + off_i) A_i with A_i = Tz(d_i) Tx(a_i) Rx(alpha_i). Joint i's fixed part
+  // is A_{i-1} Rz(off_i) (A_0 = I), the final A_6 is last_from_wrist.
+  std::vector<RevoluteJoint> j(kNumJoints);
+  Rigid3 prev_a;
+  for (int i = 0; i < kNumJoints; ++i) {
+    j[i].name = "q" + std::to_string(i + 1);
+    j[i].prev_from_joint_rest = prev_a * Rot(2, rows[i].theta_offset);
+    j[i].axis = Eigen::Vector3d::UnitZ();
+    prev_a = Trans(0, 0, rows[i].d) * Trans(rows[i].a, 0, 0) * Rot(0, rows[i].alpha);
+  }
+  return RobotModel(std::move(name), std::move(j), prev_a);
+}
+
+RobotModel RobotModel::FromModifiedDh(std::string name, const std::array<DhRow, kNumJoints>& rows) {
+  // T_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(q_i + off_i) Tz(d_i) = [Rx Tx Tz(d_i) Rz(off_i)] Rz(q_i).
+  std::vector<RevoluteJoint> j(kNumJoints);
+  for (int i = 0; i < kNumJoints; ++i) {
+    j[i].name = "q" + std::to_string(i + 1);
+    j[i].prev_from_joint_rest = Rot(0, rows[i].alpha) * Trans(rows[i].a, 0, 0) *
+                                Trans(0, 0, rows[i].d) * Rot(2, rows[i].theta_offset);
+    j[i].axis = Eigen::Vector3d::UnitZ();
+  }
+  return RobotModel(std::move(name), std::move(j));
+}
+
+RobotModel RobotModel::KukaKr6R900() {
+  // KUKA KR 6 R900 sixx (KR AGILUS), dimensions of the KUKA datasheet (mm): base to axis 2 400 up and
+  // 25 forward, upper arm 455, forearm offset 35, forearm 420, flange 80 (docs/robot.md). The offsets
+  // make q = 0 the usual "arm forward, forearm horizontal" pose of the DH literature.
+  const double h = kPi / 2;
+  std::array<DhRow, kNumJoints> rows = {{{25.0, -h, 400.0, 0.0},
+                                         {455.0, 0.0, 0.0, -h},
+                                         {35.0, -h, 0.0, 0.0},
+                                         {0.0, h, 420.0, 0.0},
+                                         {0.0, -h, 0.0, 0.0},
+                                         {0.0, 0.0, 80.0, 0.0}}};
+  return FromStandardDh("kuka-kr6-r900", rows);
+}
+
+std::optional<RobotModel> RobotModel::Preset(std::string_view name) {
+  if (name == "aid-v5") return AidV5();
+  if (name == "kuka-kr6-r900") return KukaKr6R900();
+  return std::nullopt;
+}
+
+std::vector<std::string> RobotModel::PresetNames() { return {"aid-v5", "kuka-kr6-r900"}; }
+
+}  // namespace eyeinhand

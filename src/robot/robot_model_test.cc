@@ -1,0 +1,229 @@
+#include "eyeinhand/robot/robot_model.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <random>
+
+#include "eyeinhand/geometry/rotation.h"
+#include "eyeinhand/robot/inverse_kinematics.h"
+#include "eyeinhand/util/error.h"
+
+namespace eyeinhand {
+namespace {
+
+// The six matrices of RR-0994 eq. (2.1), transcribed literally (rows of the printed 3x4 matrices).
+Eigen::Matrix4d Printed(int i, double th, double l1, double l2, double l3) {
+  const double c = std::cos(th), s = std::sin(th);
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  switch (i) {
+    case 0: m.topRows(3) << c, -s, 0, 0, s, c, 0, 0, 0, 0, 1, 0; break;
+    case 1: m.topRows(3) << -s, c, 0, 0, 0, 0, 1, 0, c, s, 0, l1; break;
+    case 2: m.topRows(3) << c, -s, 0, l2, s, c, 0, 0, 0, 0, 1, 0; break;
+    case 3: m.topRows(3) << 0, 0, 1, l3, c, -s, 0, 0, s, c, 0, 0; break;
+    case 4: m.topRows(3) << s, c, 0, 0, 0, 0, 1, 0, c, -s, 0, 0; break;
+    case 5: m.topRows(3) << 0, 0, 1, 0, c, -s, 0, 0, s, c, 0, 0; break;
+  }
+  return m;
+}
+
+JointVector RandomJoints(std::mt19937& rng, double range = kPi) {
+  std::uniform_real_distribution<double> u(-range, range);
+  JointVector q;
+  for (int i = 0; i < kNumJoints; ++i) q[i] = u(rng);
+  return q;
+}
+
+TEST(RobotModel, AidV5MatchesPrintedMatricesOfEq21) {
+  const double l1 = 500, l2 = 450, l3 = 400;
+  RobotModel robot = RobotModel::AidV5(l1, l2, l3);
+  JointVector q0;
+  q0 << 0.1, -0.2, 0.3, -0.4, 0.5, -0.6;
+  robot.SetZeros(q0);
+  std::mt19937 rng(1);
+  for (int trial = 0; trial < 50; ++trial) {
+    const JointVector q = RandomJoints(rng);
+    Eigen::Matrix4d product = Eigen::Matrix4d::Identity();
+    for (int i = 0; i < kNumJoints; ++i) {
+      const Eigen::Matrix4d printed = Printed(i, q[i] - q0[i], l1, l2, l3);
+      EXPECT_LT((robot.PrevFromJoint(i, q[i]).ToMatrix() - printed).norm(), 1e-14) << "joint " << i;
+      product *= printed;
+    }
+    EXPECT_LT((robot.BaseFromWrist(q).ToMatrix() - product).norm(), 1e-11);
+  }
+}
+
+TEST(RobotModel, AidV5StandsStraightUpAtZero) {
+  // RR-0994 (2.1) at q = q0: M_0^6 = [I | (0, 0, L1 + L2 + L3)].
+  RobotModel robot = RobotModel::AidV5(500, 450, 400);
+  JointVector q0;
+  q0 << 0.3, 0.2, -0.1, 0.05, 0.4, -0.7;
+  robot.SetZeros(q0);
+  const Rigid3 m = robot.BaseFromWrist(q0);
+  EXPECT_LT((m.rotation - Eigen::Matrix3d::Identity()).norm(), 1e-15);
+  EXPECT_LT((m.translation - Eigen::Vector3d(0, 0, 1350)).norm(), 1e-12);
+}
+
+TEST(RobotModel, FramesAndJacobianAgreeWithFiniteDifferences) {
+  for (const std::string& name : RobotModel::PresetNames()) {
+    const RobotModel robot = *RobotModel::Preset(name);
+    std::mt19937 rng(2);
+    for (int trial = 0; trial < 20; ++trial) {
+      const JointVector q = RandomJoints(rng);
+      JointFrames frames;
+      robot.Frames(q, &frames);
+      EXPECT_LT((( frames[6] * robot.last_from_wrist()).ToMatrix() - robot.BaseFromWrist(q).ToMatrix()).norm(),
+                1e-10);
+      const Jacobian6 J = robot.GeometricJacobian(q);
+      const Rigid3 m = robot.BaseFromWrist(q);
+      const double h = 1e-6;
+      for (int i = 0; i < kNumJoints; ++i) {
+        JointVector qp = q, qm = q;
+        qp[i] += h;
+        qm[i] -= h;
+        const Rigid3 mp = robot.BaseFromWrist(qp), mm = robot.BaseFromWrist(qm);
+        const Eigen::Vector3d v = (mp.translation - mm.translation) / (2 * h);
+        const Eigen::Vector3d w = VectorFromRotation(mp.rotation * mm.rotation.transpose()) / (2 * h);
+        // Central differences: error O(h^2 |x|) ~ 1e-12 * 1000 mm, plus rounding 1e-16 * 1000 / h.
+        EXPECT_LT((J.col(i).head<3>() - v).norm(), 1e-5) << name << " joint " << i;
+        EXPECT_LT((J.col(i).tail<3>() - w).norm(), 1e-8) << name << " joint " << i;
+      }
+    }
+  }
+}
+
+TEST(RobotModel, StandardAndModifiedDhDescribeTheSameArm) {
+  // PUMA-like arm in both conventions (Craig's modified table of the same geometry).
+  const double h = kPi / 2;
+  std::array<DhRow, kNumJoints> standard = {{{0, h, 0, 0}, {431.8, 0, 0, 0}, {20.3, -h, 150.05, 0},
+                                             {0, h, 431.8, 0}, {0, -h, 0, 0}, {0, 0, 0, 0}}};
+  std::array<DhRow, kNumJoints> modified = {{{0, 0, 0, 0}, {0, h, 0, 0}, {431.8, 0, 150.05, 0},
+                                             {20.3, -h, 431.8, 0}, {0, h, 0, 0}, {0, -h, 0, 0}}};
+  const RobotModel a = RobotModel::FromStandardDh("s", standard);
+  const RobotModel b = RobotModel::FromModifiedDh("m", modified);
+  std::mt19937 rng(3);
+  for (int trial = 0; trial < 20; ++trial) {
+    const JointVector q = RandomJoints(rng);
+    // Both give the same wrist centre (frames differ only in the last joint's orientation convention).
+    JointFrames fa, fb;
+    a.Frames(q, &fa);
+    b.Frames(q, &fb);
+    EXPECT_LT(((fa[6] * a.last_from_wrist()).translation - fb[6].translation).norm(), 1e-9);
+  }
+}
+
+TEST(RobotModel, RejectsWrongJointCountAndZeroAxis) {
+  std::vector<RevoluteJoint> five(5);
+  EXPECT_THROW(RobotModel("x", five), InvalidArgument);
+  std::vector<RevoluteJoint> six(6);
+  six[2].axis = Eigen::Vector3d::Zero();
+  EXPECT_THROW(RobotModel("x", six), InvalidArgument);
+  EXPECT_FALSE(RobotModel::Preset("puma").has_value());
+}
+
+// fk(ik(M)) = M for all returned solutions; the solution that produced M is among them.
+void CheckRoundTrip(const RobotModel& robot, const JointVector& q, double tol_mm, double tol_rad,
+                    int* total_solutions = nullptr, bool expect_original = true) {
+  const InverseKinematics ik(robot);
+  ASSERT_TRUE(ik.ok()) << ik.why();
+  const Rigid3 m = robot.BaseFromWrist(q);
+  IkOptions opt;
+  opt.hint_q1 = q[0];
+  opt.hint_q4 = q[3];
+  const IkResult r = ik.Solve(m, opt);
+  ASSERT_EQ(r.status, Status::kOk) << r.message;
+  ASSERT_GE(r.num_solutions, 1);
+  double best = 1e9;
+  for (int k = 0; k < r.num_solutions; ++k) {
+    const Rigid3 mk = robot.BaseFromWrist(r.solutions[k].q);
+    EXPECT_LT(TranslationDistance(mk, m), tol_mm) << robot.name() << " solution " << k;
+    EXPECT_LT(RotationDistance(mk, m), tol_rad) << robot.name() << " solution " << k;
+    JointVector d = r.solutions[k].q - q;
+    for (int i = 0; i < kNumJoints; ++i) d[i] = WrapAngle(d[i]);
+    best = std::min(best, d.norm());
+  }
+  if (total_solutions) *total_solutions += r.num_solutions;
+  // The original q is one of the solutions unless a singularity made a joint free.
+  const auto& s0 = r.solutions[0];
+  if (expect_original && !s0.shoulder_singular && !s0.wrist_singular && !s0.elbow_singular)
+    EXPECT_LT(best, 1e-6);
+}
+
+TEST(InverseKinematics, RoundTripOnRandomPoses) {
+  for (const std::string& name : RobotModel::PresetNames()) {
+    RobotModel robot = *RobotModel::Preset(name);
+    JointVector q0;
+    q0 << 0.01, -0.02, 0.03, -0.04, 0.05, -0.06;
+    robot.SetZeros(q0);
+    std::mt19937 rng(4);
+    int total = 0;
+    for (int trial = 0; trial < 500; ++trial) CheckRoundTrip(robot, RandomJoints(rng), 1e-8, 1e-10, &total);
+    // aid-v5: 8 solutions for every generic pose. KR 6: the "back" shoulder branch is out of reach
+    // for part of the poses (its 25 mm shoulder offset points the other way), so at least 4.
+    if (name == "aid-v5") EXPECT_EQ(total, 8 * 500);
+    EXPECT_GE(total, 4 * 500) << name;
+  }
+}
+
+TEST(InverseKinematics, RoundTripNearAndAtTheReportsSingularities) {
+  RobotModel robot = RobotModel::AidV5();
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> tiny(-1e-7, 1e-7);
+  for (int trial = 0; trial < 100; ++trial) {
+    JointVector q = RandomJoints(rng);
+    // Extended arm on the base axis (2.3), wrist aligned (2.2): exactly and nearly.
+    JointVector a = q;
+    a[1] = a[2] = a[4] = 0.0;
+    // At a singularity the joint angles are determined only to ~sqrt(machine eps) (acos near 1),
+    // the pose to second order: 1e-7 rad and 1e-6 mm.
+    CheckRoundTrip(robot, a, 1e-6, 1e-7, nullptr, false);
+    JointVector b = a;
+    b[1] += tiny(rng);
+    b[2] += tiny(rng);
+    b[4] += tiny(rng);
+    CheckRoundTrip(robot, b, 1e-6, 1e-7, nullptr, false);
+    JointVector c = q;
+    c[4] = 1e-4 * tiny(rng) * 1e7;  // wrist within 1e-4 rad of alignment
+    CheckRoundTrip(robot, c, 1e-8, 1e-9);
+  }
+}
+
+TEST(InverseKinematics, VerticalWristConfigurationIsShoulderSingular) {
+  // RR-0994 (2.4): wrist centre on the base axis at height h < L1 + L2 + L3, z6 = z0.
+  const RobotModel robot = RobotModel::AidV5();
+  const InverseKinematics ik(robot);
+  const Rigid3 target(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, 1100));
+  const IkResult r = ik.Solve(target);
+  ASSERT_EQ(r.status, Status::kOk);
+  ASSERT_GE(r.num_solutions, 2);
+  for (int k = 0; k < r.num_solutions; ++k) {
+    EXPECT_TRUE(r.solutions[k].shoulder_singular);
+    EXPECT_LT(TranslationDistance(robot.BaseFromWrist(r.solutions[k].q), target), 1e-9);
+    EXPECT_LT(RotationDistance(robot.BaseFromWrist(r.solutions[k].q), target), 1e-10);
+  }
+}
+
+TEST(InverseKinematics, UnreachablePosesAreReported) {
+  const RobotModel robot = RobotModel::AidV5();
+  const InverseKinematics ik(robot);
+  const IkResult far = ik.Solve(Rigid3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(2000, 0, 500)));
+  EXPECT_EQ(far.status, Status::kUnreachable);
+  EXPECT_FALSE(far.message.empty());
+  // Too close to the shoulder: |wrist - axis 2| < |L2 - L3|.
+  const IkResult close = ik.Solve(Rigid3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, 510)));
+  EXPECT_EQ(close.status, Status::kUnreachable);
+}
+
+TEST(InverseKinematics, RejectsArmsWithoutConcurrentWrist) {
+  RobotModel robot = RobotModel::AidV5();
+  Rigid3 t = robot.joint(4).prev_from_joint_rest;
+  t.translation.x() += 0.3;  // axis 5 misses axis 4 by 0.3 mm
+  robot.SetPrevFromJointRest(4, t);
+  const InverseKinematics ik(robot);
+  EXPECT_FALSE(ik.ok());
+  EXPECT_NE(ik.why().find("concurrent"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace eyeinhand
