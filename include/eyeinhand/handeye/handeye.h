@@ -1,0 +1,196 @@
+// Hand-eye calibration, RR-0994 ch. 4: the wrist-to-camera transform M_p^c (`wrist_from_cam`).
+//
+// Chain (1.8), the target does not move:
+//     base_from_object = base_from_wrist(i) * wrist_from_cam * cam_from_object(i)   for every pose i.
+// For two poses i, j (4.3)-(4.4) this gives A X = X B with X = wrist_from_cam and
+//     A = base_from_wrist(j)^-1 * base_from_wrist(i)     (wrist_j from wrist_i: R_r(ij)^p, T_r(ij)^p)
+//     B = cam_from_object(j) * cam_from_object(i)^-1     (cam_j from cam_i:     R_c(ij)^o, T_c(ij)^o)
+// whose rotation and translation parts are (4.7) and (4.8):
+//     R_A R_X = R_X R_B,        (R_A - I) T_X = R_X T_B - T_A.
+// Note on (4.6): the translation of A is T_A = R_r(j)^p^T (T_r(i)^p - T_r(j)^p); the report (and
+// SPEC-NOTES) prints R_r(j)^p^-1 (T_r(j)^p - T_r(i)^p) in the definition and a minus sign in (4.6),
+// one sign too many; the form above is the one that follows from (4.4) and is what is implemented.
+//
+// Solvers (HandEyeMethod):
+//  * kTsai: RR-0994 (4.9) after Tsai-Lenz [TSA 87b]: with P = 2 sin(t/2) U of A and B,
+//        As(P_A + P_B) y = P_B - P_A,   y = tan(t_X/2) U_X = P'_X / 2,
+//    by least squares over all pairs i < j, then T_X from (4.8) by least squares. (The report writes
+//    P' = 2 tan(t/2) U and (4.9) with P' itself; with P = 2 sin(t/2) U the equation holds for
+//    P'/2: checked to machine precision in handeye_test.cc.)
+//  * kTranslations: the remark of RR-0994 §4.2: with a constant wrist orientation, R_X dT_B = -R_A^T
+//    dT_A for every pair of pure translations; R_X by orthogonal Procrustes (least squares over all
+//    such pairs; the report's two perpendicular translations are the minimal case). T_X still needs
+//    rotating pairs, (4.8). Less precise, as the report says: no redundancy in rotation and the
+//    robot's translations are its least accurate motions.
+//  * kParkMartin: Park & Martin 1994, R_X from the log vectors of the pairs (closed form).
+//  * kDaniilidis: Daniilidis 1999, dual quaternions, rotation and translation together (SVD).
+//  * kShah: Shah 2013 (Kronecker product), the robot-world / hand-eye form A_i X = Z B_i with
+//    A_i = base_from_wrist(i), Z = base_from_object, B_i = cam_from_object(i)^-1; returns Z directly.
+//  * kRefine: a linear start (Shah), then joint nonlinear least squares over wrist_from_cam and
+//    base_from_object: on the target points when every pose has points and a camera is given
+//    (reprojection error, RR-0994 (3.15) extended to the chain; optionally the intrinsics too), else
+//    on the poses, each pose residual whitened by the covariance propagated from the robot and
+//    camera noise (HandEyeOptions). Covariance of wrist_from_cam from (J^T J)^-1.
+//
+// Robustness: relative rotations up to 180 degrees (quaternion and log-vector signs are aligned with
+// a sign-free Kronecker estimate when a pair is within 35 degrees of a half turn, and Tsai is solved in
+// a frame where X is near the identity when X itself is near a half turn); pairs rotating less than
+// `min_pair_rotation_deg` are dropped from the rotation-based solvers; outlier poses are detected by
+// leave-one-out prediction against a robust scale (MAD) and reported, optionally removed; degenerate
+// motion sets return Status::kDegenerate with what motion to add and the conditioning figure.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "eyeinhand/calib/observations.h"
+#include "eyeinhand/camera/camera.h"
+#include "eyeinhand/geometry/rigid3.h"
+#include "eyeinhand/util/status.h"
+
+namespace eyeinhand {
+
+using HandEyeMatrix6d = Eigen::Matrix<double, 6, 6>;
+
+// One station of the robot: the wrist pose (robot model) and what the camera saw.
+struct HandEyePose {
+  std::string name;
+  Rigid3 base_from_wrist;                 // M_r^p
+  std::optional<Rigid3> cam_from_object;  // M_c^o (camera calibration / EstimatePose)
+  std::vector<PointObservation> points;   // target points of the image (optional)
+};
+
+enum class HandEyeMethod { kTsai, kTranslations, kParkMartin, kDaniilidis, kShah, kRefine };
+
+// "tsai", "translations", "park", "daniilidis", "shah", "refine".
+std::string_view HandEyeMethodName(HandEyeMethod method);
+std::optional<HandEyeMethod> HandEyeMethodFromName(std::string_view name);
+
+struct HandEyeOptions {
+  HandEyeMethod method = HandEyeMethod::kRefine;
+  // Pairs whose robot or camera relative rotation is below this are dropped from the rotation-based
+  // solvers (their axis is noise); kTranslations uses exactly these pairs as pure translations.
+  double min_pair_rotation_deg = 2.0;
+  // Conditioning figure (smallest / largest singular value of the stacked rotation system, resp. of
+  // the translation system) below which the motion set is reported as degenerate.
+  double min_condition = 1e-2;
+
+  // Noise model of the measured poses, standard deviation per component (rotation left
+  // perturbation, translation additive): robot in the base frame, camera in the camera frame.
+  // Used by the pose-based refinement; when all four are 0 the camera noise is estimated from the
+  // residuals (robot assumed exact).
+  double robot_rotation_sd_deg = 0.0;
+  double robot_translation_sd = 0.0;
+  double camera_rotation_sd_deg = 0.0;
+  double camera_translation_sd = 0.0;
+
+  // Refinement on target points (needs points in every pose and a camera).
+  bool use_points = true;
+  bool refine_intrinsics = false;  // also the camera parameters (the distortion too)
+  int max_iterations = 50;
+  bool compute_covariance = true;
+
+  // Outliers: a pose whose leave-one-out rotation or translation residual exceeds
+  // outlier_threshold robust standard deviations (1.4826 MAD) is flagged; removed when
+  // reject_outliers (then the solve is repeated without them).
+  bool detect_outliers = true;
+  double outlier_threshold = 4.0;
+  bool reject_outliers = false;
+
+  bool IsValid(std::string* why = nullptr) const;
+};
+
+struct HandEyePoseResidual {
+  std::string name;
+  // Distance of base_from_wrist * wrist_from_cam * cam_from_object of this pose to base_from_object.
+  double rotation_deg = 0.0;
+  double translation = 0.0;
+  double rms_px = -1.0;  // reprojection RMS of its points (-1 without points and camera)
+  // Same distances when the pose is predicted from a calibration without it (leave-one-out); -1 when
+  // not computed.
+  double loo_rotation_deg = -1.0;
+  double loo_translation = -1.0;
+  bool outlier = false;
+  bool used = true;  // false when rejected as an outlier
+};
+
+struct HandEyeResult {
+  Status status = Status::kInvalidInput;
+  std::string message;
+  HandEyeMethod method = HandEyeMethod::kRefine;
+  bool refined_on_points = false;
+
+  Rigid3 wrist_from_cam;    // M_p^c
+  Rigid3 base_from_object;  // M_r^o
+
+  // Covariance of wrist_from_cam in (rotation left perturbation [rad], translation), its standard
+  // deviations in degrees and length units. has_covariance is false for the linear solvers.
+  bool has_covariance = false;
+  HandEyeMatrix6d covariance = HandEyeMatrix6d::Zero();
+  Eigen::Vector3d rotation_sd_deg = Eigen::Vector3d::Zero();
+  Eigen::Vector3d translation_sd = Eigen::Vector3d::Zero();
+  double variance_factor = 0.0;  // C2 / (m - n) of the refinement (about 1 when the noise model fits)
+
+  // Conditioning figures (s_min / s_max) of the rotation and translation systems.
+  double rotation_condition = 0.0;
+  double translation_condition = 0.0;
+  int num_poses = 0;
+  int num_pairs_used = 0;
+  int num_pairs_dropped = 0;
+
+  std::vector<HandEyePoseResidual> residuals;  // one per input pose, in input order
+  std::vector<std::string> outliers;           // names of flagged poses
+  double rms_rotation_deg = 0.0;               // over used poses
+  double rms_translation = 0.0;
+
+  // Refinement on points.
+  std::optional<Camera> camera;  // refined intrinsics when refine_intrinsics
+  double rms_px = -1.0;
+  int iterations = 0;
+
+  bool IsUsable() const { return status == Status::kOk; }
+};
+
+// Full calibration: the chosen solver, residuals, outliers. `camera` is needed for the refinement on
+// points and the reprojection residuals. Every pose must have cam_from_object (fill it from the
+// points with calib's EstimatePose first); a pose without it gives kInvalidInput.
+HandEyeResult CalibrateHandEye(std::span<const HandEyePose> poses, const HandEyeOptions& options = {},
+                               const Camera* camera = nullptr);
+
+// The individual solvers (no residuals, no outlier search). base_from_object is the mean of the
+// chain over the poses (kShah and kRefine: their own estimate).
+HandEyeResult SolveTsaiLenz(std::span<const HandEyePose> poses, const HandEyeOptions& options = {});
+HandEyeResult SolveFromTranslations(std::span<const HandEyePose> poses,
+                                    const HandEyeOptions& options = {});
+HandEyeResult SolveParkMartin(std::span<const HandEyePose> poses, const HandEyeOptions& options = {});
+HandEyeResult SolveDaniilidis(std::span<const HandEyePose> poses, const HandEyeOptions& options = {});
+HandEyeResult SolveShah(std::span<const HandEyePose> poses, const HandEyeOptions& options = {});
+// Nonlinear refinement from `initial` (wrist_from_cam and base_from_object used as the start).
+HandEyeResult RefineHandEye(std::span<const HandEyePose> poses, const HandEyeResult& initial,
+                            const HandEyeOptions& options = {}, const Camera* camera = nullptr);
+
+// --- rotation representations of RR-0994 §4.2 -----------------------------------------------------
+// P = 2 sin(t/2) U (t in [0, pi]).
+Eigen::Vector3d HalfSineVectorFromRotation(const Eigen::Matrix3d& rotation);
+Eigen::Matrix3d RotationFromHalfSineVector(const Eigen::Vector3d& p);  // |p| <= 2
+// P' = 2 tan(t/2) U (infinite at t = pi).
+Eigen::Vector3d HalfTangentVectorFromRotation(const Eigen::Matrix3d& rotation);
+Eigen::Matrix3d RotationFromHalfTangentVector(const Eigen::Vector3d& p_prime);
+
+// Relative motion of RR-0994 (4.4): A = base_from_wrist(j)^-1 base_from_wrist(i),
+// B = cam_from_object(j) cam_from_object(i)^-1.
+struct RelativeMotion {
+  int i = 0, j = 0;
+  Rigid3 wrist_j_from_wrist_i;  // A
+  Rigid3 cam_j_from_cam_i;      // B
+};
+std::vector<RelativeMotion> RelativeMotions(std::span<const HandEyePose> poses);
+
+// Chordal mean of rotations (projected onto SO(3)) and mean of translations.
+Rigid3 MeanRigid(std::span<const Rigid3> transforms);
+
+}  // namespace eyeinhand

@@ -1,0 +1,156 @@
+// RR-0994 ch. 5: validation of the chain (5.1) and cross-validation.
+#include "eyeinhand/handeye/validation.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "eyeinhand/geometry/rotation.h"
+
+namespace eyeinhand {
+
+namespace {
+
+// Pixel errors of a pose's points predicted through the chain; accumulates squared sums.
+bool PredictPoints(const HandEyePose& p, const Rigid3& cam_from_object, const Camera& camera, double* sum2,
+                   double* max_px, int* n) {
+  for (const PointObservation& o : p.points) {
+    Eigen::Vector2d px;
+    if (!camera.Project(cam_from_object * o.object, &px)) return false;
+    const double e = (px - o.image).norm();
+    *sum2 += e * e;
+    *max_px = std::max(*max_px, e);
+    ++*n;
+  }
+  return true;
+}
+
+}  // namespace
+
+ChainValidation ValidateChain(std::span<const HandEyePose> poses, const Rigid3& wrist_from_cam,
+                              const Camera* camera) {
+  ChainValidation v;
+  if (poses.empty()) {
+    v.message = "no poses to validate";
+    return v;
+  }
+  std::vector<Rigid3> chain;
+  for (size_t i = 0; i < poses.size(); ++i) {
+    if (!poses[i].cam_from_object) {
+      v.message = "pose '" + poses[i].name + "' has no cam_from_object";
+      return v;
+    }
+    // RR-0994 eq. (5.1): M_r^o = M_r^c(i) M_c^o(i), M_r^c = M_r^p M_p^c.
+    chain.push_back(poses[i].base_from_wrist * wrist_from_cam * *poses[i].cam_from_object);
+  }
+  v.mean_base_from_object = MeanRigid(chain);
+  double sr = 0.0, st = 0.0, sp = 0.0, maxp = 0.0;
+  int np = 0;
+  for (size_t i = 0; i < poses.size(); ++i) {
+    ChainPoseValidation pv;
+    pv.name = poses[i].name;
+    pv.base_from_object = chain[i];
+    pv.rotation_deg = DegFromRad(RotationDistance(chain[i], v.mean_base_from_object));
+    pv.translation = TranslationDistance(chain[i], v.mean_base_from_object);
+    if (camera && !poses[i].points.empty()) {
+      const Rigid3 predicted =
+          (poses[i].base_from_wrist * wrist_from_cam).Inverse() * v.mean_base_from_object;
+      double s = 0.0, mx = 0.0;
+      int n = 0;
+      if (PredictPoints(poses[i], predicted, *camera, &s, &mx, &n) && n > 0) {
+        pv.rms_px = std::sqrt(s / n);
+        sp += s;
+        np += n;
+        maxp = std::max(maxp, mx);
+      }
+    }
+    v.max_rotation_deg = std::max(v.max_rotation_deg, pv.rotation_deg);
+    v.max_translation = std::max(v.max_translation, pv.translation);
+    sr += pv.rotation_deg * pv.rotation_deg;
+    st += pv.translation * pv.translation;
+    v.poses.push_back(pv);
+  }
+  const double n = static_cast<double>(poses.size());
+  v.rms_rotation_deg = std::sqrt(sr / n);
+  v.rms_translation = std::sqrt(st / n);
+  if (np > 0) v.rms_px = std::sqrt(sp / np);
+  v.status = Status::kOk;
+  std::ostringstream msg;
+  msg.precision(4);
+  msg << poses.size() << " poses: base_from_object spread RMS " << v.rms_rotation_deg << " deg, "
+      << v.rms_translation << " (max " << v.max_rotation_deg << " deg, " << v.max_translation << ")";
+  v.message = msg.str();
+  return v;
+}
+
+CrossValidation CrossValidateHandEye(std::span<const HandEyePose> poses, const HandEyeOptions& options,
+                                     const Camera* camera) {
+  CrossValidation cv;
+  if (poses.size() < 6) {
+    cv.status = Status::kDegenerate;
+    cv.message = "cross-validation needs at least 6 poses (3 per half), got " + std::to_string(poses.size());
+    return cv;
+  }
+  HandEyeOptions opt = options;
+  opt.detect_outliers = false;
+  double sp = 0.0, sr = 0.0, st = 0.0;
+  int np = 0, nposes = 0;
+  for (int fold = 0; fold < 2; ++fold) {
+    CrossValidationFold f;
+    std::vector<HandEyePose> train, test;
+    for (size_t i = 0; i < poses.size(); ++i) {
+      if (static_cast<int>(i % 2) == fold) {
+        train.push_back(poses[i]);
+        f.train.push_back(poses[i].name);
+      } else {
+        test.push_back(poses[i]);
+        f.test.push_back(poses[i].name);
+      }
+    }
+    const HandEyeResult r = CalibrateHandEye(train, opt, camera);
+    f.status = r.status;
+    f.message = r.message;
+    if (!r.IsUsable()) {
+      cv.folds.push_back(f);
+      cv.status = r.status;
+      cv.message = "fold " + std::to_string(fold) + ": " + r.message;
+      return cv;
+    }
+    f.wrist_from_cam = r.wrist_from_cam;
+    const Camera* cam = r.camera ? &*r.camera : camera;
+    double fs = 0.0, fmax = 0.0, fr = 0.0, ft = 0.0;
+    int fn = 0;
+    for (const HandEyePose& p : test) {
+      const Rigid3 predicted = (p.base_from_wrist * r.wrist_from_cam).Inverse() * r.base_from_object;
+      if (p.cam_from_object) {
+        fr += std::pow(DegFromRad(RotationDistance(predicted, *p.cam_from_object)), 2);
+        ft += std::pow(TranslationDistance(predicted, *p.cam_from_object), 2);
+      }
+      if (cam && !p.points.empty()) PredictPoints(p, predicted, *cam, &fs, &fmax, &fn);
+    }
+    f.rms_rotation_deg = std::sqrt(fr / test.size());
+    f.rms_translation = std::sqrt(ft / test.size());
+    if (fn > 0) {
+      f.rms_px = std::sqrt(fs / fn);
+      f.max_px = fmax;
+    }
+    sp += fs;
+    np += fn;
+    sr += fr;
+    st += ft;
+    nposes += static_cast<int>(test.size());
+    cv.folds.push_back(f);
+  }
+  cv.rms_rotation_deg = std::sqrt(sr / nposes);
+  cv.rms_translation = std::sqrt(st / nposes);
+  if (np > 0) cv.rms_px = std::sqrt(sp / np);
+  cv.status = Status::kOk;
+  std::ostringstream msg;
+  msg.precision(4);
+  msg << "2-fold cross-validation (even / odd poses): predicted poses RMS " << cv.rms_rotation_deg
+      << " deg, " << cv.rms_translation;
+  if (np > 0) msg << ", predicted images RMS " << cv.rms_px << " px";
+  cv.message = msg.str();
+  return cv;
+}
+
+}  // namespace eyeinhand
