@@ -33,50 +33,97 @@ struct Component {
 
 double SumSquares(long long k) { return k * (k + 1.0) * (2.0 * k + 1.0) / 6.0; }
 
-// Background-subtracted centroid over the bounding box grown by `margin` (clipped so that it stays
-// at least 1 px inside the image); background plane from the window's perimeter.
-bool WeightedCentroid(const GrayImage& img, const DetectedBlob& b, int margin, bool dark,
-                      Eigen::Vector2d* centroid, std::string* why) {
-  const int wx0 = std::max(0, b.x_min - margin), wy0 = std::max(0, b.y_min - margin);
-  const int wx1 = std::min(img.width - 1, b.x_max + margin), wy1 = std::min(img.height - 1, b.y_max + margin);
-  if (b.x_min - wx0 < 2 || b.y_min - wy0 < 2 || wx1 - b.x_max < 2 || wy1 - b.y_max < 2) {
+// Ellipse of a blob's mask: centre, principal axes (columns), semi-axes 2 sqrt(eigenvalue).
+struct BlobEllipse {
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d axes = Eigen::Matrix2d::Identity();
+  Eigen::Vector2d semi = Eigen::Vector2d::Zero();
+  int x_min = 0, y_min = 0, x_max = 0, y_max = 0;
+  // Inside the ellipse grown by `grow` px along both axes.
+  bool Inside(double x, double y, double grow) const {
+    const Eigen::Vector2d u = axes.transpose() * (Eigen::Vector2d(x, y) - centre);
+    const double p = u.x() / (semi.x() + grow), q = u.y() / (semi.y() + grow);
+    return p * p + q * q <= 1.0;
+  }
+};
+
+// Background-subtracted centroid over the blob's ellipse grown by `margin` px; background plane
+// fitted (least squares, one pass of 3-MAD outlier rejection) to the ring between margin and
+// margin + 2 px. Pixels within 1.5 px of another blob's ellipse are left out of both.
+bool WeightedCentroid(const GrayImage& img, const std::vector<BlobEllipse>& ellipses, int self,
+                      double margin, bool dark, Eigen::Vector2d* centroid, std::string* why) {
+  const BlobEllipse& e = ellipses[self];
+  const double outer = margin + 2.0;
+  const double ext = std::max(e.semi.x(), e.semi.y()) + outer;
+  const int wx0 = static_cast<int>(std::floor(e.centre.x() - ext)), wx1 = static_cast<int>(std::ceil(e.centre.x() + ext));
+  const int wy0 = static_cast<int>(std::floor(e.centre.y() - ext)), wy1 = static_cast<int>(std::ceil(e.centre.y() + ext));
+  if (wx0 < 0 || wy0 < 0 || wx1 >= img.width || wy1 >= img.height) {
     *why = "cut by or too close to the image border";
     return false;
   }
-  const double xc = 0.5 * (wx0 + wx1), yc = 0.5 * (wy0 + wy1);
-  // Plane fit B = a + b (x - xc) + c (y - yc) on the perimeter.
-  Eigen::Matrix3d N = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
-  auto add = [&](int x, int y) {
-    const Eigen::Vector3d a(1.0, x - xc, y - yc);
-    N += a * a.transpose();
-    rhs += a * static_cast<double>(img(x, y));
+  std::vector<int> near;
+  for (int k = 0; k < static_cast<int>(ellipses.size()); ++k) {
+    const BlobEllipse& o = ellipses[k];
+    if (k != self && o.x_max + 3 >= wx0 && o.x_min - 3 <= wx1 && o.y_max + 3 >= wy0 && o.y_min - 3 <= wy1)
+      near.push_back(k);
+  }
+  const double xc = e.centre.x(), yc = e.centre.y();
+  struct Sample {
+    int x, y;
+    double v;
   };
-  for (int x = wx0; x <= wx1; ++x) {
-    add(x, wy0);
-    add(x, wy1);
-  }
-  for (int y = wy0 + 1; y < wy1; ++y) {
-    add(wx0, y);
-    add(wx1, y);
-  }
-  const Eigen::Vector3d plane = N.ldlt().solve(rhs);
-  double sw = 0.0, swx = 0.0, swy = 0.0;
-  for (int y = wy0 + 1; y < wy1; ++y) {
+  std::vector<Sample> ring, inner;
+  ring.reserve(256);
+  inner.reserve(static_cast<size_t>((wx1 - wx0 + 1) * (wy1 - wy0 + 1)));
+  for (int y = wy0; y <= wy1; ++y) {
     const uint16_t* row = img.Row(y);
-    const double dy = y - yc;
-    const double base = plane[0] + plane[2] * dy;
-    double rw = 0.0, rwx = 0.0;
-    for (int x = wx0 + 1; x < wx1; ++x) {
-      const double dx = x - xc;
-      double w = base + plane[1] * dx - row[x];
-      if (!dark) w = -w;
-      rw += w;
-      rwx += w * dx;
+    for (int x = wx0; x <= wx1; ++x) {
+      if (!e.Inside(x, y, outer)) continue;
+      bool other = false;
+      for (int k : near)
+        if (ellipses[k].Inside(x, y, 1.5)) {
+          other = true;
+          break;
+        }
+      if (other) continue;
+      (e.Inside(x, y, margin) ? inner : ring).push_back({x, y, static_cast<double>(row[x])});
     }
-    sw += rw;
-    swx += rwx;
-    swy += rw * dy;
+  }
+  if (ring.size() < 8) {
+    *why = "no background around the blob";
+    return false;
+  }
+  Eigen::Vector3d plane = Eigen::Vector3d::Zero();
+  std::vector<char> use(ring.size(), 1);
+  for (int pass = 0; pass < 2; ++pass) {
+    Eigen::Matrix3d N = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+    for (size_t i = 0; i < ring.size(); ++i) {
+      if (!use[i]) continue;
+      const Eigen::Vector3d a(1.0, ring[i].x - xc, ring[i].y - yc);
+      N += a * a.transpose();
+      rhs += a * ring[i].v;
+    }
+    plane = N.ldlt().solve(rhs);
+    if (pass == 1) break;
+    std::vector<double> res(ring.size());
+    for (size_t i = 0; i < ring.size(); ++i)
+      res[i] = std::abs(ring[i].v - plane[0] - plane[1] * (ring[i].x - xc) - plane[2] * (ring[i].y - yc));
+    std::vector<double> sorted = res;
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    const double mad = sorted[sorted.size() / 2];
+    int kept = 0;
+    for (size_t i = 0; i < ring.size(); ++i) kept += use[i] = res[i] <= 3.0 * 1.4826 * mad + 0.5;
+    if (kept < 8) std::fill(use.begin(), use.end(), 1);
+  }
+  double sw = 0.0, swx = 0.0, swy = 0.0;
+  for (const Sample& s : inner) {
+    const double dx = s.x - xc, dy = s.y - yc;
+    double w = plane[0] + plane[1] * dx + plane[2] * dy - s.v;
+    if (!dark) w = -w;
+    sw += w;
+    swx += w * dx;
+    swy += w * dy;
   }
   if (!(sw > 0.0)) {
     *why = "no contrast against the local background";
@@ -170,6 +217,38 @@ Lattice GrowLattice(const std::vector<Eigen::Vector2d>& pts, int seed, const Eig
     }
   }
   return lat;
+}
+
+// Any basis of the lattice generates the same points: a basis found from nearest neighbours may be
+// sheared (e.g. (a, a + b)) on a strongly tilted target. The target's rows and columns are the basis
+// in which the points' bounding box is smallest (a full grid fills it exactly). Searches unimodular
+// U with entries in [-3, 3] (q = U p) and returns it.
+Eigen::Matrix2i BestBasis(const Lattice& lat) {
+  Eigen::Matrix2i best = Eigen::Matrix2i::Identity();
+  long long best_area = std::numeric_limits<long long>::max();
+  int best_cost = std::numeric_limits<int>::max();
+  for (int a = -3; a <= 3; ++a)
+    for (int b = -3; b <= 3; ++b)
+      for (int c = -3; c <= 3; ++c)
+        for (int d = -3; d <= 3; ++d) {
+          if (std::abs(a * d - b * c) != 1) continue;
+          int amin = 1 << 20, amax = -(1 << 20), bmin = 1 << 20, bmax = -(1 << 20);
+          for (const auto& [key, k] : lat.at) {
+            const int qa = a * key.first + b * key.second, qb = c * key.first + d * key.second;
+            amin = std::min(amin, qa);
+            amax = std::max(amax, qa);
+            bmin = std::min(bmin, qb);
+            bmax = std::max(bmax, qb);
+          }
+          const long long area = static_cast<long long>(amax - amin + 1) * (bmax - bmin + 1);
+          const int cost = std::abs(a) + std::abs(b) + std::abs(c) + std::abs(d);  // prefer small U
+          if (area < best_area || (area == best_area && cost < best_cost)) {
+            best_area = area;
+            best_cost = cost;
+            best << a, b, c, d;
+          }
+        }
+  return best;
 }
 
 }  // namespace
@@ -319,8 +398,9 @@ DiskGridDetection DetectDiskGrid(const GrayImage& image, int rows, int cols,
     c.y_max = std::max(c.y_max, run.y);
   }
 
-  // 3-4. Disk tests and centroids.
+  // 3. Disk tests on the mask.
   const double max_area = options.max_area_fraction * image.width * image.height;
+  std::vector<BlobEllipse> ellipses;
   for (const Component& c : comps) {
     if (c.area < options.min_area_px) continue;
     DetectedBlob b;
@@ -336,7 +416,19 @@ DiskGridDetection DetectDiskGrid(const GrayImage& image, int rows, int cols,
     S << c.sxx / n - m.x() * m.x() + 1.0 / 12.0, c.sxy / n - m.x() * m.y(),  //
         c.sxy / n - m.x() * m.y(), c.syy / n - m.y() * m.y() + 1.0 / 12.0;
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(S);
-    const double l0 = std::max(es.eigenvalues()(0), 1e-12), l1 = es.eigenvalues()(1);
+    const double l0 = std::max(es.eigenvalues()(0), 1e-12), l1 = std::max(es.eigenvalues()(1), 1e-12);
+    BlobEllipse e;
+    e.centre = m;
+    e.axes = es.eigenvectors();
+    e.semi = Eigen::Vector2d(2.0 * std::sqrt(l0), 2.0 * std::sqrt(l1));
+    e.x_min = c.x_min;
+    e.x_max = c.x_max;
+    e.y_min = c.y_min;
+    e.y_max = c.y_max;
+    if (c.area > max_area) {  // a large region (e.g. the dark surround): the ellipse means nothing
+      e.semi = Eigen::Vector2d(1e9, 1e9);
+    }
+    ellipses.push_back(e);
     b.axis_ratio = std::sqrt(l1 / l0);
     b.ellipse_misfit = n / (4.0 * std::numbers::pi * std::sqrt(l0 * l1)) - 1.0;
     if (c.area > max_area) {
@@ -348,16 +440,22 @@ DiskGridDetection DetectDiskGrid(const GrayImage& image, int rows, int cols,
     } else if (b.axis_ratio > options.max_axis_ratio) {
       b.reject_reason = "too elongated";
     } else {
-      std::string reason;
-      Eigen::Vector2d centroid;
-      if (WeightedCentroid(image, b, options.window_margin_px, dark, &centroid, &reason)) {
-        b.centroid = centroid;
-        b.accepted = true;
-      } else {
-        b.reject_reason = reason;
-      }
+      b.accepted = true;
     }
     det.blobs.push_back(b);
+  }
+  // 4. Centroids.
+  for (size_t k = 0; k < det.blobs.size(); ++k) {
+    DetectedBlob& b = det.blobs[k];
+    if (!b.accepted) continue;
+    std::string reason;
+    Eigen::Vector2d centroid;
+    if (WeightedCentroid(image, ellipses, static_cast<int>(k), options.window_margin_px, dark, &centroid, &reason)) {
+      b.centroid = centroid;
+    } else {
+      b.accepted = false;
+      b.reject_reason = reason;
+    }
   }
   // Blobs far from the typical disk size.
   std::vector<int> areas;
@@ -445,6 +543,33 @@ DiskGridDetection DetectDiskGrid(const GrayImage& image, int rows, int cols,
   Lattice lat;
   for (size_t s = 0; s < seeds.size() && s < 5; ++s) {
     Lattice l = GrowLattice(pts, seeds[s].k, seeds[s].e1, seeds[s].e2, options.match_tolerance);
+    // Re-grow along the rows and columns if the neighbour basis was sheared.
+    const Eigen::Matrix2i U = BestBasis(l);
+    if (U != Eigen::Matrix2i::Identity() && l.at.size() >= 4) {
+      std::vector<Eigen::Vector2d> from, to;
+      for (const auto& [key, k] : l.at) {
+        from.push_back((U * Eigen::Vector2i(key.first, key.second)).cast<double>());
+        to.push_back(pts[k]);
+      }
+      Eigen::Matrix3d Hq;
+      if (FitHomography(from, to, &Hq)) {
+        const Eigen::Vector2d q0 = (U * Eigen::Vector2i(0, 0)).cast<double>();  // the seed
+        const Eigen::Vector2d p0 = Apply(Hq, q0);
+        const Eigen::Vector2d f1 = Apply(Hq, q0 + Eigen::Vector2d(1, 0)) - p0;
+        const Eigen::Vector2d f2 = Apply(Hq, q0 + Eigen::Vector2d(0, 1)) - p0;
+        Lattice l2 = GrowLattice(pts, seeds[s].k, f1, f2, options.match_tolerance);
+        if (l2.at.size() >= l.at.size()) {
+          l = std::move(l2);
+        } else {
+          Lattice t;
+          for (const auto& [key, k] : l.at) {
+            const Eigen::Vector2i q = U * Eigen::Vector2i(key.first, key.second);
+            t.at[{q.x(), q.y()}] = k;
+          }
+          l = std::move(t);
+        }
+      }
+    }
     if (l.at.size() > lat.at.size()) lat = std::move(l);
     if (static_cast<int>(lat.at.size()) == K) break;
   }

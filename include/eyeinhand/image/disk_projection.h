@@ -23,6 +23,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <vector>
 
@@ -101,6 +102,26 @@ inline ProjectedDisk ProjectDisk(const Camera& camera, const Rigid3& cam_from_ob
   d.centroid_px = m.centroid;
   d.ok = d.area_px > 0.0 && d.centroid_px.allFinite();
   return d;
+}
+
+}  // namespace eyeinhand
+
+namespace eyeinhand {
+
+// Projected centres of the disks of a grid (row-major), e.g. DiskDetectorOptions::predicted_px from
+// an approximate pose; points behind the camera get NaN.
+template <typename Target>
+std::vector<Eigen::Vector2d> PredictedGridPixels(const Camera& camera, const Rigid3& cam_from_object,
+                                                 const Target& target, int stage) {
+  std::vector<Eigen::Vector2d> out;
+  for (int r = 0; r < target.rows; ++r)
+    for (int c = 0; c < target.cols; ++c) {
+      Eigen::Vector2d p;
+      if (!camera.Project(cam_from_object * target.Centre(stage, r, c), &p))
+        p = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+      out.push_back(p);
+    }
+  return out;
 }
 
 }  // namespace eyeinhand

@@ -1,0 +1,195 @@
+#include "eyeinhand/calib/centroid_bias.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "eyeinhand/image/disk_projection.h"
+
+namespace eyeinhand {
+
+ViewDetection DetectTargetView(const GrayImage& image, const DiskGridTarget& target, int stage,
+                               const std::string& name, const DiskDetectorOptions& options) {
+  ViewDetection out;
+  out.view.name = name;
+  if (stage < 0 || stage >= static_cast<int>(target.stage_z.size())) {
+    out.message = "stage " + std::to_string(stage) + " out of range (the target has " +
+                  std::to_string(target.stage_z.size()) + " stage positions)";
+    return out;
+  }
+  out.detection = DetectDiskGrid(image, target.rows, target.cols, options);
+  out.status = out.detection.status;
+  out.message = out.detection.message;
+  if (!out.detection.IsUsable()) return out;
+  for (const GridDisk& g : out.detection.grid) {
+    if (!g.found) {
+      out.missing.emplace_back(g.row, g.col);
+      continue;
+    }
+    PointObservation p;
+    p.object = target.Centre(stage, g.row, g.col);
+    p.image = g.image;
+    out.view.points.push_back(p);
+  }
+  return out;
+}
+
+std::vector<Eigen::Vector2d> PredictCentroidBias(const Camera& camera, const Rigid3& cam_from_object,
+                                                 std::span<const PointObservation> points, double radius) {
+  std::vector<Eigen::Vector2d> bias;
+  bias.reserve(points.size());
+  for (const PointObservation& p : points) {
+    const ProjectedDisk d = ProjectDisk(camera, cam_from_object, p.object, radius);
+    bias.push_back(d.ok ? d.bias_px() : Eigen::Vector2d::Zero());
+  }
+  return bias;
+}
+
+View CorrectCentroidBias(const View& raw, const Camera& camera, const Rigid3& cam_from_object,
+                         double radius) {
+  View out = raw;
+  const auto bias = PredictCentroidBias(camera, cam_from_object, raw.points, radius);
+  for (size_t i = 0; i < out.points.size(); ++i) out.points[i].image -= bias[i];
+  return out;
+}
+
+bool CentroidBiasOptions::IsValid(std::string* why) const {
+  auto fail = [&](const char* m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!(radius > 0.0 && std::isfinite(radius))) return fail("radius must be > 0");
+  if (max_iterations < 1 || max_iterations > 100) return fail("max_iterations must be in [1, 100]");
+  if (!(tolerance_px > 0.0)) return fail("tolerance_px must be > 0");
+  return true;
+}
+
+namespace {
+
+struct BiasStats {
+  double max = 0.0, rms = 0.0, change = 0.0;
+};
+
+// Applies the bias predicted from (camera, poses) to the raw views; returns the statistics and the
+// largest change from `previous` (same layout; empty on the first call).
+BiasStats Correct(const std::vector<View>& raw, const Camera& camera, const std::vector<Rigid3>& poses,
+                  double radius, std::vector<std::vector<Eigen::Vector2d>>* previous,
+                  std::vector<View>* corrected) {
+  BiasStats s;
+  double s2 = 0.0;
+  int n = 0;
+  corrected->assign(raw.begin(), raw.end());
+  const bool first = previous->empty();
+  previous->resize(raw.size());
+  for (size_t v = 0; v < raw.size(); ++v) {
+    const auto bias = PredictCentroidBias(camera, poses[v], raw[v].points, radius);
+    for (size_t i = 0; i < bias.size(); ++i) {
+      (*corrected)[v].points[i].image -= bias[i];
+      s.max = std::max(s.max, bias[i].norm());
+      s2 += bias[i].squaredNorm();
+      ++n;
+      if (!first) s.change = std::max(s.change, (bias[i] - (*previous)[v][i]).norm());
+    }
+    (*previous)[v] = bias;
+  }
+  if (first) s.change = s.max;
+  s.rms = n ? std::sqrt(s2 / n) : 0.0;
+  return s;
+}
+
+}  // namespace
+
+BiasCorrectedCalibration CalibrateWithCentroidBias(const std::vector<View>& raw_views, int width,
+                                                   int height, const CentroidBiasOptions& bias_options,
+                                                   const CalibrationOptions& options) {
+  BiasCorrectedCalibration out;
+  std::string why;
+  if (!bias_options.IsValid(&why)) {
+    out.message = "centroid bias options: " + why;
+    return out;
+  }
+  out.raw = CalibrateCamera(raw_views, width, height, options);
+  if (!out.raw.IsUsable()) {
+    out.status = out.raw.status;
+    out.message = "calibration on the raw centroids: " + out.raw.message;
+    return out;
+  }
+  out.corrected = out.raw;
+  out.corrected_views = raw_views;
+  std::vector<std::vector<Eigen::Vector2d>> previous;
+  for (int k = 1; k <= bias_options.max_iterations; ++k) {
+    std::vector<Rigid3> poses;
+    for (const auto& v : out.corrected.views) poses.push_back(v.cam_from_object);
+    const BiasStats s =
+        Correct(raw_views, out.corrected.camera, poses, bias_options.radius, &previous, &out.corrected_views);
+    out.max_bias_px = s.max;
+    out.rms_bias_px = s.rms;
+    out.last_change_px = s.change;
+    out.iterations = k;
+    if (k > 1 && s.change < bias_options.tolerance_px) break;
+    CalibrationOptions o = options;
+    o.initial_camera = out.corrected.camera;
+    CalibrationResult next = CalibrateCamera(out.corrected_views, width, height, o);
+    if (!next.IsUsable()) {
+      out.status = next.status;
+      out.message = "calibration on the corrected points (round " + std::to_string(k) + "): " + next.message;
+      return out;
+    }
+    out.corrected = std::move(next);
+  }
+  if (out.last_change_px >= bias_options.tolerance_px) {
+    out.status = Status::kNoConvergence;
+    out.message = "the bias still changed by " + std::to_string(out.last_change_px) + " px after " +
+                  std::to_string(out.iterations) + " rounds";
+    return out;
+  }
+  out.status = Status::kOk;
+  return out;
+}
+
+BiasCorrectedPose EstimatePoseWithCentroidBias(const Camera& camera, const View& raw_view,
+                                               const CentroidBiasOptions& bias_options,
+                                               const PoseOptions& options) {
+  BiasCorrectedPose out;
+  std::string why;
+  if (!bias_options.IsValid(&why)) {
+    out.message = "centroid bias options: " + why;
+    return out;
+  }
+  out.raw = EstimatePose(camera, raw_view.points, options);
+  if (!out.raw.IsUsable()) {
+    out.status = out.raw.status;
+    out.message = "pose from the raw centroids: " + out.raw.message;
+    return out;
+  }
+  out.corrected = out.raw;
+  out.corrected_view = raw_view;
+  std::vector<std::vector<Eigen::Vector2d>> previous;
+  std::vector<View> raw{raw_view}, corrected;
+  for (int k = 1; k <= bias_options.max_iterations; ++k) {
+    const BiasStats s =
+        Correct(raw, camera, {out.corrected.cam_from_object}, bias_options.radius, &previous, &corrected);
+    out.corrected_view = corrected[0];
+    out.max_bias_px = s.max;
+    out.rms_bias_px = s.rms;
+    out.last_change_px = s.change;
+    out.iterations = k;
+    if (k > 1 && s.change < bias_options.tolerance_px) break;
+    PoseResult next = EstimatePose(camera, out.corrected_view.points, options);
+    if (!next.IsUsable()) {
+      out.status = next.status;
+      out.message = "pose from the corrected points (round " + std::to_string(k) + "): " + next.message;
+      return out;
+    }
+    out.corrected = next;
+  }
+  if (out.last_change_px >= bias_options.tolerance_px) {
+    out.status = Status::kNoConvergence;
+    out.message = "the bias still changed by " + std::to_string(out.last_change_px) + " px after " +
+                  std::to_string(out.iterations) + " rounds";
+    return out;
+  }
+  out.status = Status::kOk;
+  return out;
+}
+
+}  // namespace eyeinhand
