@@ -308,66 +308,28 @@ PlanarInitResult InitializeFromPlanarViews(const std::vector<View>& views, Camer
       "planar initialisation: the views do not determine the intrinsics (views too similar or "
       "fronto-parallel: tilt the board differently between views)";
   result.status = Status::kDegenerate;
-  if (num_views == 1) {
-    // Principal point at the image centre (0 in normalised coordinates), fx = fy = f:
-    // B ~ diag(1, 1, f^2)^-1 scaled: omega (h1x h2x + h1y h2y) + h1z h2z = 0 and
-    // omega (|h1xy|^2 - |h2xy|^2) + h1z^2 - h2z^2 = 0 with omega = 1/f^2, least squares.
-    const Eigen::Vector3d h1 = homographies[0].col(0), h2 = homographies[0].col(1);
-    const double a1 = h1(0) * h2(0) + h1(1) * h2(1), b1 = h1(2) * h2(2);
-    const double a2 = h1.head<2>().squaredNorm() - h2.head<2>().squaredNorm();
-    const double b2 = h1(2) * h1(2) - h2(2) * h2(2);
-    const double den = a1 * a1 + a2 * a2;
-    const double omega = -(a1 * b1 + a2 * b2) / den;
-    if (!(den > 0.0) || !(omega > 0.0) || !std::isfinite(omega)) {
-      result.message = kTooSimilar;
-      return result;
-    }
-    fx = fy = 1.0 / std::sqrt(omega);
-    cx = cy = 0.0;
-  } else {
-    const int cols = equal_focal ? 4 : 5;
-    Eigen::MatrixXd V(2 * num_views, cols);
+  if (num_views >= 2) {
+    // Zhang's V b = 0 (zero skew: 5 unknowns), 2 rows per view; the null vector by SVD.
+    Eigen::MatrixXd V(2 * num_views, 5);
     for (int k = 0; k < num_views; ++k) {
       const Eigen::Vector3d h1 = homographies[k].col(0), h2 = homographies[k].col(1);
-      const Eigen::Matrix<double, 1, 5> r12 = ConstraintRow(h1, h2);
-      const Eigen::Matrix<double, 1, 5> rd = ConstraintRow(h1, h1) - ConstraintRow(h2, h2);
-      for (int j = 0; j < 2; ++j) {
-        const Eigen::Matrix<double, 1, 5>& r = j == 0 ? r12 : rd;
-        if (equal_focal) {
-          V.row(2 * k + j) << r(0) + r(1), r(2), r(3), r(4);  // b11 = b22
-        } else {
-          V.row(2 * k + j) = r;
-        }
-      }
+      V.row(2 * k) = ConstraintRow(h1, h2);
+      V.row(2 * k + 1) = ConstraintRow(h1, h1) - ConstraintRow(h2, h2);
     }
     const Eigen::JacobiSVD<Eigen::MatrixXd> svd(V, Eigen::ComputeFullV);
     const Eigen::VectorXd sv = svd.singularValues();
-    // The null space must be one-dimensional: singular value cols-2 separated from zero.
-    if (V.rows() < cols - 1 || !(sv(cols - 2) > 1e-10 * sv(0))) {
+    // The null space must be one-dimensional: the 4th singular value separated from zero.
+    if (!(sv(3) > 1e-10 * sv(0))) {
       result.message = kTooSimilar;
       return result;
     }
-    Eigen::VectorXd b = svd.matrixV().col(cols - 1);
-    double b11, b22, b13, b23, b33;
-    if (equal_focal) {
-      b11 = b22 = b(0);
-      b13 = b(1);
-      b23 = b(2);
-      b33 = b(3);
-    } else {
-      b11 = b(0);
-      b22 = b(1);
-      b13 = b(2);
-      b23 = b(3);
-      b33 = b(4);
-    }
-    if (b11 < 0.0) {
-      b11 = -b11, b22 = -b22, b13 = -b13, b23 = -b23, b33 = -b33;
-    }
+    Eigen::Matrix<double, 5, 1> b = svd.matrixV().col(4);
+    if (b(0) < 0.0) b = -b;
+    const double b11 = b(0), b22 = b(1), b13 = b(2), b23 = b(3), b33 = b(4);
     // B = s K'^-T K'^-1: b11 = s/fx^2, b22 = s/fy^2, b13 = -s cx/fx^2, b23 = -s cy/fy^2,
     // b33 = s (cx^2/fx^2 + cy^2/fy^2 + 1).
     if (!(b11 > 0.0) || !(b22 > 0.0)) {
-      result.message = kTooSimilar;
+      result.message = std::string(kTooSimilar) + " (B is not positive definite)";
       return result;
     }
     cx = -b13 / b11;
@@ -379,6 +341,39 @@ PlanarInitResult InitializeFromPlanarViews(const std::vector<View>& views, Camer
     }
     fx = std::sqrt(s / b11);
     fy = std::sqrt(s / b22);
+  } else {
+    cx = cy = 0.0;  // 1 view: principal point at the image centre (the origin of N)
+  }
+  if (num_views == 1 || equal_focal) {
+    // fx = fy = f with the principal point (cx, cy) fixed: with h = T H, T the translation by
+    // -(cx, cy), B ~ diag(omega, omega, 1), omega = 1/f^2, and each view gives
+    //   omega (h1x h2x + h1y h2y) + h1z h2z = 0,   omega (|h1xy|^2 - |h2xy|^2) + h1z^2 - h2z^2 = 0,
+    // solved for omega by least squares over all views.
+    Eigen::Matrix3d T;
+    T << 1.0, 0.0, -cx, 0.0, 1.0, -cy, 0.0, 0.0, 1.0;
+    double num = 0.0, den = 0.0;
+    for (int k = 0; k < num_views; ++k) {
+      Eigen::Matrix3d h = T * homographies[k];
+      h /= h.norm();
+      const Eigen::Vector3d h1 = h.col(0), h2 = h.col(1);
+      const double a1 = h1(0) * h2(0) + h1(1) * h2(1), c1 = h1(2) * h2(2);
+      const double a2 = h1.head<2>().squaredNorm() - h2.head<2>().squaredNorm();
+      const double c2 = h1(2) * h1(2) - h2(2) * h2(2);
+      num -= a1 * c1 + a2 * c2;
+      den += a1 * a1 + a2 * a2;
+    }
+    const double omega = num / den;
+    if (!(den > 0.0) || !(omega > 0.0) || !std::isfinite(omega)) {
+      result.message = kTooSimilar;
+      return result;
+    }
+    fx = fy = 1.0 / std::sqrt(omega);
+  }
+  // A focal length of more than 1e4 image sizes means the tilt carried no information (a
+  // fronto-parallel view leaves f undetermined and rounding then gives any huge value).
+  if (!(fx < 1e4) || !(fy < 1e4)) {
+    result.message = kTooSimilar;
+    return result;
   }
   // K = N^-1 K'.
   const double fx_px = fx / scale, fy_px = fy / scale;

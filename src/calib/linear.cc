@@ -239,12 +239,22 @@ Reprojection Reproject(const Camera& camera, const Rigid3& cam_from_object,
   });
 }
 
-std::string BehindMessage(int behind, int n) {
-  return std::to_string(behind) + " of " + std::to_string(n) +
-         " points lie behind the camera in the recovered pose";
+// Depth test and reprojection RMS of result->cam_from_object; sets status and message.
+template <typename Result>
+void FinishWithReprojection(const Camera& camera, std::span<const PointObservation> points,
+                            const char* prefix, Result* result) {
+  const Reprojection rep = Reproject(camera, result->cam_from_object, points);
+  if (rep.behind > 0) {
+    result->status = Status::kDegenerate;
+    result->message = prefix + std::to_string(rep.behind) + " of " + std::to_string(points.size()) +
+                      " points lie behind the camera in the recovered pose";
+    return;
+  }
+  result->rms_px = rep.rms_px;
+  result->status = Status::kOk;
 }
 
-// Common input checks; returns an empty string when the points are usable by a linear method.
+// Common input checks; false (with status and message set) when the points are unusable.
 // `min_points` is 6 for the 3-D methods.
 template <typename Result>
 bool CheckPoints(std::span<const PointObservation> points, const PointSetShape& shape, int min_points,
@@ -275,7 +285,6 @@ bool CheckPoints(std::span<const PointObservation> points, const PointSetShape& 
 LinearCalibrationResult CalibrateLinear(std::span<const PointObservation> points, int width,
                                         int height) {
   LinearCalibrationResult result;
-  const int n = static_cast<int>(points.size());
   const PointSetShape shape = AnalysePointSet(points);
   if (!CheckPoints(points, shape, 6, "linear calibration (RR-0994 3.14)", &result)) return result;
   if (width <= 0 || height <= 0) {
@@ -331,13 +340,7 @@ LinearCalibrationResult CalibrateLinear(std::span<const PointObservation> points
   result.camera = Camera::Rr0994(fx, fy, xc, yc, 0.0, width, height);
   result.cam_from_object = Rigid3(ProjectToSO3(a), t);
   result.lambda = sol.lambda;
-  const Reprojection rep = Reproject(result.camera, result.cam_from_object, points);
-  if (rep.behind > 0) {
-    result.message = "linear calibration: " + BehindMessage(rep.behind, n);
-    return result;
-  }
-  result.rms_px = rep.rms_px;
-  result.status = Status::kOk;
+  FinishWithReprojection(result.camera, points, "linear calibration: ", &result);
   return result;
 }
 
@@ -420,13 +423,7 @@ LinearPoseResult EstimatePoseLinear(const Camera& camera, std::span<const PointO
     }
   }
   result.cam_from_object = cam_from_object;
-  const Reprojection rep = Reproject(camera, cam_from_object, points);
-  if (rep.behind > 0) {
-    result.message = "linear pose: " + BehindMessage(rep.behind, n);
-    return result;
-  }
-  result.rms_px = rep.rms_px;
-  result.status = Status::kOk;
+  FinishWithReprojection(camera, points, "linear pose: ", &result);
   return result;
 }
 
