@@ -66,8 +66,9 @@ void PrintText(const std::string& obs_path, const CalibrationResult& r,
             << ", " << r.views.size() << (r.views.size() == 1 ? " view, " : " views, ")
             << r.num_points << " points, image " << r.camera.width() << "x" << r.camera.height()
             << (r.linear_only ? ", linear step only" : "") << "\n";
-  std::cout << "status: " << StatusName(r.status) << " (" << r.iterations << " iterations)"
-            << (r.message.empty() ? "" : ": " + OneLine(r.message)) << "\n\n";
+  std::cout << "status: " << StatusName(r.status) << ": "
+            << (r.message.empty() ? std::to_string(r.iterations) + " iterations" : OneLine(r.message))
+            << "\n\n";
   std::printf("%-10s %22s %14s\n", "parameter", "value", "sd");
   const auto names = r.camera.ParamNames();
   for (int i = 0; i < r.camera.NumParams(); ++i) {
@@ -174,7 +175,7 @@ int RunCalibrate(const CalibrateArgs& a) {
     }
     return kExitOk;
   } catch (...) {
-    RemoveStaleOutput(a.out);
+    RemoveStaleOutputFile(a.out);
     throw;
   }
 }

@@ -93,7 +93,7 @@ int RunPose(const PoseArgs& a) {
     }
     return kExitOk;
   } catch (...) {
-    RemoveStaleOutput(a.out);
+    RemoveStaleOutputFile(a.out);
     throw;
   }
 }

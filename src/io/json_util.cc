@@ -380,6 +380,12 @@ bool IsSameFile(const std::string& a, const std::string& b) {
   return !ec && same;
 }
 
+void RemoveStaleOutputFile(const std::string& path) {
+  if (path.empty()) return;
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(path, ec)) std::filesystem::remove(path, ec);
+}
+
 std::string OneLine(std::string message) {
   for (char& c : message) {
     if (c == '\n' || c == '\r') c = ' ';

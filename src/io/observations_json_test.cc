@@ -372,6 +372,29 @@ TEST(PoseJson, BadInput) {
             "pose.json: field 'cam_from_object': last row must be 0 0 0 1");
 }
 
+TEST(JsonUtil, FileHelpers) {
+  const auto dir = std::filesystem::temp_directory_path() / "eyeinhand_io_test_files";
+  std::filesystem::create_directories(dir / "sub");
+  const auto file = dir / "a.json";
+  std::ofstream(file) << "{}";
+  EXPECT_TRUE(IsSameFile(file.string(), (dir / "sub" / ".." / "a.json").string()));
+  EXPECT_FALSE(IsSameFile(file.string(), (dir / "b.json").string()));
+  RemoveStaleOutputFile((dir / "sub").string());  // a folder is never removed
+  EXPECT_TRUE(std::filesystem::is_directory(dir / "sub"));
+  RemoveStaleOutputFile(file.string());
+  EXPECT_FALSE(std::filesystem::exists(file));
+  RemoveStaleOutputFile(file.string());  // missing: no error
+  std::filesystem::remove_all(dir);
+  EXPECT_EQ(OneLine("a\nb\r\nc"), "a b  c");
+}
+
+TEST(ObservationsJson, DescribePointBehindCamera) {
+  View view{"v", {}};
+  for (int i = 0; i < 6; ++i) view.points.push_back({Eigen::Vector3d(i, 0, 10.0 - 3.0 * i), Eigen::Vector2d::Zero()});
+  EXPECT_EQ(DescribePointBehindCamera(view, Rigid3()), "point 4 (of 6) is behind the camera (z = -2)");
+  EXPECT_EQ(DescribePointBehindCamera(view, Rigid3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, 6))), "");
+}
+
 TEST(ResultJson, CalibrationResultHasTheDocumentedFields) {
   CalibrationResult r;
   r.status = Status::kOk;

@@ -439,6 +439,27 @@ TEST_F(CalibrateE2e, RefusesToOverwriteTheInput) {
   EXPECT_EQ(ReadFile(cam), cam_before);
 }
 
+TEST_F(CalibrateE2e, UnwritableOutput) {
+  const std::string obs = ReportObs();
+  const std::string missing_dir = Path("no/such/dir/result.json");
+  CliResult r = RunCli("calibrate " + obs + " --out " + missing_dir);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(LineCount(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find(missing_dir + ": cannot write"), std::string::npos) << r.err;
+  // --out naming an (empty) folder: an error, and the folder is not deleted.
+  const fs::path folder = dir_ / "folder";
+  fs::create_directories(folder);
+  r = RunCli("calibrate " + obs + " --out " + folder.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.out, "");
+  EXPECT_TRUE(fs::is_directory(folder));
+  // No temporary file left beside the target.
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(dir_)) files += e.path().filename().string().rfind(".", 0) == 0;
+  EXPECT_EQ(files, 0);
+}
+
 TEST_F(CalibrateE2e, BadCameraFile) {
   const std::string obs = ReportObs();
   json cam = CameraToJson(TrueRr0994());

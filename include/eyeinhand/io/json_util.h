@@ -125,6 +125,10 @@ class JsonField {
 // True when two paths name the same existing file (after resolving links and "..").
 bool IsSameFile(const std::string& a, const std::string& b);
 
+// Removes `path` if it is a regular file (or a link to one): a failed command leaves no stale
+// output, and a mistaken --out naming a folder is never deleted. Ignores a missing file.
+void RemoveStaleOutputFile(const std::string& path);
+
 // `message` with line breaks replaced by spaces (CLI errors are one line).
 std::string OneLine(std::string message);
 
