@@ -436,6 +436,12 @@ HandEyeResult SolveDaniilidis(std::span<const HandEyePose> poses, const HandEyeO
     ShahRotations(poses, &rx, &rz);
     ref = Eigen::Quaterniond(rx).normalized();
   }
+  // Translations in units where the motions are of size ~1, so that the dual (translation) rows
+  // do not outweigh the rotation rows by the length unit (mm vs m changes the solution otherwise).
+  double tsum = 0.0;
+  for (const Pair& p : pairs.rotating)
+    tsum += p.motion.wrist_j_from_wrist_i.translation.norm() + p.motion.cam_j_from_cam_i.translation.norm();
+  const double unit = tsum > 0.0 ? tsum / (2.0 * pairs.rotating.size()) : 1.0;
   // Daniilidis 1999 eq. (31): per pair two 3 x 8 rows in (q, q'), accumulated as T^T T.
   Eigen::Matrix<double, 8, 8> tt = Eigen::Matrix<double, 8, 8>::Zero();
   for (const Pair& p : pairs.rotating) {
@@ -446,8 +452,8 @@ HandEyeResult SolveDaniilidis(std::span<const HandEyePose> poses, const HandEyeO
       d.coeffs() *= 0.5;
       return d;
     };
-    const Eigen::Quaterniond da = dual(qa, p.motion.wrist_j_from_wrist_i.translation);
-    const Eigen::Quaterniond db = dual(qb, p.motion.cam_j_from_cam_i.translation);
+    const Eigen::Quaterniond da = dual(qa, p.motion.wrist_j_from_wrist_i.translation / unit);
+    const Eigen::Quaterniond db = dual(qb, p.motion.cam_j_from_cam_i.translation / unit);
     Eigen::Matrix<double, 6, 8> s = Eigen::Matrix<double, 6, 8>::Zero();
     s.block<3, 1>(0, 0) = qa.vec() - qb.vec();
     s.block<3, 3>(0, 1) = Skew(qa.vec() + qb.vec());
@@ -484,7 +490,7 @@ HandEyeResult SolveDaniilidis(std::span<const HandEyePose> poses, const HandEyeO
   const Eigen::Quaterniond qd(x(4), x(5), x(6), x(7));
   const Eigen::Quaterniond t = qd * q.conjugate();
   result.wrist_from_cam.rotation = q.normalized().toRotationMatrix();
-  result.wrist_from_cam.translation = 2.0 * t.vec();
+  result.wrist_from_cam.translation = 2.0 * unit * t.vec();
   // Conditioning of the translation, reported like the other solvers.
   HandEyeResult scratch = result;
   if (!SolveTranslation(pairs.rotating, result.wrist_from_cam.rotation, options, &scratch)) return scratch;

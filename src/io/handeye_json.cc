@@ -1,0 +1,294 @@
+#include "eyeinhand/io/handeye_json.h"
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "eyeinhand/calib/calibrate.h"
+#include "eyeinhand/geometry/rotation.h"
+#include "eyeinhand/io/observations_json.h"
+#include "eyeinhand/robot/robot_model.h"
+#include "eyeinhand/util/error.h"
+
+namespace eyeinhand {
+
+namespace {
+
+nlohmann::json Vec3(const Eigen::Vector3d& v) { return JsonArray(v); }
+
+nlohmann::json RigidJson(const Rigid3& t) { return JsonMatrix(t.ToMatrix()); }
+
+std::vector<PointObservation> PointsFromJson(const JsonField& f) {
+  f.RequireArray();
+  std::vector<PointObservation> pts;
+  for (size_t k = 0; k < f.Size(); ++k) {
+    const JsonField p = f[k];
+    p.RequireObject();
+    PointObservation o;
+    o.object = p["object"].Vector<3>();
+    o.image = p["image"].Vector<2>();
+    pts.push_back(o);
+  }
+  return pts;
+}
+
+}  // namespace
+
+Rigid3 RigidFromJson(const JsonField& field) {
+  const Eigen::MatrixXd m = field.Matrix(4, 4);
+  if (std::abs(m(3, 0)) > 1e-9 || std::abs(m(3, 1)) > 1e-9 || std::abs(m(3, 2)) > 1e-9 ||
+      std::abs(m(3, 3) - 1.0) > 1e-9)
+    field.Fail("the last row of a 4x4 rigid transform must be 0 0 0 1");
+  const Eigen::Matrix3d r = m.topLeftCorner<3, 3>();
+  if (!IsRigid(r, 1e-4))
+    field.Fail("the rotation block is not orthonormal with determinant +1 (to 1e-4)");
+  return Rigid3(ProjectToSO3(r), m.topRightCorner<3, 1>());
+}
+
+HandEyeData HandEyeDataFromJson(const JsonField& root) {
+  root.RequireObject();
+  HandEyeData data;
+  if (auto cam = root.Find("camera")) data.camera = CameraFromJson(*cam);
+  std::optional<RobotModel> robot;
+  if (auto r = root.Find("robot")) {
+    const std::string name = r->NonEmptyString();
+    robot = RobotModel::Preset(name);
+    if (!robot) {
+      std::string list;
+      for (const std::string& n : RobotModel::PresetNames()) list += (list.empty() ? "" : ", ") + n;
+      r->Fail("unknown robot '" + name + "' (presets: " + list + ")");
+    }
+    data.robot = name;
+  }
+  const JsonField poses = root["poses"];
+  poses.RequireArray();
+  if (poses.Size() == 0) poses.Fail("expected at least one pose");
+  std::set<std::string> names;
+  for (size_t i = 0; i < poses.Size(); ++i) {
+    const JsonField pf = poses[i];
+    pf.RequireObject();
+    HandEyePose p;
+    p.name = "pose" + std::to_string(i);
+    if (auto n = pf.Find("name")) p.name = n->NonEmptyString();
+    if (!names.insert(p.name).second) pf["name"].Fail("duplicate pose name '" + p.name + "'");
+    const bool has_m = pf.Has("base_from_wrist"), has_q = pf.Has("joints"), has_qd = pf.Has("joints_deg");
+    if (int(has_m) + int(has_q) + int(has_qd) != 1)
+      pf.Fail("expected exactly one of 'base_from_wrist', 'joints', 'joints_deg'");
+    if (has_m) {
+      p.base_from_wrist = RigidFromJson(pf["base_from_wrist"]);
+    } else {
+      const JsonField qf = has_q ? pf["joints"] : pf["joints_deg"];
+      if (!robot) qf.Fail("joint values need a top-level 'robot' (a preset name)");
+      const std::vector<double> q = qf.Numbers();
+      if (q.size() != kNumJoints) qf.Fail("expected 6 finite numbers");
+      JointVector jv;
+      for (int k = 0; k < kNumJoints; ++k) jv(k) = has_q ? q[k] : RadFromDeg(q[k]);
+      p.base_from_wrist = robot->BaseFromWrist(jv);
+    }
+    if (auto c = pf.Find("cam_from_object")) p.cam_from_object = RigidFromJson(*c);
+    if (auto pts = pf.Find("points")) {
+      p.points = PointsFromJson(*pts);
+      if (!data.camera) pts->Fail("image points need a top-level 'camera'");
+      if (!p.cam_from_object) {
+        if (static_cast<int>(p.points.size()) < kMinPointsPerView)
+          pts->Fail("expected at least " + std::to_string(kMinPointsPerView) + " points to estimate the pose");
+        const PoseResult pr = EstimatePose(*data.camera, p.points);
+        if (!pr.IsUsable()) pts->Fail("cannot estimate cam_from_object from the points: " + OneLine(pr.message));
+        p.cam_from_object = pr.cam_from_object;
+        ++data.num_from_points;
+        data.max_pose_rms_px = std::max(data.max_pose_rms_px, pr.rms_px);
+      }
+    }
+    if (!p.cam_from_object) pf.Fail("expected 'cam_from_object' or 'points'");
+    data.poses.push_back(std::move(p));
+  }
+  return data;
+}
+
+HandEyeData ReadHandEyeData(const std::string& path) {
+  const JsonDocument doc = ReadJsonFile(path);
+  return HandEyeDataFromJson(JsonField(doc.json, doc.file));
+}
+
+nlohmann::json HandEyeDataToJson(const std::vector<HandEyePose>& poses, const Camera* camera) {
+  nlohmann::json j;
+  j["poses"] = nlohmann::json::array();
+  for (const HandEyePose& p : poses) {
+    nlohmann::json pj;
+    pj["name"] = p.name;
+    pj["base_from_wrist"] = RigidJson(p.base_from_wrist);
+    if (p.cam_from_object) pj["cam_from_object"] = RigidJson(*p.cam_from_object);
+    if (!p.points.empty()) {
+      nlohmann::json pts = nlohmann::json::array();
+      for (const PointObservation& o : p.points)
+        pts.push_back({{"object", JsonArray(o.object)}, {"image", JsonArray(o.image)}});
+      pj["points"] = pts;
+    }
+    j["poses"].push_back(pj);
+  }
+  if (camera) j["camera"] = CameraToJson(*camera);
+  return j;
+}
+
+nlohmann::json HandEyeResultToJson(const HandEyeResult& r) {
+  nlohmann::json j;
+  j["method"] = std::string(HandEyeMethodName(r.method));
+  j["status"] = std::string(StatusName(r.status));
+  j["message"] = r.message;
+  if (!r.IsUsable()) return j;
+  j["wrist_from_cam"] = RigidJson(r.wrist_from_cam);
+  j["rotation_vector_deg"] = Vec3(r.wrist_from_cam.RotationVector() * DegFromRad(1.0));
+  j["rotation_angle_deg"] = JsonNumber(DegFromRad(r.wrist_from_cam.RotationVector().norm()));
+  j["translation"] = Vec3(r.wrist_from_cam.translation);
+  if (r.has_covariance) {
+    j["stddev"] = {{"rotation_deg", Vec3(r.rotation_sd_deg)}, {"translation", Vec3(r.translation_sd)}};
+    j["covariance"] = JsonMatrix(r.covariance);
+    j["variance_factor"] = JsonNumber(r.variance_factor);
+  } else {
+    j["stddev"] = nullptr;
+    j["covariance"] = nullptr;
+  }
+  j["base_from_object"] = RigidJson(r.base_from_object);
+  j["base_from_object_rotation_vector_deg"] = Vec3(r.base_from_object.RotationVector() * DegFromRad(1.0));
+  j["base_from_object_translation"] = Vec3(r.base_from_object.translation);
+  j["refined_on_points"] = r.refined_on_points;
+  j["rotation_condition"] = JsonNumber(r.rotation_condition);
+  j["translation_condition"] = JsonNumber(r.translation_condition);
+  j["num_poses"] = r.num_poses;
+  j["pairs_used"] = r.num_pairs_used;
+  j["pairs_dropped"] = r.num_pairs_dropped;
+  j["rms_rotation_deg"] = JsonNumber(r.rms_rotation_deg);
+  j["rms_translation"] = JsonNumber(r.rms_translation);
+  j["rms_px"] = r.rms_px >= 0.0 ? JsonNumber(r.rms_px) : nlohmann::json(nullptr);
+  j["iterations"] = r.iterations;
+  j["outliers"] = r.outliers;
+  nlohmann::json res = nlohmann::json::array();
+  for (const HandEyePoseResidual& p : r.residuals) {
+    nlohmann::json pj = {{"name", p.name},
+                         {"rotation_deg", JsonNumber(p.rotation_deg)},
+                         {"translation", JsonNumber(p.translation)},
+                         {"outlier", p.outlier},
+                         {"used", p.used}};
+    pj["rms_px"] = p.rms_px >= 0.0 ? JsonNumber(p.rms_px) : nlohmann::json(nullptr);
+    pj["loo_rotation_deg"] = p.loo_rotation_deg >= 0.0 ? JsonNumber(p.loo_rotation_deg) : nlohmann::json(nullptr);
+    pj["loo_translation"] = p.loo_translation >= 0.0 ? JsonNumber(p.loo_translation) : nlohmann::json(nullptr);
+    res.push_back(pj);
+  }
+  j["residuals"] = res;
+  if (r.camera) j["camera"] = CameraToJson(*r.camera);
+  return j;
+}
+
+nlohmann::json ChainValidationToJson(const ChainValidation& v) {
+  nlohmann::json j;
+  j["status"] = std::string(StatusName(v.status));
+  j["message"] = v.message;
+  if (!v.IsUsable()) return j;
+  j["mean_base_from_object"] = RigidJson(v.mean_base_from_object);
+  j["max_rotation_deg"] = JsonNumber(v.max_rotation_deg);
+  j["rms_rotation_deg"] = JsonNumber(v.rms_rotation_deg);
+  j["max_translation"] = JsonNumber(v.max_translation);
+  j["rms_translation"] = JsonNumber(v.rms_translation);
+  j["rms_px"] = v.rms_px >= 0.0 ? JsonNumber(v.rms_px) : nlohmann::json(nullptr);
+  nlohmann::json poses = nlohmann::json::array();
+  for (const ChainPoseValidation& p : v.poses) {
+    nlohmann::json pj = {{"name", p.name},
+                         {"base_from_object", RigidJson(p.base_from_object)},
+                         {"rotation_deg", JsonNumber(p.rotation_deg)},
+                         {"translation", JsonNumber(p.translation)}};
+    pj["rms_px"] = p.rms_px >= 0.0 ? JsonNumber(p.rms_px) : nlohmann::json(nullptr);
+    poses.push_back(pj);
+  }
+  j["poses"] = poses;
+  return j;
+}
+
+nlohmann::json CrossValidationToJson(const CrossValidation& cv) {
+  nlohmann::json j;
+  j["status"] = std::string(StatusName(cv.status));
+  j["message"] = cv.message;
+  j["rms_px"] = cv.rms_px >= 0.0 ? JsonNumber(cv.rms_px) : nlohmann::json(nullptr);
+  j["rms_rotation_deg"] = JsonNumber(cv.rms_rotation_deg);
+  j["rms_translation"] = JsonNumber(cv.rms_translation);
+  nlohmann::json folds = nlohmann::json::array();
+  for (const CrossValidationFold& f : cv.folds) {
+    nlohmann::json fj = {{"train", f.train},
+                         {"test", f.test},
+                         {"status", std::string(StatusName(f.status))},
+                         {"rms_rotation_deg", JsonNumber(f.rms_rotation_deg)},
+                         {"rms_translation", JsonNumber(f.rms_translation)}};
+    fj["wrist_from_cam"] = RigidJson(f.wrist_from_cam);
+    fj["rms_px"] = f.rms_px >= 0.0 ? JsonNumber(f.rms_px) : nlohmann::json(nullptr);
+    fj["max_px"] = f.max_px >= 0.0 ? JsonNumber(f.max_px) : nlohmann::json(nullptr);
+    folds.push_back(fj);
+  }
+  j["folds"] = folds;
+  return j;
+}
+
+HandEyeFile ReadHandEyeFile(const std::string& path) {
+  const JsonDocument doc = ReadJsonFile(path);
+  const JsonField root(doc.json, doc.file);
+  root.RequireObject();
+  HandEyeFile f;
+  if (root.Has("wrist_from_cam")) {
+    f.wrist_from_cam = RigidFromJson(root["wrist_from_cam"]);
+  } else if (root.Has("rotation_vector_deg")) {
+    f.wrist_from_cam = Rigid3::FromRotationVector(root["rotation_vector_deg"].Vector<3>() * RadFromDeg(1.0),
+                                                  root["translation"].Vector<3>());
+  } else {
+    root.Fail("missing 'wrist_from_cam' (or 'rotation_vector_deg' + 'translation')");
+  }
+  if (auto z = root.Find("base_from_object"); z && !z->IsNull()) f.base_from_object = RigidFromJson(*z);
+  if (auto m = root.Find("method")) f.method = m->String();
+  return f;
+}
+
+Rigid3 ReadVispPoseVector(const std::string& path, double scale) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open");
+  std::string line;
+  std::vector<double> values;
+  bool in_data = false;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.find("data:") != std::string::npos) {
+      in_data = true;
+      continue;
+    }
+    if (!in_data) continue;
+    const auto open = line.find('['), close = line.find(']');
+    if (open == std::string::npos || close == std::string::npos || close < open) continue;
+    std::istringstream ss(line.substr(open + 1, close - open - 1));
+    double v;
+    if (!(ss >> v) || !std::isfinite(v))
+      throw InputError(path + ": line " + std::to_string(line_no) + ": expected a finite number in [ ]");
+    values.push_back(v);
+  }
+  if (values.size() != 6)
+    throw InputError(path + ": expected a vpPoseVector with 6 values (data: - [tx] ... - [tuz]), got " +
+                     std::to_string(values.size()));
+  return Rigid3::FromRotationVector(Eigen::Vector3d(values[3], values[4], values[5]),
+                                    scale * Eigen::Vector3d(values[0], values[1], values[2]));
+}
+
+std::vector<std::pair<Rigid3, Rigid3>> ReadMoveitPoseSamples(const std::string& path, double scale) {
+  const JsonDocument doc = ReadJsonFile(path);
+  const JsonField root(doc.json, doc.file);
+  root.RequireArray();
+  std::vector<std::pair<Rigid3, Rigid3>> out;
+  for (size_t i = 0; i < root.Size(); ++i) {
+    const JsonField item = root[i];
+    item.RequireArray();
+    if (item.Size() != 2) item.Fail("expected [eef_wrt_world, obj_wrt_sensor]");
+    Rigid3 a = RigidFromJson(item[0]), b = RigidFromJson(item[1]);
+    a.translation *= scale;
+    b.translation *= scale;
+    out.emplace_back(a, b);
+  }
+  return out;
+}
+
+}  // namespace eyeinhand

@@ -1,0 +1,219 @@
+#include "eyeinhand/io/handeye_json.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <Eigen/Geometry>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "eyeinhand/geometry/rotation.h"
+#include "eyeinhand/handeye/handeye.h"
+#include "eyeinhand/robot/robot_model.h"
+#include "eyeinhand/util/error.h"
+
+namespace eyeinhand {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string WriteTemp(const std::string& name, const std::string& text) {
+  const fs::path p = fs::temp_directory_path() / ("eyeinhand_hej_" + std::to_string(::getpid()) + "_" + name);
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+std::string ErrorOf(const std::string& text) {
+  try {
+    HandEyeDataFromJson(JsonField(ParseJsonText(text, "D.json"), "D.json"));
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+const char* kIdentity = "[[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]";
+
+TEST(HandEyeJson, ParsesMatricesAndNames) {
+  const std::string text = std::string(R"({"poses": [{"name": "a", "base_from_wrist": )") + kIdentity +
+                           R"(, "cam_from_object": [[1,0,0,1],[0,1,0,2],[0,0,1,3],[0,0,0,1]]},
+                              {"base_from_wrist": )" + kIdentity + R"(, "cam_from_object": )" + kIdentity + "}]}";
+  const HandEyeData d = HandEyeDataFromJson(JsonField(ParseJsonText(text, "D.json"), "D.json"));
+  ASSERT_EQ(d.poses.size(), 2u);
+  EXPECT_EQ(d.poses[0].name, "a");
+  EXPECT_EQ(d.poses[1].name, "pose1");
+  EXPECT_DOUBLE_EQ(d.poses[0].cam_from_object->translation.z(), 3.0);
+}
+
+TEST(HandEyeJson, ErrorsNameTheField) {
+  EXPECT_EQ(ErrorOf(R"({"poses": []})"), "D.json: field 'poses': expected at least one pose");
+  EXPECT_NE(ErrorOf(R"({"poses": [{"cam_from_object": [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}]})")
+                .find("field 'poses[0]': expected exactly one of 'base_from_wrist'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(std::string(R"({"poses": [{"base_from_wrist": [[2,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]], "cam_from_object": )") +
+                    kIdentity + "}]}")
+                .find("field 'poses[0].base_from_wrist': the rotation block is not orthonormal"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(std::string(R"({"poses": [{"joints": [0,0,0,0,0,0], "cam_from_object": )") + kIdentity + "}]}")
+                .find("field 'poses[0].joints': joint values need a top-level 'robot'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(std::string(R"({"robot": "nope", "poses": [{"joints": [0,0,0,0,0,0], "cam_from_object": )") +
+                    kIdentity + "}]}")
+                .find("field 'robot': unknown robot 'nope'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(std::string(R"({"poses": [{"base_from_wrist": )") + kIdentity + "}]}")
+                .find("expected 'cam_from_object' or 'points'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(std::string(R"({"poses": [{"base_from_wrist": )") + kIdentity +
+                    R"(, "points": [{"object": [0,0,0], "image": [1,1]}]}]})")
+                .find("field 'poses[0].points': image points need a top-level 'camera'"),
+            std::string::npos);
+}
+
+TEST(HandEyeJson, JointsThroughThePresetRobot) {
+  const std::string text = std::string(R"({"robot": "aid-v5", "poses": [{"joints_deg": [10, 20, -30, 40, 50, 60], "cam_from_object": )") +
+                           kIdentity + "}]}";
+  const HandEyeData d = HandEyeDataFromJson(JsonField(ParseJsonText(text, "D.json"), "D.json"));
+  JointVector q;
+  q << 10, 20, -30, 40, 50, 60;
+  const Rigid3 expected = RobotModel::AidV5().BaseFromWrist(q * RadFromDeg(1.0));
+  EXPECT_LT(TranslationDistance(d.poses[0].base_from_wrist, expected), 1e-9);
+  EXPECT_LT(RotationDistance(d.poses[0].base_from_wrist, expected), 1e-12);
+  EXPECT_EQ(d.robot, "aid-v5");
+}
+
+TEST(HandEyeJson, PointsGivePoseThroughEstimatePose) {
+  const Camera cam = Camera::Rr0994(800, 800, 320, 240, 0, 640, 480);
+  const Rigid3 cam_from_object = Rigid3::FromRotationVector(Eigen::Vector3d(0.2, -0.1, 0.3), Eigen::Vector3d(10, -20, 600));
+  HandEyePose p;
+  p.name = "v";
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 5; ++j) {
+      const Eigen::Vector3d x(30.0 * i - 75, 30.0 * j - 60, 0.0);
+      Eigen::Vector2d px;
+      cam.Project(cam_from_object * x, &px);
+      p.points.push_back({x, px});
+    }
+  const nlohmann::json j = HandEyeDataToJson({p}, &cam);
+  const HandEyeData d = HandEyeDataFromJson(JsonField(j, "D.json"));
+  ASSERT_EQ(d.num_from_points, 1);
+  ASSERT_TRUE(d.poses[0].cam_from_object);
+  EXPECT_LT(TranslationDistance(*d.poses[0].cam_from_object, cam_from_object), 1e-6);
+  EXPECT_EQ(d.poses[0].points.size(), 30u);
+}
+
+TEST(HandEyeJson, ResultRoundTrip) {
+  HandEyeResult r;
+  r.status = Status::kOk;
+  r.method = HandEyeMethod::kTsai;
+  r.wrist_from_cam = Rigid3::FromRotationVector(Eigen::Vector3d(0.01, 0.02, -0.03), Eigen::Vector3d(0, -8, 189));
+  r.base_from_object = Rigid3::FromRotationVector(Eigen::Vector3d(0.1, 0, 0), Eigen::Vector3d(1, 2, 3));
+  const std::string path = WriteTemp("x.json", HandEyeResultToJson(r).dump());
+  const HandEyeFile f = ReadHandEyeFile(path);
+  EXPECT_LT(TranslationDistance(f.wrist_from_cam, r.wrist_from_cam), 1e-12);
+  EXPECT_LT(RotationDistance(f.wrist_from_cam, r.wrist_from_cam), 1e-12);
+  ASSERT_TRUE(f.base_from_object);
+  EXPECT_EQ(f.method, "tsai");
+  fs::remove(path);
+}
+
+TEST(HandEyeJson, VispPoseVector) {
+  const std::string path =
+      WriteTemp("p.yaml", "rows: 6\ncols: 1\ndata: \n  - [0.1]\n  - [0.2]\n  - [0.3]\n  - [0]\n  - [0]\n  - [1.5707963267948966]\n");
+  const Rigid3 t = ReadVispPoseVector(path, 1000.0);
+  EXPECT_NEAR(t.translation.y(), 200.0, 1e-9);
+  EXPECT_NEAR(t.rotation(1, 0), 1.0, 1e-12);
+  fs::remove(path);
+  const std::string bad = WriteTemp("b.yaml", "rows: 6\ndata:\n - [1]\n");
+  EXPECT_THROW(ReadVispPoseVector(bad), InputError);
+  fs::remove(bad);
+}
+
+// ---- published data (../shared/data, see INDEX.md) -----------------------------------------------
+
+std::string SharedData(const std::string& sub) { return std::string(EYEINHAND_SHARED_DATA_DIR) + "/" + sub; }
+
+// Folder 13: ViSP 2018 pose pairs, eye-in-hand. Published eMc (two ViSP versions):
+//   2018 doc:   t = (0.053368, -0.00824109, -0.0454391) m,       tu = (-0.0239162, -0.0785807, 1.57397)
+//   later doc:  t = (0.05345567, -0.00951698, -0.04510224) m,    tu = (-0.0234728, -0.0793884, 1.5745872)
+// The two published solutions differ by 1.3 mm and 0.06 degree (same data, different ViSP
+// solvers). Our refinement predicts sd of about (0.16, 0.13, 0.21) degree and 1.3 mm per axis on
+// this set; every solver must land within one combined sd (the norm of the per-axis sd: 0.29
+// degree, 2.3 mm) of both published solutions.
+TEST(PublishedHandEye, Visp2018PosePairs) {
+  const std::string dir = SharedData("visp_handeye_2018_poses");
+  if (!fs::exists(dir + "/pose_fPe_1.yaml")) GTEST_SKIP() << dir << " not present";
+  std::vector<HandEyePose> poses;
+  for (int i = 1; i <= 8; ++i) {
+    HandEyePose p;
+    p.name = "pose" + std::to_string(i);
+    p.base_from_wrist = ReadVispPoseVector(dir + "/pose_fPe_" + std::to_string(i) + ".yaml", 1000.0);
+    p.cam_from_object = ReadVispPoseVector(dir + "/pose_cPo_" + std::to_string(i) + ".yaml", 1000.0);
+    poses.push_back(p);
+  }
+  const Rigid3 published_2018 = Rigid3::FromRotationVector(Eigen::Vector3d(-0.0239162, -0.0785807, 1.57397),
+                                                           Eigen::Vector3d(53.368, -8.24109, -45.4391));
+  const Rigid3 published_later =
+      Rigid3::FromRotationVector(Eigen::Vector3d(-0.0234728216, -0.07938837693, 1.574587196),
+                                 Eigen::Vector3d(53.45567035, -9.516983454, -45.10223842));
+  HandEyeOptions ro;
+  const HandEyeResult refined = CalibrateHandEye(poses, ro);
+  ASSERT_TRUE(refined.IsUsable()) << refined.message;
+  ASSERT_TRUE(refined.has_covariance);
+  const double rot_tol = refined.rotation_sd_deg.norm(), trans_tol = refined.translation_sd.norm();
+  EXPECT_LT(rot_tol, 0.5);
+  EXPECT_LT(trans_tol, 3.0);
+  for (HandEyeMethod m : {HandEyeMethod::kTsai, HandEyeMethod::kParkMartin, HandEyeMethod::kDaniilidis,
+                          HandEyeMethod::kShah, HandEyeMethod::kRefine}) {
+    HandEyeOptions o;
+    o.method = m;
+    const HandEyeResult r = CalibrateHandEye(poses, o);
+    ASSERT_TRUE(r.IsUsable()) << HandEyeMethodName(m) << ": " << r.message;
+    for (const Rigid3* pub : {&published_2018, &published_later}) {
+      EXPECT_LT(TranslationDistance(r.wrist_from_cam, *pub), trans_tol) << HandEyeMethodName(m);
+      EXPECT_LT(DegFromRad(RotationDistance(r.wrist_from_cam, *pub)), rot_tol) << HandEyeMethodName(m);
+    }
+  }
+}
+
+// Folder 15: MoveIt pose samples, eye-to-hand (camera fixed in the world, target on the gripper).
+// base_from_cam = base_from_wrist(i) * wrist_from_object * cam_from_object(i)^-1 is constant; as
+// an eye-in-hand problem: "base_from_wrist" = cam_from_object(i), "cam_from_object" =
+// base_from_wrist(i)^-1, X = object_from_wrist, Z = cam_from_base. Reference
+// (handeye_solver_test.cpp): camera translation (0.659, -0.249, 0.830) m and
+// eulerAngles(0,1,2) (0.230, -2.540, 1.950), Eigen isApprox(..., 0.01): |d| <= 0.01 |v|.
+TEST(PublishedHandEye, MoveitEyeToHand) {
+  const std::string path = SharedData("moveit_calibration_pose_samples/pose_samples.json");
+  if (!fs::exists(path)) GTEST_SKIP() << path << " not present";
+  const auto samples = ReadMoveitPoseSamples(path, 1.0);
+  ASSERT_EQ(samples.size(), 50u);
+  std::vector<HandEyePose> poses;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    HandEyePose p;
+    p.name = "s" + std::to_string(i);
+    p.base_from_wrist = samples[i].second;
+    p.cam_from_object = samples[i].first.Inverse();
+    poses.push_back(p);
+  }
+  const Eigen::Vector3d t_ref(0.659, -0.249, 0.830);
+  const Eigen::Matrix3d r_ref = (Eigen::AngleAxisd(0.230, Eigen::Vector3d::UnitX()) *
+                                 Eigen::AngleAxisd(-2.540, Eigen::Vector3d::UnitY()) *
+                                 Eigen::AngleAxisd(1.950, Eigen::Vector3d::UnitZ()))
+                                    .toRotationMatrix();
+  for (HandEyeMethod m : {HandEyeMethod::kTsai, HandEyeMethod::kParkMartin, HandEyeMethod::kDaniilidis,
+                          HandEyeMethod::kShah, HandEyeMethod::kRefine}) {
+    HandEyeOptions o;
+    o.method = m;
+    const HandEyeResult r = CalibrateHandEye(poses, o);
+    ASSERT_TRUE(r.IsUsable()) << HandEyeMethodName(m) << ": " << r.message;
+    const Rigid3 base_from_cam = r.base_from_object.Inverse();
+    EXPECT_LT((base_from_cam.translation - t_ref).norm(), 0.01 * t_ref.norm()) << HandEyeMethodName(m);
+    // Euler vector norm ~3.23 rad: 0.01 of it is 0.032 rad; compared on the rotation itself.
+    EXPECT_LT(AngleBetween(base_from_cam.rotation, r_ref), 0.032) << HandEyeMethodName(m);
+  }
+}
+
+}  // namespace
+}  // namespace eyeinhand
