@@ -1,6 +1,8 @@
 #include "eyeinhand/robot/joint_zeros.h"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -323,7 +325,8 @@ ZeroSearchResult FindZerosQ2Q3(CameraRobot& robot, const RobotModel& model, doub
       for (int k = 0; k < 2; ++k) {
         const double den = x2[k] - 2.0 * x1[k] + x0[k];
         const double jump = den != 0.0 ? -(x2[k] - x1[k]) * (x2[k] - x1[k]) / den : 0.0;
-        if (!std::isfinite(jump) || std::abs(jump) > 50.0 * std::abs(x2[k] - x1[k]) + 1e-12) good = false;
+        // Bounded by the initial bracket: noise can make the denominator small.
+        if (!std::isfinite(jump) || std::abs(jump) > options.search.half_range) good = false;
         x[k] = x2[k] + jump;
       }
       if (good) {
@@ -335,15 +338,100 @@ ZeroSearchResult FindZerosQ2Q3(CameraRobot& robot, const RobotModel& model, doub
       }
     }
   }
+  // 2-D refinement: least-squares quadratic surfaces D^2(q2, q3) on shrinking 5x5 grids, Newton
+  // step to the vertex. The report's alternation alone converges very slowly when the discrepancy
+  // has a long valley (a narrow-field camera barely tells a small tilt from a small shift), see
+  // docs/robot.md.
+  if (!converged) {
+    double h = options.q23_grid_start;
+    bool have = false;
+    int widen = 0;
+    for (int it = 0; it < options.search.max_refinements; ++it) {
+      Eigen::Matrix<double, 6, 6> ata = Eigen::Matrix<double, 6, 6>::Zero();
+      Eigen::Matrix<double, 6, 1> aty = Eigen::Matrix<double, 6, 1>::Zero();
+      std::vector<std::pair<Eigen::Matrix<double, 6, 1>, double>> rows;
+      bool failed = false;
+      for (int i = -2; i <= 2 && !failed; ++i) {
+        for (int j = -2; j <= 2; ++j) {
+          const double s2 = 0.5 * i, s3 = 0.5 * j;
+          const JointVector q = pair_at(q2 + h * s2, q3 + h * s3);
+          const PairDiscrepancy pd = MeasurePair(robot, q, Pair(q, 0, d, 5, -d));
+          counter.moves += 2;
+          counter.images += 2;
+          if (!pd.ok) {
+            failed = true;
+            out.status = Status::kDegenerate;
+            out.message = "q2/q3 refinement: " + pd.message;
+            break;
+          }
+          Eigen::Matrix<double, 6, 1> row;
+          row << 1.0, s2, s3, 0.5 * s2 * s2, s2 * s3, 0.5 * s3 * s3;
+          ata += row * row.transpose();
+          aty += row * pd.sum_sq;
+          rows.emplace_back(row, pd.sum_sq);
+        }
+      }
+      if (failed) {
+        out.moves = counter.moves;
+        out.images = counter.images;
+        return out;
+      }
+      const Eigen::Matrix<double, 6, 6> inv = ata.inverse();
+      const Eigen::Matrix<double, 6, 1> c = inv * aty;
+      double ss = 0.0;
+      for (const auto& [row, y] : rows) ss += (y - row.dot(c)) * (y - row.dot(c));
+      const double res = std::sqrt(ss / (rows.size() - 6));
+      Eigen::Matrix2d H;
+      H << c[3], c[4], c[4], c[5];
+      const Eigen::Vector2d g(c[1], c[2]);
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(H);
+      const bool convex = es.eigenvalues()[0] > 0.0;
+      if (!convex) {
+        if (have) break;
+        if (widen++ < 4) {
+          h *= 4.0;
+          continue;
+        }
+        out.status = Status::kNoConvergence;
+        out.message = "q2/q3 refinement: the discrepancy does not rise above the noise";
+        out.moves = counter.moves;
+        out.images = counter.images;
+        return out;
+      }
+      const Eigen::Matrix2d Hinv = H.inverse();
+      const Eigen::Vector2d step = -(Hinv * g);  // in grid units
+      const Eigen::Matrix2d cov_g = res * res * inv.block<2, 2>(1, 1);
+      const Eigen::Matrix2d cov_x = h * h * Hinv * cov_g * Hinv.transpose();
+      if (step.lpNorm<Eigen::Infinity>() > 1.0) {  // vertex outside the grid: move, do not shrink
+        const Eigen::Vector2d s = step * std::min(1.0, 2.0 / step.lpNorm<Eigen::Infinity>());
+        q2 += h * s[0];
+        q3 += h * s[1];
+        continue;
+      }
+      const double new_sd2 = std::sqrt(cov_x(0, 0)), new_sd3 = std::sqrt(cov_x(1, 1));
+      // Noise floor: the vertex is less certain than the grid is fine; keep the previous estimate
+      // unless this is the first one.
+      if (have && std::max(new_sd2, new_sd3) > 0.5 * h) break;
+      q2 += h * step[0];
+      q3 += h * step[1];
+      sd2 = new_sd2;
+      sd3 = new_sd3;
+      have = true;
+      out.iterations += 1;
+      if (h < options.alternation_tolerance) break;
+      h *= options.search.shrink;
+    }
+    converged = have;
+  }
   out.moves = counter.moves;
   out.images = counter.images;
   if (!converged) {
     out.status = Status::kNoConvergence;
-    out.message = "q2/q3 alternation did not converge in " + std::to_string(options.max_alternations) +
-                  " sweeps (last steps " + std::to_string(step2) + ", " + std::to_string(step3) + " rad)";
-  } else {
-    out.status = Status::kOk;
+    out.message = "q2/q3 did not converge (last steps " + std::to_string(step2) + ", " +
+                  std::to_string(step3) + " rad)";
+    return out;
   }
+  out.status = Status::kOk;
   out.zeros = {q2, q3};
   out.predicted_sd = {sd2, sd3};
   const JointVector q = pair_at(q2, q3);

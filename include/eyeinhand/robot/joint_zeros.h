@@ -17,8 +17,11 @@
 // the bracket, then least-squares parabolas on shrinking windows around the vertex, stopped when the
 // window is below the tolerance or when the parabola's rise over the window drops below 10x the
 // fit's residual (noise floor). Bounded iterations, so it never hangs; the parabola gives a
-// predicted standard deviation of the vertex. The alternation of (2.3) is accelerated by Aitken's
-// extrapolation (Gauss-Seidel on a quadratic converges linearly along a fixed direction).
+// predicted standard deviation of the vertex. (2.3) first alternates as the report does (q3, then
+// q2, a few sweeps, with Aitken extrapolation), then finishes with least-squares quadratic surfaces
+// of D^2(q2, q3) on shrinking 5x5 grids: the alternation alone crawls along the long valley of the
+// discrepancy (a narrow-field camera barely separates a small tilt from a small shift: curvature
+// ratio ~1e4 in the default cell, docs/robot.md).
 //
 // The robot is reached through the abstract CameraRobot (sim/robot_cell.h implements it for a
 // simulated cell; a real robot and camera plug in the same way).
@@ -65,8 +68,9 @@ struct JointZeroOptions {
   // Height h of the wrist centre in the vertical-wrist configuration (2.4), as a fraction of the
   // fully extended height (L1 + L2 + L3 for the A.I.D. V5).
   double vertical_wrist_height_fraction = 0.8;
-  int max_alternations = 40;    // sweeps (q3 then q2) of (2.3)
-  double alternation_tolerance = 1e-9;
+  int max_alternations = 3;     // sweeps (q3 then q2) of (2.3), as the report does
+  double alternation_tolerance = 1e-9;  // radians, for the sweeps and the 2-D refinement
+  double q23_grid_start = 0.01;         // spacing (radians) of the first 5x5 grid of the refinement
   SearchOptions search;
   bool IsValid(std::string* why = nullptr) const;
 };
