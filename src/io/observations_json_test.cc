@@ -16,25 +16,24 @@ namespace {
 
 using json = nlohmann::json;
 
-// The InputError message of parsing `text` as OBS.json named "obs.json", or "" when it parses.
-std::string ObsError(const std::string& text) {
+// The InputError message of f(), or "" when it does not throw.
+template <typename F>
+std::string ErrorOf(F&& f) {
   try {
-    const json j = ParseJsonText(text, "obs.json");
-    ObservationsFromJson(JsonField(j, "obs.json"));
+    f();
   } catch (const InputError& e) {
     return e.what();
   }
   return "";
 }
 
+// The error of parsing `text` as OBS.json named "obs.json" (or as a camera named "cam.json").
+std::string ObsError(const std::string& text) {
+  return ErrorOf([&] { ObservationsFromJson(JsonField(ParseJsonText(text, "obs.json"), "obs.json")); });
+}
+
 std::string CameraError(const std::string& text) {
-  try {
-    const json j = ParseJsonText(text, "cam.json");
-    CameraFromJson(JsonField(j, "cam.json"));
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
+  return ErrorOf([&] { CameraFromJson(JsonField(ParseJsonText(text, "cam.json"), "cam.json")); });
 }
 
 // A valid OBS with `num_views` views of `num_points` points (non-coplanar), as JSON.
@@ -120,14 +119,7 @@ TEST(JsonUtil, CannotOpen) {
 TEST(JsonUtil, TypedAccessNamesThePath) {
   const json j = json::parse(R"({"a": [{"p": [1, "x"]}, {"q": 1.5, "s": "t", "n": 3.0}]})");
   const JsonField root(j, "f.json");
-  auto message = [](auto&& f) {
-    try {
-      f();
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
+  auto message = [](auto&& f) { return ErrorOf(f); };
   EXPECT_EQ(message([&] { root["a"][0]["p"].Vector<2>(); }),
             "f.json: field 'a[0].p': expected 2 finite numbers (element 1 is string)");
   EXPECT_EQ(message([&] { root["a"][0]["p"].Vector<3>(); }),
@@ -357,12 +349,7 @@ TEST(PoseJson, RoundTripRandomPoses) {
 
 TEST(PoseJson, BadInput) {
   auto err = [](const std::string& text) {
-    try {
-      PoseFromJson(JsonField(json::parse(text), "pose.json"));
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
+    return ErrorOf([&] { PoseFromJson(JsonField(json::parse(text), "pose.json")); });
   };
   EXPECT_EQ(err(R"({"rotation_vector_deg": [1, 2, 3]})"), "pose.json: top level: missing 'translation'");
   EXPECT_EQ(err(R"({})"), "pose.json: top level: missing 'rotation_vector_deg' and 'translation' (or 'cam_from_object')");

@@ -323,6 +323,15 @@ TEST_F(CalibrateE2e, OpenCvModelOnPlanarViews) {
   const CliResult rf = RunCli("calibrate " + obs + " --model opencv --fix k3 --format json");
   ASSERT_EQ(rf.exit_code, 0) << rf.err;
   EXPECT_EQ(ParseOutput(rf.out)["camera"]["k3"], 0.0);
+  // Pose of planar views with the calibrated opencv camera.
+  const std::string result = WriteJson("planar_result.json", j);
+  const CliResult rp = RunCli("pose --camera " + result + " " + obs + " --format json");
+  ASSERT_EQ(rp.exit_code, 0) << rp.err;
+  const json jp = ParseOutput(rp.out);
+  ASSERT_EQ(jp["views"].size(), poses.size());
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    ExpectPoseNear(PoseFromJson(JsonField(jp["views"][i], "stdout")), poses[i], 1e-8);
+  }
 }
 
 // ---------------------------------------------------------------------------------------------
