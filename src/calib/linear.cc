@@ -56,28 +56,30 @@ LagrangeSolution SolveLagrange(std::span<const PointObservation> points, PixelOf
   cp /= n;
   cu /= n;
 
-  // Moments of the centred data q = object - cp, (x, y) = pixel - cu.
-  Eigen::Matrix3d s_qq = Eigen::Matrix3d::Zero(), s_xqq = s_qq, s_yqq = s_qq, s_rqq = s_qq;
-  Eigen::Vector3d s_q = Eigen::Vector3d::Zero(), s_xq = s_q, s_yq = s_q, s_xxq = s_q, s_yyq = s_q;
-  double s_x = 0.0, s_y = 0.0, s_r = 0.0;
+  // Moments of the centred data q = object - cp, (x, y) = pixel - cu, r = x^2 + y^2: the sums of
+  // w m^T for the weights w = (1, x, y, r) and the monomials
+  // m = (q0 q0, q0 q1, q0 q2, q1 q1, q1 q2, q2 q2, q0, q1, q2, 1), one fixed-size outer product
+  // per point.
+  Eigen::Matrix<double, 4, 10> mom = Eigen::Matrix<double, 4, 10>::Zero();
   for (int i = 0; i < n; ++i) {
     const Eigen::Vector3d q = points[i].object - cp;
     const Eigen::Vector2d uv = pixel_of(i) - cu;
-    const double x = uv.x(), y = uv.y(), xx = x * x, yy = y * y;
-    const Eigen::Matrix3d qq = q * q.transpose();
-    s_qq += qq;
-    s_xqq += x * qq;
-    s_yqq += y * qq;
-    s_rqq += (xx + yy) * qq;
-    s_q += q;
-    s_xq += x * q;
-    s_yq += y * q;
-    s_xxq += xx * q;
-    s_yyq += yy * q;
-    s_x += x;
-    s_y += y;
-    s_r += xx + yy;
+    const Eigen::Vector4d w(1.0, uv.x(), uv.y(), uv.squaredNorm());
+    Eigen::Matrix<double, 10, 1> m;
+    m << q(0) * q(0), q(0) * q(1), q(0) * q(2), q(1) * q(1), q(1) * q(2), q(2) * q(2), q(0), q(1),
+        q(2), 1.0;
+    for (int c = 0; c < 10; ++c) mom.col(c) += m(c) * w;
   }
+  auto sym = [&](int row) {
+    Eigen::Matrix3d out;
+    out << mom(row, 0), mom(row, 1), mom(row, 2), mom(row, 1), mom(row, 3), mom(row, 4), mom(row, 2),
+        mom(row, 4), mom(row, 5);
+    return out;
+  };
+  auto vec = [&](int row) { return Eigen::Vector3d(mom(row, 6), mom(row, 7), mom(row, 8)); };
+  const Eigen::Matrix3d s_qq = sym(0), s_xqq = sym(1), s_yqq = sym(2), s_rqq = sym(3);
+  const Eigen::Vector3d s_q = vec(0), s_xq = vec(1), s_yq = vec(2), s_rq = vec(3);
+  const double s_x = mom(1, 9), s_y = mom(2, 9), s_r = mom(3, 9);
 
   // A^T A, A^T B, B^T B (X2 index 0-2: I4-I6, 3-5: I7-I9, 6: I10, 7: I11, 8: I12).
   const Eigen::Matrix3d AtA = s_rqq;
@@ -86,7 +88,7 @@ LagrangeSolution SolveLagrange(std::span<const PointObservation> points, PixelOf
   AtB.block<3, 3>(0, 3) = -s_yqq;
   AtB.col(6) = -s_xq;
   AtB.col(7) = -s_yq;
-  AtB.col(8) = s_xxq + s_yyq;
+  AtB.col(8) = s_rq;
   Matrix9d BtB = Matrix9d::Zero();
   BtB.block<3, 3>(0, 0) = s_qq;
   BtB.block<3, 3>(3, 3) = s_qq;
