@@ -39,11 +39,23 @@ struct BlobEllipse {
   Eigen::Matrix2d axes = Eigen::Matrix2d::Identity();
   Eigen::Vector2d semi = Eigen::Vector2d::Zero();
   int x_min = 0, y_min = 0, x_max = 0, y_max = 0;
-  // Inside the ellipse grown by `grow` px along both axes.
-  bool Inside(double x, double y, double grow) const {
-    const Eigen::Vector2d u = axes.transpose() * (Eigen::Vector2d(x, y) - centre);
-    const double p = u.x() / (semi.x() + grow), q = u.y() / (semi.y() + grow);
-    return p * p + q * q <= 1.0;
+};
+
+// The ellipse grown by `grow` px along both axes as a quadratic form: inside when
+// a dx^2 + 2 b dx dy + c dy^2 <= 1, (dx, dy) = (x, y) - centre.
+struct GrownEllipse {
+  double cx, cy, a, b, c;
+  GrownEllipse(const BlobEllipse& e, double grow) : cx(e.centre.x()), cy(e.centre.y()) {
+    const double p = 1.0 / ((e.semi.x() + grow) * (e.semi.x() + grow));
+    const double q = 1.0 / ((e.semi.y() + grow) * (e.semi.y() + grow));
+    const Eigen::Matrix2d& R = e.axes;  // Q = R diag(p, q) R^T
+    a = p * R(0, 0) * R(0, 0) + q * R(0, 1) * R(0, 1);
+    b = p * R(0, 0) * R(1, 0) + q * R(0, 1) * R(1, 1);
+    c = p * R(1, 0) * R(1, 0) + q * R(1, 1) * R(1, 1);
+  }
+  bool Inside(double x, double y) const {
+    const double dx = x - cx, dy = y - cy;
+    return a * dx * dx + 2.0 * b * dx * dy + c * dy * dy <= 1.0;
   }
 };
 
@@ -61,12 +73,13 @@ bool WeightedCentroid(const GrayImage& img, const std::vector<BlobEllipse>& elli
     *why = "cut by or too close to the image border";
     return false;
   }
-  std::vector<int> near;
+  std::vector<GrownEllipse> near;
   for (int k = 0; k < static_cast<int>(ellipses.size()); ++k) {
     const BlobEllipse& o = ellipses[k];
     if (k != self && o.x_max + 3 >= wx0 && o.x_min - 3 <= wx1 && o.y_max + 3 >= wy0 && o.y_min - 3 <= wy1)
-      near.push_back(k);
+      near.emplace_back(o, 1.5);
   }
+  const GrownEllipse own_outer(e, outer), own_inner(e, margin);
   const double xc = e.centre.x(), yc = e.centre.y();
   struct Sample {
     int x, y;
@@ -77,16 +90,22 @@ bool WeightedCentroid(const GrayImage& img, const std::vector<BlobEllipse>& elli
   inner.reserve(static_cast<size_t>((wx1 - wx0 + 1) * (wy1 - wy0 + 1)));
   for (int y = wy0; y <= wy1; ++y) {
     const uint16_t* row = img.Row(y);
-    for (int x = wx0; x <= wx1; ++x) {
-      if (!e.Inside(x, y, outer)) continue;
+    // x-range of the outer ellipse on this row: a dx^2 + 2 b dy dx + (c dy^2 - 1) <= 0.
+    const double dy = y - own_outer.cy;
+    const double disc = own_outer.b * own_outer.b * dy * dy - own_outer.a * (own_outer.c * dy * dy - 1.0);
+    if (disc < 0.0) continue;
+    const double sq = std::sqrt(disc);
+    const int xa = std::max(wx0, static_cast<int>(std::ceil(own_outer.cx + (-own_outer.b * dy - sq) / own_outer.a)));
+    const int xb = std::min(wx1, static_cast<int>(std::floor(own_outer.cx + (-own_outer.b * dy + sq) / own_outer.a)));
+    for (int x = xa; x <= xb; ++x) {
       bool other = false;
-      for (int k : near)
-        if (ellipses[k].Inside(x, y, 1.5)) {
+      for (const GrownEllipse& g : near)
+        if (g.Inside(x, y)) {
           other = true;
           break;
         }
       if (other) continue;
-      (e.Inside(x, y, margin) ? inner : ring).push_back({x, y, static_cast<double>(row[x])});
+      (own_inner.Inside(x, y) ? inner : ring).push_back({x, y, static_cast<double>(row[x])});
     }
   }
   if (ring.size() < 8) {
@@ -278,13 +297,24 @@ std::vector<std::pair<int, int>> DiskGridDetection::Missing() const {
 }
 
 int OtsuThreshold(const GrayImage& image) {
-  std::array<double, 256> hist{};
-  const int step = static_cast<size_t>(image.width) * image.height > (1u << 19) ? 2 : 1;
+  // 256 bins; large images are subsampled (every 4th pixel of every 4th row above 512k pixels: still
+  // > 80k samples).
+  std::array<uint32_t, 256> counts{};
+  const int step = static_cast<size_t>(image.width) * image.height > (1u << 19) ? 4 : 1;
   const double scale = 256.0 / (image.max_value + 1.0);
+  int shift = 0;
+  while ((image.max_value >> shift) > 255) ++shift;  // bin = v >> shift for max_value = 2^k - 1
+  const bool pow2 = image.max_value >= 255 && ((image.max_value + 1) & image.max_value) == 0;
   for (int y = 0; y < image.height; y += step) {
     const uint16_t* row = image.Row(y);
-    for (int x = 0; x < image.width; x += step) ++hist[std::min(255, static_cast<int>(row[x] * scale))];
+    if (pow2) {
+      for (int x = 0; x < image.width; x += step) ++counts[row[x] >> shift];
+    } else {
+      for (int x = 0; x < image.width; x += step) ++counts[std::min(255, static_cast<int>(row[x] * scale))];
+    }
   }
+  std::array<double, 256> hist{};
+  for (int b = 0; b < 256; ++b) hist[b] = counts[b];
   double total = 0.0, sum = 0.0;
   for (int b = 0; b < 256; ++b) {
     total += hist[b];
