@@ -281,10 +281,11 @@ ZeroSearchResult FindZerosQ2Q3(CameraRobot& robot, const RobotModel& model, doub
     out.iterations = it + 1;
     SearchOptions so = options.search;
     // Adjust q3 (q2 fixed), then q2 (q3 fixed), as the report does.
-    so.half_range = it == 0 ? options.search.half_range : std::max(3.0 * std::abs(step3), 1e-6);
+    so.half_range = it == 0 ? options.search.half_range : std::max({3.0 * std::abs(step3), 10.0 * sd3, 1e-6});
     const Search1DResult r3 = Search1D(
         [&](double c) { const JointVector q = pair_at(q2, c); return MeasurePair(robot, q, Pair(q, 0, d, 5, -d)); },
         q3, so.half_range, so, &counter);
+    if (r3.status == Status::kNoConvergence && it > 0) break;  // noise-limited: refine in 2-D
     if (r3.status != Status::kOk) {
       out.status = r3.status;
       out.message = "q3 adjustment: " + r3.message;
@@ -295,10 +296,11 @@ ZeroSearchResult FindZerosQ2Q3(CameraRobot& robot, const RobotModel& model, doub
     step3 = r3.x - q3;
     q3 = r3.x;
     sd3 = r3.sd;
-    so.half_range = it == 0 ? options.search.half_range : std::max(3.0 * std::abs(step2), 1e-6);
+    so.half_range = it == 0 ? options.search.half_range : std::max({3.0 * std::abs(step2), 10.0 * sd2, 1e-6});
     const Search1DResult r2 = Search1D(
         [&](double c) { const JointVector q = pair_at(c, q3); return MeasurePair(robot, q, Pair(q, 0, d, 5, -d)); },
         q2, so.half_range, so, &counter);
+    if (r2.status == Status::kNoConvergence && it > 0) break;  // noise-limited: refine in 2-D
     if (r2.status != Status::kOk) {
       out.status = r2.status;
       out.message = "q2 adjustment: " + r2.message;

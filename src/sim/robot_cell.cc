@@ -199,4 +199,30 @@ std::vector<JointVector> RandomVisibleConfigurations(const SimulatedRobotCell& c
   return out;
 }
 
+IdentificationProblem SimulateIdentificationProblem(SimulatedRobotCell& cell, int n, unsigned seed,
+                                                    double initial_error_deg, double initial_error_mm) {
+  IdentificationProblem p;
+  p.robot = cell.nominal();
+  p.camera = cell.options().camera;
+  p.object_points = cell.scene_points();
+  std::mt19937 rng(seed ^ 0x9e3779b9u);
+  std::normal_distribution<double> g(0.0, 1.0);
+  auto perturb = [&](const Rigid3& t) {
+    const Eigen::Vector3d dr(g(rng), g(rng), g(rng)), dt(g(rng), g(rng), g(rng));
+    return Rigid3(RotationFromVector(RadFromDeg(initial_error_deg) * dr.normalized()) * t.rotation,
+                  t.translation + initial_error_mm * dt.normalized());
+  };
+  p.wrist_from_cam = perturb(cell.options().wrist_from_cam);
+  p.base_from_object = perturb(cell.base_from_object());
+  for (const JointVector& q : RandomVisibleConfigurations(cell, n, seed)) {
+    const CameraObservation obs = cell.MoveAndObserve(q);
+    if (!obs.ok) continue;
+    IdentificationConfiguration c;
+    c.q = q;
+    for (const auto& px : obs.points) c.image_points.emplace_back(px);
+    p.configurations.push_back(std::move(c));
+  }
+  return p;
+}
+
 }  // namespace eyeinhand

@@ -58,9 +58,6 @@ TEST(JointZeros, NoiseFreeRecoversTheTrueZeros) {
   EXPECT_LT(rep.q4.discrepancy_max_px, 1e-4);
   EXPECT_EQ(rep.check.num_solutions, 8);
   EXPECT_LT(rep.check.max_discrepancy_px, 1e-4);
-  std::printf("moves %d q5 %d q23 %d (%d sweeps) q4 %d\n", rep.moves, rep.q5.moves, rep.q23.moves,
-              rep.q23.iterations, rep.q4.moves);
-  for (int i = 0; i < 6; ++i) std::printf("q0_%d found %.9f true %.9f\n", i + 1, rep.zeros[i], truth[i]);
 }
 
 TEST(JointZeros, DefectsLeaveAboutAPixelOnQ2Q3) {
@@ -70,10 +67,141 @@ TEST(JointZeros, DefectsLeaveAboutAPixelOnQ2Q3) {
   const JointZeroReport rep = FindJointZeros(cell, cell.nominal(), DefaultCheckPose(cell.nominal()));
   ASSERT_EQ(rep.status, Status::kOk) << rep.message;
   const JointVector truth = cell.TrueZeros();
-  for (int i = 0; i < 6; ++i) std::printf("q0_%d found %.9f true %.9f\n", i + 1, rep.zeros[i], truth[i]);
-  std::printf("disc q5 %g q23 %g q4 %g check %g\n", rep.q5.discrepancy_max_px, rep.q23.discrepancy_max_px,
-              rep.q4.discrepancy_max_px, rep.check.max_discrepancy_px);
+  // RR-0994 sec. 2.5: q0_5 perfect, q0_2/q0_3 leave about a pixel, the IK check <= 3 px.
   EXPECT_LT(rep.q5.discrepancy_max_px, 1e-4);
+  EXPECT_NEAR(rep.zeros[4], truth[4], 1e-7);
+  EXPECT_GT(rep.q23.discrepancy_max_px, 0.5);
+  EXPECT_LT(rep.q23.discrepancy_max_px, 2.0);
+  EXPECT_LT(rep.check.max_discrepancy_px, 3.0);
+}
+
+TEST(JointZeros, WithNoiseWithinThreePredictedSd) {
+  RobotCellOptions o;
+  o.noise_sigma_px = 0.1;
+  o.seed = 3;
+  SimulatedRobotCell cell(o);
+  const JointZeroReport rep = FindJointZeros(cell, cell.nominal(), DefaultCheckPose(cell.nominal()));
+  ASSERT_EQ(rep.status, Status::kOk) << rep.message;
+  const JointVector truth = cell.TrueZeros();
+  // q0_5: the vertex sd comes from a 7-point parabola (4 degrees of freedom): Student t 99% = 4.6.
+  EXPECT_LT(std::abs(rep.q5.zeros[0] - truth[4]), 4.6 * rep.q5.predicted_sd[0]);
+  // q0_2/q0_3 at 0.1 px are limited by the long valley of (2.3) (docs/robot.md): far worse than the
+  // general identification on the same cell and noise, which the CLI comparison reports.
+  SimulatedRobotCell cell2(o);
+  IdentificationOptions io;
+  io.pixel_sigma = 0.1;
+  io.noise_known = true;
+  const IdentificationResult id = IdentifyKinematics(SimulateIdentificationProblem(cell2, 50, 4), io);
+  ASSERT_EQ(id.status, Status::kOk);
+  for (int i = 1; i <= 2; ++i)
+    EXPECT_LT(std::abs(id.zeros[i].value - truth[i]), std::abs(rep.zeros[i] - truth[i]) + 3 * id.zeros[i].sd);
+}
+
+TEST(JointZeros, SearchThatCannotBracketStopsWithAStatus) {
+  SimulatedRobotCell cell(RobotCellOptions{});
+  JointZeroOptions o;
+  o.search.half_range = 1e-4;  // +-0.006 deg around a zero that is 0.9 deg away
+  o.search.max_shifts = 2;
+  const ZeroSearchResult r = FindZeroQ5(cell, cell.nominal(), cell.nominal().Zeros(), o);
+  EXPECT_EQ(r.status, Status::kNoConvergence);
+  EXPECT_NE(r.message.find("bracket"), std::string::npos);
+  EXPECT_LT(r.moves, 200);
+}
+
+TEST(JointZeros, LostSceneIsReportedNotHung) {
+  RobotCellOptions co;
+  co.require_in_image = true;
+  SimulatedRobotCell cell(co);
+  const ZeroSearchResult r = FindZeroQ5(cell, cell.nominal(), cell.nominal().Zeros(), JointZeroOptions{});
+  EXPECT_EQ(r.status, Status::kDegenerate);
+  EXPECT_NE(r.message.find("outside the image"), std::string::npos);
+}
+
+
+TEST(Identification, NoiseFreeRecoversTheIdentifiableZerosExactly) {
+  SimulatedRobotCell cell(RobotCellOptions{});
+  const IdentificationProblem p = SimulateIdentificationProblem(cell, 50, 7);
+  ASSERT_EQ(p.configurations.size(), 50u);
+  const IdentificationResult r = IdentifyKinematics(p);
+  ASSERT_EQ(r.status, Status::kOk) << r.message;
+  const JointVector truth = cell.TrueZeros();
+  for (int i = 1; i <= 4; ++i) {
+    EXPECT_TRUE(r.zeros[i].identified);
+    EXPECT_NEAR(r.zeros[i].value, truth[i], 1e-9) << r.zeros[i].name;
+  }
+  // q0_1 and q0_6 merge with base_from_object / wrist_from_cam: detected by rank and fixed.
+  EXPECT_FALSE(r.zeros[0].identified);
+  EXPECT_FALSE(r.zeros[5].identified);
+  EXPECT_NE(r.zeros[0].reason.find("base_from_object"), std::string::npos);
+  EXPECT_NE(r.zeros[5].reason.find("wrist_from_cam"), std::string::npos);
+  EXPECT_EQ(r.rank, r.num_candidates - 2);
+  EXPECT_LT(r.rms_px, 1e-6);
+  EXPECT_EQ(r.information.size(), 50u);
+}
+
+TEST(Identification, WithNoiseWithinThreePredictedSd) {
+  RobotCellOptions o;
+  o.noise_sigma_px = 0.2;
+  o.seed = 11;
+  SimulatedRobotCell cell(o);
+  const IdentificationProblem p = SimulateIdentificationProblem(cell, 50, 8);
+  IdentificationOptions io;
+  io.pixel_sigma = 0.2;
+  io.noise_known = true;
+  const IdentificationResult r = IdentifyKinematics(p, io);
+  ASSERT_EQ(r.status, Status::kOk) << r.message;
+  const JointVector truth = cell.TrueZeros();
+  for (int i = 1; i <= 4; ++i) {
+    EXPECT_GT(r.zeros[i].sd, 0.0);
+    EXPECT_LT(std::abs(r.zeros[i].value - truth[i]), 3.0 * r.zeros[i].sd) << r.zeros[i].name;
+  }
+  // The a-posteriori sigma agrees with the simulated noise (chi-square with ~380 dof: +-15%).
+  EXPECT_NEAR(r.sigma, 1.0, 0.15);
+}
+
+TEST(Identification, WithLinkLengthsNoiseFree) {
+  RobotCellOptions o;
+  o.defects.d_l1 = 0.3;
+  o.defects.d_l2 = -0.2;
+  o.defects.d_l3 = 0.25;
+  SimulatedRobotCell cell(o);
+  const IdentificationProblem p = SimulateIdentificationProblem(cell, 50, 9);
+  IdentificationOptions io;
+  io.estimate_link_lengths = true;
+  const IdentificationResult r = IdentifyKinematics(p, io);
+  ASSERT_EQ(r.status, Status::kOk) << r.message;
+  const JointVector truth = cell.TrueZeros();
+  for (int i = 1; i <= 4; ++i) EXPECT_NEAR(r.zeros[i].value, truth[i], 1e-8) << r.zeros[i].name;
+  ASSERT_FALSE(r.lengths.empty());
+  // L1 (translation of joint 2 along axis 1) merges with base_from_object; L2, L3 are found.
+  for (const auto& l : r.lengths) {
+    if (l.name == "L.q2.z") EXPECT_FALSE(l.identified);
+    if (l.name == "L.q3.x") EXPECT_NEAR(l.value, 450.0 - 0.2, 1e-6);
+    if (l.name == "L.q4.x") EXPECT_NEAR(l.value, 400.0 + 0.25, 1e-6);
+  }
+}
+
+TEST(Identification, RequiredButUnidentifiableIsDegenerateWithTheRank) {
+  SimulatedRobotCell cell(RobotCellOptions{});
+  const IdentificationProblem p = SimulateIdentificationProblem(cell, 20, 10);
+  IdentificationOptions io;
+  io.required = {"q0_1"};
+  const IdentificationResult r = IdentifyKinematics(p, io);
+  EXPECT_EQ(r.status, Status::kDegenerate);
+  EXPECT_NE(r.message.find("q0_1"), std::string::npos);
+  EXPECT_NE(r.message.find("rank"), std::string::npos);
+}
+
+TEST(Identification, OneRepeatedConfigurationCannotIdentifyTheZeros) {
+  SimulatedRobotCell cell(RobotCellOptions{});
+  IdentificationProblem p = SimulateIdentificationProblem(cell, 20, 10);
+  for (auto& c : p.configurations) c = p.configurations[0];
+  IdentificationOptions io;
+  io.required = {"q0_2", "q0_3", "q0_4", "q0_5"};
+  const IdentificationResult r = IdentifyKinematics(p, io);
+  EXPECT_EQ(r.status, Status::kDegenerate);
+  // One pose determines only the camera's pose: the frames themselves are already not separable.
+  EXPECT_NE(r.message.find("rank"), std::string::npos) << r.message;
 }
 
 }  // namespace

@@ -19,6 +19,7 @@
 
 #include "eyeinhand/camera/camera.h"
 #include "eyeinhand/geometry/rigid3.h"
+#include "eyeinhand/robot/identification.h"
 #include "eyeinhand/robot/joint_zeros.h"
 #include "eyeinhand/robot/robot_model.h"
 
@@ -98,5 +99,14 @@ Rigid3 DefaultCheckPose(const RobotModel& nominal);
 // general identification), drawn with the cell's scene; deterministic in `seed`.
 std::vector<JointVector> RandomVisibleConfigurations(const SimulatedRobotCell& cell, int n, unsigned seed,
                                                      double spread_rad = 0.35);
+
+// An identification problem observed by the cell: `n` configurations from
+// RandomVisibleConfigurations (one image each, the cell's noise), the scene points as the target,
+// the nominal robot, and initial wrist_from_cam / base_from_object = the true ones perturbed by
+// `initial_error_deg` degrees and `initial_error_mm` mm (a hand-eye and a target placement known
+// roughly, e.g. from RR-0994 ch. 4 and 5).
+IdentificationProblem SimulateIdentificationProblem(SimulatedRobotCell& cell, int n, unsigned seed,
+                                                    double initial_error_deg = 1.0,
+                                                    double initial_error_mm = 5.0);
 
 }  // namespace eyeinhand
