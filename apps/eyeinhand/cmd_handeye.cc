@@ -1,0 +1,167 @@
+// eyeinhand handeye DATA.json: the wrist-to-camera transform M_p^c, RR-0994 ch. 4 (docs/cli.md).
+#include <cstdio>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "cli_util.h"
+#include "command.h"
+#include "eyeinhand/geometry/rotation.h"
+#include "eyeinhand/handeye/handeye.h"
+#include "eyeinhand/io/handeye_json.h"
+#include "eyeinhand/io/json_util.h"
+
+namespace eyeinhand::cli {
+namespace {
+
+struct HandEyeArgs {
+  std::string data_path;
+  std::string method = "refine";
+  std::string out;
+  std::string format;
+  bool reject_outliers = false;
+  bool no_points = false;
+  bool refine_intrinsics = false;
+  double min_pair_rotation_deg = 2.0;
+  std::vector<double> robot_noise, camera_noise;
+};
+
+void PrintResult(const HandEyeResult& r) {
+  const Eigen::Vector3d rv = r.wrist_from_cam.RotationVector() * DegFromRad(1.0);
+  const Eigen::Vector3d& t = r.wrist_from_cam.translation;
+  std::printf("%-12s %-8s rotation_vector_deg (%.5f %.5f %.5f) |%.4f| translation (%.4f %.4f %.4f)",
+              std::string(HandEyeMethodName(r.method)).c_str(), std::string(StatusName(r.status)).c_str(),
+              rv.x(), rv.y(), rv.z(), rv.norm(), t.x(), t.y(), t.z());
+  if (r.has_covariance)
+    std::printf("  sd (%.3g %.3g %.3g) deg, (%.3g %.3g %.3g)", r.rotation_sd_deg.x(), r.rotation_sd_deg.y(),
+                r.rotation_sd_deg.z(), r.translation_sd.x(), r.translation_sd.y(), r.translation_sd.z());
+  std::printf("\n");
+}
+
+int RunHandEye(const HandEyeArgs& a) {
+  if (!a.out.empty() && IsSameFile(a.out, a.data_path))
+    throw CommandError{kExitBadInput, "--out " + a.out + ": is the input file (refusing to overwrite it)"};
+  if (!a.out.empty()) RemoveStaleOutputFile(a.out);
+  HandEyeOptions options;
+  const bool all = a.method == "all";
+  if (!all) options.method = *HandEyeMethodFromName(a.method);
+  options.reject_outliers = a.reject_outliers;
+  options.use_points = !a.no_points;
+  options.refine_intrinsics = a.refine_intrinsics;
+  options.min_pair_rotation_deg = a.min_pair_rotation_deg;
+  if (!a.robot_noise.empty()) {
+    if (a.robot_noise.size() != 2) throw CommandError{kExitBadInput, "--robot-noise: expected DEG,LENGTH"};
+    options.robot_rotation_sd_deg = a.robot_noise[0];
+    options.robot_translation_sd = a.robot_noise[1];
+  }
+  if (!a.camera_noise.empty()) {
+    if (a.camera_noise.size() != 2) throw CommandError{kExitBadInput, "--camera-noise: expected DEG,LENGTH"};
+    options.camera_rotation_sd_deg = a.camera_noise[0];
+    options.camera_translation_sd = a.camera_noise[1];
+  }
+  std::string why;
+  if (!options.IsValid(&why)) throw CommandError{kExitBadInput, why};
+  if (options.refine_intrinsics && options.method != HandEyeMethod::kRefine && !all)
+    throw CommandError{kExitBadInput, "--refine-intrinsics needs --method refine (or all)"};
+
+  const HandEyeData data = ReadHandEyeData(a.data_path);
+  const Camera* camera = data.camera ? &*data.camera : nullptr;
+  if (options.refine_intrinsics && (!camera || data.poses.front().points.empty()))
+    throw CommandError{kExitBadInput, a.data_path + ": --refine-intrinsics needs 'points' and a 'camera'"};
+
+  std::vector<HandEyeResult> results;
+  if (all) {
+    for (HandEyeMethod m : {HandEyeMethod::kTsai, HandEyeMethod::kTranslations, HandEyeMethod::kParkMartin,
+                            HandEyeMethod::kDaniilidis, HandEyeMethod::kShah, HandEyeMethod::kRefine}) {
+      HandEyeOptions o = options;
+      o.method = m;
+      results.push_back(CalibrateHandEye(data.poses, o, camera));
+    }
+  } else {
+    results.push_back(CalibrateHandEye(data.poses, options, camera));
+  }
+  const HandEyeResult& primary = results.back();
+
+  nlohmann::json j = HandEyeResultToJson(primary);
+  j["data"] = a.data_path;
+  if (data.num_from_points > 0) {
+    j["poses_from_points"] = data.num_from_points;
+    j["max_pose_rms_px"] = JsonNumber(data.max_pose_rms_px);
+  }
+  if (all) {
+    nlohmann::json methods = nlohmann::json::object();
+    for (const HandEyeResult& r : results) {
+      nlohmann::json m = HandEyeResultToJson(r);
+      m.erase("residuals");
+      methods[std::string(HandEyeMethodName(r.method))] = m;
+    }
+    j["methods"] = methods;
+  }
+
+  if (a.format == "json") {
+    PrintJson(j);
+  } else {
+    std::cout << "hand-eye calibration of " << a.data_path << ": " << data.poses.size() << " poses";
+    if (data.num_from_points > 0) std::cout << " (" << data.num_from_points << " poses estimated from points)";
+    std::cout << "\n";
+    for (const HandEyeResult& r : results) {
+      PrintResult(r);
+      if (!r.IsUsable() || all) std::cout << "    " << OneLine(r.message) << "\n";
+    }
+    if (primary.IsUsable()) {
+      std::cout << "status: " << OneLine(primary.message) << "\n";
+      std::printf("rotation condition %.3g, translation condition %.3g, pairs used %d, dropped %d\n",
+                  primary.rotation_condition, primary.translation_condition, primary.num_pairs_used,
+                  primary.num_pairs_dropped);
+      std::printf("\n%-16s %12s %12s %10s %12s %12s %s\n", "pose", "rot_deg", "trans", "rms_px", "loo_rot_deg",
+                  "loo_trans", "");
+      for (const HandEyePoseResidual& p : primary.residuals)
+        std::printf("%-16s %12.4g %12.4g %10.4g %12.4g %12.4g %s\n", p.name.c_str(), p.rotation_deg, p.translation,
+                    p.rms_px, p.loo_rotation_deg, p.loo_translation,
+                    p.outlier ? (p.used ? "OUTLIER" : "OUTLIER (removed)") : "");
+      if (!primary.outliers.empty())
+        std::cout << primary.outliers.size()
+                  << " outlier pose(s) flagged (leave-one-out residual above 4 robust sd)"
+                  << (a.reject_outliers ? "; removed" : "; rerun with --reject-outliers to remove them") << "\n";
+    }
+  }
+  if (!primary.IsUsable()) {
+    const int code = primary.status == Status::kInvalidInput ? kExitBadInput : kExitFailed;
+    throw CommandError{code, a.data_path + ": " + std::string(HandEyeMethodName(primary.method)) + ": " +
+                                 std::string(StatusName(primary.status)) + ": " + OneLine(primary.message)};
+  }
+  if (!a.out.empty()) WriteFileAtomically(a.out, j.dump(2) + "\n");
+  return kExitOk;
+}
+
+CLI::App* Setup(CLI::App& sub, HandEyeArgs* a) {
+  sub.add_option("DATA.json", a->data_path, "poses: base_from_wrist (or joints) and cam_from_object (or points)")
+      ->required();
+  sub.add_option("--method", a->method, "solver")
+      ->check(CLI::IsMember({"tsai", "translations", "park", "daniilidis", "shah", "refine", "all"}))
+      ->capture_default_str();
+  sub.add_option("--out", a->out, "write X.json (the result) here");
+  sub.add_flag("--reject-outliers", a->reject_outliers, "remove flagged outlier poses and solve again");
+  sub.add_flag("--no-points", a->no_points, "refine on the poses even when points are given");
+  sub.add_flag("--refine-intrinsics", a->refine_intrinsics, "refine the camera parameters too (points)");
+  sub.add_option("--min-pair-rotation-deg", a->min_pair_rotation_deg,
+                 "drop pose pairs rotating less than this")
+      ->capture_default_str();
+  sub.add_option("--robot-noise", a->robot_noise, "robot pose noise sd: DEG,LENGTH (pose refinement)")
+      ->delimiter(',');
+  sub.add_option("--camera-noise", a->camera_noise, "camera pose noise sd: DEG,LENGTH (pose refinement)")
+      ->delimiter(',');
+  AddFormatOption(sub, &a->format);
+  return &sub;
+}
+
+EYEINHAND_REGISTER_COMMAND(kHandEyeRegistered,
+                           Command{"handeye", "hand-eye calibration: wrist_from_cam (RR-0994 ch. 4)",
+                                   [](CLI::App& sub) -> std::function<int()> {
+                                     auto args = std::make_shared<HandEyeArgs>();
+                                     Setup(sub, args.get());
+                                     return [args] { return RunHandEye(*args); };
+                                   }});
+
+}  // namespace
+}  // namespace eyeinhand::cli

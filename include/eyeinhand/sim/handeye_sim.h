@@ -1,0 +1,60 @@
+// Simulated hand-eye scenes: the report's experiment (RR-0994 §4.2 wrist-rotation protocol and the
+// three validation poses of §5.1) and general motion sets for tests and benchmarks.
+//
+// Truth by default: wrist_from_cam = the report's result, R_p^c the rotation printed in §4.2
+// (projected onto SO(3): 1.98 degrees) and T_p^c = (0, -8, 189) mm.
+// Noise model (as HandEyeOptions): robot rotation a left perturbation in the base frame, camera pose
+// rotation a left perturbation in the camera frame, translations additive; image points Gaussian
+// (pixel_sd) or, with uniform_pixel_noise, uniform in [-pixel_sd, +pixel_sd] as in RR-0994 ch. 3.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "eyeinhand/camera/camera.h"
+#include "eyeinhand/geometry/rigid3.h"
+#include "eyeinhand/handeye/handeye.h"
+
+namespace eyeinhand {
+
+// RR-0994 §4.2: the measured M_p^c.
+Rigid3 ReportWristFromCam();
+// RR-0994 §5.1: M_r^o of the first validation pose ([I | (0,0,1000)] * M_c^o(1)).
+Rigid3 ReportBaseFromObject();
+// The camera of RR-0994 ch. 3 (256 x 256, Fx 400, Fy 500, Xc 121, Yc 141, Kd 0).
+Camera ReportCamera();
+// The report's target (fig. 3.4): a 6 x 8 grid of disk centres, pitch 20 mm, translated along z_o
+// to 5 positions over 200 mm (z = 0, -50, ..., -200: towards the camera), 240 points, origin at a corner (kReportValidation shifts it
+// by (110, 100, 0) mm to keep it in the image of the printed poses).
+std::vector<Eigen::Vector3d> ReportTargetPoints();
+
+enum class HandEyeProtocol {
+  kGeneral,          // each pose rotated from the previous by [min, max] degrees about a random axis
+  kWristRotations,   // RR-0994 §4.2: wrist position fixed, rotations about x, y, z of the wrist
+  kReportValidation  // RR-0994 §5.1: the three printed camera poses M_r^c(1..3)
+};
+
+struct HandEyeSimOptions {
+  HandEyeProtocol protocol = HandEyeProtocol::kGeneral;
+  int num_poses = 10;               // kGeneral, kWristRotations
+  double min_rotation_deg = 10.0;   // kGeneral: consecutive relative rotations
+  double max_rotation_deg = 40.0;   // kGeneral; kWristRotations: amplitude of the wrist rotations
+  double robot_rotation_sd_deg = 0.0, robot_translation_sd = 0.0;
+  double camera_rotation_sd_deg = 0.0, camera_translation_sd = 0.0;  // on cam_from_object
+  bool with_points = false;  // image points of ReportTargetPoints through the camera
+  double pixel_sd = 0.0;
+  bool uniform_pixel_noise = false;
+  Rigid3 wrist_from_cam = ReportWristFromCam();
+  uint32_t seed = 1;
+};
+
+struct HandEyeSimScene {
+  Rigid3 wrist_from_cam, base_from_object;  // truth
+  Camera camera;
+  std::vector<HandEyePose> poses;           // noisy measurements
+  std::vector<Rigid3> true_cam_from_object;
+};
+
+HandEyeSimScene SimulateHandEye(const HandEyeSimOptions& options);
+
+}  // namespace eyeinhand

@@ -1,0 +1,136 @@
+#include "eyeinhand/sim/handeye_sim.h"
+
+#include <random>
+
+#include "eyeinhand/calib/calibrate.h"
+#include "eyeinhand/geometry/rotation.h"
+#include "eyeinhand/util/error.h"
+
+namespace eyeinhand {
+
+namespace {
+
+Eigen::Matrix3d Rows(double a, double b, double c, double d, double e, double f, double g, double h, double i) {
+  Eigen::Matrix3d m;
+  m << a, b, c, d, e, f, g, h, i;
+  return ProjectToSO3(m);
+}
+
+Eigen::Vector3d RandomUnit(std::mt19937& rng) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  return Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
+}
+
+Rigid3 Perturb(const Rigid3& t, double rot_sd_rad, double trans_sd, std::mt19937& rng) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  const Eigen::Vector3d w(n(rng), n(rng), n(rng)), d(n(rng), n(rng), n(rng));
+  return Rigid3(RotationFromVector(rot_sd_rad * w) * t.rotation, t.translation + trans_sd * d);
+}
+
+}  // namespace
+
+Rigid3 ReportWristFromCam() {
+  // RR-0994 §4.2.
+  return Rigid3(Rows(0.9999, -0.0003, -0.0143, 0.0008, 0.9995, 0.0314, 0.0143, -0.0314, 0.9994),
+                Eigen::Vector3d(0.0, -8.0, 189.0));
+}
+
+Rigid3 ReportBaseFromObject() {
+  // RR-0994 §5.1, M_r^o of pose 1.
+  return Rigid3(Rows(0.9992, -0.0404, -0.0044, 0.0403, 0.9986, -0.0335, 0.0057, 0.0333, 0.9994),
+                Eigen::Vector3d(-156.0, -166.0, 1609.0));
+}
+
+Camera ReportCamera() { return Camera::Rr0994(400.0, 500.0, 121.0, 141.0, 0.0, 256, 256); }
+
+std::vector<Eigen::Vector3d> ReportTargetPoints() {
+  std::vector<Eigen::Vector3d> pts;
+  for (int k = 0; k < 5; ++k)
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 8; ++j) pts.emplace_back(20.0 * i, 20.0 * j, -50.0 * k);
+  return pts;
+}
+
+HandEyeSimScene SimulateHandEye(const HandEyeSimOptions& o) {
+  EYEINHAND_CHECK(o.num_poses >= 1, "num_poses must be >= 1");
+  std::mt19937 rng(o.seed);
+  HandEyeSimScene s;
+  s.wrist_from_cam = o.wrist_from_cam;
+  s.camera = ReportCamera();
+  const Rigid3& x = s.wrist_from_cam;
+  std::vector<Rigid3> wrists;
+  switch (o.protocol) {
+    case HandEyeProtocol::kReportValidation: {
+      s.base_from_object = ReportBaseFromObject();
+      const Rigid3 base_from_cam[3] = {
+          Rigid3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, 1000)),
+          Rigid3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(50, 50, 1050)),
+          Rigid3(Rows(0.9924, 0.0869, -0.0871, -0.0944, 0.9917, -0.0867, 0.0789, 0.0943, 0.9924),
+                 Eigen::Vector3d(50, 50, 1050))};
+      for (const Rigid3& c : base_from_cam) wrists.push_back(c * x.Inverse());
+      break;
+    }
+    case HandEyeProtocol::kWristRotations: {
+      // The target centred in the first view, 600 mm ahead; the wrist then only rotates about its
+      // own origin (T_r(ij)^p = 0), alternately about its x, y and z axes.
+      const Rigid3 cam0(Eigen::Matrix3d::Identity(), Eigen::Vector3d(-50.0, -70.0, 600.0));
+      s.base_from_object = Rigid3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, 1000)) * x * cam0;
+      const Rigid3 wrist0 = s.base_from_object * cam0.Inverse() * x.Inverse();
+      std::uniform_real_distribution<double> amp(0.5, 1.0);
+      for (int k = 0; k < o.num_poses; ++k) {
+        if (k == 0) {
+          wrists.push_back(wrist0);
+          continue;
+        }
+        const int axis = (k - 1) % 3;
+        const double sign = ((k - 1) / 3) % 2 == 0 ? 1.0 : -1.0;
+        const double deg = (axis == 2 ? 3.0 : 1.0) * o.max_rotation_deg * amp(rng) * sign;
+        wrists.push_back(wrist0 * Rigid3(RotationFromAxisAngle(Eigen::Vector3d::Unit(axis), RadFromDeg(deg)),
+                                         Eigen::Vector3d::Zero()));
+      }
+      break;
+    }
+    case HandEyeProtocol::kGeneral: {
+      s.base_from_object = Rigid3(RotationFromVector(Eigen::Vector3d(0.1, -0.2, 0.3)), Eigen::Vector3d(800, 100, 0));
+      std::uniform_real_distribution<double> ang(o.min_rotation_deg, o.max_rotation_deg), pos(-200.0, 200.0);
+      Eigen::Matrix3d r = RotationFromVector(RandomUnit(rng) * 1.0);
+      for (int k = 0; k < o.num_poses; ++k) {
+        if (k > 0) r = r * RotationFromVector(RandomUnit(rng) * RadFromDeg(ang(rng)));
+        wrists.push_back(Rigid3(r, Eigen::Vector3d(400 + pos(rng), pos(rng), 500 + pos(rng))));
+      }
+      break;
+    }
+  }
+  // In the §5.1 poses the object origin is at (-156, -166) mm off the optical axis (M_c^o(1)):
+  // the grid is shifted there so that it stays in the 256 x 256 image.
+  std::vector<Eigen::Vector3d> target = ReportTargetPoints();
+  if (o.protocol == HandEyeProtocol::kReportValidation)
+    for (Eigen::Vector3d& t : target) t += Eigen::Vector3d(110.0, 100.0, 0.0);
+  for (size_t k = 0; k < wrists.size(); ++k) {
+    const Rigid3 cam_from_object = (wrists[k] * x).Inverse() * s.base_from_object;
+    s.true_cam_from_object.push_back(cam_from_object);
+    HandEyePose p;
+    p.name = "pose" + std::to_string(k + 1);
+    p.base_from_wrist = Perturb(wrists[k], RadFromDeg(o.robot_rotation_sd_deg), o.robot_translation_sd, rng);
+    if (o.with_points) {
+      std::normal_distribution<double> gauss(0.0, o.pixel_sd);
+      std::uniform_real_distribution<double> uni(-o.pixel_sd, o.pixel_sd);
+      for (const Eigen::Vector3d& xo : target) {
+        Eigen::Vector2d px;
+        if (!s.camera.Project(cam_from_object * xo, &px)) continue;
+        if (px.x() < 0 || px.y() < 0 || px.x() > s.camera.width() - 1 || px.y() > s.camera.height() - 1) continue;
+        if (o.pixel_sd > 0.0)
+          px += o.uniform_pixel_noise ? Eigen::Vector2d(uni(rng), uni(rng)) : Eigen::Vector2d(gauss(rng), gauss(rng));
+        p.points.push_back({xo, px});
+      }
+      const PoseResult pr = EstimatePose(s.camera, p.points);
+      if (pr.IsUsable()) p.cam_from_object = pr.cam_from_object;
+    } else {
+      p.cam_from_object = Perturb(cam_from_object, RadFromDeg(o.camera_rotation_sd_deg), o.camera_translation_sd, rng);
+    }
+    s.poses.push_back(p);
+  }
+  return s;
+}
+
+}  // namespace eyeinhand

@@ -1,0 +1,133 @@
+#include "eyeinhand/sim/handeye_sim.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "eyeinhand/geometry/rotation.h"
+#include "eyeinhand/handeye/validation.h"
+
+namespace eyeinhand {
+namespace {
+
+TEST(HandEyeSim, ReportTruthIsTheReportsResult) {
+  const Rigid3 x = ReportWristFromCam();
+  EXPECT_NEAR(DegFromRad(x.RotationVector().norm()), 1.98, 0.01);
+  EXPECT_DOUBLE_EQ(x.translation.z(), 189.0);
+}
+
+// RR-0994 §5.1: three poses; on exact data the chain (5.1) is exactly constant, with the report's
+// 0.5 px uniform noise its spread stays at the report's level (1-3 mm, 0.2 degree) and within 4
+// predicted sd of the pose estimates.
+TEST(HandEyeSim, ReportValidationThreePoses) {
+  HandEyeSimOptions o;
+  o.protocol = HandEyeProtocol::kReportValidation;
+  o.with_points = true;
+  const HandEyeSimScene exact = SimulateHandEye(o);
+  ASSERT_EQ(exact.poses.size(), 3u);
+  for (const auto& p : exact.poses) {
+    ASSERT_TRUE(p.cam_from_object.has_value());
+    EXPECT_GE(p.points.size(), 40u);
+  }
+  const ChainValidation v0 = ValidateChain(exact.poses, exact.wrist_from_cam, &exact.camera);
+  ASSERT_TRUE(v0.IsUsable());
+  EXPECT_LT(v0.max_translation, 1e-6);
+  EXPECT_LT(v0.max_rotation_deg, 1e-7);
+  // The printed M_c^o(2) translation (-204, -214, 559) is reproduced to the report's rounding.
+  EXPECT_LT((exact.true_cam_from_object[1].translation - Eigen::Vector3d(-204, -214, 559)).norm(), 4.0);
+
+  o.pixel_sd = 0.5;
+  o.uniform_pixel_noise = true;
+  double worst_t = 0.0, worst_r = 0.0;
+  for (uint32_t seed = 1; seed <= 20; ++seed) {
+    o.seed = seed;
+    const HandEyeSimScene s = SimulateHandEye(o);
+    const ChainValidation v = ValidateChain(s.poses, s.wrist_from_cam, &s.camera);
+    ASSERT_TRUE(v.IsUsable());
+    worst_t = std::max(worst_t, v.max_translation);
+    worst_r = std::max(worst_r, v.max_rotation_deg);
+  }
+  std::printf("RR-0994 5.1 simulated, 20 seeds, 0.5 px uniform: worst spread %.3f mm, %.4f deg\n", worst_t, worst_r);
+  EXPECT_GT(worst_t, 0.05);
+  EXPECT_LT(worst_t, 6.0);  // the report: 1-3 mm
+  EXPECT_LT(worst_r, 0.5);  // the report: 0.2 degree
+}
+
+// RR-0994 §4.2 protocol: wrist rotations only; Tsai and the refinement recover the report's M_p^c.
+TEST(HandEyeSim, WristRotationProtocolRecoversReportTruth) {
+  HandEyeSimOptions o;
+  o.protocol = HandEyeProtocol::kWristRotations;
+  o.num_poses = 10;
+  o.max_rotation_deg = 6.0;
+  o.with_points = true;
+  const HandEyeSimScene exact = SimulateHandEye(o);
+  for (HandEyeMethod m : {HandEyeMethod::kTsai, HandEyeMethod::kRefine}) {
+    HandEyeOptions ho;
+    ho.method = m;
+    const HandEyeResult r = CalibrateHandEye(exact.poses, ho, &exact.camera);
+    ASSERT_TRUE(r.IsUsable()) << r.message;
+    EXPECT_LT(TranslationDistance(r.wrist_from_cam, exact.wrist_from_cam), 1e-4);
+  }
+  o.pixel_sd = 0.5;
+  o.uniform_pixel_noise = true;
+  o.seed = 3;
+  const HandEyeSimScene s = SimulateHandEye(o);
+  HandEyeOptions ho;
+  const HandEyeResult r = CalibrateHandEye(s.poses, ho, &s.camera);
+  ASSERT_TRUE(r.IsUsable()) << r.message;
+  ASSERT_TRUE(r.refined_on_points);
+  for (int k = 0; k < 3; ++k)
+    EXPECT_LT(std::abs(r.wrist_from_cam.translation(k) - s.wrist_from_cam.translation(k)),
+              4.0 * r.translation_sd(k) + 1e-9);
+  EXPECT_LT(DegFromRad(RotationDistance(r.wrist_from_cam, s.wrist_from_cam)), 4.0 * r.rotation_sd_deg.norm());
+}
+
+// Remark of §4.2: the rotation from two perpendicular pure translations is less precise than the
+// rotation from wrist rotations (same noise on the poses).
+TEST(HandEyeSim, PureTranslationsLessPrecise) {
+  double err_tsai = 0.0, err_trans = 0.0;
+  const int trials = 40;
+  for (int t = 0; t < trials; ++t) {
+    HandEyeSimOptions o;
+    o.protocol = HandEyeProtocol::kWristRotations;
+    o.num_poses = 7;
+    o.max_rotation_deg = 10.0;
+    o.seed = 100 + t;
+    HandEyeSimScene s = SimulateHandEye(o);
+    // Two perpendicular 50 mm wrist translations from pose 1 (constant orientation).
+    for (int axis = 0; axis < 2; ++axis) {
+      HandEyePose p = s.poses[0];
+      p.name = "translated" + std::to_string(axis);
+      p.base_from_wrist.translation += 50.0 * Eigen::Vector3d::Unit(axis);
+      s.poses.push_back(p);
+    }
+    std::mt19937 rng(t);
+    std::normal_distribution<double> n(0.0, 1.0);
+    for (HandEyePose& p : s.poses) {
+      p.cam_from_object = (p.base_from_wrist * s.wrist_from_cam).Inverse() * s.base_from_object;
+      p.base_from_wrist.translation += 0.2 * Eigen::Vector3d(n(rng), n(rng), n(rng));
+      p.base_from_wrist.rotation = RotationFromVector(RadFromDeg(0.02) * Eigen::Vector3d(n(rng), n(rng), n(rng))) *
+                                   p.base_from_wrist.rotation;
+      p.cam_from_object->translation += 0.3 * Eigen::Vector3d(n(rng), n(rng), n(rng));
+      p.cam_from_object->rotation = RotationFromVector(RadFromDeg(0.05) * Eigen::Vector3d(n(rng), n(rng), n(rng))) *
+                                    p.cam_from_object->rotation;
+    }
+    HandEyeOptions ho;
+    ho.method = HandEyeMethod::kTsai;
+    const HandEyeResult a = CalibrateHandEye(s.poses, ho);
+    ho.method = HandEyeMethod::kTranslations;
+    const HandEyeResult b = CalibrateHandEye(s.poses, ho);
+    ASSERT_TRUE(a.IsUsable()) << a.message;
+    ASSERT_TRUE(b.IsUsable()) << b.message;
+    err_tsai += std::pow(DegFromRad(RotationDistance(a.wrist_from_cam, s.wrist_from_cam)), 2);
+    err_trans += std::pow(DegFromRad(RotationDistance(b.wrist_from_cam, s.wrist_from_cam)), 2);
+  }
+  // A 50 mm move measured to ~0.4 mm gives a direction to ~0.4/50 rad = 0.5 degree; the rotations
+  // give ~0.05 degree. Expect at least a factor 2 in RMS.
+  EXPECT_GT(std::sqrt(err_trans / trials), 2.0 * std::sqrt(err_tsai / trials));
+}
+
+}  // namespace
+}  // namespace eyeinhand
