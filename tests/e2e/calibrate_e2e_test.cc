@@ -169,6 +169,30 @@ TEST_F(CalibrateE2e, RecoversTheReportCameraExactly) {
   EXPECT_EQ(result["linear_only"], false);
 }
 
+TEST_F(CalibrateE2e, SeveralNonCoplanarViewsShareTheIntrinsics) {
+  const Camera truth = TrueRr0994();
+  const std::vector<Rigid3> poses = {
+      TruePose(),
+      Rigid3::FromRotationVector(Eigen::Vector3d(-12, 6, 30) * kDeg, Eigen::Vector3d(-10, 8, 950)),
+      Rigid3::FromRotationVector(Eigen::Vector3d(5, 15, -20) * kDeg, Eigen::Vector3d(12, 4, 1000))};
+  std::vector<View> views;
+  for (std::size_t i = 0; i < poses.size(); ++i) views.push_back(MakeView("", truth, poses[i], GridTarget(2)));
+  json obs_json = ObsJson(truth, views);
+  for (auto& v : obs_json["views"]) v.erase("name");  // default names view0, view1, ...
+  const std::string obs = WriteJson("multi.json", obs_json);
+  const CliResult r = RunCli("calibrate " + obs + " --format json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = ParseOutput(r.out);
+  ExpectCameraNear(CameraFromJson(JsonField(j["camera"], "stdout")), truth, 1e-9, 1e-9 * truth.params()[4]);
+  ASSERT_EQ(j["views"].size(), 3u);
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    EXPECT_EQ(j["views"][i]["name"], "view" + std::to_string(i));
+    EXPECT_EQ(j["views"][i]["num_points"], 96);
+    ExpectPoseNear(PoseFromJson(JsonField(j["views"][i], "stdout")), poses[i], 1e-9);
+  }
+  EXPECT_EQ(j["dof"], 2 * 288 - (5 + 3 * 6));
+}
+
 TEST_F(CalibrateE2e, FormatJsonIsOneObjectWithTheDocumentedFields) {
   const std::string obs = ReportObs();
   const std::string out = Path("result.json");
