@@ -41,8 +41,10 @@ struct CalibrationOptions {
   std::optional<Camera> initial_camera;
   bool compute_covariance = true;
   int max_iterations = 100;
-  double function_tolerance = 1e-14;
-  double parameter_tolerance = 1e-12;
+  // Stop when a step decreases C2 by less than this fraction, or changes every parameter by less
+  // than this fraction (intrinsics relative to themselves, poses relative to their norm).
+  double function_tolerance = 1e-10;
+  double parameter_tolerance = 1e-10;
 
   // Checks the names of fixed parameters against the model; the reason on failure.
   bool IsValid(std::string* why = nullptr) const;
@@ -104,6 +106,25 @@ struct PoseResult {
   int iterations = 0;
   bool IsUsable() const { return status == Status::kOk; }
 };
+
+// Cramer-Rao lower bound for the calibration of a given geometry: the covariance of any unbiased
+// estimator of the free parameters is >= sigma_px^2 (J^T J)^-1, with J the Jacobian of the image
+// points at the true camera and poses (the same parameterisation as CalibrateCamera: rotation
+// vectors, fixed parameters have zero variance). With every intrinsic fixed it is the bound of the
+// pose-only problem (3.16). Only the object points of `views` are used.
+struct PredictedUncertainty {
+  Status status = Status::kInvalidInput;
+  std::string message;
+  std::vector<double> camera_stddev;   // one per camera parameter
+  Eigen::MatrixXd camera_covariance;
+  std::vector<Vector6d> pose_stddev;   // per view: rotation vector [rad], translation
+  bool IsUsable() const { return status == Status::kOk; }
+};
+PredictedUncertainty PredictCalibrationUncertainty(const std::vector<View>& views,
+                                                   const Camera& camera,
+                                                   const std::vector<Rigid3>& cam_from_object,
+                                                   const CalibrationOptions& options,
+                                                   double sigma_px);
 
 // RR-0994 (3.16) then the nonlinear refinement of the 6 extrinsics.
 PoseResult EstimatePose(const Camera& camera, std::span<const PointObservation> points,

@@ -1,0 +1,720 @@
+// RR-0994 (3.15)-(3.16): nonlinear calibration and pose, see calib/calibrate.h.
+//
+// Solver: Levenberg-Marquardt (Gauss-Newton with a trust region; the report uses Gauss-Newton for
+// sums of squares) on the normal equations, which have the block structure
+//
+//   [ U    W_1 ... W_n ] [dc ]     [g_c ]      U   = sum J_c^T J_c    (free intrinsics)
+//   [ W_1^T V_1        ] [dp1]  = -[g_p1]      V_j = sum J_pj^T J_pj  (6 pose parameters of view j)
+//   [  :        ...    ] [ : ]     [ :  ]      W_j = sum J_c^T J_pj
+//
+// The poses are eliminated by a Schur complement, S = U - sum W_j V_j^-1 W_j^T, so the cost per
+// iteration is linear in the number of views. The same code with no free intrinsics is the pose-only
+// problem (3.16). The Jacobians are analytic (camera/camera_models.h, geometry/rotation.h), the
+// rotation is the rotation vector T = t U as in the report, with d(R(T) x)/dT = -[R x]x J_l(T).
+#include "eyeinhand/calib/calibrate.h"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "eyeinhand/calib/homography.h"
+#include "eyeinhand/calib/linear.h"
+#include "eyeinhand/geometry/rotation.h"
+#include "eyeinhand/util/error.h"
+
+namespace eyeinhand {
+namespace {
+
+constexpr int kMaxParams = 9;
+using MatC = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxParams, kMaxParams>;
+using VecC = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxParams, 1>;
+using MatC6 = Eigen::Matrix<double, Eigen::Dynamic, 6, 0, kMaxParams, 6>;
+using Mat2C = Eigen::Matrix<double, 2, Eigen::Dynamic, 0, 2, kMaxParams>;
+
+struct ViewBlocks {
+  Matrix6d V;
+  MatC6 W;
+  Vector6d g;
+};
+
+struct Linearization {
+  MatC U;
+  VecC g;
+  std::vector<ViewBlocks> views;
+  double c2 = 0.0;
+};
+
+// Pose parameters: rotation vector (rad) then translation.
+Rigid3 PoseFromParams(const Vector6d& p) {
+  return Rigid3::FromRotationVector(p.head<3>(), p.tail<3>());
+}
+Vector6d ParamsFromPose(const Rigid3& pose) {
+  Vector6d p;
+  p << pose.RotationVector(), pose.translation;
+  return p;
+}
+
+// Keeps the rotation vector in the ball of radius pi (same rotation).
+void WrapRotationVector(Vector6d* p) {
+  const double t = p->head<3>().norm();
+  if (t > kPi) p->head<3>() *= (t - 2.0 * kPi) / t;
+}
+
+// Parameterisation of the intrinsics: full parameter i is free parameter free_of_full[i], or fixed
+// (-1). equal_focal maps fx and fy to one free parameter.
+struct IntrinsicsMap {
+  std::vector<int> free_of_full;
+  int num_free = 0;
+};
+
+template <typename Model>
+class StructuredSolver {
+ public:
+  StructuredSolver(const std::vector<const std::vector<PointObservation>*>& views,
+                   const IntrinsicsMap& map)
+      : views_(views), map_(map) {}
+
+  // Residuals, C2 and normal equations at (params, poses); false if a point is not in front.
+  bool Linearize(const double* params, const std::vector<Vector6d>& poses, Linearization* lin) const {
+    const int nf = map_.num_free;
+    lin->U.setZero(nf, nf);
+    lin->g.setZero(nf);
+    lin->views.resize(views_.size());
+    lin->c2 = 0.0;
+    typename Model::ParamJacobian J_params;
+    Eigen::Matrix<double, 2, 3> J_point;
+    Mat2C J_c(2, nf);
+    Eigen::Matrix<double, 2, 6> J_p;
+    for (size_t j = 0; j < views_.size(); ++j) {
+      ViewBlocks& b = lin->views[j];
+      b.V.setZero();
+      b.W.setZero(nf, 6);
+      b.g.setZero();
+      const Eigen::Vector3d v = poses[j].head<3>();
+      const Eigen::Vector3d t = poses[j].tail<3>();
+      const Eigen::Matrix3d R = RotationFromVector(v);
+      const Eigen::Matrix3d Jl = LeftJacobianSO3(v);
+      for (const PointObservation& obs : *views_[j]) {
+        const Eigen::Vector3d rx = R * obs.object;
+        const Eigen::Vector3d x_in_cam = rx + t;
+        if (!(x_in_cam.z() > 0.0)) return false;
+        const Eigen::Vector2d pixel = ProjectWithModel<Model>(params, x_in_cam, &J_point, &J_params);
+        const Eigen::Vector2d r = pixel - obs.image;
+        lin->c2 += r.squaredNorm();
+        J_p.leftCols<3>() = -(J_point * Skew(rx)) * Jl;
+        J_p.rightCols<3>() = J_point;
+        b.V.noalias() += J_p.transpose() * J_p;
+        b.g.noalias() += J_p.transpose() * r;
+        if (nf > 0) {
+          J_c.setZero();
+          for (int i = 0; i < Model::kNumParams; ++i)
+            if (map_.free_of_full[i] >= 0) J_c.col(map_.free_of_full[i]) += J_params.col(i);
+          lin->U.noalias() += J_c.transpose() * J_c;
+          lin->g.noalias() += J_c.transpose() * r;
+          b.W.noalias() += J_c.transpose() * J_p;
+        }
+      }
+    }
+    return std::isfinite(lin->c2);
+  }
+
+  // Solves the damped normal equations (Marquardt: lambda scales the diagonal). False if singular.
+  bool Solve(const Linearization& lin, double lambda, VecC* dc, std::vector<Vector6d>* dp) const {
+    const int nf = map_.num_free;
+    MatC S = lin.U;
+    S.diagonal() += lambda * lin.U.diagonal();
+    VecC rhs = -lin.g;
+    std::vector<Eigen::LLT<Matrix6d>> v_inv(lin.views.size());
+    for (size_t j = 0; j < lin.views.size(); ++j) {
+      Matrix6d V = lin.views[j].V;
+      V.diagonal() += lambda * lin.views[j].V.diagonal();
+      v_inv[j].compute(V);
+      if (v_inv[j].info() != Eigen::Success) return false;
+      if (nf > 0) {
+        const MatC6 Y = v_inv[j].solve(lin.views[j].W.transpose()).transpose();  // W V^-1
+        S.noalias() -= Y * lin.views[j].W.transpose();
+        rhs.noalias() += Y * lin.views[j].g;
+      }
+    }
+    dc->setZero(nf);
+    if (nf > 0) {
+      // Jacobi scaling: intrinsics differ by many orders of magnitude (Kd ~ 1e-7, Fx ~ 400).
+      const VecC d = S.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+      const MatC Ss = d.asDiagonal() * S * d.asDiagonal();
+      Eigen::LDLT<MatC> ldlt(Ss);
+      if (ldlt.info() != Eigen::Success) return false;
+      *dc = d.asDiagonal() * ldlt.solve(d.asDiagonal() * rhs);
+      if (!dc->allFinite()) return false;
+    }
+    dp->resize(lin.views.size());
+    for (size_t j = 0; j < lin.views.size(); ++j) {
+      Vector6d b = -lin.views[j].g;
+      if (nf > 0) b.noalias() -= lin.views[j].W.transpose() * (*dc);
+      (*dp)[j] = v_inv[j].solve(b);
+      if (!(*dp)[j].allFinite()) return false;
+    }
+    return true;
+  }
+
+  // Covariances (unscaled: multiply by sigma^2) of the free intrinsics and of each pose at the
+  // solution; false when the problem is rank deficient.
+  bool Covariance(const Linearization& lin, MatC* cov_c, std::vector<Matrix6d>* cov_p,
+                  std::string* why) const {
+    const int nf = map_.num_free;
+    MatC S = lin.U;
+    std::vector<Matrix6d> V_inv(lin.views.size());
+    std::vector<MatC6> Y(lin.views.size());
+    for (size_t j = 0; j < lin.views.size(); ++j) {
+      Eigen::LDLT<Matrix6d> ldlt(lin.views[j].V);
+      const double vmax = lin.views[j].V.diagonal().maxCoeff();
+      if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-12 * vmax)) {
+        *why = "the pose of view " + std::to_string(j) + " is not determined by its points";
+        return false;
+      }
+      V_inv[j] = ldlt.solve(Matrix6d::Identity());
+      if (nf > 0) {
+        Y[j] = lin.views[j].W * V_inv[j];
+        S.noalias() -= Y[j] * lin.views[j].W.transpose();
+      }
+    }
+    MatC S_inv(nf, nf);
+    if (nf > 0) {
+      const VecC d = S.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+      const MatC Ss = d.asDiagonal() * S * d.asDiagonal();
+      Eigen::LDLT<MatC> ldlt(Ss);
+      if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-12)) {
+        *why = "the intrinsics are not all determined by the data (rank-deficient normal equations)";
+        return false;
+      }
+      S_inv = d.asDiagonal() * ldlt.solve(MatC::Identity(nf, nf)) * d.asDiagonal();
+    }
+    *cov_c = S_inv;
+    cov_p->resize(lin.views.size());
+    for (size_t j = 0; j < lin.views.size(); ++j) {
+      (*cov_p)[j] = V_inv[j];
+      if (nf > 0) (*cov_p)[j].noalias() += Y[j].transpose() * S_inv * Y[j];
+    }
+    return true;
+  }
+
+  size_t NumPoints() const {
+    size_t n = 0;
+    for (const auto* v : views_) n += v->size();
+    return n;
+  }
+
+ private:
+  const std::vector<const std::vector<PointObservation>*>& views_;
+  const IntrinsicsMap& map_;
+};
+
+struct SolveOutcome {
+  Status status = Status::kOk;
+  std::string message;
+  int iterations = 0;
+  Linearization lin;  // at the solution
+};
+
+// Levenberg-Marquardt on the structured problem; params and poses are updated in place.
+template <typename Model>
+SolveOutcome RunLevenbergMarquardt(const StructuredSolver<Model>& solver, const IntrinsicsMap& map,
+                                   std::vector<double>* params, std::vector<Vector6d>* poses,
+                                   int max_iterations, double function_tolerance,
+                                   double parameter_tolerance) {
+  SolveOutcome out;
+  const double zero_c2 = 1e-26 * static_cast<double>(std::max<size_t>(1, solver.NumPoints()));
+  if (!solver.Linearize(params->data(), *poses, &out.lin)) {
+    out.status = Status::kDegenerate;
+    out.message = "some points lie behind the camera at the initial estimate";
+    return out;
+  }
+  Linearization trial;
+  std::vector<double> trial_params(params->size());
+  std::vector<Vector6d> trial_poses(poses->size());
+  VecC dc;
+  std::vector<Vector6d> dp;
+  double lambda = 1e-6, nu = 2.0;
+  bool converged = out.lin.c2 <= zero_c2;
+  int it = 0;
+  for (; it < max_iterations && !converged; ++it) {
+    if (!solver.Solve(out.lin, lambda, &dc, &dp)) {
+      lambda = std::max(lambda * nu, 1e-8);
+      nu *= 2.0;
+      if (lambda > 1e16) break;
+      continue;
+    }
+    // Candidate and the size of the step relative to the parameters.
+    double step2 = 0.0, norm2 = 0.0;
+    trial_params = *params;
+    for (size_t i = 0; i < params->size(); ++i) {
+      const int f = map.free_of_full[i];
+      if (f < 0) continue;
+      trial_params[i] += dc(f);
+      const double scale = std::max(std::abs((*params)[i]), 1e-300);
+      step2 += (dc(f) / scale) * (dc(f) / scale);
+      norm2 += 1.0;
+    }
+    for (size_t j = 0; j < poses->size(); ++j) {
+      trial_poses[j] = (*poses)[j] + dp[j];
+      WrapRotationVector(&trial_poses[j]);
+      step2 += dp[j].squaredNorm();
+      norm2 += (*poses)[j].squaredNorm();
+    }
+    const double predicted = -(2.0 * out.lin.g.dot(dc) + [&] {
+      double s = 0.0;
+      for (size_t j = 0; j < dp.size(); ++j) s += out.lin.views[j].g.dot(dp[j]);
+      return 2.0 * s;
+    }()) - [&] {
+      // -dx^T H dx (the quadratic term of the model decrease)
+      double q = dc.size() > 0 ? dc.dot(out.lin.U * dc) : 0.0;
+      for (size_t j = 0; j < dp.size(); ++j) {
+        q += dp[j].dot(out.lin.views[j].V * dp[j]);
+        if (dc.size() > 0) q += 2.0 * dc.dot(out.lin.views[j].W * dp[j]);
+      }
+      return q;
+    }();
+    const bool valid = solver.Linearize(trial_params.data(), trial_poses, &trial);
+    if (valid && trial.c2 < out.lin.c2) {
+      const double rho = predicted > 0.0 ? (out.lin.c2 - trial.c2) / predicted : 1.0;
+      const double rel_decrease = (out.lin.c2 - trial.c2) / out.lin.c2;
+      params->swap(trial_params);
+      poses->swap(trial_poses);
+      std::swap(out.lin, trial);
+      lambda *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
+      lambda = std::max(lambda, 1e-12);
+      nu = 2.0;
+      // Relative step: intrinsics relative to themselves, poses relative to their norm.
+      const double rel_step = std::sqrt(step2 / std::max(norm2, 1e-300));
+      if (rel_decrease <= function_tolerance || rel_step <= parameter_tolerance ||
+          out.lin.c2 <= zero_c2)
+        converged = true;
+    } else {
+      const double rel_step = std::sqrt(step2 / std::max(norm2, 1e-300));
+      if (rel_step <= parameter_tolerance) {
+        converged = true;  // at machine precision: no smaller step can decrease C2
+        ++it;
+        break;
+      }
+      lambda *= nu;
+      nu *= 2.0;
+      if (lambda > 1e16) break;
+    }
+  }
+  out.iterations = it;
+  if (!converged) {
+    out.status = Status::kNoConvergence;
+    std::ostringstream msg;
+    msg << "no convergence after " << it << " iterations (C2 = " << out.lin.c2 << " px^2)";
+    out.message = msg.str();
+  }
+  return out;
+}
+
+}  // namespace
+
+bool CalibrationOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& reason) {
+    if (why) *why = reason;
+    return false;
+  };
+  const auto names = CameraParamNames(model);
+  for (const auto& [name, value] : fixed) {
+    if (std::find(names.begin(), names.end(), name) == names.end())
+      return fail("parameter '" + name + "' is not a parameter of the " +
+                  std::string(CameraModelName(model)) + " model");
+    if (std::isinf(value)) return fail("fixed value of '" + name + "' is not finite");
+  }
+  if (equal_focal && (fixed.count("fx") || fixed.count("fy")))
+    return fail("equal_focal cannot be combined with fixing fx or fy");
+  if (initial_camera && initial_camera->model() != model)
+    return fail("initial_camera has a different model than options.model");
+  if (max_iterations < 0) return fail("max_iterations must be >= 0");
+  if (!(function_tolerance >= 0.0) || !(parameter_tolerance >= 0.0))
+    return fail("tolerances must be >= 0");
+  return true;
+}
+
+namespace {
+
+struct Initialization {
+  Status status = Status::kOk;
+  std::string message;
+  Camera camera;
+  std::vector<Rigid3> cam_from_object;
+};
+
+Initialization Fail(Status status, std::string message) {
+  Initialization out;
+  out.status = status;
+  out.message = std::move(message);
+  return out;
+}
+
+std::string ViewLabel(const View& view, size_t index) {
+  return view.name.empty() ? "view " + std::to_string(index) : "view '" + view.name + "'";
+}
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// Checks the views and computes the linear initial estimate: Lagrange (3.6)-(3.14) when some view
+// has >= 6 non-coplanar points, otherwise Zhang's homography method; then every view's pose by the
+// linear pose method (3.16) with those intrinsics.
+Initialization Initialize(const std::vector<View>& views, int width, int height,
+                          const CalibrationOptions& options) {
+  if (views.empty()) return Fail(Status::kInvalidInput, "no views");
+  std::vector<int> non_planar, planar;
+  for (size_t j = 0; j < views.size(); ++j) {
+    const View& view = views[j];
+    const PointSetShape shape = AnalysePointSet(view.points);
+    const std::string label = ViewLabel(view, j);
+    if (!shape.all_finite) return Fail(Status::kInvalidInput, label + ": a point is not finite");
+    if (view.points.size() < 4)
+      return Fail(Status::kInvalidInput, label + " has " + std::to_string(view.points.size()) +
+                                             " points: at least 4 (coplanar) or 6 are needed");
+    if (shape.collinear) return Fail(Status::kDegenerate, label + ": the object points are collinear");
+    if (shape.coplanar) {
+      planar.push_back(static_cast<int>(j));
+    } else if (view.points.size() >= 6) {
+      non_planar.push_back(static_cast<int>(j));
+    } else {
+      return Fail(Status::kInvalidInput,
+                  label + " has " + std::to_string(view.points.size()) +
+                      " non-coplanar points: at least 6 are needed");
+    }
+  }
+
+  Initialization init;
+  if (options.initial_camera) {
+    std::string why;
+    if (!options.initial_camera->IsValid(&why)) return Fail(Status::kInvalidInput, "initial camera: " + why);
+    init.camera = *options.initial_camera;
+    init.camera = Camera(options.model, width, height, init.camera.params());
+  } else {
+    std::vector<double> pinhole(4);
+    if (!non_planar.empty()) {
+      std::vector<std::vector<double>> per_view(4);
+      std::string last_error;
+      Status last_status = Status::kOk;
+      for (int j : non_planar) {
+        const LinearCalibrationResult lin = CalibrateLinear(views[j].points, width, height);
+        if (!lin.IsUsable()) {
+          last_error = ViewLabel(views[j], j) + ": " + lin.message;
+          last_status = lin.status;
+          continue;
+        }
+        for (int i = 0; i < 4; ++i) per_view[i].push_back(lin.camera.params()[i]);
+      }
+      if (per_view[0].empty()) return Fail(last_status, last_error);
+      for (int i = 0; i < 4; ++i) pinhole[i] = Median(per_view[i]);
+    } else {
+      std::vector<View> planar_views;
+      for (int j : planar) planar_views.push_back(views[j]);
+      const PlanarInitResult zhang =
+          InitializeFromPlanarViews(planar_views, options.model, width, height, options.equal_focal);
+      if (!zhang.IsUsable()) return Fail(zhang.status, zhang.message);
+      for (int i = 0; i < 4; ++i) pinhole[i] = zhang.camera.params()[i];
+    }
+    std::vector<double> params(NumCameraParams(options.model), 0.0);
+    std::copy(pinhole.begin(), pinhole.end(), params.begin());
+    init.camera = Camera(options.model, width, height, params);
+  }
+  // Fixed values and the equal-focal constraint apply to the starting point.
+  auto& p = init.camera.params();
+  if (options.equal_focal) p[0] = p[1] = 0.5 * (p[0] + p[1]);
+  for (const auto& [name, value] : options.fixed)
+    if (!std::isnan(value)) p[init.camera.ParamIndex(name)] = value;
+  std::string why;
+  if (!init.camera.IsValid(&why)) return Fail(Status::kDegenerate, "initial estimate: " + why);
+
+  init.cam_from_object.resize(views.size());
+  for (size_t j = 0; j < views.size(); ++j) {
+    const LinearPoseResult pose = EstimatePoseLinear(init.camera, views[j].points);
+    if (!pose.IsUsable()) return Fail(pose.status, ViewLabel(views[j], j) + ": " + pose.message);
+    init.cam_from_object[j] = pose.cam_from_object;
+  }
+  return init;
+}
+
+IntrinsicsMap MakeMap(const Camera& camera, const CalibrationOptions& options) {
+  IntrinsicsMap map;
+  map.free_of_full.assign(camera.NumParams(), -1);
+  for (int i = 0; i < camera.NumParams(); ++i) {
+    const std::string name(camera.ParamNames()[i]);
+    if (options.fixed.count(name)) continue;
+    if (options.equal_focal && i == 1) {
+      map.free_of_full[1] = map.free_of_full[0];
+      continue;
+    }
+    map.free_of_full[i] = map.num_free++;
+  }
+  return map;
+}
+
+// Per-view and global residual statistics of the model.
+template <typename Model>
+void FillResiduals(const std::vector<View>& views, const Camera& camera, CalibrationResult* result) {
+  double c2 = 0.0, max_px = 0.0;
+  int n = 0;
+  for (size_t j = 0; j < views.size(); ++j) {
+    ViewCalibration& vc = result->views[j];
+    double view_c2 = 0.0, view_max = 0.0;
+    for (const PointObservation& obs : views[j].points) {
+      const Eigen::Vector3d x = vc.cam_from_object * obs.object;
+      const double e = (ProjectWithModel<Model>(camera.params().data(), x) - obs.image).norm();
+      view_c2 += e * e;
+      view_max = std::max(view_max, e);
+    }
+    vc.num_points = static_cast<int>(views[j].points.size());
+    vc.rms_px = std::sqrt(view_c2 / std::max(1, vc.num_points));
+    vc.max_px = view_max;
+    c2 += view_c2;
+    max_px = std::max(max_px, view_max);
+    n += vc.num_points;
+  }
+  result->c2 = c2;
+  result->num_points = n;
+  result->rms_px = std::sqrt(c2 / std::max(1, n));
+  result->max_px = max_px;
+}
+
+template <typename Model>
+CalibrationResult CalibrateWithModel(const std::vector<View>& views, int width, int height,
+                                     const CalibrationOptions& options) {
+  CalibrationResult result;
+  result.linear_only = options.linear_only;
+  Initialization init = Initialize(views, width, height, options);
+  if (init.status != Status::kOk) {
+    result.status = init.status;
+    result.message = init.message;
+    return result;
+  }
+  const IntrinsicsMap map = MakeMap(init.camera, options);
+  result.num_free_params = map.num_free + 6 * static_cast<int>(views.size());
+  result.views.resize(views.size());
+  for (size_t j = 0; j < views.size(); ++j) {
+    result.views[j].name = views[j].name;
+    result.views[j].cam_from_object = init.cam_from_object[j];
+  }
+  result.camera = init.camera;
+  result.stddev.assign(init.camera.NumParams(), 0.0);
+  FillResiduals<Model>(views, result.camera, &result);
+  result.dof = 2 * result.num_points - result.num_free_params;
+  if (result.dof <= 0) {
+    result.status = Status::kInvalidInput;
+    result.message = std::to_string(result.num_points) + " points give " +
+                     std::to_string(2 * result.num_points) + " equations for " +
+                     std::to_string(result.num_free_params) + " unknowns: add points or views";
+    return result;
+  }
+  if (options.linear_only) {
+    result.status = Status::kOk;
+    result.sigma_px = std::sqrt(result.c2 / result.dof);
+    result.message = "linear estimate only (no standard deviations)";
+    return result;
+  }
+
+  std::vector<const std::vector<PointObservation>*> view_points;
+  for (const View& v : views) view_points.push_back(&v.points);
+  const StructuredSolver<Model> solver(view_points, map);
+  std::vector<Vector6d> poses;
+  for (const Rigid3& pose : init.cam_from_object) poses.push_back(ParamsFromPose(pose));
+  std::vector<double> params = init.camera.params();
+  SolveOutcome outcome = RunLevenbergMarquardt(solver, map, &params, &poses, options.max_iterations,
+                                               options.function_tolerance, options.parameter_tolerance);
+  result.iterations = outcome.iterations;
+  result.camera = Camera(options.model, width, height, params);
+  for (size_t j = 0; j < views.size(); ++j) result.views[j].cam_from_object = PoseFromParams(poses[j]);
+  FillResiduals<Model>(views, result.camera, &result);
+  result.sigma_px = std::sqrt(result.c2 / result.dof);
+  result.status = outcome.status;
+  result.message = outcome.message;
+  if (outcome.status != Status::kOk) return result;
+  std::string why;
+  if (!result.camera.IsValid(&why)) {
+    result.status = Status::kDegenerate;
+    result.message = "the solution is not a valid camera: " + why;
+    return result;
+  }
+
+  MatC cov_c;
+  std::vector<Matrix6d> cov_p;
+  if (!solver.Covariance(outcome.lin, &cov_c, &cov_p, &why)) {
+    result.status = Status::kDegenerate;
+    result.message = why;
+    return result;
+  }
+  if (options.compute_covariance) {
+    const double s2 = result.sigma_px * result.sigma_px;
+    const int k = result.camera.NumParams();
+    result.covariance = Eigen::MatrixXd::Zero(k, k);
+    for (int a = 0; a < k; ++a)
+      for (int b = 0; b < k; ++b)
+        if (map.free_of_full[a] >= 0 && map.free_of_full[b] >= 0)
+          result.covariance(a, b) = s2 * cov_c(map.free_of_full[a], map.free_of_full[b]);
+    for (int a = 0; a < k; ++a) result.stddev[a] = std::sqrt(std::max(0.0, result.covariance(a, a)));
+    for (size_t j = 0; j < views.size(); ++j)
+      result.views[j].pose_stddev = (s2 * cov_p[j].diagonal()).cwiseMax(0.0).cwiseSqrt();
+  }
+  std::ostringstream msg;
+  msg << "converged in " << result.iterations << " iterations, RMS " << result.rms_px << " px";
+  result.message = msg.str();
+  return result;
+}
+
+}  // namespace
+
+CalibrationResult CalibrateCamera(const std::vector<View>& views, int width, int height,
+                                  const CalibrationOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) {
+    CalibrationResult result;
+    result.status = Status::kInvalidInput;
+    result.message = why;
+    return result;
+  }
+  if (width <= 0 || height <= 0) {
+    CalibrationResult result;
+    result.status = Status::kInvalidInput;
+    result.message = "image size must be positive";
+    return result;
+  }
+  return VisitCameraModel(options.model, [&](auto model) {
+    return CalibrateWithModel<decltype(model)>(views, width, height, options);
+  });
+}
+
+PoseResult EstimatePose(const Camera& camera, std::span<const PointObservation> points,
+                        const PoseOptions& options) {
+  PoseResult result;
+  std::string why;
+  if (!camera.IsValid(&why)) {
+    result.status = Status::kInvalidInput;
+    result.message = "camera: " + why;
+    return result;
+  }
+  const LinearPoseResult linear = EstimatePoseLinear(camera, points);
+  if (!linear.IsUsable()) {
+    result.status = linear.status;
+    result.message = linear.message;
+    return result;
+  }
+  result.linear_cam_from_object = linear.cam_from_object;
+  result.cam_from_object = linear.cam_from_object;
+  const int n = static_cast<int>(points.size());
+  const int dof = 2 * n - 6;
+  return VisitCameraModel(camera.model(), [&](auto model) {
+    using Model = decltype(model);
+    auto residuals = [&](const Rigid3& pose) {
+      double c2 = 0.0, max_px = 0.0;
+      for (const PointObservation& obs : points) {
+        const double e =
+            (ProjectWithModel<Model>(camera.params().data(), pose * obs.object) - obs.image).norm();
+        c2 += e * e;
+        max_px = std::max(max_px, e);
+      }
+      result.c2 = c2;
+      result.rms_px = std::sqrt(c2 / std::max(1, n));
+      result.max_px = max_px;
+      result.sigma_px = dof > 0 ? std::sqrt(c2 / dof) : 0.0;
+    };
+    if (options.linear_only) {
+      residuals(result.cam_from_object);
+      result.status = Status::kOk;
+      result.message = "linear estimate only (no standard deviations)";
+      return result;
+    }
+    if (dof <= 0) {
+      result.status = Status::kInvalidInput;
+      result.message = "at least 4 points are needed for the nonlinear pose";
+      return result;
+    }
+    const std::vector<PointObservation> copy(points.begin(), points.end());
+    const std::vector<const std::vector<PointObservation>*> views = {&copy};
+    IntrinsicsMap map;
+    map.free_of_full.assign(camera.NumParams(), -1);
+    const StructuredSolver<Model> solver(views, map);
+    std::vector<Vector6d> poses = {ParamsFromPose(linear.cam_from_object)};
+    std::vector<double> params = camera.params();
+    SolveOutcome outcome =
+        RunLevenbergMarquardt(solver, map, &params, &poses, options.max_iterations, 1e-10, 1e-10);
+    result.iterations = outcome.iterations;
+    result.cam_from_object = PoseFromParams(poses[0]);
+    residuals(result.cam_from_object);
+    result.status = outcome.status;
+    result.message = outcome.message;
+    if (outcome.status != Status::kOk) return result;
+    MatC cov_c;
+    std::vector<Matrix6d> cov_p;
+    std::string why;
+    if (!solver.Covariance(outcome.lin, &cov_c, &cov_p, &why)) {
+      result.status = Status::kDegenerate;
+      result.message = why;
+      return result;
+    }
+    if (options.compute_covariance) {
+      result.covariance = result.sigma_px * result.sigma_px * cov_p[0];
+      result.stddev = result.covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
+    }
+    std::ostringstream msg;
+    msg << "converged in " << result.iterations << " iterations, RMS " << result.rms_px << " px";
+    result.message = msg.str();
+    return result;
+  });
+}
+
+
+PredictedUncertainty PredictCalibrationUncertainty(const std::vector<View>& views,
+                                                   const Camera& camera,
+                                                   const std::vector<Rigid3>& cam_from_object,
+                                                   const CalibrationOptions& options,
+                                                   double sigma_px) {
+  PredictedUncertainty out;
+  std::string why;
+  if (!options.IsValid(&why) || !camera.IsValid(&why)) {
+    out.message = why;
+    return out;
+  }
+  EYEINHAND_CHECK(views.size() == cam_from_object.size(), "one pose per view is needed");
+  EYEINHAND_CHECK(camera.model() == options.model, "camera model differs from options.model");
+  return VisitCameraModel(camera.model(), [&](auto model) {
+    using Model = decltype(model);
+    const IntrinsicsMap map = MakeMap(camera, options);
+    std::vector<const std::vector<PointObservation>*> view_points;
+    for (const View& v : views) view_points.push_back(&v.points);
+    const StructuredSolver<Model> solver(view_points, map);
+    std::vector<Vector6d> poses;
+    for (const Rigid3& pose : cam_from_object) poses.push_back(ParamsFromPose(pose));
+    Linearization lin;
+    if (!solver.Linearize(camera.params().data(), poses, &lin)) {
+      out.status = Status::kDegenerate;
+      out.message = "some points lie behind the camera";
+      return out;
+    }
+    MatC cov_c;
+    std::vector<Matrix6d> cov_p;
+    if (!solver.Covariance(lin, &cov_c, &cov_p, &why)) {
+      out.status = Status::kDegenerate;
+      out.message = why;
+      return out;
+    }
+    const double s2 = sigma_px * sigma_px;
+    const int k = camera.NumParams();
+    out.camera_covariance = Eigen::MatrixXd::Zero(k, k);
+    for (int a = 0; a < k; ++a)
+      for (int b = 0; b < k; ++b)
+        if (map.free_of_full[a] >= 0 && map.free_of_full[b] >= 0)
+          out.camera_covariance(a, b) = s2 * cov_c(map.free_of_full[a], map.free_of_full[b]);
+    out.camera_stddev.resize(k);
+    for (int a = 0; a < k; ++a) out.camera_stddev[a] = std::sqrt(out.camera_covariance(a, a));
+    for (const Matrix6d& c : cov_p) out.pose_stddev.push_back((s2 * c.diagonal()).cwiseSqrt());
+    out.status = Status::kOk;
+    return out;
+  });
+}
+
+}  // namespace eyeinhand

@@ -1,0 +1,217 @@
+#include "eyeinhand/calib/calibrate.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "eyeinhand/geometry/rotation.h"
+
+namespace eyeinhand {
+namespace {
+
+double RelErr(double a, double b) { return std::abs(a - b) / std::max(1.0, std::abs(b)); }
+
+// A random pose looking at the target from distance `depth` with a tilt of up to `tilt` rad.
+Rigid3 RandomPose(std::mt19937& rng, const Eigen::Vector3d& target_centre, double depth, double tilt) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const Eigen::Vector3d axis = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+  const Eigen::Matrix3d R = RotationFromAxisAngle(axis, tilt * std::abs(u(rng)));
+  // Place the target centre on the optical axis (with some offset) at the given depth.
+  const Eigen::Vector3d centre_in_cam(0.05 * depth * u(rng), 0.05 * depth * u(rng), depth);
+  return Rigid3(R, centre_in_cam - R * target_centre);
+}
+
+std::vector<PointObservation> Observe(const Camera& cam, const Rigid3& cam_from_object,
+                                      const std::vector<Eigen::Vector3d>& points) {
+  std::vector<PointObservation> out;
+  for (const auto& p : points) {
+    PointObservation obs;
+    obs.object = p;
+    if (!cam.Project(cam_from_object * p, &obs.image)) continue;
+    out.push_back(obs);
+  }
+  return out;
+}
+
+std::vector<Eigen::Vector3d> Grid(int rows, int cols, double pitch, const std::vector<double>& z) {
+  std::vector<Eigen::Vector3d> pts;
+  for (double zz : z)
+    for (int r = 0; r < rows; ++r)
+      for (int c = 0; c < cols; ++c) pts.emplace_back(c * pitch, r * pitch, zz);
+  return pts;
+}
+
+TEST(CalibrateCamera, ExactRecoveryReportModelManyRandomCameras) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int trial = 0; trial < 40; ++trial) {
+    const double f = 200.0 + 1300.0 * u(rng);
+    const int w = 640, h = 480;
+    // Distortion up to +-8% at 400 px from the principal point (the report's camera 2 has 6% at
+    // 130 px).
+    const double kd = (2.0 * u(rng) - 1.0) * 5e-7;
+    const Camera truth = Camera::Rr0994(f, f * (0.7 + 0.6 * u(rng)), w * (0.35 + 0.3 * u(rng)),
+                                        h * (0.35 + 0.3 * u(rng)), kd, w, h);
+    // The report's target scaled so that it fills a similar part of the image for any focal length.
+    const double s = f / 400.0;
+    const auto pts = Grid(6, 8, 30.0 * s, {0.0, 50.0 * s, 100.0 * s, 150.0 * s, 200.0 * s});
+    const Rigid3 pose = RandomPose(rng, Eigen::Vector3d(105, 75, 100) * s, 700.0 * s, 0.6);
+    const std::vector<View> views = {View{"v", Observe(truth, pose, pts)}};
+    ASSERT_EQ(views[0].points.size(), pts.size());
+    const CalibrationResult r = CalibrateCamera(views, w, h);
+    ASSERT_TRUE(r.IsUsable()) << r.message;
+    for (int i = 0; i < 4; ++i) EXPECT_LT(RelErr(r.camera.params()[i], truth.params()[i]), 1e-9) << i;
+    EXPECT_NEAR(r.camera.params()[4], kd, 1e-9 * std::abs(kd) + 1e-18);
+    EXPECT_LT(RotationDistance(r.views[0].cam_from_object, pose), 1e-9);
+    EXPECT_LT(TranslationDistance(r.views[0].cam_from_object, pose), 1e-9 * pose.translation.norm());
+    EXPECT_LT(r.rms_px, 1e-8);
+  }
+}
+
+TEST(CalibrateCamera, ExactRecoveryOpenCvModelFromPlanarViews) {
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    const double f = 400.0 + 800.0 * u(rng);
+    const Camera truth = Camera::OpenCv(f, f * (0.95 + 0.1 * u(rng)), 320 + 30 * (u(rng) - 0.5),
+                                        240 + 30 * (u(rng) - 0.5), -0.25 + 0.1 * u(rng),
+                                        0.1 * u(rng), 1e-3 * (u(rng) - 0.5), 1e-3 * (u(rng) - 0.5),
+                                        0.0, 640, 480);
+    const auto pts = Grid(9, 12, 20.0, {0.0});
+    std::vector<View> views;
+    std::vector<Rigid3> poses;
+    for (int v = 0; v < 6; ++v) {
+      poses.push_back(RandomPose(rng, Eigen::Vector3d(110, 80, 0), 1.8 * f, 0.7));
+      views.push_back(View{"v" + std::to_string(v), Observe(truth, poses.back(), pts)});
+    }
+    CalibrationOptions options;
+    options.model = CameraModelId::kOpenCv;
+    options.fixed["k3"] = 0.0;
+    const CalibrationResult r = CalibrateCamera(views, 640, 480, options);
+    ASSERT_TRUE(r.IsUsable()) << r.message;
+    for (int i = 0; i < 8; ++i)
+      EXPECT_NEAR(r.camera.params()[i], truth.params()[i], 1e-9 * std::max(1.0, std::abs(truth.params()[i])))
+          << truth.ParamNames()[i];
+    EXPECT_EQ(r.camera.params()[8], 0.0);
+    EXPECT_EQ(r.stddev[8], 0.0);
+    for (size_t v = 0; v < views.size(); ++v)
+      EXPECT_LT(RotationDistance(r.views[v].cam_from_object, poses[v]), 1e-9);
+  }
+}
+
+TEST(CalibrateCamera, FixedParametersAndEqualFocal) {
+  std::mt19937 rng(13);
+  const Camera truth = Camera::Rr0994(500, 500, 300, 250, 0.0, 640, 480);
+  const auto pts = Grid(6, 8, 30.0, {0.0, 100.0, 200.0});
+  const Rigid3 pose = RandomPose(rng, Eigen::Vector3d(105, 75, 100), 1500, 0.4);
+  const std::vector<View> views = {View{"v", Observe(truth, pose, pts)}};
+  CalibrationOptions options;
+  options.fixed["kd"] = 0.0;
+  options.fixed["cx"] = 300.0;
+  options.equal_focal = true;
+  const CalibrationResult r = CalibrateCamera(views, 640, 480, options);
+  ASSERT_TRUE(r.IsUsable()) << r.message;
+  EXPECT_EQ(r.camera.params()[4], 0.0);
+  EXPECT_EQ(r.camera.cx(), 300.0);
+  EXPECT_EQ(r.camera.fx(), r.camera.fy());
+  EXPECT_NEAR(r.camera.fx(), 500.0, 1e-8);
+  EXPECT_EQ(r.stddev[2], 0.0);
+  EXPECT_EQ(r.num_free_params, 2 + 6);  // f shared, cy
+}
+
+TEST(EstimatePose, ExactRecoveryWithDistortionBothMethods) {
+  std::mt19937 rng(14);
+  const Camera cam = Camera::Rr0994(387, 578, 120, 153, -4e-7, 256, 256);
+  const auto pts = Grid(6, 8, 32.0, {0.0, 50.0, 100.0, 150.0, 200.0});
+  for (int trial = 0; trial < 20; ++trial) {
+    const Rigid3 pose = RandomPose(rng, Eigen::Vector3d(112, 80, 100), 900, 0.5);
+    const auto obs = Observe(cam, pose, pts);
+    const PoseResult r = EstimatePose(cam, obs);
+    ASSERT_TRUE(r.IsUsable()) << r.message;
+    EXPECT_LT(RotationDistance(r.cam_from_object, pose), 1e-10);
+    EXPECT_LT(TranslationDistance(r.cam_from_object, pose), 1e-8);
+  }
+}
+
+TEST(CalibrateCamera, BadInputAndDegenerateData) {
+  const Camera truth = Camera::Rr0994(400, 500, 121, 141, 0.0, 256, 256);
+  const Rigid3 pose = Rigid3::FromRotationVector({0.2, 0.1, 0.3}, {-100, -120, 500});
+  const auto pts = Grid(6, 8, 32.0, {0.0, 100.0});
+  const std::vector<View> good = {View{"good", Observe(truth, pose, pts)}};
+
+  EXPECT_EQ(CalibrateCamera({}, 256, 256).status, Status::kInvalidInput);
+  EXPECT_EQ(CalibrateCamera(good, 0, 256).status, Status::kInvalidInput);
+
+  std::vector<View> few = good;
+  few[0].points.resize(3);
+  auto r = CalibrateCamera(few, 256, 256);
+  EXPECT_EQ(r.status, Status::kInvalidInput);
+  EXPECT_NE(r.message.find("good"), std::string::npos) << r.message;
+
+  std::vector<View> nan = good;
+  nan[0].points[5].image.x() = NAN;
+  EXPECT_EQ(CalibrateCamera(nan, 256, 256).status, Status::kInvalidInput);
+
+  std::vector<View> collinear(1);
+  for (int i = 0; i < 10; ++i) collinear[0].points.push_back({Eigen::Vector3d(i, 2 * i, 3 * i), Eigen::Vector2d(i, i)});
+  r = CalibrateCamera(collinear, 256, 256);
+  EXPECT_EQ(r.status, Status::kDegenerate);
+  EXPECT_NE(r.message.find("collinear"), std::string::npos) << r.message;
+
+  CalibrationOptions bad_name;
+  bad_name.fixed["k1"] = 0.0;  // not an rr0994 parameter
+  r = CalibrateCamera(good, 256, 256, bad_name);
+  EXPECT_EQ(r.status, Status::kInvalidInput);
+  EXPECT_NE(r.message.find("k1"), std::string::npos);
+
+  // A single planar view cannot determine Fx, Fy, Xc, Yc and Kd together.
+  const std::vector<View> one_plane = {View{"plane", Observe(truth, pose, Grid(6, 8, 32.0, {0.0}))}};
+  r = CalibrateCamera(one_plane, 256, 256);
+  EXPECT_EQ(r.status, Status::kDegenerate) << r.message;
+}
+
+TEST(CalibrateCamera, ReportedStddevMatchesMonteCarloSpread) {
+  // Planar multi-view OpenCV calibration under Gaussian noise: the reported sd (noise estimated
+  // from the residuals) must match the spread of the estimates over trials. With 400 trials the
+  // empirical sd has a relative standard error of 1/sqrt(2*399) = 3.5%: 15% is > 4 standard errors.
+  std::mt19937 rng(15);
+  const Camera truth = Camera::OpenCv(800, 805, 322, 236, -0.2, 0.08, 0, 0, 0, 640, 480);
+  const auto pts = Grid(7, 10, 25.0, {0.0});
+  std::vector<Rigid3> poses;
+  std::vector<View> exact;
+  for (int v = 0; v < 5; ++v) {
+    poses.push_back(RandomPose(rng, Eigen::Vector3d(112, 75, 0), 420, 0.6));  // the board fills the image
+    exact.push_back(View{"v", Observe(truth, poses.back(), pts)});
+  }
+  CalibrationOptions options;
+  options.model = CameraModelId::kOpenCv;
+  options.fixed = {{"p1", 0.0}, {"p2", 0.0}, {"k3", 0.0}};
+  const double sigma = 0.3;
+  std::normal_distribution<double> noise(0.0, sigma);
+  const int trials = 400;
+  std::vector<std::vector<double>> est;
+  std::vector<double> reported(9, 0.0);
+  for (int t = 0; t < trials; ++t) {
+    std::vector<View> views = exact;
+    for (auto& v : views)
+      for (auto& p : v.points) p.image += Eigen::Vector2d(noise(rng), noise(rng));
+    const CalibrationResult r = CalibrateCamera(views, 640, 480, options);
+    ASSERT_TRUE(r.IsUsable()) << r.message;
+    est.push_back(r.camera.params());
+    for (int i = 0; i < 9; ++i) reported[i] += r.stddev[i] / trials;
+  }
+  const PredictedUncertainty crlb = PredictCalibrationUncertainty(exact, truth, poses, options, sigma);
+  ASSERT_TRUE(crlb.IsUsable()) << crlb.message;
+  for (int i = 0; i < 6; ++i) {
+    double mean = 0, ss = 0;
+    for (const auto& e : est) mean += e[i] / trials;
+    for (const auto& e : est) ss += (e[i] - mean) * (e[i] - mean);
+    const double sd = std::sqrt(ss / (trials - 1));
+    EXPECT_NEAR(reported[i] / sd, 1.0, 0.15) << truth.ParamNames()[i];
+    EXPECT_NEAR(crlb.camera_stddev[i] / sd, 1.0, 0.15) << truth.ParamNames()[i];
+    EXPECT_LT(std::abs(mean - truth.params()[i]), 4.0 * sd / std::sqrt(trials)) << truth.ParamNames()[i];
+  }
+}
+
+}  // namespace
+}  // namespace eyeinhand
