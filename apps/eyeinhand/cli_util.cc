@@ -44,7 +44,7 @@ void WriteFileAtomically(const std::string& path, const std::string& content) {
 void RemoveStaleOutput(const std::string& path) {
   if (path.empty()) return;
   std::error_code ec;
-  std::filesystem::remove(path, ec);
+  if (std::filesystem::is_regular_file(path, ec)) std::filesystem::remove(path, ec);
 }
 
 void PrintJson(const nlohmann::json& j) { std::cout << j.dump(2) << "\n"; }

@@ -16,7 +16,8 @@ void AddFormatOption(CLI::App& sub, std::string* format);
 // writable.
 void WriteFileAtomically(const std::string& path, const std::string& content);
 
-// Removes a previous output file (so a failed run leaves no stale result); ignores a missing file.
+// Removes a previous output file (so a failed run leaves no stale result); only a regular file is
+// removed (never a folder); a missing file is ignored.
 void RemoveStaleOutput(const std::string& path);
 
 // Prints JSON to stdout (2-space indent, trailing newline).
