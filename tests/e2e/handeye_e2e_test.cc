@@ -1,0 +1,131 @@
+// eyeinhand handeye / validate end to end on simulated scenes (RR-0994 §4.2 protocol).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "cli_runner.h"
+#include "eyeinhand/geometry/rotation.h"
+#include "eyeinhand/io/handeye_json.h"
+#include "eyeinhand/sim/handeye_sim.h"
+
+namespace eyeinhand::e2e {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string WriteData(const fs::path& dir, const HandEyeSimScene& s, bool with_camera, const char* name = "data.json") {
+  const std::string path = (dir / name).string();
+  WriteFile(path, HandEyeDataToJson(s.poses, with_camera ? &s.camera : nullptr).dump());
+  return path;
+}
+
+HandEyeSimScene PoseScene() {
+  HandEyeSimOptions o;
+  o.num_poses = 10;
+  o.camera_rotation_sd_deg = 0.05;
+  o.camera_translation_sd = 0.2;
+  o.robot_rotation_sd_deg = 0.02;
+  o.robot_translation_sd = 0.1;
+  return SimulateHandEye(o);
+}
+
+TEST(HandEyeCli, JsonResultAndOutFile) {
+  const auto dir = TempDir("handeye");
+  const HandEyeSimScene s = PoseScene();
+  const std::string data = WriteData(dir, s, false);
+  const std::string out = (dir / "x.json").string();
+  const CliResult r = RunCli("handeye " + data + " --format json --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["method"], "refine");
+  EXPECT_EQ(j["status"], "ok");
+  ASSERT_TRUE(j["stddev"].is_object());
+  EXPECT_EQ(j["residuals"].size(), 10u);
+  const HandEyeFile x = ReadHandEyeFile(out);
+  EXPECT_LT(TranslationDistance(x.wrist_from_cam, s.wrist_from_cam), 2.0);
+  EXPECT_LT(DegFromRad(RotationDistance(x.wrist_from_cam, s.wrist_from_cam)), 0.2);
+
+  // validate with the result: chain spread small, cross-validation present.
+  const CliResult v = RunCli("validate " + data + " --handeye " + out + " --format json");
+  ASSERT_EQ(v.exit_code, 0) << v.err;
+  const auto vj = nlohmann::json::parse(v.out);
+  EXPECT_LT(vj["chain"]["max_translation"].get<double>(), 3.0);
+  EXPECT_EQ(vj["cross_validation"]["status"], "ok");
+  EXPECT_EQ(vj["cross_validation"]["folds"].size(), 2u);
+  fs::remove_all(dir);
+}
+
+TEST(HandEyeCli, AllMethodsText) {
+  const auto dir = TempDir("handeye_all");
+  const std::string data = WriteData(dir, PoseScene(), false);
+  const CliResult r = RunCli("handeye " + data + " --method all --format json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* m : {"tsai", "park", "daniilidis", "shah", "refine"}) EXPECT_EQ(j["methods"][m]["status"], "ok") << m;
+  // No pure translations in this set: the translations method reports degenerate, the rest work.
+  EXPECT_EQ(j["methods"]["translations"]["status"], "degenerate");
+  const CliResult t = RunCli("handeye " + data + " --method tsai");
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  EXPECT_NE(t.out.find("tsai"), std::string::npos);
+  EXPECT_NE(t.out.find("pose1"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(HandEyeCli, PointsWithCamera) {
+  const auto dir = TempDir("handeye_pts");
+  HandEyeSimOptions o;
+  o.protocol = HandEyeProtocol::kWristRotations;
+  o.num_poses = 8;
+  o.max_rotation_deg = 6.0;
+  o.with_points = true;
+  o.pixel_sd = 0.3;
+  HandEyeSimScene s = SimulateHandEye(o);
+  for (auto& p : s.poses) p.cam_from_object.reset();  // the CLI estimates them from the points
+  const std::string data = WriteData(dir, s, true);
+  const CliResult r = RunCli("handeye " + data + " --format json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["refined_on_points"].get<bool>());
+  EXPECT_EQ(j["poses_from_points"], 8);
+  EXPECT_LT(j["rms_px"].get<double>(), 0.6);
+  fs::remove_all(dir);
+}
+
+TEST(HandEyeCli, DegenerateExitsThree) {
+  const auto dir = TempDir("handeye_deg");
+  HandEyeSimScene s = PoseScene();
+  s.poses.resize(2);
+  const std::string data = WriteData(dir, s, false);
+  const std::string out = (dir / "x.json").string();
+  WriteFile(out, "stale");
+  const CliResult r = RunCli("handeye " + data + " --out " + out);
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_EQ(LineCount(r.err), 1);
+  EXPECT_NE(r.err.find("at least 3 poses"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  fs::remove_all(dir);
+}
+
+TEST(HandEyeCli, BadInputExitsTwo) {
+  const auto dir = TempDir("handeye_bad");
+  const std::string data = (dir / "d.json").string();
+  WriteFile(data, R"({"poses": [{"base_from_wrist": [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}]})");
+  const CliResult r = RunCli("handeye " + data);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(LineCount(r.err), 1);
+  EXPECT_NE(r.err.find("poses[0]"), std::string::npos) << r.err;
+  const CliResult m = RunCli("handeye " + data + " --method bogus");
+  EXPECT_EQ(m.exit_code, 2);
+  const CliResult v = RunCli("validate " + data + " --handeye " + (dir / "missing.json").string());
+  EXPECT_EQ(v.exit_code, 2);
+  fs::remove_all(dir);
+}
+
+TEST(HandEyeCli, Help) {
+  EXPECT_EQ(RunCli("handeye --help").exit_code, 0);
+  EXPECT_EQ(RunCli("validate --help").exit_code, 0);
+}
+
+}  // namespace
+}  // namespace eyeinhand::e2e
