@@ -1,0 +1,117 @@
+// eyeinhand robot fk|ik: forward and inverse kinematics of a 6R arm (RR-0994 (2.1)); docs/cli.md.
+#include <iostream>
+#include <memory>
+
+#include "cli_util.h"
+#include "command.h"
+#include "eyeinhand/geometry/rotation.h"
+#include "eyeinhand/io/robot_json.h"
+#include "eyeinhand/robot/inverse_kinematics.h"
+#include "robot_cli_util.h"
+
+namespace eyeinhand::cli {
+namespace {
+
+struct RobotArgs {
+  std::string robot = "aid-v5";
+  std::string joints;
+  std::string pose;
+  bool frames = false;
+  bool jacobian = false;
+  std::string format = "text";
+};
+
+nlohmann::json Deg(const JointVector& q) { return JsonArray(q * (180.0 / kPi)); }
+
+int RunFk(const RobotArgs& a) {
+  const RobotModel robot = LoadRobotOption(a.robot);
+  if (a.joints.empty()) throw CommandError{kExitBadInput, "--joints-deg is required"};
+  const std::vector<double> v = ParseNumberList(a.joints, kNumJoints, "--joints-deg");
+  JointVector q;
+  for (int i = 0; i < kNumJoints; ++i) q[i] = RadFromDeg(v[i]);
+  const Rigid3 m = robot.BaseFromWrist(q);
+  nlohmann::json j;
+  j["robot"] = robot.name();
+  j["joints_deg"] = Deg(q);
+  j["base_from_wrist"] = TransformToJson(m);
+  if (a.frames) {
+    JointFrames f;
+    robot.Frames(q, &f);
+    j["frames"] = nlohmann::json::array();
+    for (int i = 1; i <= kNumJoints; ++i) j["frames"].push_back(TransformToJson(f[i]));
+  }
+  if (a.jacobian) j["jacobian"] = JsonMatrix(robot.GeometricJacobian(q));
+  if (a.format == "json") {
+    PrintJson(j);
+  } else {
+    std::cout << "robot " << robot.name() << "\nbase_from_wrist (M_0^6):\n" << m.ToMatrix() << "\n";
+    std::cout << "translation " << m.translation.transpose() << "\nrotation_vector_deg "
+              << (VectorFromRotation(m.rotation) * 180.0 / kPi).transpose() << "\n";
+  }
+  return kExitOk;
+}
+
+int RunIk(const RobotArgs& a) {
+  const RobotModel robot = LoadRobotOption(a.robot);
+  if (a.pose.empty()) throw CommandError{kExitBadInput, "--pose is required (x,y,z,rx_deg,ry_deg,rz_deg)"};
+  const std::vector<double> v = ParseNumberList(a.pose, 6, "--pose");
+  const Rigid3 target = Rigid3::FromRotationVector(
+      Eigen::Vector3d(RadFromDeg(v[3]), RadFromDeg(v[4]), RadFromDeg(v[5])), Eigen::Vector3d(v[0], v[1], v[2]));
+  const InverseKinematics ik(robot);
+  if (!ik.ok()) throw CommandError{kExitBadInput, a.robot + ": no closed-form inverse: " + ik.why()};
+  const IkResult r = ik.Solve(target);
+  if (r.status != Status::kOk)
+    throw CommandError{kExitFailed, "pose " + a.pose + " " + std::string(StatusName(r.status)) + ": " + r.message};
+  nlohmann::json j;
+  j["robot"] = robot.name();
+  j["status"] = "ok";
+  j["target"] = TransformToJson(target);
+  j["solutions"] = nlohmann::json::array();
+  for (int k = 0; k < r.num_solutions; ++k) {
+    const IkSolution& s = r.solutions[k];
+    const Rigid3 back = robot.BaseFromWrist(s.q);
+    j["solutions"].push_back({{"configuration", s.configuration.Label()},
+                              {"joints_deg", Deg(s.q)},
+                              {"shoulder_singular", s.shoulder_singular},
+                              {"elbow_singular", s.elbow_singular},
+                              {"wrist_singular", s.wrist_singular},
+                              {"fk_error_mm", JsonNumber(TranslationDistance(back, target))},
+                              {"fk_error_deg", JsonNumber(DegFromRad(RotationDistance(back, target)))}});
+  }
+  if (a.format == "json") {
+    PrintJson(j);
+  } else {
+    std::cout << r.num_solutions << " solutions for " << robot.name() << "\n";
+    for (const auto& s : j["solutions"]) {
+      std::cout << s["configuration"].get<std::string>() << ":";
+      for (const auto& x : s["joints_deg"]) std::cout << " " << x.get<double>();
+      std::cout << "\n";
+    }
+  }
+  return kExitOk;
+}
+
+Command MakeRobotCommand() {
+  return {"robot", "Forward / inverse kinematics of a 6R arm (aid-v5 of RR-0994 (2.1), presets or ROBOT.json)",
+          [](CLI::App& sub) -> std::function<int()> {
+            auto a = std::make_shared<RobotArgs>();
+            sub.require_subcommand(1);
+            CLI::App* fk = sub.add_subcommand("fk", "Forward kinematics: base_from_wrist (M_0^6) at joint readings");
+            CLI::App* ik = sub.add_subcommand("ik", "Inverse kinematics: all solutions (up to 8) with configuration labels");
+            for (CLI::App* s : {fk, ik}) {
+              s->add_option("--robot", a->robot, "Preset (aid-v5, kuka-kr6-r900) or ROBOT.json")->capture_default_str();
+              AddFormatOption(*s, &a->format);
+            }
+            fk->add_option("--joints-deg", a->joints, "Six joint readings in degrees, comma-separated")->required();
+            fk->add_flag("--frames", a->frames, "Also print base_from_joint_i for every joint");
+            fk->add_flag("--jacobian", a->jacobian, "Also print the 6x6 geometric Jacobian (v; omega)");
+            ik->add_option("--pose", a->pose, "Wanted base_from_wrist: x,y,z (mm),rx,ry,rz (rotation vector, deg)")
+                ->required();
+            return [a, fk] { return fk->parsed() ? RunFk(*a) : RunIk(*a); };
+          }};
+}
+
+EYEINHAND_REGISTER_COMMAND(kRobotRegistered, MakeRobotCommand());
+
+}  // namespace
+}  // namespace eyeinhand::cli

@@ -1,0 +1,257 @@
+#include "eyeinhand/io/robot_json.h"
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <cmath>
+#include <filesystem>
+
+#include "eyeinhand/geometry/rotation.h"
+#include "eyeinhand/io/observations_json.h"
+#include "eyeinhand/util/error.h"
+
+namespace eyeinhand {
+
+namespace {
+
+Eigen::Matrix3d RotationField(const JsonField& f) {
+  if (auto rv = f.Find("rotation_vector_deg")) return RotationFromVector(rv->Vector<3>() * (kPi / 180.0));
+  if (auto rm = f.Find("rotation_matrix")) {
+    const Eigen::Matrix3d r = rm->Matrix(3, 3);
+    if ((r.transpose() * r - Eigen::Matrix3d::Identity()).norm() > 1e-6 || r.determinant() < 0)
+      rm->Fail("not a rotation (orthonormal to 1e-6, det +1)");
+    return ProjectToSO3(r);
+  }
+  return Eigen::Matrix3d::Identity();
+}
+
+}  // namespace
+
+Rigid3 TransformFromJson(const JsonField& f) {
+  f.RequireObject();
+  if (auto m = f.Find("matrix")) {
+    const Eigen::Matrix4d mm = m->Matrix(4, 4);
+    const Eigen::Matrix3d r = mm.topLeftCorner<3, 3>();
+    if ((r.transpose() * r - Eigen::Matrix3d::Identity()).norm() > 1e-6 || r.determinant() < 0)
+      m->Fail("rotation block not orthonormal to 1e-6");
+    return Rigid3(ProjectToSO3(r), mm.topRightCorner<3, 1>());
+  }
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  if (auto tf = f.Find("translation")) t = tf->Vector<3>();
+  return Rigid3(RotationField(f), t);
+}
+
+nlohmann::json TransformToJson(const Rigid3& t) {
+  nlohmann::json j;
+  j["rotation_vector_deg"] = JsonArray(VectorFromRotation(t.rotation) * (180.0 / kPi));
+  j["translation"] = JsonArray(t.translation);
+  j["matrix"] = JsonMatrix(t.ToMatrix());
+  return j;
+}
+
+RobotModel RobotFromJson(const JsonField& root) {
+  root.RequireObject();
+  std::string name = "robot";
+  if (auto n = root.Find("name")) name = n->NonEmptyString();
+  if (auto dh = root.Find("dh")) {
+    const std::string kind = dh->String();
+    if (kind != "standard" && kind != "modified") dh->Fail("expected \"standard\" or \"modified\"");
+    const JsonField rows = root["rows"];
+    rows.RequireArray();
+    if (rows.Size() != kNumJoints)
+      rows.Fail("expected " + std::to_string(kNumJoints) + " rows, got " + std::to_string(rows.Size()));
+    std::array<DhRow, kNumJoints> table;
+    for (int i = 0; i < kNumJoints; ++i) {
+      const JsonField r = rows[i];
+      r.RequireObject();
+      table[i].a = r.Find("a") ? r["a"].Number() : 0.0;
+      table[i].d = r.Find("d") ? r["d"].Number() : 0.0;
+      table[i].alpha = (r.Find("alpha_deg") ? r["alpha_deg"].Number() : 0.0) * kPi / 180.0;
+      table[i].theta_offset = (r.Find("offset_deg") ? r["offset_deg"].Number() : 0.0) * kPi / 180.0;
+    }
+    return kind == "standard" ? RobotModel::FromStandardDh(name, table) : RobotModel::FromModifiedDh(name, table);
+  }
+  const JsonField joints = root["joints"];
+  joints.RequireArray();
+  if (joints.Size() != kNumJoints)
+    joints.Fail("expected " + std::to_string(kNumJoints) + " joints, got " + std::to_string(joints.Size()));
+  std::vector<RevoluteJoint> js(kNumJoints);
+  for (int i = 0; i < kNumJoints; ++i) {
+    const JsonField j = joints[i];
+    j.RequireObject();
+    js[i].name = j.Find("name") ? j["name"].NonEmptyString() : "q" + std::to_string(i + 1);
+    js[i].prev_from_joint_rest = TransformFromJson(j);
+    const Eigen::Vector3d axis = j["axis"].Vector<3>();
+    if (axis.norm() < 1e-9) j["axis"].Fail("axis must be non-zero");
+    js[i].axis = axis.normalized();
+    js[i].zero = (j.Find("zero_deg") ? j["zero_deg"].Number() : 0.0) * kPi / 180.0;
+  }
+  Rigid3 last;
+  if (auto l = root.Find("last_from_wrist")) last = TransformFromJson(*l);
+  return RobotModel(name, std::move(js), last);
+}
+
+RobotModel ReadRobot(const std::string& preset_or_path) {
+  if (auto p = RobotModel::Preset(preset_or_path)) return *p;
+  const bool looks_like_file = preset_or_path.find(".json") != std::string::npos ||
+                               preset_or_path.find('/') != std::string::npos ||
+                               std::filesystem::exists(preset_or_path);
+  if (!looks_like_file) {
+    std::string names;
+    for (const auto& n : RobotModel::PresetNames()) names += (names.empty() ? "" : ", ") + n;
+    throw InputError("unknown robot '" + preset_or_path + "' (presets: " + names + "; or a ROBOT.json file)");
+  }
+  const JsonDocument doc = ReadJsonFile(preset_or_path);
+  return RobotFromJson(JsonField(doc.json, doc.file));
+}
+
+nlohmann::json RobotToJson(const RobotModel& robot) {
+  nlohmann::json j;
+  j["name"] = robot.name();
+  j["joints"] = nlohmann::json::array();
+  for (const auto& jt : robot.joints()) {
+    nlohmann::json o;
+    o["name"] = jt.name;
+    o["translation"] = JsonArray(jt.prev_from_joint_rest.translation);
+    o["rotation_matrix"] = JsonMatrix(jt.prev_from_joint_rest.rotation);
+    o["axis"] = JsonArray(jt.axis);
+    o["zero_deg"] = JsonNumber(jt.zero * 180.0 / kPi);
+    j["joints"].push_back(o);
+  }
+  j["last_from_wrist"] = TransformToJson(robot.last_from_wrist());
+  return j;
+}
+
+IdentifyData ReadIdentifyData(const std::string& path) {
+  const JsonDocument doc = ReadJsonFile(path);
+  const JsonField root(doc.json, doc.file);
+  root.RequireObject();
+  IdentifyData d;
+  IdentificationProblem& p = d.problem;
+  const JsonField robot = root["robot"];
+  if (robot.IsObject()) {
+    p.robot = RobotFromJson(robot);
+  } else {
+    const std::string name = robot.NonEmptyString();
+    auto preset = RobotModel::Preset(name);
+    if (!preset) robot.Fail("unknown robot '" + name + "'");
+    p.robot = *preset;
+  }
+  p.camera = CameraFromJson(root["camera"]);
+  const JsonField pts = root["object_points"];
+  pts.RequireArray();
+  for (size_t i = 0; i < pts.Size(); ++i) p.object_points.push_back(pts[i].Vector<3>());
+  const JsonField cfgs = root["configurations"];
+  cfgs.RequireArray();
+  if (cfgs.Size() == 0) cfgs.Fail("expected at least one configuration");
+  for (size_t i = 0; i < cfgs.Size(); ++i) {
+    const JsonField c = cfgs[i];
+    c.RequireObject();
+    IdentificationConfiguration cfg;
+    const JsonField jd = c["joints_deg"];
+    jd.RequireArray();
+    if (jd.Size() != kNumJoints)
+      jd.Fail("expected " + std::to_string(kNumJoints) + " joint values, got " + std::to_string(jd.Size()));
+    cfg.q = jd.Vector<kNumJoints>() * (kPi / 180.0);
+    if (auto ip = c.Find("image_points")) {
+      ip->RequireArray();
+      if (ip->Size() != p.object_points.size())
+        ip->Fail("expected " + std::to_string(p.object_points.size()) + " entries (one per object point), got " +
+                 std::to_string(ip->Size()));
+      for (size_t k = 0; k < ip->Size(); ++k) {
+        const JsonField u = (*ip)[k];
+        if (u.IsNull()) cfg.image_points.emplace_back(std::nullopt);
+        else cfg.image_points.emplace_back(u.Vector<2>());
+      }
+    }
+    if (auto pose = c.Find("cam_from_object")) cfg.cam_from_object = TransformFromJson(*pose);
+    if (cfg.image_points.empty() && !cfg.cam_from_object) c.Fail("needs 'image_points' or 'cam_from_object'");
+    if (cfg.image_points.empty()) cfg.image_points.assign(p.object_points.size(), std::nullopt);
+    p.configurations.push_back(std::move(cfg));
+  }
+  const JsonField init = root["initial"];
+  p.wrist_from_cam = TransformFromJson(init["wrist_from_cam"]);
+  p.base_from_object = TransformFromJson(init["base_from_object"]);
+  if (auto s = root.Find("pixel_sigma")) {
+    d.pixel_sigma = s->Number();
+    if (!(d.pixel_sigma > 0)) s->Fail("must be positive");
+    d.has_pixel_sigma = true;
+  }
+  if (auto s = root.Find("pose_sigma")) {
+    d.pose_sigma = s->Number();
+    if (!(d.pose_sigma > 0)) s->Fail("must be positive");
+  }
+  return d;
+}
+
+nlohmann::json IdentifyDataToJson(const IdentificationProblem& p, double pixel_sigma, const nlohmann::json& truth) {
+  nlohmann::json j;
+  j["robot"] = RobotToJson(p.robot);
+  j["camera"] = CameraToJson(p.camera);
+  j["object_points"] = nlohmann::json::array();
+  for (const auto& x : p.object_points) j["object_points"].push_back(JsonArray(x));
+  j["configurations"] = nlohmann::json::array();
+  for (const auto& c : p.configurations) {
+    nlohmann::json o;
+    o["joints_deg"] = JsonArray(c.q * (180.0 / kPi));
+    if (!c.image_points.empty() && std::any_of(c.image_points.begin(), c.image_points.end(), [](auto& u) { return u.has_value(); })) {
+      o["image_points"] = nlohmann::json::array();
+      for (const auto& u : c.image_points) o["image_points"].push_back(u ? JsonArray(*u) : nlohmann::json(nullptr));
+    }
+    if (c.cam_from_object) o["cam_from_object"] = TransformToJson(*c.cam_from_object);
+    j["configurations"].push_back(o);
+  }
+  j["initial"]["wrist_from_cam"] = TransformToJson(p.wrist_from_cam);
+  j["initial"]["base_from_object"] = TransformToJson(p.base_from_object);
+  j["pixel_sigma"] = pixel_sigma;
+  if (!truth.is_null()) j["truth"] = truth;
+  return j;
+}
+
+nlohmann::json IdentificationResultToJson(const IdentificationResult& r) {
+  nlohmann::json j;
+  j["status"] = std::string(StatusName(r.status));
+  j["message"] = r.message;
+  auto param = [](const IdentifiedParameter& p, bool angle) {
+    nlohmann::json o;
+    o["name"] = p.name;
+    o["identified"] = p.identified;
+    const double k = angle ? 180.0 / kPi : 1.0;
+    o[angle ? "value_deg" : "value"] = JsonNumber(p.value * k);
+    o[angle ? "nominal_deg" : "nominal"] = JsonNumber(p.nominal * k);
+    o[angle ? "sd_deg" : "sd"] = JsonNumber(p.sd * k);
+    if (!p.reason.empty()) o["reason"] = p.reason;
+    return o;
+  };
+  j["zeros"] = nlohmann::json::array();
+  for (const auto& z : r.zeros) j["zeros"].push_back(param(z, true));
+  j["lengths"] = nlohmann::json::array();
+  for (const auto& l : r.lengths) j["lengths"].push_back(param(l, false));
+  j["wrist_from_cam"] = TransformToJson(r.wrist_from_cam);
+  j["base_from_object"] = TransformToJson(r.base_from_object);
+  j["rms_px"] = JsonNumber(r.rms_px);
+  j["sigma"] = JsonNumber(r.sigma);
+  j["num_residuals"] = r.num_residuals;
+  j["iterations"] = r.iterations;
+  nlohmann::json obs;
+  obs["num_candidates"] = r.num_candidates;
+  obs["rank"] = r.rank;
+  obs["singular_values"] = JsonArray(r.singular_values);
+  obs["free_parameters"] = r.free_names;
+  nlohmann::json not_id = nlohmann::json::array();
+  for (const auto& z : r.zeros)
+    if (!z.identified) not_id.push_back({{"name", z.name}, {"reason", z.reason}});
+  for (const auto& l : r.lengths)
+    if (!l.identified) not_id.push_back({{"name", l.name}, {"reason", l.reason}});
+  obs["not_identifiable"] = not_id;
+  if (r.correlation.size() > 0) obs["correlation"] = JsonMatrix(r.correlation);
+  nlohmann::json info = nlohmann::json::array();
+  for (size_t i = 0; i < r.information.size() && i < 10; ++i)
+    info.push_back({{"configuration", r.information[i].index},
+                    {"logdet_drop", JsonNumber(r.information[i].logdet_drop)},
+                    {"min_singular_value_without", JsonNumber(r.information[i].min_singular_value_without)}});
+  obs["most_informative_configurations"] = info;
+  j["observability"] = obs;
+  return j;
+}
+
+}  // namespace eyeinhand
