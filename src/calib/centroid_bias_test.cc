@@ -127,6 +127,56 @@ TEST(CentroidBias, PoseOnly) {
   EXPECT_LT(TranslationDistance(r.corrected.cam_from_object, pose), TranslationDistance(r.raw.cam_from_object, pose));
 }
 
+// The accuracy table of docs/image.md: RMS distance of the detected points to the true projected
+// centres, raw and after subtracting the bias predicted with the true model, for the report's
+// 256 x 256 setup (5 stage images, disks fully inside) and the 60-degree tilted view, at several
+// sensor noise levels (grey levels; the contrast is 166 levels). Asserted: the goals without noise,
+// and that the correction never makes things worse beyond the noise.
+TEST(CentroidBias, AccuracyTable) {
+  const Camera report_cam = Camera::Rr0994(400, 500, 121, 141, 0, 256, 256);
+  const Rigid3 report_pose =
+      Rigid3::FromRotationVector(Eigen::Vector3d(14.912, 16.920, 31.362) * kDeg, {-100, -120, 500});
+  DiskGridTarget report_target;
+  report_target.stage_z = {0, 50, 100, 150, 200};
+  std::printf("%-22s %6s %8s %12s %12s\n", "scene", "noise", "points", "raw_px", "corrected_px");
+  for (double noise : {0.0, 1.0, 2.0, 5.0}) {
+    for (int scene = 0; scene < 2; ++scene) {
+      const Camera cam = scene == 0 ? report_cam : TrueCamera();
+      const Rigid3 pose = scene == 0 ? report_pose : Pose(60, 15, 20, 450);
+      const DiskGridTarget target = scene == 0 ? report_target : Target();
+      double s2r = 0, s2c = 0;
+      int n = 0;
+      for (int stage = 0; stage < static_cast<int>(target.stage_z.size()); ++stage) {
+        RenderOptions ro;
+        ro.noise_sigma = noise;
+        ro.seed = 100 + stage;
+        const RenderResult r = RenderTarget(cam, pose, target, stage, ro);
+        DiskDetectorOptions o;
+        o.predicted_px = PredictedGridPixels(cam, pose, target, stage);
+        const ViewDetection d = DetectTargetView(r.image, target, stage, "v", o);
+        ASSERT_TRUE(d.IsUsable()) << d.message;
+        const View c = CorrectCentroidBias(d.view, cam, pose, target.radius);
+        for (size_t i = 0; i < c.points.size(); ++i) {
+          Eigen::Vector2d q;
+          cam.Project(pose * c.points[i].object, &q);
+          s2r += (d.view.points[i].image - q).squaredNorm();
+          s2c += (c.points[i].image - q).squaredNorm();
+          ++n;
+        }
+      }
+      const double raw = std::sqrt(s2r / n), cor = std::sqrt(s2c / n);
+      std::printf("%-22s %6.1f %8d %12.4f %12.4f\n", scene == 0 ? "report 256x256" : "tilted 60 deg 640x480",
+                  noise, n, raw, cor);
+      if (noise == 0.0) {
+        if (scene == 0) EXPECT_LE(raw, 0.05);  // goal on the report's setup
+        else EXPECT_GT(raw, 0.05);             // the tilted view needs the correction
+        EXPECT_LE(cor, 0.01);
+      }
+      EXPECT_LE(cor, raw + 0.002);
+    }
+  }
+}
+
 TEST(CentroidBias, BadOptions) {
   CentroidBiasOptions bo;
   bo.radius = -1;

@@ -1,0 +1,177 @@
+// eyeinhand detect IMG... --target TARGET.json --out OBS.json: disk centres of the target in each
+// image, identified in the grid, as OBS.json (one view per image, or one merged view for the stage
+// images of one pose); optional centroid bias correction with a known camera (docs/cli.md).
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cli_util.h"
+#include "command.h"
+#include "eyeinhand/calib/centroid_bias.h"
+#include "eyeinhand/image/disk_projection.h"
+#include "eyeinhand/image/image_io.h"
+#include "eyeinhand/io/image_json.h"
+#include "eyeinhand/io/json_util.h"
+#include "eyeinhand/io/observations_json.h"
+
+namespace eyeinhand::cli {
+namespace {
+
+struct DetectArgs {
+  std::vector<std::string> images;
+  std::string target_path, out, format, merge, camera_path, pose_path;
+  std::vector<int> stages;
+  std::vector<double> hint;
+  bool correct_bias = false;
+  bool bright = false;
+  int window_margin = 3;
+};
+
+int RunDetect(const DetectArgs& a) {
+  try {
+    const DiskGridTarget target = a.target_path.empty() ? DefaultDiskTarget() : ReadTarget(a.target_path);
+    if (!a.stages.empty() && a.stages.size() != a.images.size())
+      throw CommandError{kExitBadInput, "--stages: " + std::to_string(a.stages.size()) + " values for " +
+                                            std::to_string(a.images.size()) + " images"};
+    for (int s : a.stages)
+      if (s < 0 || s >= static_cast<int>(target.stage_z.size()))
+        throw CommandError{kExitBadInput, "--stages: stage " + std::to_string(s) + " out of range (the target has " +
+                                              std::to_string(target.stage_z.size()) + " stage positions)"};
+    if ((a.correct_bias || !a.pose_path.empty()) && a.camera_path.empty())
+      throw CommandError{kExitBadInput, "--correct-bias and --pose need --camera"};
+    std::optional<Camera> camera;
+    if (!a.camera_path.empty()) camera = ReadCamera(a.camera_path);
+    std::optional<Rigid3> pose;
+    if (!a.pose_path.empty()) {
+      const JsonDocument d = ReadJsonFile(a.pose_path);
+      pose = PoseFromJson(JsonField(d.json, d.file));
+    }
+    DiskDetectorOptions o;
+    o.dark_disks = !a.bright;
+    o.window_margin_px = a.window_margin;
+    if (!a.hint.empty()) {
+      if (a.hint.size() != 2) throw CommandError{kExitBadInput, "--x-axis-hint: expected DX,DY"};
+      o.x_axis_hint = Eigen::Vector2d(a.hint[0], a.hint[1]);
+    }
+    std::string why;
+    if (!o.IsValid(&why)) throw CommandError{kExitBadInput, "detector options: " + why};
+
+    Observations obs;
+    nlohmann::json per_image = nlohmann::json::array();
+    std::vector<View> views;
+    for (size_t i = 0; i < a.images.size(); ++i) {
+      const std::string& path = a.images[i];
+      const ImageReadResult img = ReadImage(path);
+      if (!img.IsUsable()) throw CommandError{kExitBadInput, img.message};
+      if (i == 0) {
+        obs.width = img.image.width;
+        obs.height = img.image.height;
+      } else if (img.image.width != obs.width || img.image.height != obs.height) {
+        throw CommandError{kExitBadInput, path + ": image size " + std::to_string(img.image.width) + "x" +
+                                              std::to_string(img.image.height) + " differs from the first image's"};
+      }
+      if (camera && (camera->width() != obs.width || camera->height() != obs.height))
+        throw CommandError{kExitBadInput, path + ": image size differs from the camera's (" + a.camera_path + ")"};
+      const int stage = a.stages.empty() ? 0 : a.stages[i];
+      DiskDetectorOptions oi = o;
+      if (camera && pose) oi.predicted_px = PredictedGridPixels(*camera, *pose, target, stage);
+      const std::string name = std::filesystem::path(path).stem().string();
+      const ViewDetection d = DetectTargetView(img.image, target, stage, name, oi);
+      nlohmann::json summary = DetectionToJson(d.detection);
+      summary["image"] = path;
+      summary["stage"] = stage;
+      per_image.push_back(summary);
+      if (!d.IsUsable()) {
+        const int code = d.status == Status::kInvalidInput ? kExitBadInput : kExitFailed;
+        throw CommandError{code, path + ": detection failed (" + std::string(StatusName(d.status)) + "): " + d.message};
+      }
+      if (static_cast<int>(d.view.points.size()) < kMinPointsPerView)
+        throw CommandError{kExitFailed, path + ": only " + std::to_string(d.view.points.size()) +
+                                            " disks found (need " + std::to_string(kMinPointsPerView) + ")"};
+      views.push_back(d.view);
+    }
+    if (!a.merge.empty()) {
+      View merged;
+      merged.name = a.merge;
+      for (const View& v : views) merged.points.insert(merged.points.end(), v.points.begin(), v.points.end());
+      views = {merged};
+    } else {
+      for (size_t i = 0; i < views.size(); ++i)
+        for (size_t j = 0; j < i; ++j)
+          if (views[i].name == views[j].name) views[i].name += "_" + std::to_string(i);
+    }
+    nlohmann::json bias = nlohmann::json::array();
+    if (a.correct_bias) {
+      CentroidBiasOptions bo;
+      bo.radius = target.radius;
+      for (View& v : views) {
+        const BiasCorrectedPose r = EstimatePoseWithCentroidBias(*camera, v, bo);
+        if (!r.IsUsable())
+          throw CommandError{kExitFailed, "view '" + v.name + "': bias correction failed (" +
+                                              std::string(StatusName(r.status)) + "): " + r.message};
+        v = r.corrected_view;
+        bias.push_back({{"view", v.name}, {"rms_bias_px", r.rms_bias_px}, {"max_bias_px", r.max_bias_px},
+                        {"rounds", r.iterations}, {"pose_rms_px_raw", r.raw.rms_px},
+                        {"pose_rms_px_corrected", r.corrected.rms_px}});
+      }
+    }
+    obs.views = views;
+    const nlohmann::json obs_json = ObservationsToJson(obs);
+    if (!a.out.empty()) WriteFileAtomically(a.out, obs_json.dump(2) + "\n");
+    if (a.format == "json") {
+      nlohmann::json j = {{"images", per_image}, {"observations", obs_json}};
+      if (a.correct_bias) j["bias_correction"] = bias;
+      if (!a.out.empty()) j["out"] = a.out;
+      PrintJson(j);
+    } else {
+      for (const auto& s : per_image) {
+        std::cout << s["image"].get<std::string>() << ": stage " << s["stage"].get<int>() << ", threshold "
+                  << s["threshold"].get<int>() << ", " << s["found"].get<int>() << " of "
+                  << target.rows * target.cols << " disks";
+        if (!s["missing"].empty()) std::cout << ", missing (row, col):";
+        for (const auto& m : s["missing"]) std::cout << " (" << m[0] << "," << m[1] << ")";
+        std::cout << ", " << s["rejected"].size() << " blobs rejected\n";
+      }
+      for (const auto& b : bias)
+        std::cout << "view " << b["view"].get<std::string>() << ": centroid bias RMS "
+                  << b["rms_bias_px"].get<double>() << " px (max " << b["max_bias_px"].get<double>()
+                  << ") removed, pose residual " << b["pose_rms_px_raw"].get<double>() << " -> "
+                  << b["pose_rms_px_corrected"].get<double>() << " px\n";
+      if (!a.out.empty()) std::cout << "wrote " << a.out << " (" << views.size() << (views.size() == 1 ? " view" : " views") << ")\n";
+    }
+    return kExitOk;
+  } catch (...) {
+    RemoveStaleOutput(a.out);
+    throw;
+  }
+}
+
+Command MakeDetectCommand() {
+  return {"detect", "Detect and identify the target's disks in images; write OBS.json",
+          [](CLI::App& sub) -> std::function<int()> {
+            auto a = std::make_shared<DetectArgs>();
+            sub.add_option("IMG", a->images, "Images (.png or .pgm, 8/16-bit, colour converted to gray)")->required();
+            sub.add_option("--target", a->target_path, "TARGET.json (default: the report's 6x8 grid)");
+            sub.add_option("--out", a->out, "OBS.json to write (atomically)");
+            sub.add_option("--stages", a->stages, "Stage index of each image, comma-separated (default 0 for all)")
+                ->delimiter(',');
+            sub.add_option("--merge", a->merge, "Put all images into one view of this name (the stage images of one pose)");
+            sub.add_option("--camera", a->camera_path, "CAMERA.json or RESULT.json, for --pose and --correct-bias");
+            sub.add_option("--pose", a->pose_path, "Approximate POSE.json: predicts the disks (partial or rotated views)");
+            sub.add_flag("--correct-bias", a->correct_bias,
+                         "Remove the perspective/distortion centroid bias (pose per view estimated with --camera)");
+            sub.add_option("--x-axis-hint", a->hint, "Image direction DX,DY of the target's +x_o axis (default 1,0)")
+                ->delimiter(',');
+            sub.add_option("--window-margin", a->window_margin, "Centroid window margin in px (default 3; raise for blur)");
+            sub.add_flag("--bright-disks", a->bright, "Bright disks on a dark background");
+            AddFormatOption(sub, &a->format);
+            return [a] { return RunDetect(*a); };
+          }};
+}
+
+EYEINHAND_REGISTER_COMMAND(kDetectRegistered, MakeDetectCommand());
+
+}  // namespace
+}  // namespace eyeinhand::cli

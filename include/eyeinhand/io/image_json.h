@@ -1,0 +1,46 @@
+// TARGET.json (the disk grid target) and the render truth file (docs/formats.md, "TARGET.json" and
+// "Render truth"). Readers throw eyeinhand::InputError "FILE: field 'PATH': condition" (json_util.h).
+//
+// TARGET.json:
+//   {"rows": 6, "cols": 8, "pitch": 32, "radius": 8, "origin": [0, 0],
+//    "stage_z": [0, 50, 100, 150, 200], "units": "mm"}
+// rows, cols: integers >= 1 (disks along y_o and x_o); pitch > 0 (centre-to-centre); radius with
+// 0 < 2 radius < pitch; origin: the centre of disk (0, 0) in (x_o, y_o), default [0, 0]; stage_z:
+// z_o of each stage position, at least one, default [0]; units: a label (default "mm"), all lengths
+// in it. Disk (row, col) at stage s is centred at (origin.x + col pitch, origin.y + row pitch,
+// stage_z[s]) (geometry/disk_target.h).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "eyeinhand/camera/camera.h"
+#include "eyeinhand/geometry/disk_target.h"
+#include "eyeinhand/geometry/rigid3.h"
+#include "eyeinhand/image/disk_detector.h"
+#include "eyeinhand/image/render.h"
+#include "eyeinhand/io/json_util.h"
+
+namespace eyeinhand {
+
+// The report's target: 6 x 8 disks, pitch 32 mm, radius 8 mm, origin (0, 0), stages 0..200 mm.
+DiskGridTarget DefaultDiskTarget();
+
+DiskGridTarget TargetFromJson(const JsonField& root);
+DiskGridTarget ReadTarget(const std::string& path);
+nlohmann::json TargetToJson(const DiskGridTarget& target, const std::string& units = "mm");
+
+// Render truth: {"image": IMG, "image_size": [w, h], "stage": s, "camera": {...}, "pose": {...},
+//  "target": {...}, "options": {...}, "disks": [{"row", "col", "object": [x, y, z],
+//  "centre": [u, v], "area_centroid": [u, v], "area_px", "inside"}]}
+// "centre" is Project(cam_from_object * centre) (what calibration needs); "area_centroid" the
+// centroid of the projected disk (what an unbiased centre-of-gravity detector measures).
+nlohmann::json RenderTruthToJson(const RenderResult& render, const Camera& camera,
+                                 const Rigid3& cam_from_object, const DiskGridTarget& target, int stage,
+                                 const RenderOptions& options, const std::string& image_name);
+
+// Per-image detection summary for `eyeinhand detect --format json`: threshold, found, missing
+// [[row, col], ...], rejected blobs with their reason.
+nlohmann::json DetectionToJson(const DiskGridDetection& detection);
+
+}  // namespace eyeinhand

@@ -1,0 +1,100 @@
+#include "eyeinhand/io/image_json.h"
+
+#include <cmath>
+
+#include "eyeinhand/io/observations_json.h"
+
+namespace eyeinhand {
+
+using json = nlohmann::json;
+
+DiskGridTarget DefaultDiskTarget() {
+  DiskGridTarget t;
+  t.rows = 6;
+  t.cols = 8;
+  t.pitch = 32.0;
+  t.radius = 8.0;
+  t.origin = Eigen::Vector2d::Zero();
+  t.stage_z = {0.0, 50.0, 100.0, 150.0, 200.0};
+  return t;
+}
+
+DiskGridTarget TargetFromJson(const JsonField& root) {
+  root.RequireObject();
+  DiskGridTarget t;
+  t.rows = root["rows"].Int();
+  if (t.rows < 1 || t.rows > 1000) root["rows"].Fail("expected an integer in [1, 1000]");
+  t.cols = root["cols"].Int();
+  if (t.cols < 1 || t.cols > 1000) root["cols"].Fail("expected an integer in [1, 1000]");
+  t.pitch = root["pitch"].Number();
+  if (!(t.pitch > 0.0)) root["pitch"].Fail("expected a positive number");
+  t.radius = root["radius"].Number();
+  if (!(t.radius > 0.0) || !(2.0 * t.radius < t.pitch))
+    root["radius"].Fail("expected 0 < radius < pitch / 2 (pitch " + std::to_string(t.pitch) + ")");
+  if (auto o = root.Find("origin")) t.origin = o->Vector<2>();
+  if (auto z = root.Find("stage_z")) {
+    t.stage_z = z->Numbers(1);
+  }
+  if (auto u = root.Find("units")) u->NonEmptyString();
+  return t;
+}
+
+DiskGridTarget ReadTarget(const std::string& path) {
+  const JsonDocument doc = ReadJsonFile(path);
+  return TargetFromJson(JsonField(doc.json, doc.file));
+}
+
+json TargetToJson(const DiskGridTarget& t, const std::string& units) {
+  return {{"rows", t.rows},     {"cols", t.cols},
+          {"pitch", t.pitch},   {"radius", t.radius},
+          {"origin", {t.origin.x(), t.origin.y()}}, {"stage_z", t.stage_z},
+          {"units", units}};
+}
+
+json RenderTruthToJson(const RenderResult& render, const Camera& camera, const Rigid3& cam_from_object,
+                       const DiskGridTarget& target, int stage, const RenderOptions& o,
+                       const std::string& image_name) {
+  json disks = json::array();
+  for (const RenderedDisk& d : render.disks) {
+    json e = {{"row", d.row}, {"col", d.col}, {"object", {d.object.x(), d.object.y(), d.object.z()}},
+              {"inside", d.inside}, {"in_front", d.in_front}};
+    if (d.in_front) {
+      e["centre"] = {d.centre_px.x(), d.centre_px.y()};
+      e["area_centroid"] = {d.centroid_px.x(), d.centroid_px.y()};
+      e["area_px"] = d.area_px;
+    }
+    disks.push_back(e);
+  }
+  return {{"image", image_name},
+          {"image_size", {render.image.width, render.image.height}},
+          {"stage", stage},
+          {"camera", CameraToJson(camera)},
+          {"pose", PoseToJson(cam_from_object)},
+          {"target", TargetToJson(target)},
+          {"options",
+           {{"bit_depth", o.bit_depth},
+            {"background", o.background},
+            {"disk", o.disk},
+            {"gradient", {o.gradient.x(), o.gradient.y()}},
+            {"blur_sigma_px", o.blur_sigma_px},
+            {"noise_sigma", o.noise_sigma},
+            {"seed", o.seed}}},
+          {"disks", disks}};
+}
+
+json DetectionToJson(const DiskGridDetection& d) {
+  json missing = json::array(), rejected = json::array();
+  for (const auto& [r, c] : d.Missing()) missing.push_back({r, c});
+  for (const DetectedBlob& b : d.blobs)
+    if (!b.accepted)
+      rejected.push_back({{"centroid", {b.centroid.x(), b.centroid.y()}}, {"area_px", b.area_px},
+                          {"reason", b.reject_reason}});
+  return {{"status", std::string(StatusName(d.status))},
+          {"message", d.message},
+          {"threshold", d.threshold},
+          {"found", d.num_found},
+          {"missing", missing},
+          {"rejected", rejected}};
+}
+
+}  // namespace eyeinhand
