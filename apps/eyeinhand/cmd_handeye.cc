@@ -81,6 +81,12 @@ int RunHandEye(const HandEyeArgs& a) {
     results.push_back(CalibrateHandEye(data.poses, options, camera));
   }
   const HandEyeResult& primary = results.back();
+  // On failure: one line on stderr, nothing on stdout, no output file.
+  if (!primary.IsUsable()) {
+    const int code = primary.status == Status::kInvalidInput ? kExitBadInput : kExitFailed;
+    throw CommandError{code, a.data_path + ": " + std::string(HandEyeMethodName(primary.method)) + ": " +
+                                 std::string(StatusName(primary.status)) + ": " + OneLine(primary.message)};
+  }
 
   nlohmann::json j = HandEyeResultToJson(primary);
   j["data"] = a.data_path;
@@ -106,7 +112,7 @@ int RunHandEye(const HandEyeArgs& a) {
     std::cout << "\n";
     for (const HandEyeResult& r : results) {
       PrintResult(r);
-      if (!r.IsUsable() || all) std::cout << "    " << OneLine(r.message) << "\n";
+      if (all) std::cout << "    " << OneLine(r.message) << "\n";
     }
     if (primary.IsUsable()) {
       std::cout << "status: " << OneLine(primary.message) << "\n";
@@ -124,11 +130,6 @@ int RunHandEye(const HandEyeArgs& a) {
                   << " outlier pose(s) flagged (leave-one-out residual above 4 robust sd)"
                   << (a.reject_outliers ? "; removed" : "; rerun with --reject-outliers to remove them") << "\n";
     }
-  }
-  if (!primary.IsUsable()) {
-    const int code = primary.status == Status::kInvalidInput ? kExitBadInput : kExitFailed;
-    throw CommandError{code, a.data_path + ": " + std::string(HandEyeMethodName(primary.method)) + ": " +
-                                 std::string(StatusName(primary.status)) + ": " + OneLine(primary.message)};
   }
   if (!a.out.empty()) WriteFileAtomically(a.out, j.dump(2) + "\n");
   return kExitOk;

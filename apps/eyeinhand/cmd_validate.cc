@@ -49,6 +49,8 @@ int RunValidate(const ValidateArgs& a) {
     o.method = *HandEyeMethodFromName(a.method);
     cv = CrossValidateHandEye(data.poses, o, camera);
     j["cross_validation"] = CrossValidationToJson(cv);
+    if (run_cv && !cv.IsUsable())
+      throw CommandError{kExitFailed, a.data_path + ": cross-validation: " + OneLine(cv.message)};
   } else {
     j["cross_validation"] = nullptr;
   }
@@ -71,8 +73,6 @@ int RunValidate(const ValidateArgs& a) {
     if (run_cv) std::cout << "\ncross-validation (" << a.method << "): " << OneLine(cv.message) << "\n";
     else std::cout << "\ncross-validation skipped (needs >= 6 poses)\n";
   }
-  if (run_cv && !cv.IsUsable())
-    throw CommandError{kExitFailed, a.data_path + ": cross-validation: " + OneLine(cv.message)};
   if (!a.out.empty()) WriteFileAtomically(a.out, j.dump(2) + "\n");
   return kExitOk;
 }
