@@ -303,6 +303,14 @@ bool StartLinear(std::span<const HandEyePose> poses, const HandEyeOptions& optio
   return method == HandEyeMethod::kTranslations || CheckRotationMotion(*pairs, options, result);
 }
 
+// The sign-free Shah rotation when some pair is near a half turn (sign alignment), else nullopt.
+std::optional<Eigen::Matrix3d> HalfTurnReference(std::span<const HandEyePose> poses, const PairSet& pairs) {
+  if (!AnyNearHalfTurn(pairs.rotating)) return std::nullopt;
+  Eigen::Matrix3d rx, rz;
+  ShahRotations(poses, &rx, &rz);
+  return rx;
+}
+
 // RR-0994 (4.9) solved for y = tan(t/2) U of X' = X R_ref^T (R_ref = I without reference).
 Eigen::Matrix3d TsaiRotation(std::span<const Pair> pairs, const Eigen::Matrix3d* reference, double* y_norm) {
   Eigen::Quaterniond qref = Eigen::Quaterniond::Identity();
@@ -336,10 +344,8 @@ HandEyeResult SolveTsaiLenz(std::span<const HandEyePose> poses, const HandEyeOpt
   if (!StartLinear(poses, options, HandEyeMethod::kTsai, &result, &pairs)) return result;
   double y_norm = 0.0;
   Eigen::Matrix3d r;
-  if (AnyNearHalfTurn(pairs.rotating)) {
-    Eigen::Matrix3d rx, rz;
-    ShahRotations(poses, &rx, &rz);
-    r = TsaiRotation(pairs.rotating, &rx, &y_norm);
+  if (const auto ref = HalfTurnReference(poses, pairs)) {
+    r = TsaiRotation(pairs.rotating, &*ref, &y_norm);
   } else {
     r = TsaiRotation(pairs.rotating, nullptr, &y_norm);
     // tan(t/2) blows up when X itself is near a half turn: solve again in a frame where X' ~ I.
@@ -401,12 +407,7 @@ HandEyeResult SolveParkMartin(std::span<const HandEyePose> poses, const HandEyeO
   HandEyeResult result;
   PairSet pairs;
   if (!StartLinear(poses, options, HandEyeMethod::kParkMartin, &result, &pairs)) return result;
-  std::optional<Eigen::Matrix3d> ref;
-  if (AnyNearHalfTurn(pairs.rotating)) {
-    Eigen::Matrix3d rx, rz;
-    ShahRotations(poses, &rx, &rz);
-    ref = rx;
-  }
+  const std::optional<Eigen::Matrix3d> ref = HalfTurnReference(poses, pairs);
   // alpha = R_X beta for the log vectors: R_X = argmax sum alpha^T R beta (Procrustes, = the
   // (M^T M)^-1/2 M^T of Park-Martin).
   Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
@@ -431,11 +432,7 @@ HandEyeResult SolveDaniilidis(std::span<const HandEyePose> poses, const HandEyeO
   PairSet pairs;
   if (!StartLinear(poses, options, HandEyeMethod::kDaniilidis, &result, &pairs)) return result;
   std::optional<Eigen::Quaterniond> ref;
-  if (AnyNearHalfTurn(pairs.rotating)) {
-    Eigen::Matrix3d rx, rz;
-    ShahRotations(poses, &rx, &rz);
-    ref = Eigen::Quaterniond(rx).normalized();
-  }
+  if (const auto r = HalfTurnReference(poses, pairs)) ref = Eigen::Quaterniond(*r).normalized();
   // Translations in units where the motions are of size ~1, so that the dual (translation) rows
   // do not outweigh the rotation rows by the length unit (mm vs m changes the solution otherwise).
   double tsum = 0.0;
