@@ -27,6 +27,11 @@ struct HandEyeArgs {
 };
 
 void PrintResult(const HandEyeResult& r) {
+  if (!r.IsUsable()) {
+    std::printf("%-12s %-8s\n", std::string(HandEyeMethodName(r.method)).c_str(),
+                std::string(StatusName(r.status)).c_str());
+    return;
+  }
   const Eigen::Vector3d rv = r.wrist_from_cam.RotationVector() * DegFromRad(1.0);
   const Eigen::Vector3d& t = r.wrist_from_cam.translation;
   std::printf("%-12s %-8s rotation_vector_deg (%.5f %.5f %.5f) |%.4f| translation (%.4f %.4f %.4f)",
@@ -121,9 +126,15 @@ int RunHandEye(const HandEyeArgs& a) {
                   primary.num_pairs_dropped);
       std::printf("\n%-16s %12s %12s %10s %12s %12s %s\n", "pose", "rot_deg", "trans", "rms_px", "loo_rot_deg",
                   "loo_trans", "");
+      auto opt = [](double v) {
+        char buf[32];
+        if (v < 0.0) return std::string("-");
+        std::snprintf(buf, sizeof buf, "%.4g", v);
+        return std::string(buf);
+      };
       for (const HandEyePoseResidual& p : primary.residuals)
-        std::printf("%-16s %12.4g %12.4g %10.4g %12.4g %12.4g %s\n", p.name.c_str(), p.rotation_deg, p.translation,
-                    p.rms_px, p.loo_rotation_deg, p.loo_translation,
+        std::printf("%-16s %12.4g %12.4g %10s %12s %12s %s\n", p.name.c_str(), p.rotation_deg, p.translation,
+                    opt(p.rms_px).c_str(), opt(p.loo_rotation_deg).c_str(), opt(p.loo_translation).c_str(),
                     p.outlier ? (p.used ? "OUTLIER" : "OUTLIER (removed)") : "");
       if (!primary.outliers.empty())
         std::cout << primary.outliers.size()

@@ -67,8 +67,10 @@ int RunValidate(const ValidateArgs& a) {
     std::printf("\n%-16s %12s %12s %10s  %s\n", "pose", "rot_deg", "trans", "rms_px", "base_from_object translation");
     for (const ChainPoseValidation& p : v.poses) {
       const Eigen::Vector3d& t = p.base_from_object.translation;
-      std::printf("%-16s %12.4g %12.4g %10.4g  %.4f %.4f %.4f\n", p.name.c_str(), p.rotation_deg, p.translation,
-                  p.rms_px, t.x(), t.y(), t.z());
+      char px[32] = "-";
+      if (p.rms_px >= 0.0) std::snprintf(px, sizeof px, "%.4g", p.rms_px);
+      std::printf("%-16s %12.4g %12.4g %10s  %.4f %.4f %.4f\n", p.name.c_str(), p.rotation_deg, p.translation, px,
+                  t.x(), t.y(), t.z());
     }
     if (run_cv) std::cout << "\ncross-validation (" << a.method << "): " << OneLine(cv.message) << "\n";
     else std::cout << "\ncross-validation skipped (needs >= 6 poses)\n";
