@@ -4,3 +4,9 @@ add_test(NAME architecture.layering
 if(EYEINHAND_BUILD_APPS)
   add_subdirectory(e2e)
 endif()
+
+# find_package(eyeinhand) from an installed tree (examples/find_package).
+add_test(NAME architecture.install_find_package
+         COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -DBUILD=${PROJECT_BINARY_DIR}
+                 -DWORK=${PROJECT_BINARY_DIR}/install-check -P ${CMAKE_CURRENT_SOURCE_DIR}/check_install.cmake)
+set_tests_properties(architecture.install_find_package PROPERTIES TIMEOUT 600)
