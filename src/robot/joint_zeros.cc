@@ -279,38 +279,41 @@ ZeroSearchResult FindZerosQ2Q3(CameraRobot& robot, const RobotModel& model, doub
   const double tol = options.alternation_tolerance;
   for (int it = 0; it < options.max_alternations && !converged; ++it) {
     out.iterations = it + 1;
-    SearchOptions so = options.search;
-    // Adjust q3 (q2 fixed), then q2 (q3 fixed), as the report does.
-    so.half_range = it == 0 ? options.search.half_range : std::max({3.0 * std::abs(step3), 10.0 * sd3, 1e-6});
-    const Search1DResult r3 = Search1D(
-        [&](double c) { const JointVector q = pair_at(q2, c); return MeasurePair(robot, q, Pair(q, 0, d, 5, -d)); },
-        q3, so.half_range, so, &counter);
-    if (r3.status == Status::kNoConvergence && it > 0) break;  // noise-limited: refine in 2-D
-    if (r3.status != Status::kOk) {
-      out.status = r3.status;
-      out.message = "q3 adjustment: " + r3.message;
+    // Adjust q3 (q2 fixed), then q2 (q3 fixed), as the report does. Returns false to stop the
+    // sweeps (a noise-limited search after the first sweep: the 2-D refinement takes over).
+    bool stop = false, failed = false;
+    auto adjust = [&](bool is_q3, double* value, double* step, double* sd) {
+      if (stop || failed) return;
+      SearchOptions so = options.search;
+      so.half_range = it == 0 ? options.search.half_range : std::max({3.0 * std::abs(*step), 10.0 * *sd, 1e-6});
+      const Search1DResult r = Search1D(
+          [&](double c) {
+            const JointVector q = is_q3 ? pair_at(q2, c) : pair_at(c, q3);
+            return MeasurePair(robot, q, Pair(q, 0, d, 5, -d));
+          },
+          *value, so.half_range, so, &counter);
+      if (r.status == Status::kNoConvergence && it > 0) {
+        stop = true;
+        return;
+      }
+      if (r.status != Status::kOk) {
+        out.status = r.status;
+        out.message = std::string(is_q3 ? "q3" : "q2") + " adjustment: " + r.message;
+        failed = true;
+        return;
+      }
+      *step = r.x - *value;
+      *value = r.x;
+      *sd = r.sd;
+    };
+    adjust(true, &q3, &step3, &sd3);
+    adjust(false, &q2, &step2, &sd2);
+    if (failed) {
       out.moves = counter.moves;
       out.images = counter.images;
       return out;
     }
-    step3 = r3.x - q3;
-    q3 = r3.x;
-    sd3 = r3.sd;
-    so.half_range = it == 0 ? options.search.half_range : std::max({3.0 * std::abs(step2), 10.0 * sd2, 1e-6});
-    const Search1DResult r2 = Search1D(
-        [&](double c) { const JointVector q = pair_at(c, q3); return MeasurePair(robot, q, Pair(q, 0, d, 5, -d)); },
-        q2, so.half_range, so, &counter);
-    if (r2.status == Status::kNoConvergence && it > 0) break;  // noise-limited: refine in 2-D
-    if (r2.status != Status::kOk) {
-      out.status = r2.status;
-      out.message = "q2 adjustment: " + r2.message;
-      out.moves = counter.moves;
-      out.images = counter.images;
-      return out;
-    }
-    step2 = r2.x - q2;
-    q2 = r2.x;
-    sd2 = r2.sd;
+    if (stop) break;
     history.emplace_back(q2, q3);
     const bool small = std::abs(step2) < tol && std::abs(step3) < tol;
     const bool noise_limited = it >= 2 && std::abs(step2) < 2.0 * sd2 && std::abs(step3) < 2.0 * sd3;
