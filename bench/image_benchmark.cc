@@ -123,11 +123,13 @@ double MedianMs(F&& f, int runs = 200) {
 }
 
 void PrintComparison() {
-  std::printf("\n%-14s %6s %12s %12s %12s %10s %10s %8s\n", "scene", "found", "ours_raw_px", "ours_corr_px",
+  std::printf("\nRMS px to the true projected centres (and, in parentheses, to the area centroids = each\n"
+              "detector's own error without the perspective bias); median ms of 200 / 50 runs\n");
+  std::printf("%-14s %6s %18s %12s %18s %10s %10s %8s\n", "scene", "found", "ours_raw_px", "ours_corr_px",
               "opencv_px", "ours_ms", "opencv_ms", "speedup");
   for (const Scene& s : Scenes()) {
     const DiskGridDetection d = DetectDiskGrid(s.render.image, 6, 8);
-    double s2 = 0, s2c = 0;
+    double s2 = 0, s2c = 0, s2a = 0;
     int n = 0;
     for (const GridDisk& g : d.grid) {
       if (!g.found) continue;
@@ -135,10 +137,11 @@ void PrintComparison() {
       const ProjectedDisk pd = ProjectDisk(s.camera, s.pose, t.object, s.target.radius);
       s2 += (g.image - t.centre_px).squaredNorm();
       s2c += (g.image - pd.bias_px() - t.centre_px).squaredNorm();
+      s2a += (g.image - t.centroid_px).squaredNorm();
       ++n;
     }
     const double ours_ms = MedianMs([&] { benchmark::DoNotOptimize(DetectDiskGrid(s.render.image, 6, 8).num_found); });
-    double cv_rms = NAN, cv_ms = NAN;
+    double cv_rms = NAN, cv_ms = NAN, cv_rms_a = NAN;
     int cv_found = 0;
 #ifdef EYEINHAND_HAVE_OPENCV
     const cv::Mat m = ToMat(s.render.image);
@@ -147,22 +150,31 @@ void PrintComparison() {
       cv_found = 48;
       // OpenCV's order depends on the grid's orientation (and the 180-degree symmetry): compare each
       // point with the nearest true centre (the disks are > 40 px apart, so this is the right one).
-      double s2cv = 0;
+      double s2cv = 0, s2cva = 0;
       for (const auto& q : c) {
         double best = 1e300;
-        for (const RenderedDisk& t : s.render.disks)
-          best = std::min(best, (Eigen::Vector2d(q.x, q.y) - t.centre_px).squaredNorm());
+        const RenderedDisk* nearest = nullptr;
+        for (const RenderedDisk& t : s.render.disks) {
+          const double e = (Eigen::Vector2d(q.x, q.y) - t.centre_px).squaredNorm();
+          if (e < best) {
+            best = e;
+            nearest = &t;
+          }
+        }
         s2cv += best;
+        s2cva += (Eigen::Vector2d(q.x, q.y) - nearest->centroid_px).squaredNorm();
       }
       cv_rms = std::sqrt(s2cv / 48);
+      cv_rms_a = std::sqrt(s2cva / 48);
     }
     cv_ms = MedianMs([&] {
       std::vector<cv::Point2f> cc;
       cv::findCirclesGrid(m, cv::Size(8, 6), cc, cv::CALIB_CB_SYMMETRIC_GRID);
     }, 50);
 #endif
-    std::printf("%-14s %2d/%-3d %12.4f %12.4f %12.4f %10.3f %10.3f %7.1fx  (opencv found %d)\n", s.name, n, 48,
-                std::sqrt(s2 / n), std::sqrt(s2c / n), cv_rms, ours_ms, cv_ms, cv_ms / ours_ms, cv_found);
+    std::printf("%-14s %2d/%-3d %8.4f (%.4f) %12.4f %8.4f (%.4f) %10.3f %10.3f %7.1fx  (opencv found %d)\n", s.name,
+                n, 48, std::sqrt(s2 / n), std::sqrt(s2a / n), std::sqrt(s2c / n), cv_rms, cv_rms_a, ours_ms, cv_ms,
+                cv_ms / ours_ms, cv_found);
   }
 }
 

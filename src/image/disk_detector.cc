@@ -114,6 +114,7 @@ bool WeightedCentroid(const GrayImage& img, const std::vector<BlobEllipse>& elli
   }
   Eigen::Vector3d plane = Eigen::Vector3d::Zero();
   std::vector<char> use(ring.size(), 1);
+  double noise_sd = 0.0;  // robust sd of the background around its plane
   for (int pass = 0; pass < 2; ++pass) {
     Eigen::Matrix3d N = Eigen::Matrix3d::Zero();
     Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
@@ -124,22 +125,43 @@ bool WeightedCentroid(const GrayImage& img, const std::vector<BlobEllipse>& elli
       rhs += a * ring[i].v;
     }
     plane = N.ldlt().solve(rhs);
-    if (pass == 1) break;
     std::vector<double> res(ring.size());
     for (size_t i = 0; i < ring.size(); ++i)
       res[i] = std::abs(ring[i].v - plane[0] - plane[1] * (ring[i].x - xc) - plane[2] * (ring[i].y - yc));
     std::vector<double> sorted = res;
     std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-    const double mad = sorted[sorted.size() / 2];
+    noise_sd = 1.4826 * sorted[sorted.size() / 2];
+    if (pass == 1) break;
     int kept = 0;
-    for (size_t i = 0; i < ring.size(); ++i) kept += use[i] = res[i] <= 3.0 * 1.4826 * mad + 0.5;
+    for (size_t i = 0; i < ring.size(); ++i) kept += use[i] = res[i] <= 3.0 * noise_sd + 0.5;
     if (kept < 8) std::fill(use.begin(), use.end(), 1);
   }
+  // Disk level: mean of the pixels well inside the mask (ellipse shrunk by 1.5 px).
+  const GrownEllipse core(e, -1.5);
+  double disk_sum = 0.0;
+  int disk_n = 0;
+  if (e.semi.minCoeff() > 2.5)
+    for (const Sample& s : inner)
+      if (core.Inside(s.x, s.y)) {
+        disk_sum += plane[0] + plane[1] * (s.x - xc) + plane[2] * (s.y - yc) - s.v;
+        ++disk_n;
+      }
+  const double contrast = disk_n >= 5 ? disk_sum / disk_n * (dark ? 1.0 : -1.0) : 0.0;
+  // Dead band of 3 noise sd at both ends: pixels that differ from the background (or from the disk
+  // level) by noise only get weight exactly 0 (or the full contrast), so the noise of the many
+  // background and interior pixels of the window does not enter the centroid; the partially covered
+  // boundary pixels keep their linear weight.
+  const double band = 3.0 * noise_sd + 0.5;
+  const bool clip = contrast > 4.0 * band;
   double sw = 0.0, swx = 0.0, swy = 0.0;
   for (const Sample& s : inner) {
     const double dx = s.x - xc, dy = s.y - yc;
     double w = plane[0] + plane[1] * dx + plane[2] * dy - s.v;
     if (!dark) w = -w;
+    if (clip) {
+      if (w < band) w = 0.0;
+      else if (w > contrast - band) w = contrast;
+    }
     sw += w;
     swx += w * dx;
     swy += w * dy;
