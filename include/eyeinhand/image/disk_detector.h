@@ -10,12 +10,16 @@
 //     axis ratio sqrt(l_max / l_min) are bounded.
 //  4. Sub-pixel centre of gravity (RR-0994 fig. 3.5: image points are the centres of gravity of the
 //     disks' images), intensity-weighted with the background removed:
-//        w(x, y) = B(x, y) - I(x, y)      (I - B for bright disks), not clipped, so that zero-mean
-//                                          noise in the window does not bias the centroid
-//        c = sum w (x, y) / sum w        over the blob's bounding box grown by window_margin_px,
-//     where B is a plane fitted by least squares to the pixels on the border of a box two pixels
-//     larger (illumination gradients). Without noise this is the area centroid of the disk's image;
-//     the perspective/distortion bias (image/disk_projection.h) is corrected in calib/centroid_bias.h.
+//        w(x, y) = B(x, y) - I(x, y)      (I - B for bright disks)
+//        c = sum w (x, y) / sum w        over the blob's ellipse grown by window_margin_px,
+//     where B is a plane fitted by least squares (one 3-MAD rejection pass) to a 2 px ring outside
+//     the window (illumination gradients), pixels near other blobs left out. Dead band: with s the
+//     ring's robust noise sd and C the disk contrast (mean w deep inside the blob), w < 3 s + 0.5
+//     is set to 0 and w > C - (3 s + 0.5) to C, so that the noise of the many pure-background and
+//     pure-disk pixels does not enter the centroid (it halves the error at noise sd 2), while the
+//     partially covered boundary pixels keep their linear weight. Without noise this is the area
+//     centroid of the disk's image; the perspective/distortion bias (image/disk_projection.h) is
+//     corrected in calib/centroid_bias.h.
 //  5. Grid identification: the lattice is grown from a seed blob by predicting each neighbour
 //     (second differences along a lattice line, else the local lattice vectors) and accepting the
 //     nearest blob within 40% of the local spacing; this follows perspective and distortion. The
