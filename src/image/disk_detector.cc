@@ -398,9 +398,22 @@ DiskGridDetection DetectDiskGrid(const GrayImage& image, int rows, int cols,
     int x = 0;
     const int w = image.width;
     while (x < w) {
+      // Skip background 16 pixels at a time (a vectorisable min/max), then pixel by pixel.
       if (dark) {
+        while (x + 16 <= w) {
+          uint16_t m = row[x];
+          for (int k = 1; k < 16; ++k) m = std::min(m, row[x + k]);
+          if (m < T) break;
+          x += 16;
+        }
         while (x < w && row[x] >= T) ++x;
       } else {
+        while (x + 16 <= w) {
+          uint16_t m = row[x];
+          for (int k = 1; k < 16; ++k) m = std::max(m, row[x + k]);
+          if (m >= T) break;
+          x += 16;
+        }
         while (x < w && row[x] < T) ++x;
       }
       if (x >= w) break;
