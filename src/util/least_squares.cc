@@ -54,7 +54,7 @@ LeastSquaresSummary SolveLeastSquares(const ResidualFunction& f, Eigen::VectorXd
   Eigen::MatrixXd JtJ = J.transpose() * J;
   Eigen::VectorXd g = J.transpose() * r;
   const double mean_diag = n > 0 ? std::max(JtJ.diagonal().mean(), 1e-300) : 1.0;
-  double lambda = options.initial_lambda * mean_diag;
+  double lambda = options.initial_lambda;  // dimensionless: scales diag(J^T J) (Marquardt)
   double nu = 2.0;
   bool converged = n == 0 || g.lpNorm<Eigen::Infinity>() <= options.gradient_tolerance;
   std::string reason = converged ? "gradient below tolerance" : "";
@@ -105,7 +105,7 @@ LeastSquaresSummary SolveLeastSquares(const ResidualFunction& f, Eigen::VectorXd
       }
       lambda *= nu;
       nu *= 2.0;
-      if (!std::isfinite(lambda) || lambda > 1e30 * mean_diag) {
+      if (!std::isfinite(lambda) || lambda > 1e30) {
         converged = c2 == 0.0;
         reason = "no further decrease possible";
         break;

@@ -27,7 +27,7 @@ struct LeastSquaresOptions {
   double parameter_tolerance = 1e-12;
   // Stop when max |J^T r| <= gradient_tolerance.
   double gradient_tolerance = 1e-14;
-  double initial_lambda = 1e-4;  // relative to the mean diagonal of J^T J
+  double initial_lambda = 1e-4;  // Marquardt damping: J^T J + lambda diag(J^T J)
   bool compute_covariance = true;
 
   bool IsValid(std::string* why = nullptr) const;
