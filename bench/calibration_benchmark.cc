@@ -18,6 +18,7 @@
 #include <ctime>
 #include <cstdio>
 #include <functional>
+#include <random>
 #include <vector>
 
 #include "eyeinhand/calib/calibrate.h"
@@ -37,16 +38,11 @@ namespace {
 
 using namespace eyeinhand;
 
-// Deterministic uniform noise (SplitMix64).
-struct SplitMix64 {
-  std::uint64_t state;
-  std::uint64_t Next() {
-    std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  double Uniform(double a) { return a * (2.0 * ((Next() >> 11) * 0x1.0p-53) - 1.0); }
+// Deterministic uniform noise in [-a, a): std::mt19937_64's output sequence is fixed by the
+// standard, and the conversion to [0, 1) is done here (not by a library distribution).
+struct Noise {
+  std::mt19937_64 engine;
+  double Uniform(double a) { return a * (2.0 * ((engine() >> 11) * 0x1.0p-53) - 1.0); }
 };
 
 struct Data {
@@ -56,7 +52,7 @@ struct Data {
   Data() {
     exact = scene.ExactObservations();
     noisy = exact;
-    SplitMix64 rng{20260101};
+    Noise rng{std::mt19937_64(20260101)};
     for (auto& p : noisy) p.image += Eigen::Vector2d(rng.Uniform(0.5), rng.Uniform(0.5));
     for (auto* set : {&exact, &noisy})
       for (auto& p : *set) {
@@ -341,6 +337,10 @@ void PrintSummary() {
   std::printf("ours  pose (3.16) + nonlinear, with sd       %9.1f us\n", pose * 1e6);
   std::printf("ours  pose (3.16) + nonlinear, no sd         %9.1f us\n", pose_nosd * 1e6);
   std::printf("ours  pose linear (3.16) alone               %9.1f us\n", pose_lin * 1e6);
+  std::printf("      (iterations: calibration rr0994 %d, opencv %d, pose %d)\n",
+              CalibrateCamera(views, d.width(), d.height(), OursOptions(true)).iterations,
+              CalibrateCamera(views, d.width(), d.height(), OursOpenCvOptions(true)).iterations,
+              EstimatePose(d.scene.camera, d.noisy).iterations);
   std::printf("ours  whole study, 4 tables x 4 eps x 100    %9.1f ms  (goal < 200 ms)\n", study * 1e3);
 #ifdef EYEINHAND_HAVE_OPENCV
   const CvData& c = GetCvData();

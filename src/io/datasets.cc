@@ -13,6 +13,12 @@ namespace {
 
 std::string Label(const std::filesystem::path& file) { return file.string(); }
 
+// A whole token as a finite double.
+bool ParseNumber(const std::string& token, double* value) {
+  const auto [ptr, ec] = std::from_chars(token.data(), token.data() + token.size(), *value);
+  return ec == std::errc() && ptr == token.data() + token.size() && std::isfinite(*value);
+}
+
 [[noreturn]] void Fail(const std::filesystem::path& file, const std::string& what) {
   throw InputError(Label(file) + ": " + what);
 }
@@ -31,8 +37,7 @@ std::vector<std::vector<double>> ReadRows(const std::filesystem::path& file) {
     std::string token;
     while (ls >> token) {
       double v = 0.0;
-      const auto [ptr, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
-      if (ec != std::errc() || ptr != token.data() + token.size() || !std::isfinite(v))
+      if (!ParseNumber(token, &v))
         Fail(file, "line " + std::to_string(line_no) + ": '" + token + "' is not a finite number");
       row.push_back(v);
     }
@@ -50,8 +55,7 @@ std::vector<double> ReadNumbers(const std::filesystem::path& file, bool stop_at_
   std::string token;
   while (in >> token) {
     double v = 0.0;
-    const auto [ptr, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
-    if (ec != std::errc() || ptr != token.data() + token.size() || !std::isfinite(v)) {
+    if (!ParseNumber(token, &v)) {
       if (stop_at_text) break;
       Fail(file, "token " + std::to_string(values.size() + 1) + " '" + token +
                      "' is not a finite number");
@@ -148,8 +152,7 @@ WillsonTsaiCamera ReadWillsonTsaiCamera(const std::filesystem::path& file) {
   std::string token;
   while (in >> token) {
     double x = 0.0;
-    const auto [ptr, ec] = std::from_chars(token.data(), token.data() + token.size(), x);
-    if (ec == std::errc() && ptr == token.data() + token.size() && std::isfinite(x)) v.push_back(x);
+    if (ParseNumber(token, &x)) v.push_back(x);
   }
   if (v.size() != 19) Fail(file, "expected 19 numbers (dump_cp_cc_data), got " + std::to_string(v.size()));
   WillsonTsaiCamera c;

@@ -123,7 +123,7 @@ TEST(GoldenZhang, ReproducesPublishedResult) {
     // 0.02-0.33 sd).
     EXPECT_LE(std::abs(r.camera.Param(names[i]) - published[i]), 0.5 * sd) << names[i];
     // With it, the same least-squares minimum: within the printed rounding plus 1% of an sd
-    // (second-order terms; measured: <= 0.2% of an sd, fx and fy to 4e-4 px).
+    // (second-order terms; measured: <= 0.2% of an sd, fx and fy to 5e-4 px, k1 to 2e-6).
     EXPECT_LE(std::abs(r.camera.Param(names[i]) - expected), rounding[i] + 0.01 * sd) << names[i];
   }
 
