@@ -151,6 +151,9 @@ DemoResult RunDemo(const DemoOptions& options) {
       for (const ZeroSearchResult* r : searches)
         for (size_t k = 0; k < r->joints.size(); ++k)
           if (r->joints[k] == i) sd = r->predicted_sd[k];
+      // Noise-free cell: the parabola's sd is rounding noise (1e-16 deg); the tolerance is the
+      // search's numerical floor alone.
+      if (options.zeros_noise_px == 0.0) sd = 0.0;
       result.estimates.push_back(Estimate("zeros", "q0_" + std::to_string(i + 1), "deg", DegFromRad(s.report.zeros[i]),
                                           DegFromRad(s.truth[i]), DegFromRad(sd), kZeroFloorDeg, report_figures[i]));
     }

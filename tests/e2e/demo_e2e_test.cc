@@ -1,0 +1,139 @@
+// `eyeinhand demo`: the whole report end to end on the simulated cell. Every estimate the tool checks
+// must lie within 4 of ITS OWN predicted standard deviations of the simulated truth (the tool itself
+// flags 3 sd), the output files must exist and parse, and a broken stage must fail with exit 3 and a
+// message naming the stage.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "cli_runner.h"
+#include "eyeinhand/image/image_io.h"
+#include "eyeinhand/io/handeye_json.h"
+#include "eyeinhand/io/observations_json.h"
+
+namespace eyeinhand::e2e {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Dir {
+  fs::path dir = TempDir("demo");
+  ~Dir() { fs::remove_all(dir); }
+};
+
+// Numerical floor of the noise-free ch. 2 searches (1e-9 rad windows): 1e-6 deg.
+constexpr double kNoiseFreeFloorDeg = 1e-6;
+
+TEST(DemoE2e, EveryEstimateWithinItsPredictedUncertaintyAndFilesParse) {
+  Dir d;
+  const std::string out = (d.dir / "out").string();
+  const CliResult r = RunCli("demo --out " + out + " --format json");
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  // One progress line per stage on stderr.
+  for (const char* tag : {"[1/4] joint zeros", "[2/4] camera calibration", "[3/4] hand-eye", "[4/4] validation"})
+    EXPECT_NE(r.err.find(tag), std::string::npos) << tag << "\n" << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("status"), "ok");
+  EXPECT_TRUE(j.at("all_within").get<bool>());
+  EXPECT_LT(j.at("seconds").get<double>(), 30.0);
+
+  std::set<std::string> checked;
+  for (const auto& e : j.at("estimates")) {
+    if (!e.at("checked").get<bool>()) continue;
+    const std::string name = e.at("stage").get<std::string>() + "/" + e.at("name").get<std::string>();
+    checked.insert(name);
+    const double est = e.at("estimate").get<double>(), truth = e.at("truth").get<double>();
+    const double sd = e.at("sd").get<double>();
+    ASSERT_TRUE(std::isfinite(est) && std::isfinite(truth) && std::isfinite(sd)) << name;
+    if (e.at("stage") == "zeros") {
+      // Noise-free cell by default: sd 0, the search tolerance remains.
+      EXPECT_LE(std::abs(est - truth), 4.0 * sd + kNoiseFreeFloorDeg) << name;
+    } else {
+      // Images carry sensor noise: every predicted sd must be positive, and the error within 4 sd.
+      EXPECT_GT(sd, 0.0) << name;
+      EXPECT_LE(std::abs(est - truth), 4.0 * sd) << name << ": " << est << " vs " << truth << " sd " << sd;
+    }
+  }
+  for (const char* name : {"zeros/q0_2", "zeros/q0_3", "zeros/q0_4", "zeros/q0_5", "camera/fx", "camera/fy",
+                           "camera/cx", "camera/cy", "camera/kd", "handeye/wrist_from_cam.rx",
+                           "handeye/wrist_from_cam.ry", "handeye/wrist_from_cam.rz", "handeye/wrist_from_cam.tx",
+                           "handeye/wrist_from_cam.ty", "handeye/wrist_from_cam.tz", "validation/chain.rms_translation",
+                           "validation/chain.rms_rotation"})
+    EXPECT_TRUE(checked.count(name)) << name << " is not checked";
+
+  // The detection and the bias correction worked: the corrected centres are nearer the true
+  // projections (bias RMS ~0.012 px against ~0.006 px of centroid noise).
+  const auto& cam = j.at("camera");
+  // 240 disks minus those the detector rejects near the border (reported, never guessed).
+  EXPECT_EQ(cam.at("points").get<size_t>() + cam.at("missing").size(), 240u);
+  EXPECT_GE(cam.at("points").get<int>(), 230);
+  EXPECT_LT(cam.at("corrected_centre_error_rms_px").get<double>(), cam.at("raw_centre_error_rms_px").get<double>());
+  // (C2 itself need not drop: the parameters absorb most of the smooth bias, the noise dominates.)
+
+  // Files exist and parse.
+  auto path = [&](const std::string& name) { return (fs::path(out) / name).string(); };
+  for (int k = 0; k < 5; ++k) {
+    const ImageReadResult img = ReadImage(path("stage" + std::to_string(k) + ".png"));
+    ASSERT_TRUE(img.IsUsable()) << img.message;
+    EXPECT_EQ(img.image.width, 256);
+    EXPECT_EQ(img.image.height, 256);
+  }
+  for (int i = 1; i <= 8; ++i) EXPECT_TRUE(ReadImage(path("pose" + std::to_string(i) + ".png")).IsUsable()) << i;
+  const Observations obs = ReadObservations(path("OBS.json"));
+  EXPECT_EQ(obs.NumPoints(), cam.at("points").get<int>());
+  EXPECT_EQ(obs.views.size(), 1u);
+  const Camera camera = ReadCamera(path("CAMERA.json"));
+  EXPECT_NEAR(camera.fx(), cam.at("camera").at("fx").get<double>(), 1e-9);
+  const HandEyeFile x = ReadHandEyeFile(path("X.json"));
+  const auto& tz = j.at("estimates");
+  for (const auto& e : tz) {
+    if (e.at("name") == "wrist_from_cam.tz") EXPECT_NEAR(x.wrist_from_cam.translation.z(), e.at("estimate").get<double>(), 1e-6);
+  }
+  const HandEyeData data = ReadHandEyeData(path("DATA.json"));
+  EXPECT_EQ(data.poses.size(), 8u);
+  EXPECT_EQ(ReadObservations(path("HANDEYE_OBS.json")).views.size(), 8u);
+  for (const char* name : {"RESULT.json", "zeros.json", "validation.json", "demo.json"}) {
+    const std::string text = ReadFile(path(name));
+    EXPECT_TRUE(nlohmann::json::accept(text)) << name;
+  }
+  EXPECT_EQ(nlohmann::json::parse(ReadFile(path("demo.json"))).at("estimates").size(), j.at("estimates").size());
+}
+
+TEST(DemoE2e, TextSummary) {
+  const CliResult r = RunCli("demo --quiet --no-defect-run --poses 6 --seed 7");
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+  EXPECT_NE(r.out.find("summary: 17 of 17 estimates within 3 sd"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("Fx=387"), std::string::npos);
+}
+
+TEST(DemoE2e, BadOptionsExit2) {
+  Dir d;
+  EXPECT_EQ(RunCli("demo --poses 3").exit_code, 2);
+  EXPECT_EQ(RunCli("demo --noise -1").exit_code, 2);
+  const std::string file = (d.dir / "file").string();
+  WriteFile(file, "x");
+  const CliResult r = RunCli("demo --out " + file);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("not a folder"), std::string::npos) << r.err;
+}
+
+// A broken stage fails loudly: the target too near for the wrist rotations leaves the image in the
+// hand-eye stage; exit 3 naming the stage, and no (stale) output left in the folder.
+TEST(DemoE2e, BrokenStageExit3NamesTheStageAndLeavesNoOutput) {
+  Dir d;
+  const std::string out = (d.dir / "out").string();
+  fs::create_directories(out);
+  WriteFile((fs::path(out) / "X.json").string(), "stale");
+  const CliResult r = RunCli("demo --quiet --no-defect-run --target-distance-mm 400 --rotation-deg 8 --out " + out);
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
+  EXPECT_NE(r.err.find("stage 'handeye'"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(fs::path(out) / "X.json"));
+  EXPECT_FALSE(fs::exists(fs::path(out) / "stage0.png"));
+}
+
+}  // namespace
+}  // namespace eyeinhand::e2e
