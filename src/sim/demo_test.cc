@@ -1,0 +1,81 @@
+// RunDemo (sim/demo.h): the four stages on the simulated cell, progress lines, failures by stage.
+#include "eyeinhand/sim/demo.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <string>
+#include <vector>
+
+namespace eyeinhand {
+namespace {
+
+TEST(Demo, AllStagesRunAndEveryCheckedEstimateIsWithinThreeSd) {
+  DemoOptions o;
+  std::vector<std::string> lines;
+  o.progress = [&](const std::string& line) { lines.push_back(line); };
+  const DemoResult r = RunDemo(o);
+  ASSERT_TRUE(r.IsUsable()) << r.failed_stage << ": " << r.message;
+  EXPECT_TRUE(r.all_within) << r.message;
+  for (const char* tag : {"[1/4]", "[2/4]", "[3/4]", "[4/4]"})
+    EXPECT_TRUE(std::any_of(lines.begin(), lines.end(), [&](const std::string& l) { return l.rfind(tag, 0) == 0; }))
+        << tag;
+  int checked = 0;
+  for (const DemoEstimate& e : r.estimates) checked += e.checked;
+  EXPECT_EQ(checked, 17);
+
+  // Ch. 2: noise-free cell, the three procedures recover the zeros to the search tolerance; the
+  // defect cell leaves a discrepancy for (2.3) only (q0_5 stays exact, RR-0994 sec. 2.5).
+  for (int i = 1; i <= 4; ++i) EXPECT_NEAR(r.zeros.report.zeros[i], r.zeros.truth[i], 1e-8) << i;
+  ASSERT_TRUE(r.zeros.has_defect_run);
+  EXPECT_LT(r.zeros.defect_report.q5.discrepancy_max_px, 1e-6);
+  EXPECT_GT(r.zeros.defect_report.q23.discrepancy_max_px, 0.1);
+
+  // Ch. 3: missing disks are only those the detector rejects at the border: their true centres lie
+  // within 10 px of it (disk radius ~4 px + the detector's window margin).
+  const DemoCameraStage& c = r.camera;
+  EXPECT_EQ(c.raw_view.points.size() + c.missing.size(), 240u);
+  for (const auto& m : c.missing) {
+    const RenderedDisk& d = c.images.at(m.stage).disks.at(m.row * c.target.cols + m.col);
+    const double margin = std::min({d.centre_px.x(), d.centre_px.y(), 255.0 - d.centre_px.x(), 255.0 - d.centre_px.y()});
+    EXPECT_LT(margin, 10.0) << m.stage << " " << m.row << " " << m.col;
+  }
+  EXPECT_LT(c.corrected_centroid_rms_px, c.raw_centroid_rms_px);
+
+  // Ch. 4: the calibrated camera's covariance only adds to the refinement's.
+  const DemoHandEyeStage& h = r.handeye;
+  ASSERT_EQ(h.handeye_poses.size(), 8u);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_GE(h.translation_sd[k], h.refined.translation_sd[k] * (1 - 1e-9)) << k;
+    EXPECT_GE(h.rotation_sd_deg[k], h.refined.rotation_sd_deg[k] * (1 - 1e-9)) << k;
+  }
+  // Ch. 5: one chain entry per pose, both cross-validation folds.
+  EXPECT_EQ(r.validation.chain.poses.size(), 8u);
+  EXPECT_EQ(r.validation.cross.folds.size(), 2u);
+}
+
+TEST(Demo, InvalidOptionsFailBeforeAnyStage) {
+  DemoOptions o;
+  o.handeye_poses = 3;
+  int calls = 0;
+  o.progress = [&](const std::string&) { ++calls; };
+  const DemoResult r = RunDemo(o);
+  EXPECT_EQ(r.status, Status::kInvalidInput);
+  EXPECT_EQ(r.failed_stage, "options");
+  EXPECT_EQ(calls, 0);
+}
+
+TEST(Demo, BrokenStageIsNamed) {
+  DemoOptions o;
+  o.defect_run = false;
+  o.target_distance_mm = 400.0;  // the grid leaves the image under 8 deg wrist rotations
+  o.wrist_rotation_deg = 8.0;
+  const DemoResult r = RunDemo(o);
+  EXPECT_EQ(r.status, Status::kDegenerate);
+  EXPECT_EQ(r.failed_stage, "handeye");
+  EXPECT_NE(r.message.find("leaves the image"), std::string::npos) << r.message;
+  EXPECT_TRUE(r.camera.calibration.IsUsable());  // the stages before it completed
+}
+
+}  // namespace
+}  // namespace eyeinhand
