@@ -389,6 +389,7 @@ Initialization Initialize(const std::vector<View>& views, int width, int height,
   }
 
   Initialization init;
+  std::optional<Rigid3> lagrange_pose;
   if (options.initial_camera) {
     std::string why;
     if (!options.initial_camera->IsValid(&why)) return Fail(Status::kInvalidInput, "initial camera: " + why);
@@ -408,6 +409,8 @@ Initialization Initialize(const std::vector<View>& views, int width, int height,
           continue;
         }
         for (int i = 0; i < 4; ++i) per_view[i].push_back(lin.camera.params()[i]);
+        // One view: its Lagrange pose (3.14) goes with these intrinsics, no need for (3.16).
+        if (views.size() == 1) lagrange_pose = lin.cam_from_object;
       }
       if (per_view[0].empty()) return Fail(last_status, last_error);
       for (int i = 0; i < 4; ++i) pinhole[i] = Median(per_view[i]);
@@ -432,6 +435,10 @@ Initialization Initialize(const std::vector<View>& views, int width, int height,
   if (!init.camera.IsValid(&why)) return Fail(Status::kDegenerate, "initial estimate: " + why);
 
   init.cam_from_object.resize(views.size());
+  if (lagrange_pose) {
+    init.cam_from_object[0] = *lagrange_pose;
+    return init;
+  }
   for (size_t j = 0; j < views.size(); ++j) {
     const LinearPoseResult pose = EstimatePoseLinear(init.camera, views[j].points);
     if (!pose.IsUsable()) return Fail(pose.status, ViewLabel(views[j], j) + ": " + pose.message);
