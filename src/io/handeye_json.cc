@@ -9,6 +9,9 @@
 #include "eyeinhand/geometry/rotation.h"
 #include "eyeinhand/io/observations_json.h"
 #include "eyeinhand/robot/robot_model.h"
+#include "eyeinhand/io/robot_json.h"
+
+#include <filesystem>
 #include "eyeinhand/util/error.h"
 
 namespace eyeinhand {
@@ -52,14 +55,27 @@ HandEyeData HandEyeDataFromJson(const JsonField& root) {
   if (auto cam = root.Find("camera")) data.camera = CameraFromJson(*cam);
   std::optional<RobotModel> robot;
   if (auto r = root.Find("robot")) {
-    const std::string name = r->NonEmptyString();
-    robot = RobotModel::Preset(name);
-    if (!robot) {
-      std::string list;
-      for (const std::string& n : RobotModel::PresetNames()) list += (list.empty() ? "" : ", ") + n;
-      r->Fail("unknown robot '" + name + "' (presets: " + list + ")");
+    if (r->IsObject()) {  // an inline ROBOT.json description
+      robot = RobotFromJson(*r);
+      data.robot = "inline";
+    } else {
+      const std::string name = r->NonEmptyString();
+      robot = RobotModel::Preset(name);
+      if (!robot) {
+        // A ROBOT.json file, relative to the folder of DATA.json.
+        std::filesystem::path path(name);
+        if (path.is_relative() && !r->file().empty())
+          path = std::filesystem::path(r->file()).parent_path() / path;
+        if (std::filesystem::is_regular_file(path)) {
+          robot = ReadRobot(path.string());
+        } else {
+          std::string list;
+          for (const std::string& n : RobotModel::PresetNames()) list += (list.empty() ? "" : ", ") + n;
+          r->Fail("unknown robot '" + name + "' (presets: " + list + "; or a ROBOT.json file)");
+        }
+      }
+      data.robot = name;
     }
-    data.robot = name;
   }
   const JsonField poses = root["poses"];
   poses.RequireArray();
@@ -79,7 +95,7 @@ HandEyeData HandEyeDataFromJson(const JsonField& root) {
       p.base_from_wrist = RigidFromJson(pf["base_from_wrist"]);
     } else {
       const JsonField qf = has_q ? pf["joints"] : pf["joints_deg"];
-      if (!robot) qf.Fail("joint values need a top-level 'robot' (a preset name)");
+      if (!robot) qf.Fail("joint values need a top-level 'robot' (a preset name, a ROBOT.json file or an inline description)");
       const std::vector<double> q = qf.Numbers();
       if (q.size() != kNumJoints) qf.Fail("expected 6 finite numbers");
       JointVector jv;

@@ -11,6 +11,7 @@
 
 #include "eyeinhand/geometry/rotation.h"
 #include "eyeinhand/handeye/handeye.h"
+#include "eyeinhand/io/robot_json.h"
 #include "eyeinhand/robot/robot_model.h"
 #include "eyeinhand/util/error.h"
 
@@ -82,6 +83,27 @@ TEST(HandEyeJson, JointsThroughThePresetRobot) {
   EXPECT_LT(TranslationDistance(d.poses[0].base_from_wrist, expected), 1e-9);
   EXPECT_LT(RotationDistance(d.poses[0].base_from_wrist, expected), 1e-12);
   EXPECT_EQ(d.robot, "aid-v5");
+}
+
+TEST(HandEyeJson, JointsThroughARobotFileOrAnInlineDescription) {
+  // The robot as a ROBOT.json file next to DATA.json, and inline: both give the preset's pose.
+  const auto dir = std::filesystem::temp_directory_path() / ("eih_he_robot_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string robot_json = RobotToJson(RobotModel::AidV5()).dump();
+  std::ofstream(dir / "arm.json") << robot_json;
+  JointVector q;
+  q << 10, 20, -30, 40, 50, 60;
+  const Rigid3 expected = RobotModel::AidV5().BaseFromWrist(q * RadFromDeg(1.0));
+  const std::string poses =
+      std::string(R"("poses": [{"joints_deg": [10, 20, -30, 40, 50, 60], "cam_from_object": )") + kIdentity + "}]}";
+  const std::string data_path = (dir / "D.json").string();
+  for (const std::string& robot : {std::string("\"arm.json\""), robot_json}) {
+    const std::string text = "{\"robot\": " + robot + ", " + poses;
+    const HandEyeData d = HandEyeDataFromJson(JsonField(ParseJsonText(text, data_path), data_path));
+    EXPECT_LT(TranslationDistance(d.poses[0].base_from_wrist, expected), 1e-9);
+    EXPECT_LT(RotationDistance(d.poses[0].base_from_wrist, expected), 1e-12);
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST(HandEyeJson, PointsGivePoseThroughEstimatePose) {
