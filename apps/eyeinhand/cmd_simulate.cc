@@ -99,9 +99,11 @@ int RunSimulate(const SimulateArgs& args) {
   if (!options.IsValid(&why)) throw CommandError{kExitBadInput, "--trials/--eps: " + why};
   Rr0994Scene scene = DefaultRr0994Scene();
   if (args.pitch > 0.0) scene.target.pitch = args.pitch;
+  const Camera& cam = scene.camera;
   for (const auto& obs : scene.ExactObservations()) {
-    if (obs.image.x() < -0.5 || obs.image.y() < -0.5 || obs.image.x() > 255.5 || obs.image.y() > 255.5)
-      throw CommandError{kExitBadInput, "--pitch: the target does not fit in the 256x256 image"};
+    if (obs.image.x() < -0.5 || obs.image.y() < -0.5 || obs.image.x() > cam.width() - 0.5 ||
+        obs.image.y() > cam.height() - 0.5)
+      throw CommandError{kExitBadInput, "--pitch: the target does not fit in the image"};
   }
   std::vector<StudyTableId> ids;
   if (args.table == "3.1" || args.table == "all") ids.push_back(StudyTableId::kTable31Lagrange);

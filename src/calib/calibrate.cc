@@ -71,7 +71,7 @@ struct IntrinsicsMap {
 template <typename Model>
 class StructuredSolver {
  public:
-  StructuredSolver(const std::vector<const std::vector<PointObservation>*>& views,
+  StructuredSolver(const std::vector<std::span<const PointObservation>>& views,
                    const IntrinsicsMap& map)
       : views_(views), map_(map) {}
 
@@ -95,7 +95,7 @@ class StructuredSolver {
       const Eigen::Vector3d t = poses[j].tail<3>();
       const Eigen::Matrix3d R = RotationFromVector(v);
       const Eigen::Matrix3d Jl = LeftJacobianSO3(v);
-      for (const PointObservation& obs : *views_[j]) {
+      for (const PointObservation& obs : views_[j]) {
         const Eigen::Vector3d rx = R * obs.object;
         const Eigen::Vector3d x_in_cam = rx + t;
         if (!(x_in_cam.z() > 0.0)) return false;
@@ -200,12 +200,12 @@ class StructuredSolver {
 
   size_t NumPoints() const {
     size_t n = 0;
-    for (const auto* v : views_) n += v->size();
+    for (const auto& v : views_) n += v.size();
     return n;
   }
 
  private:
-  const std::vector<const std::vector<PointObservation>*>& views_;
+  const std::vector<std::span<const PointObservation>>& views_;
   const IntrinsicsMap& map_;
 };
 
@@ -509,7 +509,8 @@ CalibrationResult CalibrateWithModel(const std::vector<View>& views, int width, 
   }
   result.camera = init.camera;
   result.stddev.assign(init.camera.NumParams(), 0.0);
-  FillResiduals<Model>(views, result.camera, &result);
+  result.num_points = 0;
+  for (const View& v : views) result.num_points += static_cast<int>(v.points.size());
   result.dof = 2 * result.num_points - result.num_free_params;
   if (result.dof <= 0) {
     result.status = Status::kInvalidInput;
@@ -519,14 +520,15 @@ CalibrationResult CalibrateWithModel(const std::vector<View>& views, int width, 
     return result;
   }
   if (options.linear_only) {
+    FillResiduals<Model>(views, result.camera, &result);
     result.status = Status::kOk;
     result.sigma_px = std::sqrt(result.c2 / result.dof);
     result.message = "linear estimate only (no standard deviations)";
     return result;
   }
 
-  std::vector<const std::vector<PointObservation>*> view_points;
-  for (const View& v : views) view_points.push_back(&v.points);
+  std::vector<std::span<const PointObservation>> view_points;
+  for (const View& v : views) view_points.emplace_back(v.points);
   const StructuredSolver<Model> solver(view_points, map);
   std::vector<Vector6d> poses;
   for (const Rigid3& pose : init.cam_from_object) poses.push_back(ParamsFromPose(pose));
@@ -640,8 +642,7 @@ PoseResult EstimatePose(const Camera& camera, std::span<const PointObservation> 
       result.message = "at least 4 points are needed for the nonlinear pose";
       return result;
     }
-    const std::vector<PointObservation> copy(points.begin(), points.end());
-    const std::vector<const std::vector<PointObservation>*> views = {&copy};
+    const std::vector<std::span<const PointObservation>> views = {points};
     IntrinsicsMap map;
     map.free_of_full.assign(camera.NumParams(), -1);
     const StructuredSolver<Model> solver(views, map);
@@ -691,8 +692,8 @@ PredictedUncertainty PredictCalibrationUncertainty(const std::vector<View>& view
   return VisitCameraModel(camera.model(), [&](auto model) {
     using Model = decltype(model);
     const IntrinsicsMap map = MakeMap(camera, options);
-    std::vector<const std::vector<PointObservation>*> view_points;
-    for (const View& v : views) view_points.push_back(&v.points);
+    std::vector<std::span<const PointObservation>> view_points;
+    for (const View& v : views) view_points.emplace_back(v.points);
     const StructuredSolver<Model> solver(view_points, map);
     std::vector<Vector6d> poses;
     for (const Rigid3& pose : cam_from_object) poses.push_back(ParamsFromPose(pose));

@@ -113,8 +113,8 @@ TEST(Rigid3, CompositionInverseAndMatrixRoundTrip) {
     // (1.3)
     const Rigid3 id = a_from_b * a_from_b.Inverse();
     EXPECT_LT((id.ToMatrix() - Eigen::Matrix4d::Identity()).cwiseAbs().maxCoeff(), 1e-13);
-    EXPECT_LT((Rigid3::FromMatrix(a_from_b.ToMatrix()).ToMatrix() - a_from_b.ToMatrix()).norm(), 0.0 + 1e-300);
-    EXPECT_LT((Rigid3::FromMatrix(a_from_b.ToMatrix3x4()).ToMatrix() - a_from_b.ToMatrix()).norm(), 1e-300);
+    EXPECT_EQ(Rigid3::FromMatrix(a_from_b.ToMatrix()).ToMatrix(), a_from_b.ToMatrix());
+    EXPECT_EQ(Rigid3::FromMatrix(a_from_b.ToMatrix3x4()).ToMatrix(), a_from_b.ToMatrix());
     EXPECT_NEAR(RotationDistance(a_from_b, a_from_b * Rigid3::FromRotationVector({0, 0, 0.25}, {0, 0, 0})),
                 0.25, 1e-12);
   }

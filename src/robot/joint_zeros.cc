@@ -224,6 +224,19 @@ void FinishResult(CameraRobot& robot, const JointVector& qa, const JointVector& 
   out->images = counter->images;
 }
 
+// Copies a 1-D search's outcome and cost into a procedure result; true when it succeeded.
+bool TakeSearchResult(const Search1DResult& s, const Counter& counter, ZeroSearchResult* out) {
+  out->status = s.status;
+  out->message = s.message;
+  out->iterations = s.refinements;
+  out->moves = counter.moves;
+  out->images = counter.images;
+  if (s.status != Status::kOk) return false;
+  out->zeros = {s.x};
+  out->predicted_sd = {s.sd};
+  return true;
+}
+
 }  // namespace
 
 ZeroSearchResult FindZeroQ5(CameraRobot& robot, const RobotModel& model, const JointVector& base_q,
@@ -241,14 +254,7 @@ ZeroSearchResult FindZeroQ5(CameraRobot& robot, const RobotModel& model, const J
     return MeasurePair(robot, q, Pair(q, 3, d, 5, -d));
   };
   const Search1DResult s = Search1D(f, model.joint(4).zero, options.search.half_range, options.search, &counter);
-  out.status = s.status;
-  out.message = s.message;
-  out.iterations = s.refinements;
-  out.moves = counter.moves;
-  out.images = counter.images;
-  if (s.status != Status::kOk) return out;
-  out.zeros = {s.x};
-  out.predicted_sd = {s.sd};
+  if (!TakeSearchResult(s, counter, &out)) return out;
   JointVector q = base_q;
   q[4] = s.x;
   FinishResult(robot, q, Pair(q, 3, d, 5, -d), &counter, &out);
@@ -511,14 +517,7 @@ ZeroSearchResult FindZeroQ4(CameraRobot& robot, const RobotModel& model, const J
     return MeasurePair(robot, q, Pair(q, 0, d, 5, -d));
   };
   const Search1DResult s = Search1D(f, model.joint(3).zero, options.search.half_range, options.search, &counter);
-  out.status = s.status;
-  out.message = s.message;
-  out.iterations = s.refinements;
-  out.moves = counter.moves;
-  out.images = counter.images;
-  if (s.status != Status::kOk) return out;
-  out.zeros = {s.x};
-  out.predicted_sd = {s.sd};
+  if (!TakeSearchResult(s, counter, &out)) return out;
   RobotModel m = model;
   JointVector zeros = m.Zeros();
   zeros[3] = s.x;
