@@ -14,9 +14,11 @@
 #include "eyeinhand/calib/calibrate.h"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <utility>
 
 #include "eyeinhand/calib/homography.h"
 #include "eyeinhand/calib/linear.h"
@@ -68,6 +70,88 @@ struct IntrinsicsMap {
   int num_free = 0;
 };
 
+// Sums of one view over its points: the normal equations in N = K + 6 unknowns (K free
+// intrinsics, then the pose: rotation vector, translation), fixed size.
+template <int K>
+struct ViewSums {
+  static constexpr int N = K + 6;
+  Eigen::Matrix<double, N, N> H;  // J^T J
+  Eigen::Matrix<double, N, 1> g;  // J^T r
+  double c2 = 0.0;
+  double max2 = 0.0;  // largest squared point distance
+};
+
+// Accumulates ViewSums<K> of the points seen from `pose`; false if a point is not in front of
+// the camera or C2 is not finite. K = 0: pose only. For K > 0, free_of_full maps the model's
+// parameters to the K free ones (nullptr: all free, K == Model::kNumParams).
+// Per point the pose Jacobian is formed for a rotation increment on the left,
+// d(exp(d) y)/dd = -[y]x with y = R x_o, whose rows are y x a for the rows a of J_pixel_point
+// (no 3x3 products); the sums are mapped to the rotation vector by J_l(T) once per view
+// (d(R(T) x)/dT = -[R x]x J_l(T)). Only the upper triangle of J^T J is accumulated.
+template <typename Model, int K>
+bool AccumulateView(const double* params, std::span<const PointObservation> points,
+                    const Vector6d& pose, const int* free_of_full, ViewSums<K>* sums) {
+  constexpr int N = K + 6;
+  const Eigen::Vector3d v = pose.head<3>();
+  const Eigen::Vector3d t = pose.tail<3>();
+  const Eigen::Matrix3d R = RotationFromVector(v);
+  Eigen::Matrix<double, N, N> H = Eigen::Matrix<double, N, N>::Zero();
+  Eigen::Matrix<double, N, 1> g = Eigen::Matrix<double, N, 1>::Zero();
+  double c2 = 0.0, max2 = 0.0;
+  Eigen::Matrix2d J_pm;
+  typename Model::ParamJacobian J_params;
+  Eigen::Matrix<double, N, 2> Jt;  // J^T of the point
+  for (const PointObservation& obs : points) {
+    const Eigen::Vector3d y = R * obs.object;
+    const Eigen::Vector3d x = y + t;
+    if (!(x.z() > 0.0)) return false;
+    const double inv_z = 1.0 / x.z();
+    const Eigen::Vector2d m(x.x() * inv_z, x.y() * inv_z);
+    const Eigen::Vector2d r =
+        Model::ImageFromNormalized(params, m, &J_pm, K > 0 ? &J_params : nullptr) - obs.image;
+    const double e2 = r.squaredNorm();
+    c2 += e2;
+    max2 = std::max(max2, e2);
+    // J_pixel_point = J_pixel_m [1/z, 0, -m_x/z; 0, 1/z, -m_y/z].
+    const Eigen::Vector3d a0(J_pm(0, 0) * inv_z, J_pm(0, 1) * inv_z,
+                             -(J_pm(0, 0) * m.x() + J_pm(0, 1) * m.y()) * inv_z);
+    const Eigen::Vector3d a1(J_pm(1, 0) * inv_z, J_pm(1, 1) * inv_z,
+                             -(J_pm(1, 0) * m.x() + J_pm(1, 1) * m.y()) * inv_z);
+    Jt.template block<3, 1>(K, 0) = y.cross(a0);
+    Jt.template block<3, 1>(K + 3, 0) = a0;
+    Jt.template block<3, 1>(K, 1) = y.cross(a1);
+    Jt.template block<3, 1>(K + 3, 1) = a1;
+    if constexpr (K > 0) {
+      bool all_free = false;
+      if constexpr (K == Model::kNumParams) {
+        if (free_of_full == nullptr) {
+          Jt.template topRows<K>() = J_params.transpose();
+          all_free = true;
+        }
+      }
+      if (!all_free) {
+        Jt.template topRows<K>().setZero();
+        for (int i = 0; i < Model::kNumParams; ++i)
+          if (free_of_full[i] >= 0) Jt.row(free_of_full[i]) += J_params.col(i).transpose();
+      }
+    }
+    for (int b = 0; b < N; ++b)
+      for (int a = 0; a <= b; ++a) H(a, b) += Jt(a, 0) * Jt(b, 0) + Jt(a, 1) * Jt(b, 1);
+    g.noalias() += Jt * r;
+  }
+  if (!std::isfinite(c2)) return false;
+  H.template triangularView<Eigen::StrictlyLower>() = H.transpose();
+  const Eigen::Matrix3d Jl = LeftJacobianSO3(v);
+  H.template middleCols<3>(K) = (H.template middleCols<3>(K) * Jl).eval();
+  H.template middleRows<3>(K) = (Jl.transpose() * H.template middleRows<3>(K)).eval();
+  g.template segment<3>(K) = (Jl.transpose() * g.template segment<3>(K)).eval();
+  sums->H = H;
+  sums->g = g;
+  sums->c2 = c2;
+  sums->max2 = max2;
+  return true;
+}
+
 template <typename Model>
 class StructuredSolver {
  public:
@@ -77,6 +161,46 @@ class StructuredSolver {
 
   // Residuals, C2 and normal equations at (params, poses); false if a point is not in front.
   bool Linearize(const double* params, const std::vector<Vector6d>& poses, Linearization* lin) const {
+    const int nf = map_.num_free;
+    // Fixed-size accumulation for every possible number of free intrinsics.
+    bool ok = false;
+    const bool handled = [&]<int... Ks>(std::integer_sequence<int, Ks...>) {
+      return ((nf == Ks && (ok = LinearizeFixed<Ks>(params, poses, lin), true)) || ...);
+    }(std::make_integer_sequence<int, Model::kNumParams + 1>{});
+    if (handled) return ok;
+    return LinearizeGeneral(params, poses, lin);
+  }
+
+  template <int K>
+  bool LinearizeFixed(const double* params, const std::vector<Vector6d>& poses,
+                      Linearization* lin) const {
+    bool identity = K == Model::kNumParams;
+    for (int i = 0; i < Model::kNumParams && identity; ++i) identity = map_.free_of_full[i] == i;
+    const int* free_of_full = identity ? nullptr : map_.free_of_full.data();
+    lin->U.setZero(K, K);
+    lin->g.setZero(K);
+    lin->views.resize(views_.size());
+    lin->c2 = 0.0;
+    ViewSums<K> sums;
+    for (size_t j = 0; j < views_.size(); ++j) {
+      if (!AccumulateView<Model, K>(params, views_[j], poses[j], free_of_full, &sums)) return false;
+      ViewBlocks& b = lin->views[j];
+      b.V = sums.H.template bottomRightCorner<6, 6>();
+      b.g = sums.g.template tail<6>();
+      if constexpr (K > 0) {
+        lin->U += sums.H.template topLeftCorner<K, K>();
+        lin->g += sums.g.template head<K>();
+        b.W = sums.H.template topRightCorner<K, 6>();
+      } else {
+        b.W.resize(0, 6);
+      }
+      lin->c2 += sums.c2;
+    }
+    return std::isfinite(lin->c2);
+  }
+
+  bool LinearizeGeneral(const double* params, const std::vector<Vector6d>& poses,
+                        Linearization* lin) const {
     const int nf = map_.num_free;
     lin->U.setZero(nf, nf);
     lin->g.setZero(nf);
@@ -198,6 +322,22 @@ class StructuredSolver {
     return true;
   }
 
+  // C2 at (params, poses); false if a point is not in front of the camera.
+  bool Cost(const double* params, const std::vector<Vector6d>& poses, double* c2) const {
+    double sum = 0.0;
+    for (size_t j = 0; j < views_.size(); ++j) {
+      const Eigen::Matrix3d R = RotationFromVector(poses[j].head<3>());
+      const Eigen::Vector3d t = poses[j].tail<3>();
+      for (const PointObservation& obs : views_[j]) {
+        const Eigen::Vector3d x = R * obs.object + t;
+        if (!(x.z() > 0.0)) return false;
+        sum += (ProjectWithModel<Model>(params, x) - obs.image).squaredNorm();
+      }
+    }
+    *c2 = sum;
+    return std::isfinite(sum);
+  }
+
   size_t NumPoints() const {
     size_t n = 0;
     for (const auto& v : views_) n += v.size();
@@ -274,6 +414,21 @@ SolveOutcome RunLevenbergMarquardt(const StructuredSolver<Model>& solver, const 
       }
       return q;
     }();
+    if (predicted >= 0.0 && (predicted <= function_tolerance * out.lin.c2 ||
+                             std::sqrt(step2 / std::max(norm2, 1e-300)) <= parameter_tolerance)) {
+      // Last step: the model predicts a decrease below the tolerance, so the step is taken after
+      // checking only C2 (no new Jacobian); the covariance then comes from the Jacobian one
+      // negligible step earlier.
+      double c2 = 0.0;
+      if (solver.Cost(trial_params.data(), trial_poses, &c2) && c2 <= out.lin.c2) {
+        params->swap(trial_params);
+        poses->swap(trial_poses);
+        out.lin.c2 = c2;
+      }
+      converged = true;
+      ++it;
+      break;
+    }
     const bool valid = solver.Linearize(trial_params.data(), trial_poses, &trial);
     if (valid && trial.c2 < out.lin.c2) {
       const double rho = predicted > 0.0 ? (out.lin.c2 - trial.c2) / predicted : 1.0;
@@ -306,6 +461,136 @@ SolveOutcome RunLevenbergMarquardt(const StructuredSolver<Model>& solver, const 
     out.status = Status::kNoConvergence;
     std::ostringstream msg;
     msg << "no convergence after " << it << " iterations (C2 = " << out.lin.c2 << " px^2)";
+    out.message = msg.str();
+  }
+  return out;
+}
+
+// ---- Pose only (3.16): a fixed-size solver -------------------------------------------------------
+// The same Levenberg-Marquardt as RunLevenbergMarquardt with no free intrinsics (same damping,
+// acceptance and stopping rules), on fixed-size 6x6 normal equations accumulated point by point:
+// no dynamic matrices, no allocation.
+
+struct PoseNormalEquations {
+  Matrix6d H;  // J^T J in the parameters (rotation vector, translation)
+  Vector6d g;  // J^T r
+  double c2 = 0.0;
+  double max2 = 0.0;  // largest squared point distance
+};
+
+// Residuals and normal equations of the pose at `pose`; false if a point is not in front of the
+// camera (or C2 is not finite).
+template <typename Model>
+bool LinearizePose(const double* params, std::span<const PointObservation> points,
+                   const Vector6d& pose, PoseNormalEquations* ne) {
+  ViewSums<0> sums;
+  if (!AccumulateView<Model, 0>(params, points, pose, nullptr, &sums)) return false;
+  ne->H = sums.H;
+  ne->g = sums.g;
+  ne->c2 = sums.c2;
+  ne->max2 = sums.max2;
+  return true;
+}
+
+// C2 and the largest squared distance at `pose`; false if a point is not in front of the camera.
+template <typename Model>
+bool PoseCost(const double* params, std::span<const PointObservation> points, const Vector6d& pose,
+              double* c2, double* max2) {
+  const Eigen::Matrix3d R = RotationFromVector(pose.head<3>());
+  const Eigen::Vector3d t = pose.tail<3>();
+  double sum = 0.0, largest = 0.0;
+  for (const PointObservation& obs : points) {
+    const Eigen::Vector3d x = R * obs.object + t;
+    if (!(x.z() > 0.0)) return false;
+    const double e2 = (ProjectWithModel<Model>(params, x) - obs.image).squaredNorm();
+    sum += e2;
+    largest = std::max(largest, e2);
+  }
+  *c2 = sum;
+  *max2 = largest;
+  return std::isfinite(sum);
+}
+
+struct PoseSolveOutcome {
+  Status status = Status::kOk;
+  std::string message;
+  int iterations = 0;
+  PoseNormalEquations ne;  // at the solution
+};
+
+template <typename Model>
+PoseSolveOutcome SolvePose(const double* params, std::span<const PointObservation> points,
+                           Vector6d* pose, int max_iterations, double function_tolerance,
+                           double parameter_tolerance) {
+  PoseSolveOutcome out;
+  const double zero_c2 = 1e-26 * static_cast<double>(std::max<size_t>(1, points.size()));
+  if (!LinearizePose<Model>(params, points, *pose, &out.ne)) {
+    out.status = Status::kDegenerate;
+    out.message = "some points lie behind the camera at the initial estimate";
+    return out;
+  }
+  PoseNormalEquations trial;
+  double lambda = 1e-6, nu = 2.0;
+  bool converged = out.ne.c2 <= zero_c2;
+  int it = 0;
+  for (; it < max_iterations && !converged; ++it) {
+    Matrix6d A = out.ne.H;
+    A.diagonal() += lambda * out.ne.H.diagonal();
+    const Eigen::LLT<Matrix6d> llt(A);
+    const Vector6d dp = llt.info() == Eigen::Success ? Vector6d(llt.solve(-out.ne.g)) : Vector6d();
+    if (llt.info() != Eigen::Success || !dp.allFinite()) {
+      lambda = std::max(lambda * nu, 1e-8);
+      nu *= 2.0;
+      if (lambda > 1e16) break;
+      continue;
+    }
+    const double rel_step = std::sqrt(dp.squaredNorm() / std::max(pose->squaredNorm(), 1e-300));
+    const double predicted = -2.0 * out.ne.g.dot(dp) - dp.dot(out.ne.H * dp);
+    Vector6d candidate = *pose + dp;
+    WrapRotationVector(&candidate);
+    if (predicted >= 0.0 &&
+        (predicted <= function_tolerance * out.ne.c2 || rel_step <= parameter_tolerance)) {
+      // Last step: the model predicts a decrease below the tolerance, so the step is taken after
+      // checking only C2 (no new Jacobian); the covariance then comes from the Jacobian one
+      // negligible step earlier.
+      double c2 = 0.0, max2 = 0.0;
+      if (PoseCost<Model>(params, points, candidate, &c2, &max2) && c2 <= out.ne.c2) {
+        *pose = candidate;
+        out.ne.c2 = c2;
+        out.ne.max2 = max2;
+      }
+      converged = true;
+      ++it;
+      break;
+    }
+    const bool valid = LinearizePose<Model>(params, points, candidate, &trial);
+    if (valid && trial.c2 < out.ne.c2) {
+      const double rho = predicted > 0.0 ? (out.ne.c2 - trial.c2) / predicted : 1.0;
+      const double rel_decrease = (out.ne.c2 - trial.c2) / out.ne.c2;
+      *pose = candidate;
+      out.ne = trial;
+      lambda *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
+      lambda = std::max(lambda, 1e-12);
+      nu = 2.0;
+      if (rel_decrease <= function_tolerance || rel_step <= parameter_tolerance ||
+          out.ne.c2 <= zero_c2)
+        converged = true;
+    } else {
+      if (rel_step <= parameter_tolerance) {
+        converged = true;  // at machine precision: no smaller step can decrease C2
+        ++it;
+        break;
+      }
+      lambda *= nu;
+      nu *= 2.0;
+      if (lambda > 1e16) break;
+    }
+  }
+  out.iterations = it;
+  if (!converged) {
+    out.status = Status::kNoConvergence;
+    std::ostringstream msg;
+    msg << "no convergence after " << it << " iterations (C2 = " << out.ne.c2 << " px^2)";
     out.message = msg.str();
   }
   return out;
@@ -642,30 +927,31 @@ PoseResult EstimatePose(const Camera& camera, std::span<const PointObservation> 
       result.message = "at least 4 points are needed for the nonlinear pose";
       return result;
     }
-    const std::vector<std::span<const PointObservation>> views = {points};
-    IntrinsicsMap map;
-    map.free_of_full.assign(camera.NumParams(), -1);
-    const StructuredSolver<Model> solver(views, map);
-    std::vector<Vector6d> poses = {ParamsFromPose(linear.cam_from_object)};
-    std::vector<double> params = camera.params();
-    SolveOutcome outcome =
-        RunLevenbergMarquardt(solver, map, &params, &poses, options.max_iterations, 1e-10, 1e-10);
+    Vector6d pose = ParamsFromPose(linear.cam_from_object);
+    PoseSolveOutcome outcome = SolvePose<Model>(camera.params().data(), points, &pose,
+                                                options.max_iterations, 1e-10, 1e-10);
     result.iterations = outcome.iterations;
-    result.cam_from_object = PoseFromParams(poses[0]);
-    residuals(result.cam_from_object);
+    result.cam_from_object = PoseFromParams(pose);
+    const PoseNormalEquations& ne = outcome.ne;
+    result.c2 = ne.c2;
+    result.rms_px = std::sqrt(ne.c2 / std::max(1, n));
+    result.max_px = std::sqrt(ne.max2);
+    result.sigma_px = std::sqrt(ne.c2 / dof);
     result.status = outcome.status;
     result.message = outcome.message;
-    if (outcome.status != Status::kOk) return result;
-    MatC cov_c;
-    std::vector<Matrix6d> cov_p;
-    std::string why;
-    if (!solver.Covariance(outcome.lin, &cov_c, &cov_p, &why)) {
+    if (outcome.status != Status::kOk) {
+      residuals(result.cam_from_object);  // the failure may precede any linearization
+      return result;
+    }
+    const Eigen::LDLT<Matrix6d> ldlt(ne.H);
+    if (ldlt.info() != Eigen::Success ||
+        !(ldlt.vectorD().minCoeff() > 1e-12 * ne.H.diagonal().maxCoeff())) {
       result.status = Status::kDegenerate;
-      result.message = why;
+      result.message = "the pose of view 0 is not determined by its points";
       return result;
     }
     if (options.compute_covariance) {
-      result.covariance = result.sigma_px * result.sigma_px * cov_p[0];
+      result.covariance = result.sigma_px * result.sigma_px * ldlt.solve(Matrix6d::Identity());
       result.stddev = result.covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
     }
     std::ostringstream msg;
