@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <span>
 
+#include "eyeinhand/calib/linear.h"
 #include "eyeinhand/calib/observations.h"
 #include "eyeinhand/geometry/rigid3.h"
 
@@ -21,5 +22,19 @@ bool CentredPointSvd(std::span<const PointObservation> points, Eigen::Vector3d* 
 // lambda = 1 / |K^-1 h1|, r3 = r1 x r2, the rotation projected onto SO(3), the sign of lambda
 // chosen so that the plane origin has positive depth.
 Rigid3 CamFromPlaneFromHomography(const Eigen::Matrix3d& K, const Eigen::Matrix3d& image_from_plane);
+
+// EstimatePoseLinear with steps that a caller refining the pose nonlinearly can skip:
+// `polish`, the iterative refinement of the Lagrange solution (it brings the noise-free error from
+// ~cond^2 eps to ~cond eps); `reproject`, the depth test and reprojection RMS of the result
+// (rms_px stays 0; CheckLinearPose does it later).
+struct LinearPoseOptions {
+  bool polish = true;
+  bool reproject = true;
+};
+LinearPoseResult EstimatePoseLinear(const Camera& camera, std::span<const PointObservation> points,
+                                    const LinearPoseOptions& options);
+// The depth test and reprojection RMS skipped by reproject = false (status, message, rms_px).
+void CheckLinearPose(const Camera& camera, std::span<const PointObservation> points,
+                     LinearPoseResult* result);
 
 }  // namespace eyeinhand::internal

@@ -13,6 +13,8 @@
 // rotation is the rotation vector T = t U as in the report, with d(R(T) x)/dT = -[R x]x J_l(T).
 #include "eyeinhand/calib/calibrate.h"
 
+#include "calib_internal.h"
+
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -514,6 +516,7 @@ bool PoseCost(const double* params, std::span<const PointObservation> points, co
 struct PoseSolveOutcome {
   Status status = Status::kOk;
   std::string message;
+  bool start_behind = false;  // some point is not in front of the camera at the start
   int iterations = 0;
   PoseNormalEquations ne;  // at the solution
 };
@@ -525,6 +528,7 @@ PoseSolveOutcome SolvePose(const double* params, std::span<const PointObservatio
   PoseSolveOutcome out;
   const double zero_c2 = 1e-26 * static_cast<double>(std::max<size_t>(1, points.size()));
   if (!LinearizePose<Model>(params, points, *pose, &out.ne)) {
+    out.start_behind = true;
     out.status = Status::kDegenerate;
     out.message = "some points lie behind the camera at the initial estimate";
     return out;
@@ -891,7 +895,11 @@ PoseResult EstimatePose(const Camera& camera, std::span<const PointObservation> 
     result.message = "camera: " + why;
     return result;
   }
-  const LinearPoseResult linear = EstimatePoseLinear(camera, points);
+  // The nonlinear step polishes the pose and tests the depths: the linear step skips both.
+  internal::LinearPoseOptions linear_options;
+  linear_options.polish = options.linear_only;
+  linear_options.reproject = options.linear_only;
+  LinearPoseResult linear = internal::EstimatePoseLinear(camera, points, linear_options);
   if (!linear.IsUsable()) {
     result.status = linear.status;
     result.message = linear.message;
@@ -939,6 +947,13 @@ PoseResult EstimatePose(const Camera& camera, std::span<const PointObservation> 
     result.sigma_px = std::sqrt(ne.c2 / dof);
     result.status = outcome.status;
     result.message = outcome.message;
+    if (outcome.start_behind) {
+      internal::CheckLinearPose(camera, points, &linear);  // the linear step's own message
+      if (!linear.IsUsable()) {
+        result.status = linear.status;
+        result.message = linear.message;
+      }
+    }
     if (outcome.status != Status::kOk) {
       residuals(result.cam_from_object);  // the failure may precede any linearization
       return result;

@@ -43,8 +43,12 @@ struct LagrangeSolution {
 // the solution are exactly the report's estimator on raw coordinates; centring only removes the
 // cancellation in E. No scaling is applied (anisotropic scaling would change the estimator). The
 // normal matrices are accumulated from moments of the centred data (fixed-size, no heap).
+// `polish`: the iterative refinement below; `criterion`: lambda from the residuals of the final
+// solution (one more pass over the points; otherwise lambda is the residual criterion before the
+// last refinement step, or the eigenvalue when not polishing).
 template <typename PixelOf>
-LagrangeSolution SolveLagrange(std::span<const PointObservation> points, PixelOf pixel_of) {
+LagrangeSolution SolveLagrange(std::span<const PointObservation> points, PixelOf pixel_of,
+                               bool polish = true, bool criterion_at_solution = true) {
   LagrangeSolution sol;
   const int n = static_cast<int>(points.size());
   Eigen::Vector3d cp = Eigen::Vector3d::Zero();
@@ -151,8 +155,9 @@ LagrangeSolution SolveLagrange(std::span<const PointObservation> points, PixelOf
   using Vector13d = Eigen::Matrix<double, 13, 1>;
   Vector12d I;
   I << X1, X2;
-  double criterion = 0.0;
-  for (int iter = 0; iter < 2; ++iter) {
+  double criterion = ev(0);
+  for (int iter = 0; iter < (polish ? 2 : 0); ++iter) {
+    if (iter == 1 && !criterion_at_solution) break;
     Vector12d g = Vector12d::Zero();  // M I = sum m (m . I)
     criterion = 0.0;
     for (int i = 0; i < n; ++i) {
@@ -206,7 +211,7 @@ LagrangeSolution SolveLagrange(std::span<const PointObservation> points, PixelOf
   P.row(1) += cu.y() * Pc.row(2);
   P.col(3) -= P.leftCols<3>() * cp;
   sol.P = P;
-  sol.lambda = criterion;  // = the smallest eigenvalue of E, computed from the residuals
+  sol.lambda = criterion;  // = the smallest eigenvalue of E, computed from the residuals (polish)
   return sol;
 }
 
@@ -281,13 +286,58 @@ bool CheckPoints(std::span<const PointObservation> points, const PointSetShape& 
   return true;
 }
 
+// AnalysePointSet for the linear methods, which only need all_finite, collinear and coplanar:
+// when the centred scatter matrix S of the object points is clearly not flat, the answer
+// "not coplanar (hence not collinear)" follows without the QR-based singular values. With
+// l1 >= l2 >= l3 the eigenvalues of S, l3 / l1 >= det(S) / tr(S)^3, so det(S) > 1e-12 tr(S)^3
+// means s3 / s1 > 1e-6, far above AnalysePointSet's threshold 1e-9 and far above the rounding of S
+// (~n eps tr(S)); anything flatter goes to AnalysePointSet, so the decision is the same.
+PointSetShape ShapeForLinear(std::span<const PointObservation> points) {
+  const int n = static_cast<int>(points.size());
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const PointObservation& p : points) {
+    if (!p.object.allFinite() || !p.image.allFinite()) return AnalysePointSet(points);
+    c += p.object;
+  }
+  if (n < 4) return AnalysePointSet(points);
+  c /= n;
+  Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+  for (const PointObservation& p : points) {
+    const Eigen::Vector3d q = p.object - c;
+    S.noalias() += q * q.transpose();
+  }
+  const double tr = S.trace();
+  if (!(tr > 0.0) || !(S.determinant() > 1e-12 * tr * tr * tr)) return AnalysePointSet(points);
+  PointSetShape shape;
+  shape.num_points = n;
+  shape.centroid = c;
+  return shape;  // singular values and normal not computed (unused by the linear methods)
+}
+
+template <typename Model>
+bool PinholePixels(const Camera& camera, std::span<const PointObservation> points,
+                   std::vector<Eigen::Vector2d>* pinhole, int* failed) {
+  const double* p = camera.params().data();
+  const double fx = camera.fx(), fy = camera.fy(), cx = camera.cx(), cy = camera.cy();
+  pinhole->resize(points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
+    Eigen::Vector2d m;
+    if (!Model::NormalizedFromImage(p, points[i].image, &m)) {
+      *failed = static_cast<int>(i);
+      return false;
+    }
+    (*pinhole)[i] = Eigen::Vector2d(fx * m.x() + cx, fy * m.y() + cy);
+  }
+  return true;
+}
+
 }  // namespace
 
 // RR-0994 eqs. (3.6)-(3.14).
 LinearCalibrationResult CalibrateLinear(std::span<const PointObservation> points, int width,
                                         int height) {
   LinearCalibrationResult result;
-  const PointSetShape shape = AnalysePointSet(points);
+  const PointSetShape shape = ShapeForLinear(points);
   if (!CheckPoints(points, shape, 6, "linear calibration (RR-0994 3.14)", &result)) return result;
   if (width <= 0 || height <= 0) {
     result.status = Status::kInvalidInput;
@@ -347,7 +397,9 @@ LinearCalibrationResult CalibrateLinear(std::span<const PointObservation> points
 }
 
 // RR-0994 eq. (3.16) (3-D points) or the plane's homography (coplanar points).
-LinearPoseResult EstimatePoseLinear(const Camera& camera, std::span<const PointObservation> points) {
+namespace internal {
+LinearPoseResult EstimatePoseLinear(const Camera& camera, std::span<const PointObservation> points,
+                                    const LinearPoseOptions& options) {
   LinearPoseResult result;
   const int n = static_cast<int>(points.size());
   std::string why;
@@ -356,23 +408,22 @@ LinearPoseResult EstimatePoseLinear(const Camera& camera, std::span<const PointO
     result.message = "linear pose: invalid camera: " + why;
     return result;
   }
-  const PointSetShape shape = AnalysePointSet(points);
+  const PointSetShape shape = ShapeForLinear(points);
   const char* method = shape.coplanar ? "linear pose from coplanar points (homography)"
                                       : "linear pose from non-coplanar points (RR-0994 3.16)";
   if (!CheckPoints(points, shape, shape.coplanar ? 4 : 6, method, &result)) return result;
 
   // Undistorted pinhole pixels fx m + c.
   const double fx = camera.fx(), fy = camera.fy(), cx = camera.cx(), cy = camera.cy();
-  std::vector<Eigen::Vector2d> pinhole(n);
-  for (int i = 0; i < n; ++i) {
-    const auto m = camera.NormalizedFromImage(points[i].image);
-    if (!m) {
-      result.status = Status::kInvalidInput;
-      result.message = "linear pose: pixel " + std::to_string(i) +
-                       " cannot be undistorted (outside the invertible region of the camera model)";
-      return result;
-    }
-    pinhole[i] = Eigen::Vector2d(fx * m->x() + cx, fy * m->y() + cy);
+  std::vector<Eigen::Vector2d> pinhole;
+  int failed = -1;
+  if (!VisitCameraModel(camera.model(), [&](auto model) {
+        return PinholePixels<decltype(model)>(camera, points, &pinhole, &failed);
+      })) {
+    result.status = Status::kInvalidInput;
+    result.message = "linear pose: pixel " + std::to_string(failed) +
+                     " cannot be undistorted (outside the invertible region of the camera model)";
+    return result;
   }
 
   result.status = Status::kDegenerate;
@@ -382,7 +433,9 @@ LinearPoseResult EstimatePoseLinear(const Camera& camera, std::span<const PointO
     // (and the same for y), X1 = (a31, a32, a33), X2 = (a11..a23, Xo, Yo, Zo). Its B is the B of
     // (3.8) times the invertible diagonal D = diag(Fx I3, Fy I3, Fx, Fy, 1) on pixels relative to
     // (Xc, Yc), so E (3.13) is the same matrix: X1 is the same eigenvector and X2 = D^-1 X2(3.8).
-    const LagrangeSolution sol = SolveLagrange(points, [&](int i) { return pinhole[i]; });
+    // lambda is not used here: no pass for the criterion at the solution.
+    const LagrangeSolution sol =
+        SolveLagrange(points, [&](int i) { return pinhole[i]; }, options.polish, false);
     if (!sol.why.empty()) {
       result.message = "linear pose: " + sol.why;
       return result;
@@ -425,8 +478,22 @@ LinearPoseResult EstimatePoseLinear(const Camera& camera, std::span<const PointO
     }
   }
   result.cam_from_object = cam_from_object;
-  FinishWithReprojection(camera, points, "linear pose: ", &result);
+  if (options.reproject) {
+    FinishWithReprojection(camera, points, "linear pose: ", &result);
+  } else {
+    result.status = Status::kOk;
+  }
   return result;
+}
+
+void CheckLinearPose(const Camera& camera, std::span<const PointObservation> points,
+                     LinearPoseResult* result) {
+  FinishWithReprojection(camera, points, "linear pose: ", result);
+}
+}  // namespace internal
+
+LinearPoseResult EstimatePoseLinear(const Camera& camera, std::span<const PointObservation> points) {
+  return internal::EstimatePoseLinear(camera, points, internal::LinearPoseOptions{});
 }
 
 }  // namespace eyeinhand
