@@ -24,6 +24,10 @@ Eigen::Matrix3d AxisRotation(const Eigen::Vector3d& u, double angle) {
 }
 
 double WrapAngle(double a) {
+  // Within one turn of (-pi, pi]: what remainder returns (a -+ 2 pi is exact there), without libm.
+  if (a > -kPi && a <= kPi) return a;
+  if (a > kPi && a < 3.0 * kPi) return a - 2.0 * kPi;
+  if (a <= -kPi && a > -3.0 * kPi) return a + 2.0 * kPi;
   a = std::remainder(a, 2.0 * kPi);
   if (a <= -kPi) a += 2.0 * kPi;
   return a;

@@ -175,17 +175,124 @@ TEST(InverseKinematics, RoundTripNearAndAtTheReportsSingularities) {
     // Extended arm on the base axis (2.3), wrist aligned (2.2): exactly and nearly.
     JointVector a = q;
     a[1] = a[2] = a[4] = 0.0;
-    // At a singularity the joint angles are determined only to ~sqrt(machine eps) (acos near 1),
-    // the pose to second order: 1e-7 rad and 1e-6 mm.
-    CheckRoundTrip(robot, a, 1e-6, 1e-7, nullptr, false);
+    // At a singularity the joint angles are determined only to ~sqrt(machine eps), but the pose is
+    // not: the solver takes every sine and cosine from its equation (the elbow at the tangent point,
+    // the wrist angle from |w4 x y|), so the pose holds to rounding over a 1350 mm arm (~1e-13 mm,
+    // ~1e-15 rad): 1e-9 mm and 1e-12 rad.
+    CheckRoundTrip(robot, a, 1e-9, 1e-12, nullptr, false);
     JointVector b = a;
     b[1] += tiny(rng);
     b[2] += tiny(rng);
     b[4] += tiny(rng);
-    CheckRoundTrip(robot, b, 1e-6, 1e-7, nullptr, false);
+    CheckRoundTrip(robot, b, 1e-9, 1e-12, nullptr, false);
     JointVector c = q;
     c[4] = 1e-4 * tiny(rng) * 1e7;  // wrist within 1e-4 rad of alignment
     CheckRoundTrip(robot, c, 1e-8, 1e-9);
+  }
+}
+
+TEST(InverseKinematics, ExtendedArmGivesOneElbowSolutionLabelledUp) {
+  // RR-0994 (2.3): arm extended (theta_2 = theta_3 = 0). The two elbow solutions merge into the
+  // tangent point, returned once (theta_3 = 0 exactly) per shoulder and wrist branch, labelled "up"
+  // by convention; the same within the tangent tolerance (theta_3 = 1e-9 < sqrt(tol / (L2 L3))).
+  RobotModel robot = RobotModel::AidV5();
+  JointVector q0;
+  q0 << 0.01, -0.02, 0.03, -0.04, 0.05, -0.06;
+  robot.SetZeros(q0);
+  const InverseKinematics ik(robot);
+  std::mt19937 rng(8);
+  for (int trial = 0; trial < 50; ++trial) {
+    for (const double th3 : {0.0, 1e-9}) {
+      JointVector q = RandomJoints(rng);
+      q[1] = q0[1];
+      q[2] = q0[2] + th3;
+      if (std::abs(std::sin(q[4] - q0[4])) < 0.1) q[4] += 1.0;  // away from the wrist singularity
+      const Rigid3 m = robot.BaseFromWrist(q);
+      const IkResult r = ik.Solve(m);
+      ASSERT_EQ(r.status, Status::kOk) << r.message;
+      ASSERT_EQ(r.num_solutions, 4);
+      for (int k = 0; k < r.num_solutions; ++k) {
+        const IkSolution& s = r.solutions[k];
+        EXPECT_TRUE(s.elbow_singular);
+        EXPECT_TRUE(s.configuration.elbow_up);
+        EXPECT_FALSE(s.wrist_singular);
+        EXPECT_LT(std::abs(s.q[2] - q0[2]), 1e-12);
+        // The pose error of the merged solution is second order in theta_3: ~L2 L3 th3^2 / L.
+        EXPECT_LT(TranslationDistance(robot.BaseFromWrist(s.q), m), 1e-9);
+        EXPECT_LT(RotationDistance(robot.BaseFromWrist(s.q), m), 1e-12);
+      }
+    }
+  }
+}
+
+TEST(InverseKinematics, WristSingularityIsLabelledNoflip) {
+  // theta_5 = 0: axes 4 and 6 aligned, only theta_4 + theta_6 determined; theta_4 = hint.
+  const RobotModel robot = RobotModel::AidV5();
+  const InverseKinematics ik(robot);
+  std::mt19937 rng(9);
+  for (int trial = 0; trial < 50; ++trial) {
+    JointVector q = RandomJoints(rng);
+    q[4] = 0.0;
+    IkOptions opt;
+    opt.hint_q4 = 0.3;
+    const Rigid3 m = robot.BaseFromWrist(q);
+    const IkResult r = ik.Solve(m, opt);
+    ASSERT_EQ(r.status, Status::kOk) << r.message;
+    ASSERT_GE(r.num_solutions, 1);
+    for (int k = 0; k < r.num_solutions; ++k) {
+      const IkSolution& s = r.solutions[k];
+      if (!s.wrist_singular) continue;  // the branch with theta_5 = pi - ... is not singular
+      EXPECT_FALSE(s.configuration.wrist_flip);
+      EXPECT_NEAR(s.q[3], 0.3, 1e-15);
+      EXPECT_LT(TranslationDistance(robot.BaseFromWrist(s.q), m), 1e-9);
+      EXPECT_LT(RotationDistance(robot.BaseFromWrist(s.q), m), 1e-12);
+    }
+  }
+}
+
+// A wrist whose axes are concurrent but not orthogonal: the general subproblem-2 path (the presets
+// take the shortcut of orthogonal wrists for the second wrist solution).
+RobotModel SkewedWrist(double tilt5, double tilt6) {
+  RobotModel robot = RobotModel::AidV5();
+  Rigid3 t5 = robot.joint(4).prev_from_joint_rest;
+  t5.rotation = t5.rotation * AxisRotation(Eigen::Vector3d::UnitX(), tilt5);
+  robot.SetPrevFromJointRest(4, t5);
+  Rigid3 t6 = robot.joint(5).prev_from_joint_rest;
+  t6.rotation = t6.rotation * AxisRotation(Eigen::Vector3d::UnitY(), tilt6);
+  robot.SetPrevFromJointRest(5, t6);
+  return robot;
+}
+
+TEST(InverseKinematics, RoundTripWithSkewedWrist) {
+  const RobotModel robot = SkewedWrist(0.3, 0.2);
+  std::mt19937 rng(10);
+  int total = 0;
+  for (int trial = 0; trial < 300; ++trial) CheckRoundTrip(robot, RandomJoints(rng), 1e-8, 1e-10, &total);
+  // The skewed wrist reaches some orientations in one way only; every pose has its own q among them.
+  EXPECT_GE(total, 4 * 300);
+}
+
+TEST(InverseKinematics, OrthogonalWristShortcutMatchesTheGeneralSolution) {
+  // A skew of 1e-10 rad takes the general path; its solutions differ from the shortcut's by
+  // O(1e-10) times the conditioning (|sin theta_5| > 0.2 here): below 1e-8.
+  const RobotModel robot = RobotModel::AidV5();
+  const RobotModel skewed = SkewedWrist(1e-10, 0.0);
+  const InverseKinematics ik(robot), ik_skewed(skewed);
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 200; ++trial) {
+    JointVector q = RandomJoints(rng);
+    if (std::abs(std::sin(q[4])) < 0.2) q[4] += 1.0;
+    const Rigid3 m = robot.BaseFromWrist(q);
+    const IkResult a = ik.Solve(m), b = ik_skewed.Solve(m);
+    ASSERT_EQ(a.status, Status::kOk);
+    ASSERT_EQ(b.status, Status::kOk);
+    ASSERT_EQ(a.num_solutions, b.num_solutions);
+    for (int k = 0; k < a.num_solutions; ++k) {
+      EXPECT_EQ(a.solutions[k].configuration.Label(), b.solutions[k].configuration.Label());
+      JointVector d = a.solutions[k].q - b.solutions[k].q;
+      for (int i = 0; i < kNumJoints; ++i) d[i] = WrapAngle(d[i]);
+      EXPECT_LT(d.lpNorm<Eigen::Infinity>(), 1e-8) << "solution " << k;
+    }
   }
 }
 

@@ -84,6 +84,27 @@ class InverseKinematics {
   Eigen::Vector3d wrist_centre_;  // base frame, theta = 0
   Rigid3 base_from_wrist_zero_;   // M at theta = 0
   Rigid3 wrist_from_last_;        // last_from_wrist^-1
+  // Pose-independent quantities of Solve, precomputed (all in the base frame at theta = 0).
+  Rigid3 zero_from_base_;         // base_from_wrist_zero_^-1
+  Eigen::Vector3d forward0_;      // unit w1 x w2
+  Eigen::Vector3d w1_x_forward0_;
+  double u_dot_w1_ = 0.0;         // w2 . w1
+  double u_dot_c_ = 0.0;          // w2 . (wrist centre - p1)
+  Eigen::Vector3d o2_;            // axis 2's point in the plane of joints 2-3 through the centre
+  Eigen::Vector3d a_, b_;         // o3 - o2, centre - o3 (both orthogonal to w2)
+  Eigen::Vector3d u_x_a_, u_x_b_;
+  double elbow_rhs_ = 0.0;        // -(|a|^2 + |b|^2) / 2
+  double k_norm_ = 0.0;           // |(a.b, a.(w2 x b))|, the amplitude of the elbow equation
+  double k_cos_ = 1.0, k_sin_ = 0.0, k_phi_ = 0.0;  // its phase
+  double s3_ = 1.0;               // +1 when axis 3 is parallel to axis 2, -1 antiparallel
+  Eigen::Vector3d perp6_;         // a unit vector orthogonal to w6
+  Eigen::Vector3d w6_x_perp6_;
+  Eigen::Vector3d w6_perp5_;      // w6 without its component along w5
+  Eigen::Vector3d w5_x_w6_;
+  Eigen::Vector3d w4_x_w5_;
+  double c45_ = 0.0, w45_sq_ = 1.0, w5_dot_w6_ = 0.0, w56_sq_ = 1.0;
+  // w4 _|_ w5 _|_ w6 and w6 = +-w4 at zero: the second wrist solution follows from the first.
+  bool flip_symmetric_wrist_ = false;
 };
 
 }  // namespace eyeinhand
