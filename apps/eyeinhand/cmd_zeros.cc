@@ -1,6 +1,8 @@
 // eyeinhand zeros --simulate: the joint-zero procedures of RR-0994 ch. 2 ((2.2), (2.3), (2.4)-(2.6),
 // the check of sec. 2.5) on a simulated cell, compared with the general identification on the same
 // cell and noise; docs/cli.md and docs/robot.md.
+#include <cmath>
+#include <cstdio>
 #include <iostream>
 #include <memory>
 
@@ -62,8 +64,18 @@ nlohmann::json SearchJson(const ZeroSearchResult& r, const JointVector& truth) {
                            {"identified_deg", JsonNumber(DegFromRad(r.zeros[k]))},
                            {"true_deg", JsonNumber(DegFromRad(truth[i]))},
                            {"error_deg", JsonNumber(DegFromRad(r.zeros[k] - truth[i]))},
-                           {"predicted_sd_deg", JsonNumber(DegFromRad(r.predicted_sd[k]))}});
+                           {"predicted_sd_deg", JsonNumber(DegFromRad(r.predicted_sd[k]))},
+                           {"search_sd_deg", JsonNumber(DegFromRad(r.search_sd[k]))}});
   }
+  nlohmann::json slopes = nlohmann::json::array();
+  for (double v : r.slopes_px_per_rad) slopes.push_back(JsonNumber(v * (kPi / 180.0)));
+  j["slopes_px_per_deg"] = slopes;
+  nlohmann::json up = nlohmann::json::array();
+  for (int u : r.upstream_joints) up.push_back("q0_" + std::to_string(u + 1));
+  j["upstream_zeros"] = up;
+  j["noise_px"] = JsonNumber(r.noise_px);
+  j["images_per_configuration"] = r.images_per_configuration;
+  j["fitted_discrepancy_max_px"] = JsonNumber(r.fitted_discrepancy_max_px);
   j["discrepancy_rms_px"] = JsonNumber(r.discrepancy_rms_px);
   j["discrepancy_max_px"] = JsonNumber(r.discrepancy_max_px);
   j["moves"] = r.moves;
@@ -118,6 +130,11 @@ int RunZeros(const ZerosArgs& a) {
   j["true_zeros_deg"] = JsonArray(truth * (180.0 / kPi));
   j["identified_zeros_deg"] = JsonArray(rep.zeros * (180.0 / kPi));
   j["errors_deg"] = JsonArray((rep.zeros - truth) * (180.0 / kPi));
+  {
+    JointVector sd;
+    for (int i = 0; i < kNumJoints; ++i) sd[i] = std::sqrt(std::max(0.0, rep.covariance(i, i)));
+    j["predicted_sd_deg"] = JsonArray(sd * (180.0 / kPi));
+  }
   j["procedures"] = {{"q0_5 (2.2)", SearchJson(rep.q5, truth)},
                      {"q0_2,q0_3 (2.3)", SearchJson(rep.q23, truth)},
                      {"q0_4 (2.4)-(2.6)", SearchJson(rep.q4, truth)}};
@@ -147,17 +164,29 @@ int RunZeros(const ZerosArgs& a) {
   } else {
     std::printf("robot %s, noise %.3g px, seed %u, defects %s\n", j["robot"].get<std::string>().c_str(), a.noise,
                 a.seed, a.defects.c_str());
-    std::printf("%-6s %12s %12s %12s %14s\n", "zero", "true deg", "found deg", "error deg", "general err");
+    std::printf("%-6s %12s %12s %12s %12s %14s %12s\n", "zero", "true deg", "found deg", "error deg", "pred. sd",
+                "general err", "general sd");
     for (int i = 0; i < kNumJoints; ++i) {
       const bool id_ok = id.zeros[i].identified;
-      std::printf("q0_%d   %12.6f %12.6f %12.2e %14s\n", i + 1, DegFromRad(truth[i]), DegFromRad(rep.zeros[i]),
-                  DegFromRad(rep.zeros[i] - truth[i]),
-                  id_ok ? std::to_string(DegFromRad(id.zeros[i].value - truth[i])).c_str() : "not ident.");
+      const bool found = i >= 1 && i <= 4;
+      char gen_err[32] = "not ident.", gen_sd[32] = "";
+      if (id_ok) {
+        std::snprintf(gen_err, sizeof gen_err, "%.2e", DegFromRad(id.zeros[i].value - truth[i]));
+        std::snprintf(gen_sd, sizeof gen_sd, "%.2e", DegFromRad(id.zeros[i].sd));
+      }
+      char sd[32] = "nominal";
+      if (found) std::snprintf(sd, sizeof sd, "%.2e", DegFromRad(std::sqrt(std::max(0.0, rep.covariance(i, i)))));
+      std::printf("q0_%d   %12.6f %12.6f %12.2e %12s %14s %12s\n", i + 1, DegFromRad(truth[i]), DegFromRad(rep.zeros[i]),
+                  DegFromRad(rep.zeros[i] - truth[i]), sd, gen_err, gen_sd);
     }
     std::printf("discrepancy max px: q0_5 %.3g, q0_2/q0_3 %.3g, q0_4 %.3g; sec. 2.5 check %.3g px over %d solutions\n",
                 rep.q5.discrepancy_max_px, rep.q23.discrepancy_max_px, rep.q4.discrepancy_max_px,
                 rep.check.max_discrepancy_px, rep.check.num_solutions);
-    std::printf("cost: %d moves, %d images (general: %zu)\n", rep.moves, rep.images, problem.configurations.size());
+    std::printf("measured noise %.3g px; images per configuration q0_5 %d, q0_2/q0_3 %d, q0_4 %d\n", rep.q5.noise_px,
+                rep.q5.images_per_configuration, rep.q23.images_per_configuration, rep.q4.images_per_configuration);
+    std::printf("cost: %d moves, %d images (q0_5 %d/%d, q0_2/q0_3 %d/%d, q0_4 %d/%d; general: %zu)\n", rep.moves,
+                rep.images, rep.q5.moves, rep.q5.images, rep.q23.moves, rep.q23.images, rep.q4.moves, rep.q4.images,
+                problem.configurations.size());
     if (!a.write_identify_data.empty()) std::printf("wrote %s\n", a.write_identify_data.c_str());
   }
   return kExitOk;

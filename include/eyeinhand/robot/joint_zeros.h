@@ -12,16 +12,29 @@
 //                           z_6 = z_0), computed by the inverse kinematics from the zeros found so
 //                           far and the candidate q0_4, vs (q1 + d, ..., q6 - d); agree iff q4 = q0_4
 //
-// Each 1-D adjustment is a bracketed search on the squared image discrepancy D^2(c) = sum_k
-// |u_k(pair 1) - u_k(pair 2)|^2, which is quadratic in c - c* near the zero c*: a coarse scan of
-// the bracket, then least-squares parabolas on shrinking windows around the vertex, stopped when the
-// window is below the tolerance or when the parabola's rise over the window drops below 10x the
-// fit's residual (noise floor). Bounded iterations, so it never hangs; the parabola gives a
-// predicted standard deviation of the vertex. (2.3) first alternates as the report does (q3, then
-// q2, a few sweeps, with Aitken extrapolation), then finishes with least-squares quadratic surfaces
-// of D^2(q2, q3) on shrinking 5x5 grids: the alternation alone crawls along the long valley of the
-// discrepancy (a narrow-field camera barely separates a small tilt from a small shift: curvature
-// ratio ~1e4 in the default cell, docs/robot.md).
+// Each adjustment drives the robot and minimises the image discrepancy of the pair, D^2 = |r|^2 with
+// r(c) = (u_k(pair 1) - u_k(pair 2))_k the SIGNED discrepancy (the stacked point displacements, 2 per
+// point). r is smooth and, near the zero c*, linear in c - c* (plus the small residual a construction
+// defect leaves), so instead of chasing the noisy minimum of D^2 each search:
+//   1. scans a bracket coarsely (D^2 of one image per configuration; the bracket moves if the minimum
+//      is at its edge, bounded);
+//   2. samples r on a small design around the current estimate (1-D: `samples_per_window` points;
+//      (2.3): a 3x3 grid along the principal axes of the fitted slope matrix, each axis spread so that
+//      its edge moves the points by `design_displacement_px`), averaging `images_per_configuration`
+//      images per configuration (automatic: chosen from the noise the first fit measures, to reach
+//      `target_sd`), fits a quadratic model of every component of r by weighted least squares, and
+//      takes the minimiser of |r_model|^2 (Gauss-Newton on the model) as the new centre;
+//   3. repeats 2 until the step is below half its predicted sd (or `tolerance`) and the predicted sd
+//      of the pooled designs is below `target_sd` (or the design budget is spent), then refits all the
+//      designs centred near the result together.
+// The predicted sd comes from the fit by the delta method (pixel noise estimated from the fit
+// residuals, not assumed). (2.3) first alternates as the report does (q3, then q2, each a 1-D search
+// as above, `max_alternations` sweeps), then finishes with the 2-D fit: in the default cell the
+// alternation alone crawls, because r barely changes when the forearm tilts so that axis 6 pivots
+// about the scene (0.62 px/deg at d = 90 deg against 132 px/deg across: docs/robot.md).
+// Errors of the zeros found before a procedure (q0_5 for (2.3); q0_2, q0_3, q0_5 for (2.6)) bias it;
+// the gain is measured by a few extra pairs with the upstream zero moved by +-`upstream_step`, and the
+// upstream covariance propagated into the predicted sd (FindJointZeros does this).
 //
 // The robot is reached through the abstract CameraRobot (sim/robot_cell.h implements it for a
 // simulated cell; a real robot and camera plug in the same way).
@@ -48,29 +61,45 @@ class CameraRobot {
  public:
   virtual ~CameraRobot() = default;
   virtual CameraObservation MoveAndObserve(const JointVector& q) = 0;
+  // One more image without moving, the robot standing at q (the last move). The procedures count it
+  // as an image, not a move. Default: MoveAndObserve(q) (a controller asked for the pose it holds
+  // does not move).
+  virtual CameraObservation ObserveAgain(const JointVector& q) { return MoveAndObserve(q); }
 };
 
 struct SearchOptions {
   double half_range = 0.0872664626;  // initial bracket around the nominal zero: +-5 deg
   int coarse_samples = 11;           // samples of the initial scan
-  int samples_per_window = 7;        // samples of each parabola fit
-  double shrink = 0.2;               // window factor per refinement
-  double tolerance = 1e-9;           // radians: stop when the window is below
-  int max_refinements = 30;
+  int samples_per_window = 7;        // configurations of each 1-D design (>= 4: quadratic fit + residual)
+  double shrink = 0.2;               // unused since the signed-discrepancy fits (kept for source compatibility)
+  double tolerance = 1e-9;           // radians: converged when a step is below (noise-free case)
+  int max_refinements = 8;           // designs (fits) per search, including recentring ones
   int max_shifts = 4;                // bracket moves when the minimum sits at its edge
   bool IsValid(std::string* why = nullptr) const;
 };
 
 struct JointZeroOptions {
-  double d_q5 = 1.5707963268;   // d of (2.2), radians
-  double d_q23 = 1.5707963268;  // d of (2.3)
-  double d_q4 = 1.5707963268;   // d of (2.6)
+  // d of (2.2), (2.3), (2.6), radians. The slope of r grows with d up to 180 deg (x1.25, and x1.42
+  // along the flat direction of (2.3), over d = 90 deg in the default cell). (2.3) keeps 90 deg: with
+  // the report-like axis offset, 180 deg biases q0_2/q0_3 by 0.10/0.16 deg against 0.014/0.016 deg
+  // at 90 deg (the residual the defect leaves pulls the estimate along the flat direction, by an
+  // amount that depends on d; docs/robot.md).
+  double d_q5 = 3.14159265358979;
+  double d_q23 = 1.5707963268;
+  double d_q4 = 3.14159265358979;
   // Height h of the wrist centre in the vertical-wrist configuration (2.4), as a fraction of the
   // fully extended height (L1 + L2 + L3 for the A.I.D. V5).
   double vertical_wrist_height_fraction = 0.8;
-  int max_alternations = 3;     // sweeps (q3 then q2) of (2.3), as the report does
-  double alternation_tolerance = 1e-9;  // radians, for the sweeps and the 2-D refinement
-  double q23_grid_start = 0.01;         // spacing (radians) of the first 5x5 grid of the refinement
+  int max_alternations = 1;     // sweeps (q3 then q2) of (2.3) before the 2-D designs
+  double alternation_tolerance = 1e-9;  // radians: a 2-D step below this converges (noise-free case)
+  double q23_grid_start = 0.01;         // unused since the signed-discrepancy fits (source compatibility)
+  // Images averaged per configuration: 0 = automatic (1 for the first design, then what reaches
+  // target_sd for the noise the fits measure, at most max_images_per_configuration).
+  int images_per_configuration = 0;
+  int max_images_per_configuration = 32;
+  double target_sd = 5e-5;             // radians (0.003 deg): stop refining when the pooled sd is below
+  double design_displacement_px = 3.0;  // image displacement at the edge of each design axis
+  double upstream_step = 1e-3;         // radians: +- step of the upstream zeros for the bias gains
   SearchOptions search;
   bool IsValid(std::string* why = nullptr) const;
 };
@@ -81,12 +110,23 @@ struct ZeroSearchResult {
   std::string message;
   std::vector<int> joints;            // 0-based joint indices found (e.g. {4} for q0_5)
   std::vector<double> zeros;          // identified zeros (radians), same order
-  std::vector<double> predicted_sd;   // from the parabola fits (radians); 0 if noise-free
+  // Predicted standard deviations (radians): this search's noise and, when the upstream covariance
+  // was given, the propagated errors of the zeros found before (search_sd alone excludes them).
+  std::vector<double> predicted_sd;
+  std::vector<double> search_sd;
+  Eigen::MatrixXd covariance;          // of `zeros`, total (radians^2)
+  // d zeros / d upstream zeros (rows: zeros; columns: `upstream_joints`), measured by extra pairs.
+  std::vector<int> upstream_joints;
+  Eigen::MatrixXd upstream_gain;
   double discrepancy_rms_px = 0.0;    // remaining image discrepancy at the result, RMS over points
-  double discrepancy_max_px = 0.0;    // largest point distance between the two images
+  double discrepancy_max_px = 0.0;    // largest point distance between the two images (K-image means)
+  double fitted_discrepancy_max_px = 0.0;  // the same from the fitted model (noise averaged out)
+  std::vector<double> slopes_px_per_rad;   // singular values of d r / d zeros at the result
+  double noise_px = 0.0;              // pixel noise sd per coordinate, from repeated images at one configuration
+  int images_per_configuration = 1;   // of the last design
   int moves = 0;                      // robot moves
   int images = 0;                     // images taken
-  int iterations = 0;                 // refinements (1-D) or alternations (2.3)
+  int iterations = 0;                 // designs fitted (1-D) or alternations + 2-D designs (2.3)
 };
 
 struct IkCheckResult {  // RR-0994 sec. 2.5 check
@@ -105,6 +145,9 @@ struct JointZeroReport {
   ZeroSearchResult q5, q23, q4;
   IkCheckResult check;
   JointVector zeros = JointVector::Zero();  // nominal q0_1, q0_6; identified q0_2..q0_5
+  // Predicted covariance of `zeros` (radians^2), the chain's propagation included; rows/columns of
+  // q0_1 and q0_6 are 0 (not identified).
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
   int moves = 0;
   int images = 0;
 };
@@ -113,11 +156,17 @@ struct JointZeroReport {
 // readings of joints 1-4 and 6 used for the pair (q5 is the search variable).
 ZeroSearchResult FindZeroQ5(CameraRobot& robot, const RobotModel& model, const JointVector& base_q,
                             const JointZeroOptions& options);
-// RR-0994 eq. (2.3), with q5 set to `q05`.
+// RR-0994 eq. (2.3), with q5 set to `q05`. `q05_variance` > 0 (radians^2): the gain of the result
+// on q05 is measured and the variance propagated (upstream_joints = {4}).
 ZeroSearchResult FindZerosQ2Q3(CameraRobot& robot, const RobotModel& model, double q05,
-                               const JointVector& base_q, const JointZeroOptions& options);
+                               const JointVector& base_q, const JointZeroOptions& options,
+                               double q05_variance = 0.0);
 // RR-0994 eqs. (2.4)-(2.6): `model` carries the zeros identified so far (q0_2, q0_3, q0_5).
 ZeroSearchResult FindZeroQ4(CameraRobot& robot, const RobotModel& model, const JointZeroOptions& options);
+// The same with the covariance of the zeros found so far (radians^2, order q0_2, q0_3, q0_5):
+// their gains are measured and propagated (upstream_joints = {1, 2, 4}).
+ZeroSearchResult FindZeroQ4(CameraRobot& robot, const RobotModel& model, const JointZeroOptions& options,
+                            const Eigen::Matrix3d& upstream_covariance);
 // RR-0994 sec. 2.5: one wrist pose through every inverse-kinematics solution of `model`.
 IkCheckResult CheckIkSolutions(CameraRobot& robot, const RobotModel& model, const Rigid3& base_from_wrist);
 
@@ -135,5 +184,14 @@ struct PairDiscrepancy {
   double max_px = 0.0;
 };
 PairDiscrepancy MeasurePair(CameraRobot& robot, const JointVector& qa, const JointVector& qb);
+
+// Signed discrepancy of a pair: r = (u_k(a) - u_k(b)) stacked (2 per point, pixels), each image the
+// mean of `images` images taken at one move (2 moves, 2 * images images).
+struct PairVector {
+  bool ok = false;
+  std::string message;
+  Eigen::VectorXd r;
+};
+PairVector MeasurePairVector(CameraRobot& robot, const JointVector& qa, const JointVector& qb, int images = 1);
 
 }  // namespace eyeinhand
