@@ -3,11 +3,17 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <map>
 #include <numbers>
 #include <numeric>
+#include <span>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace eyeinhand {
 namespace {
@@ -31,6 +37,41 @@ struct Component {
   int x_max = -1, y_max = -1;
 };
 
+// Foreground mask of one row: bit x of words[x / 64] is set when pixel x is foreground (dark:
+// value < T; bright: value >= T); bits past the row's end are 0.
+void ForegroundBits(const uint16_t* row, int w, int T, bool dark, uint64_t* words) {
+  const int nwords = (w + 63) / 64;
+  int x = 0;
+#if defined(__SSE2__)
+  // below = (T - v, saturated) != 0; T is clamped to the 16-bit range (T > 65535: every pixel).
+  const __m128i t = _mm_set1_epi16(static_cast<int16_t>(static_cast<uint16_t>(std::min(T, 65535))));
+  const __m128i zero = _mm_setzero_si128();
+  const bool all_below = T > 65535;
+  for (int wi = 0; wi < nwords && x + 64 <= w; ++wi, x += 64) {
+    uint64_t not_below = 0;
+    for (int k = 0; k < 4; ++k) {
+      const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + x + 16 * k));
+      const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + x + 16 * k + 8));
+      const __m128i za = _mm_cmpeq_epi16(_mm_subs_epu16(t, a), zero);  // 0xffff: v >= T
+      const __m128i zb = _mm_cmpeq_epi16(_mm_subs_epu16(t, b), zero);
+      const uint32_t mm = static_cast<uint32_t>(_mm_movemask_epi8(_mm_packs_epi16(za, zb)));
+      not_below |= static_cast<uint64_t>(mm) << (16 * k);
+    }
+    if (all_below) not_below = 0;
+    words[wi] = dark ? ~not_below : not_below;
+  }
+#endif
+  for (int wi = x / 64; wi < nwords; ++wi) {
+    uint64_t m = 0;
+    const int end = std::min(w, (wi + 1) * 64);
+    for (int xx = wi * 64; xx < end; ++xx) {
+      const bool fg = dark ? row[xx] < T : row[xx] >= T;
+      m |= static_cast<uint64_t>(fg) << (xx - wi * 64);
+    }
+    words[wi] = m;
+  }
+}
+
 double SumSquares(long long k) { return k * (k + 1.0) * (2.0 * k + 1.0) / 6.0; }
 
 // Ellipse of a blob's mask: centre, principal axes (columns), semi-axes 2 sqrt(eigenvalue).
@@ -44,7 +85,7 @@ struct BlobEllipse {
 // The ellipse grown by `grow` px along both axes as a quadratic form: inside when
 // a dx^2 + 2 b dx dy + c dy^2 <= 1, (dx, dy) = (x, y) - centre.
 struct GrownEllipse {
-  double cx, cy, a, b, c;
+  double cx, cy, a, b, c;  // (inv_a = 1 / a below)
   GrownEllipse(const BlobEllipse& e, double grow) : cx(e.centre.x()), cy(e.centre.y()) {
     const double p = 1.0 / ((e.semi.x() + grow) * (e.semi.x() + grow));
     const double q = 1.0 / ((e.semi.y() + grow) * (e.semi.y() + grow));
@@ -52,119 +93,356 @@ struct GrownEllipse {
     a = p * R(0, 0) * R(0, 0) + q * R(0, 1) * R(0, 1);
     b = p * R(0, 0) * R(1, 0) + q * R(0, 1) * R(1, 1);
     c = p * R(1, 0) * R(1, 0) + q * R(1, 1) * R(1, 1);
+    inv_a = 1.0 / a;
   }
-  bool Inside(double x, double y) const {
-    const double dx = x - cx, dy = y - cy;
-    return a * dx * dx + 2.0 * b * dx * dy + c * dy * dy <= 1.0;
+  double inv_a;
+  // Half extents of the ellipse along x and y: sqrt of the diagonal of Q^-1.
+  double HalfWidth() const { return std::sqrt(c / (a * c - b * b)); }
+  double HalfHeight() const { return std::sqrt(a / (a * c - b * b)); }
+  // Integer x range [*x0, *x1] of the pixels of row y inside the ellipse (empty: *x0 > *x1):
+  // a dx^2 + 2 b dy dx + (c dy^2 - 1) <= 0.
+  void RowRange(int y, int* x0, int* x1) const {
+    const double dy = y - cy;
+    const double disc = b * b * dy * dy - a * (c * dy * dy - 1.0);
+    if (disc < 0.0) {
+      *x0 = 1;
+      *x1 = 0;
+      return;
+    }
+    const double sq = std::sqrt(disc);
+    const double mid = cx - b * dy * inv_a, half = sq * inv_a;
+    *x0 = CeilInt(mid - half);
+    *x1 = FloorInt(mid + half);
+  }
+  // floor / ceil to int without the libm call (no SSE4.1 round), clamped to +-1e9.
+  static int FloorInt(double v) {
+    v = std::clamp(v, -1e9, 1e9);
+    const int i = static_cast<int>(v);
+    return i - (v < i);
+  }
+  static int CeilInt(double v) {
+    v = std::clamp(v, -1e9, 1e9);
+    const int i = static_cast<int>(v);
+    return i + (v > i);
   }
 };
 
-// Background-subtracted centroid over the blob's ellipse grown by `margin` px; background plane
-// fitted (least squares, one pass of 3-MAD outlier rejection) to the ring between margin and
-// margin + 2 px. Pixels within 1.5 px of another blob's ellipse are left out of both.
+// Buffers reused over the blobs of one image (no allocation per blob).
+struct CentroidScratch {
+  struct RingPixel {
+    float dx, dy, v;
+  };
+  struct RowSpans {
+    int oa, ob, ia, ib, ca, cb;  // outer ellipse (clipped to the image), window, core
+  };
+  std::vector<RingPixel> ring;
+  std::vector<RowSpans> spans;  // per window row
+  std::vector<float> residual, select;
+  std::vector<GrownEllipse> near;
+  std::vector<std::pair<int, int>> cuts;  // excluded x intervals of the window's rows
+  std::vector<size_t> cut_begin;          // row y's are cuts[cut_begin[y - y0], cut_begin[y - y0 + 1])
+  std::vector<std::pair<int, int>> border_px;  // window pixels on the image border where it is cut
+};
+
+// Calls f(x0, x1) for the maximal sub-intervals of [x0, x1] not covered by the intervals in `cut`
+// (sorted by start).
+template <typename F>
+void ForEachSegment(int x0, int x1, std::span<const std::pair<int, int>> cut, F&& f) {
+  for (const auto& [c0, c1] : cut) {
+    if (c1 < x0) continue;
+    if (c0 > x1) break;
+    if (c0 > x0) f(x0, c0 - 1);
+    x0 = std::max(x0, c1 + 1);
+    if (x0 > x1) return;
+  }
+  if (x0 <= x1) f(x0, x1);
+}
+
+// Exact median (the element of rank n / 2) of non-negative values: counted in 1/8 bins first, then
+// only the values of the median's bin are ordered.
+float MedianOf(const std::vector<float>& v, std::vector<float>* select) {
+  constexpr int kBins = 256;
+  std::array<uint32_t, kBins> count{};
+  // std::min(a, b) returns a unless b < a: a NaN goes to the last bin.
+  auto bin = [](float x) { return static_cast<int>(std::min(kBins - 0.5f, x * 8.0f)); };
+  for (float x : v) ++count[bin(x)];
+  size_t k = v.size() / 2, below = 0;
+  int b = 0;
+  while (below + count[b] <= k) below += count[b++];
+  select->clear();
+  for (float x : v)
+    if (bin(x) == b) select->push_back(x);
+  std::nth_element(select->begin(), select->begin() + (k - below), select->end());
+  return (*select)[k - below];
+}
+
+// Background-subtracted centroid over the blob's ellipse grown by `margin` px (the window); background
+// plane fitted (least squares, one pass of 3-MAD outlier rejection) to the ring between margin and
+// margin + 2 px. Pixels within 1.5 px of another blob's ellipse are left out of both. The window must
+// lie inside the image (else the disk's boundary could be cut: its centroid biased); the ring may be
+// cut by the image border, the plane is then fitted to the part inside (the window inside the image
+// leaves most of the ring: its inner edge is the window's).
 bool WeightedCentroid(const GrayImage& img, const std::vector<BlobEllipse>& ellipses, int self,
-                      double margin, bool dark, Eigen::Vector2d* centroid, std::string* why) {
+                      double margin, bool dark, CentroidScratch* scratch, Eigen::Vector2d* centroid,
+                      std::string* why) {
   const BlobEllipse& e = ellipses[self];
   const double outer = margin + 2.0;
-  const double ext = std::max(e.semi.x(), e.semi.y()) + outer;
-  const int wx0 = static_cast<int>(std::floor(e.centre.x() - ext)), wx1 = static_cast<int>(std::ceil(e.centre.x() + ext));
-  const int wy0 = static_cast<int>(std::floor(e.centre.y() - ext)), wy1 = static_cast<int>(std::ceil(e.centre.y() + ext));
-  if (wx0 < 0 || wy0 < 0 || wx1 >= img.width || wy1 >= img.height) {
-    *why = "cut by or too close to the image border";
-    return false;
-  }
-  std::vector<GrownEllipse> near;
+  const GrownEllipse own_outer(e, outer), own_inner(e, margin), core(e, -1.5);
+  const double xc = e.centre.x(), yc = e.centre.y();
+  const double ohw = own_outer.HalfWidth(), ohh = own_outer.HalfHeight();
+  const int wx0 = std::max(0, static_cast<int>(std::floor(xc - ohw)));
+  const int wx1 = std::min(img.width - 1, static_cast<int>(std::ceil(xc + ohw)));
+  const int wy0 = std::max(0, static_cast<int>(std::floor(yc - ohh)));
+  const int wy1 = std::min(img.height - 1, static_cast<int>(std::ceil(yc + ohh)));
+  std::vector<GrownEllipse>& near = scratch->near;
+  near.clear();
   for (int k = 0; k < static_cast<int>(ellipses.size()); ++k) {
     const BlobEllipse& o = ellipses[k];
-    if (k != self && o.x_max + 3 >= wx0 && o.x_min - 3 <= wx1 && o.y_max + 3 >= wy0 && o.y_min - 3 <= wy1)
-      near.emplace_back(o, 1.5);
-  }
-  const GrownEllipse own_outer(e, outer), own_inner(e, margin);
-  const double xc = e.centre.x(), yc = e.centre.y();
-  struct Sample {
-    int x, y;
-    double v;
-  };
-  std::vector<Sample> ring, inner;
-  ring.reserve(256);
-  inner.reserve(static_cast<size_t>((wx1 - wx0 + 1) * (wy1 - wy0 + 1)));
-  for (int y = wy0; y <= wy1; ++y) {
-    const uint16_t* row = img.Row(y);
-    // x-range of the outer ellipse on this row: a dx^2 + 2 b dy dx + (c dy^2 - 1) <= 0.
-    const double dy = y - own_outer.cy;
-    const double disc = own_outer.b * own_outer.b * dy * dy - own_outer.a * (own_outer.c * dy * dy - 1.0);
-    if (disc < 0.0) continue;
-    const double sq = std::sqrt(disc);
-    const int xa = std::max(wx0, static_cast<int>(std::ceil(own_outer.cx + (-own_outer.b * dy - sq) / own_outer.a)));
-    const int xb = std::min(wx1, static_cast<int>(std::floor(own_outer.cx + (-own_outer.b * dy + sq) / own_outer.a)));
-    for (int x = xa; x <= xb; ++x) {
-      bool other = false;
-      for (const GrownEllipse& g : near)
-        if (g.Inside(x, y)) {
-          other = true;
-          break;
-        }
-      if (other) continue;
-      (own_inner.Inside(x, y) ? inner : ring).push_back({x, y, static_cast<double>(row[x])});
+    if (k != self && o.x_max + 3 >= wx0 && o.x_min - 3 <= wx1 && o.y_max + 3 >= wy0 && o.y_min - 3 <= wy1) {
+      const GrownEllipse g(o, 1.5);
+      if (o.semi.x() > 1e8) {  // a "too large" region: no ellipse, every row tested
+        near.push_back(g);
+        continue;
+      }
+      const double hw = g.HalfWidth(), hh = g.HalfHeight();
+      if (g.cx + hw >= wx0 && g.cx - hw <= wx1 && g.cy + hh >= wy0 && g.cy - hh <= wy1) near.push_back(g);
     }
   }
-  if (ring.size() < 8) {
+  // Excluded intervals of each window row (pixels near other blobs), sorted; computed once.
+  auto& cuts = scratch->cuts;
+  auto& cut_begin = scratch->cut_begin;
+  cuts.clear();
+  cut_begin.assign(wy1 - wy0 + 2, 0);
+  auto& border_px = scratch->border_px;
+  border_px.clear();
+  int r0, r1;
+  own_inner.RowRange(-1, &r0, &r1);
+  const bool cut_top = r0 <= r1;
+  own_inner.RowRange(img.height, &r0, &r1);
+  const bool cut_bottom = r0 <= r1;
+  // Disk level from the pixels well inside the mask (ellipse shrunk by 1.5 px), if there are any.
+  const bool with_core = e.semi.minCoeff() > 2.5;
+  auto& spans = scratch->spans;
+  spans.resize(wy1 - wy0 + 1);
+  for (int y = wy0; y <= wy1; ++y) {
+    CentroidScratch::RowSpans& sp = spans[y - wy0];
+    own_outer.RowRange(y, &sp.oa, &sp.ob);
+    sp.oa = std::max(sp.oa, wx0);
+    sp.ob = std::min(sp.ob, wx1);
+    own_inner.RowRange(y, &sp.ia, &sp.ib);
+    // The window clipped to the image; its pixels in the image's first / last column or row where
+    // it is cut are the border-line pixels.
+    if (sp.ia <= sp.ib) {
+      const bool cut_left = sp.ia < 0, cut_right = sp.ib > img.width - 1;
+      sp.ia = std::max(sp.ia, 0);
+      sp.ib = std::min(sp.ib, img.width - 1);
+      if (sp.ia <= sp.ib) {
+        if ((y == 0 && cut_top) || (y == img.height - 1 && cut_bottom)) {
+          for (int x = sp.ia; x <= sp.ib; ++x) border_px.emplace_back(x, y);
+        } else {
+          if (cut_left) border_px.emplace_back(0, y);
+          if (cut_right) border_px.emplace_back(img.width - 1, y);
+        }
+      }
+    }
+    sp.ca = 1;
+    sp.cb = 0;
+    if (with_core) core.RowRange(y, &sp.ca, &sp.cb);
+    const size_t first = cuts.size();
+    if (sp.oa <= sp.ob) {
+      for (const GrownEllipse& g : near) {
+        int a, b;
+        g.RowRange(y, &a, &b);
+        if (a <= b && b >= wx0 && a <= wx1) cuts.emplace_back(a, b);
+      }
+    }
+    if (cuts.size() - first > 1) std::sort(cuts.begin() + first, cuts.end());
+    cut_begin[y - wy0 + 1] = cuts.size();
+  }
+  auto row_cuts = [&](int y) {
+    return std::span<const std::pair<int, int>>(cuts.data() + cut_begin[y - wy0], cuts.data() + cut_begin[y - wy0 + 1]);
+  };
+  // Ring pixels, relative to the blob centre.
+  auto& ring = scratch->ring;
+  ring.clear();
+  for (int y = wy0; y <= wy1; ++y) {
+    const auto [oa, ob, ia, ib, ca_, cb_] = spans[y - wy0];
+    if (oa > ob) continue;
+    const auto cut = row_cuts(y);
+    const uint16_t* row = img.Row(y);
+    const float dy = static_cast<float>(y - yc);
+    auto add = [&](int x0, int x1) {
+      ForEachSegment(x0, x1, cut, [&](int s0, int s1) {
+        for (int x = s0; x <= s1; ++x) ring.push_back({static_cast<float>(x - xc), dy, static_cast<float>(row[x])});
+      });
+    };
+    if (ia > ib) {
+      add(oa, ob);
+    } else {
+      if (oa < ia) add(oa, std::min(ob, ia - 1));
+      if (ob > ib) add(std::max(oa, ib + 1), ob);
+    }
+  }
+  const size_t nr = ring.size();
+  if (nr < 8) {
     *why = "no background around the blob";
     return false;
   }
+  // Plane B = p0 + p1 dx + p2 dy by least squares on the ring pixels kept.
+  auto& res = scratch->residual;
+  res.resize(nr);
   Eigen::Vector3d plane = Eigen::Vector3d::Zero();
-  std::vector<char> use(ring.size(), 1);
   double noise_sd = 0.0;  // robust sd of the background around its plane
+  double limit = std::numeric_limits<double>::infinity();
   for (int pass = 0; pass < 2; ++pass) {
-    Eigen::Matrix3d N = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
-    for (size_t i = 0; i < ring.size(); ++i) {
-      if (!use[i]) continue;
-      const Eigen::Vector3d a(1.0, ring[i].x - xc, ring[i].y - yc);
-      N += a * a.transpose();
-      rhs += a * ring[i].v;
+    double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0, sv = 0, svx = 0, svy = 0;
+    for (size_t i = 0; i < nr; ++i) {
+      if (pass == 1 && !(res[i] <= limit)) continue;
+      const double x = ring[i].dx, y = ring[i].dy, v = ring[i].v;
+      n += 1.0;
+      sx += x;
+      sy += y;
+      sxx += x * x;
+      sxy += x * y;
+      syy += y * y;
+      sv += v;
+      svx += v * x;
+      svy += v * y;
     }
-    plane = N.ldlt().solve(rhs);
-    std::vector<double> res(ring.size());
-    for (size_t i = 0; i < ring.size(); ++i)
-      res[i] = std::abs(ring[i].v - plane[0] - plane[1] * (ring[i].x - xc) - plane[2] * (ring[i].y - yc));
-    std::vector<double> sorted = res;
-    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-    noise_sd = 1.4826 * sorted[sorted.size() / 2];
+    Eigen::Matrix3d N;
+    N << n, sx, sy, sx, sxx, sxy, sy, sxy, syy;
+    const Eigen::Vector3d rhs(sv, svx, svy);
+    // A ring cut to a narrow arc leaves the gradient across it undetermined: a constant then
+    // (condition of the normal matrix scaled to a unit diagonal).
+    const Eigen::Vector3d d = N.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+    const Eigen::LDLT<Eigen::Matrix3d> ldlt(d.asDiagonal() * N * d.asDiagonal());
+    if (ldlt.info() == Eigen::Success && ldlt.rcond() > 1e-3) {
+      plane = d.asDiagonal() * ldlt.solve(d.asDiagonal() * rhs);
+    } else {
+      plane = Eigen::Vector3d(sv / n, 0.0, 0.0);
+    }
+    const float p0 = static_cast<float>(plane[0]), p1 = static_cast<float>(plane[1]), p2 = static_cast<float>(plane[2]);
+    for (size_t i = 0; i < nr; ++i) res[i] = std::abs(ring[i].v - p0 - p1 * ring[i].dx - p2 * ring[i].dy);
+    noise_sd = 1.4826 * MedianOf(res, &scratch->select);
     if (pass == 1) break;
-    int kept = 0;
-    for (size_t i = 0; i < ring.size(); ++i) kept += use[i] = res[i] <= 3.0 * noise_sd + 0.5;
-    if (kept < 8) std::fill(use.begin(), use.end(), 1);
+    limit = 3.0 * noise_sd + 0.5;
+    size_t kept = 0;
+    for (size_t i = 0; i < nr; ++i) kept += res[i] <= limit;
+    if (kept < 8) limit = std::numeric_limits<double>::infinity();
   }
-  // Disk level: mean of the pixels well inside the mask (ellipse shrunk by 1.5 px).
-  const GrownEllipse core(e, -1.5);
-  double disk_sum = 0.0;
-  int disk_n = 0;
-  if (e.semi.minCoeff() > 2.5)
-    for (const Sample& s : inner)
-      if (core.Inside(s.x, s.y)) {
-        disk_sum += plane[0] + plane[1] * (s.x - xc) + plane[2] * (s.y - yc) - s.v;
-        ++disk_n;
-      }
-  const double contrast = disk_n >= 5 ? disk_sum / disk_n * (dark ? 1.0 : -1.0) : 0.0;
+  // Disk level: mean of the pixels well inside the mask (ellipse shrunk by 1.5 px), from the sums
+  // of the grey levels and the plane's sums over the same pixels.
+  const double sgn = dark ? 1.0 : -1.0;
+  double contrast = 0.0;
+  if (with_core) {
+    long long core_n = 0, core_v = 0;
+    double core_dx = 0.0, core_dy = 0.0;
+    for (int y = wy0; y <= wy1; ++y) {
+      const int ca = spans[y - wy0].ca, cb = spans[y - wy0].cb;
+      if (ca > cb) continue;
+      const auto cut = row_cuts(y);
+      const uint16_t* row = img.Row(y);
+      ForEachSegment(ca, cb, cut, [&](int s0, int s1) {
+        uint32_t sum = 0;
+        for (int x = s0; x <= s1; ++x) sum += row[x];
+        const int n = s1 - s0 + 1;
+        core_v += sum;
+        core_n += n;
+        core_dx += n * (0.5 * (s0 + s1) - xc);
+        core_dy += n * (y - yc);
+      });
+    }
+    if (core_n >= 5)
+      contrast = sgn * (plane[0] + (plane[1] * core_dx + plane[2] * core_dy - static_cast<double>(core_v)) / core_n);
+  }
   // Dead band of 3 noise sd at both ends: pixels that differ from the background (or from the disk
   // level) by noise only get weight exactly 0 (or the full contrast), so the noise of the many
   // background and interior pixels of the window does not enter the centroid; the partially covered
   // boundary pixels keep their linear weight.
   const double band = 3.0 * noise_sd + 0.5;
   const bool clip = contrast > 4.0 * band;
-  double sw = 0.0, swx = 0.0, swy = 0.0;
-  for (const Sample& s : inner) {
-    const double dx = s.x - xc, dy = s.y - yc;
-    double w = plane[0] + plane[1] * dx + plane[2] * dy - s.v;
-    if (!dark) w = -w;
-    if (clip) {
-      if (w < band) w = 0.0;
-      else if (w > contrast - band) w = contrast;
+  const float lo = clip ? static_cast<float>(band) : -std::numeric_limits<float>::infinity();
+  const float hi = clip ? static_cast<float>(contrast - band) : std::numeric_limits<float>::infinity();
+  const float full = static_cast<float>(contrast);
+  const float fsgn = static_cast<float>(sgn);
+  // A window cut by the image border: the pixels cut off must carry no weight, i.e. the disk's image
+  // (with its blur) must have faded into the background before the border. Checked on the window's
+  // pixels along the border: they must be background within the dead band (weight 0 in the sum
+  // below; the pixels beyond them, farther from the convex disk, would be too). One pixel above the
+  // band but below twice the band is taken for noise (probability ~6e-4 per pixel for Gaussian
+  // noise: 3 sd + 0.5); the disk's image reaching the border covers a run of border pixels, or one
+  // with a larger weight (an isolated one between 1 and 2 bands loses < 1/10 of a pixel's weight
+  // beyond the border). Pixels near another blob are not used and not tested.
+  int above_band = 0;
+  for (const auto& [x, y] : border_px) {
+    const auto cut = row_cuts(y);
+    if (std::any_of(cut.begin(), cut.end(), [x = x](const std::pair<int, int>& c) { return x >= c.first && x <= c.second; }))
+      continue;
+    const double w = sgn * (plane[0] + plane[1] * (x - xc) + plane[2] * (y - yc) - img(x, y));
+    if (w >= band) ++above_band;
+    if (above_band >= 2 || w >= 2.0 * band) {
+      *why = "cut by the image border (its image reaches the border)";
+      return false;
     }
-    sw += w;
-    swx += w * dx;
-    swy += w * dy;
+  }
+  double sw = 0.0, swx = 0.0, swy = 0.0;
+  for (int y = wy0; y <= wy1; ++y) {
+    const int ia = spans[y - wy0].ia, ib = spans[y - wy0].ib;
+    if (ia > ib) continue;
+    const auto cut = row_cuts(y);
+    const uint16_t* row = img.Row(y);
+    const double dy = y - yc;
+    ForEachSegment(ia, ib, cut, [&](int s0, int s1) {
+      // w = sgn (B - I), B linear along the row: B(s0 + i) = b0 + p1 i.
+      const float b0 = static_cast<float>(plane[0] + plane[1] * (s0 - xc) + plane[2] * dy);
+      const float p1 = static_cast<float>(plane[1]);
+      const uint16_t* px = row + s0;
+      auto weight = [&](int i) {
+        const float w = fsgn * (b0 + p1 * static_cast<float>(i) - static_cast<float>(px[i]));
+        return w < lo ? 0.0f : (w > hi ? full : w);
+      };
+      const int n = s1 - s0 + 1;
+      int i = 0;
+      float rw = 0.0f, rwi = 0.0f;
+#if defined(__SSE2__)
+      // 8 pixels a step, 4 partial sums per lane.
+      {
+        const __m128i zero = _mm_setzero_si128();
+        const __m128 vb0 = _mm_set1_ps(fsgn * b0), vp1 = _mm_set1_ps(fsgn * p1), vsgn = _mm_set1_ps(fsgn);
+        const __m128 vlo = _mm_set1_ps(lo), vhi = _mm_set1_ps(hi), vfull = _mm_set1_ps(full);
+        const __m128 four = _mm_set1_ps(4.0f);
+        __m128 fi = _mm_setr_ps(0.0f, 1.0f, 2.0f, 3.0f);
+        __m128 aw = _mm_setzero_ps(), awi = _mm_setzero_ps();
+        auto lane = [&](__m128 v) {
+          __m128 w = _mm_sub_ps(_mm_add_ps(vb0, _mm_mul_ps(vp1, fi)), _mm_mul_ps(vsgn, v));
+          w = _mm_andnot_ps(_mm_cmplt_ps(w, vlo), w);
+          const __m128 above = _mm_cmpgt_ps(w, vhi);
+          w = _mm_or_ps(_mm_andnot_ps(above, w), _mm_and_ps(above, vfull));
+          aw = _mm_add_ps(aw, w);
+          awi = _mm_add_ps(awi, _mm_mul_ps(w, fi));
+          fi = _mm_add_ps(fi, four);
+        };
+        for (; i + 8 <= n; i += 8) {
+          const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(px + i));
+          lane(_mm_cvtepi32_ps(_mm_unpacklo_epi16(v, zero)));
+          lane(_mm_cvtepi32_ps(_mm_unpackhi_epi16(v, zero)));
+        }
+        alignas(16) float sw4[4], swi4[4];
+        _mm_store_ps(sw4, aw);
+        _mm_store_ps(swi4, awi);
+        rw = (sw4[0] + sw4[1]) + (sw4[2] + sw4[3]);
+        rwi = (swi4[0] + swi4[1]) + (swi4[2] + swi4[3]);
+      }
+#endif
+      for (; i < n; ++i) {
+        const float w = weight(i);
+        rw += w;
+        rwi += w * static_cast<float>(i);
+      }
+      sw += rw;
+      swx += rwi + (s0 - xc) * rw;
+      swy += dy * rw;
+    });
   }
   if (!(sw > 0.0)) {
     *why = "no contrast against the local background";
@@ -321,7 +599,9 @@ std::vector<std::pair<int, int>> DiskGridDetection::Missing() const {
 int OtsuThreshold(const GrayImage& image) {
   // 256 bins; large images are subsampled (every 4th pixel of every 4th row above 512k pixels: still
   // > 80k samples).
-  std::array<uint32_t, 256> counts{};
+  // Four interleaved histograms: consecutive samples of a uniform background hit the same bin, and
+  // one histogram would serialise on that counter.
+  std::array<std::array<uint32_t, 256>, 4> sub{};
   const int step = static_cast<size_t>(image.width) * image.height > (1u << 19) ? 4 : 1;
   const double scale = 256.0 / (image.max_value + 1.0);
   int shift = 0;
@@ -329,14 +609,21 @@ int OtsuThreshold(const GrayImage& image) {
   const bool pow2 = image.max_value >= 255 && ((image.max_value + 1) & image.max_value) == 0;
   for (int y = 0; y < image.height; y += step) {
     const uint16_t* row = image.Row(y);
+    int x = 0, k = 0;
     if (pow2) {
-      for (int x = 0; x < image.width; x += step) ++counts[row[x] >> shift];
+      for (; x + 3 * step < image.width; x += 4 * step) {
+        ++sub[0][row[x] >> shift];
+        ++sub[1][row[x + step] >> shift];
+        ++sub[2][row[x + 2 * step] >> shift];
+        ++sub[3][row[x + 3 * step] >> shift];
+      }
+      for (; x < image.width; x += step) ++sub[k++ & 3][row[x] >> shift];
     } else {
-      for (int x = 0; x < image.width; x += step) ++counts[std::min(255, static_cast<int>(row[x] * scale))];
+      for (; x < image.width; x += step) ++sub[k++ & 3][std::min(255, static_cast<int>(row[x] * scale))];
     }
   }
   std::array<double, 256> hist{};
-  for (int b = 0; b < 256; ++b) hist[b] = counts[b];
+  for (int b = 0; b < 256; ++b) hist[b] = static_cast<double>(sub[0][b]) + sub[1][b] + sub[2][b] + sub[3][b];
   double total = 0.0, sum = 0.0;
   for (int b = 0; b < 256; ++b) {
     total += hist[b];
@@ -387,45 +674,43 @@ DiskGridDetection DetectDiskGrid(const GrayImage& image, int rows, int cols,
   det.threshold = options.threshold >= 0 ? options.threshold : OtsuThreshold(image);
   const int T = det.threshold;
 
-  // 1-2. Runs of foreground pixels and 8-connected union-find.
+  // 1-2. Runs of foreground pixels and 8-connected union-find. Each row is first turned into a
+  // bit mask (64 pixels a word, SSE2 where available), runs are read off the words with bit scans.
+  const int w = image.width;
+  const int nwords = (w + 63) / 64;
+  std::vector<uint64_t> bits(nwords);
   std::vector<Run> runs;
   std::vector<int> parent;
   runs.reserve(4096);
+  parent.reserve(4096);
   size_t prev_begin = 0, prev_end = 0;
   for (int y = 0; y < image.height; ++y) {
-    const uint16_t* row = image.Row(y);
+    ForegroundBits(image.Row(y), w, T, dark, bits.data());
     const size_t cur_begin = runs.size();
-    int x = 0;
-    const int w = image.width;
-    while (x < w) {
-      // Skip background 16 pixels at a time (a vectorisable min/max), then pixel by pixel.
-      if (dark) {
-        while (x + 16 <= w) {
-          uint16_t m = row[x];
-          for (int k = 1; k < 16; ++k) m = std::min(m, row[x + k]);
-          if (m < T) break;
-          x += 16;
+    bool in_run = false;
+    int run_start = 0;
+    for (int wi = 0; wi < nwords; ++wi) {
+      uint64_t m = bits[wi];
+      const int base = wi * 64;
+      while (true) {
+        if (in_run) {
+          const uint64_t z = ~m;  // background bits
+          if (z == 0) break;      // the run goes on into the next word
+          const int e = std::countr_zero(z);
+          runs.push_back({y, run_start, base + e - 1});
+          in_run = false;
+          m &= ~0ull << e;  // drop the run's bits (and the filler below its start)
+        } else {
+          if (m == 0) break;
+          const int s = std::countr_zero(m);
+          run_start = base + s;
+          in_run = true;
+          m |= (1ull << s) - 1;  // fill below the start so that the end scan starts there
         }
-        while (x < w && row[x] >= T) ++x;
-      } else {
-        while (x + 16 <= w) {
-          uint16_t m = row[x];
-          for (int k = 1; k < 16; ++k) m = std::max(m, row[x + k]);
-          if (m >= T) break;
-          x += 16;
-        }
-        while (x < w && row[x] < T) ++x;
       }
-      if (x >= w) break;
-      const int x0 = x;
-      if (dark) {
-        while (x < w && row[x] < T) ++x;
-      } else {
-        while (x < w && row[x] >= T) ++x;
-      }
-      runs.push_back({y, x0, x - 1});
-      parent.push_back(static_cast<int>(runs.size() - 1));
     }
+    if (in_run) runs.push_back({y, run_start, w - 1});
+    for (size_t c = cur_begin; c < runs.size(); ++c) parent.push_back(static_cast<int>(c));
     // Merge with overlapping runs of the previous row (8-connectivity).
     size_t p = prev_begin;
     for (size_t c = cur_begin; c < runs.size(); ++c) {
@@ -438,7 +723,6 @@ DiskGridDetection DetectDiskGrid(const GrayImage& image, int rows, int cols,
     prev_begin = cur_begin;
     prev_end = runs.size();
   }
-  std::vector<int> comp_of(runs.size());
   std::vector<Component> comps;
   std::vector<int> root_to_comp(runs.size(), -1);
   for (size_t i = 0; i < runs.size(); ++i) {
@@ -510,12 +794,14 @@ DiskGridDetection DetectDiskGrid(const GrayImage& image, int rows, int cols,
     det.blobs.push_back(b);
   }
   // 4. Centroids.
+  CentroidScratch scratch;
   for (size_t k = 0; k < det.blobs.size(); ++k) {
     DetectedBlob& b = det.blobs[k];
     if (!b.accepted) continue;
     std::string reason;
     Eigen::Vector2d centroid;
-    if (WeightedCentroid(image, ellipses, static_cast<int>(k), options.window_margin_px, dark, &centroid, &reason)) {
+    if (WeightedCentroid(image, ellipses, static_cast<int>(k), options.window_margin_px, dark, &scratch, &centroid,
+                         &reason)) {
       b.centroid = centroid;
     } else {
       b.accepted = false;
@@ -571,16 +857,18 @@ DiskGridDetection DetectDiskGrid(const GrayImage& image, int rows, int cols,
   for (const auto& p : pts) mean += p;
   mean /= K;
   std::vector<Seed> seeds;
+  std::vector<std::pair<double, int>> neighbours;
   for (int k = 0; k < K; ++k) {
-    std::vector<std::pair<double, int>> nb;
+    neighbours.clear();
     for (int l = 0; l < K; ++l)
-      if (l != k) nb.emplace_back((pts[l] - pts[k]).norm(), l);
-    std::sort(nb.begin(), nb.end());
-    if (nb.empty()) continue;
-    const Eigen::Vector2d e1 = pts[nb[0].second] - pts[k];
+      if (l != k) neighbours.emplace_back((pts[l] - pts[k]).norm(), l);
+    // Only the 8 nearest are looked at.
+    std::partial_sort(neighbours.begin(), neighbours.begin() + std::min<size_t>(8, neighbours.size()), neighbours.end());
+    if (neighbours.empty()) continue;
+    const Eigen::Vector2d e1 = pts[neighbours[0].second] - pts[k];
     Eigen::Vector2d e2 = Eigen::Vector2d::Zero();
-    for (size_t t = 1; t < nb.size() && t < 8; ++t) {
-      const Eigen::Vector2d v = pts[nb[t].second] - pts[k];
+    for (size_t t = 1; t < neighbours.size() && t < 8; ++t) {
+      const Eigen::Vector2d v = pts[neighbours[t].second] - pts[k];
       if (v.norm() > 2.5 * e1.norm()) break;
       if (std::abs(e1.x() * v.y() - e1.y() * v.x()) > 0.5 * e1.norm() * v.norm()) {
         e2 = v;
@@ -675,7 +963,10 @@ DiskGridDetection DetectDiskGrid(const GrayImage& image, int rows, int cols,
   double r_est = 0.0;
   for (const auto& [key, k] : lat.at) r_est += std::sqrt(det.blobs[idx[k]].area_px / std::numbers::pi);
   r_est /= lat.at.size();
-  const double border_margin = 1.5 * r_est + 3.0;
+  // A disk whose centre is predicted farther than this from the border would have been measured:
+  // its image (semi-axes up to 1.5 r for the axis ratios of tilted views) and its blur (the window
+  // margin) stay inside the image; one that close to the border may have been rejected as cut.
+  const double border_margin = 1.5 * r_est + options.window_margin_px;
 
   struct Placement {
     int rot, t_col, t_row;

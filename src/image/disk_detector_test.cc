@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <numbers>
 
@@ -23,8 +25,9 @@ Rigid3 RollAboutOpticalAxis(const Rigid3& cam_from_object, double deg) {
   return roll * cam_from_object;
 }
 
-// Report setup (256 x 256, 8-bit, no noise): every disk fully inside the image is found and
-// identified; the RMS distance to the projected centres is <= 0.05 px (issue goal). Stages 0 and 1
+// Report setup (256 x 256, 8-bit, no noise): every disk fully inside the image (with a pixel of
+// background beside it, the renderer's `inside`) is found and identified, also those a few px from
+// the border; the RMS distance to the projected centres is <= 0.05 px (issue goal). Stages 0 and 1
 // are partial views (the report's grid does not fit the image there): the missing disks are
 // reported, none is misidentified.
 TEST(DetectDiskGrid, ReportSetupAllStages) {
@@ -39,6 +42,7 @@ TEST(DetectDiskGrid, ReportSetupAllStages) {
     const MatchStats m = Compare(det, r);
     EXPECT_EQ(m.wrong, 0);
     EXPECT_GE(m.matched, m.expected_clear) << "stage " << stage;
+    EXPECT_EQ(m.matched, m.expected) << "stage " << stage;  // near the border too (1 px of background)
     if (stage >= 2) EXPECT_EQ(m.matched, 48);
     std::printf("stage %d: found %d of %d inside, rms vs centre %.4f px, vs area centroid %.4f px\n", stage,
                 m.matched, m.expected, m.rms_centre, m.rms_centroid);
@@ -208,6 +212,99 @@ TEST(DetectDiskGrid, RejectsNonDiskBlobs) {
   EXPECT_EQ(rejected, 3);
   for (const auto& b : det.blobs)
     if (!b.accepted) std::printf("rejected at (%.0f, %.0f): %s\n", b.centroid.x(), b.centroid.y(), b.reject_reason.c_str());
+}
+
+// Disks close to the image border (the demo's stage 0 has disks 7.5 px from it): the centroid
+// window is clipped to the image, the background plane fitted to the part of the ring inside, and a
+// disk is rejected only when its image (with its blur) reaches the border. A frontal grid (disks of
+// radius 8 px, 640 x 480) is moved so that its first or last column or row goes from 4 px outside
+// the image to 7 px inside (edge distance e = distance of the disk's edge from the image's edge).
+// Sharp images: every disk with e >= 1 px (a full pixel of background beside it: the renderer's
+// `inside`) is found, within 0.005 px of its area centroid (as the interior disks) and within the
+// 0.05 px goal of its centre; every disk partly outside the image (e < 0) is missing, never guessed.
+// Noise sd 2: the same disks are found (a noise pixel alone does not reject: the false rejection
+// probability is ~1e-4 per disk), within 0.02 px (6 sd of the noise centroid error, ~0.003 px at this
+// size and contrast). Blur 1 px (window margin 4): found disks within the blur test's 0.02 px; the
+// blur's tail reaches ~3 px, so disks with e >= 4 px must be found.
+TEST(DetectDiskGrid, DisksNearTheBorder) {
+  const auto target = GenericTarget();
+  const Camera cam = Vga();
+  const double f = 800.0, z = 600.0, r_px = f * target.radius / z;  // frontal: circles of radius 8 px
+  struct Case {
+    const char* name;
+    double noise, blur;
+    int margin;
+    double tol_centroid, must_find_e;
+  };
+  const Case cases[] = {{"sharp", 0.0, 0.0, 3, 0.005, 1.0}, {"noise 2", 2.0, 0.0, 3, 0.02, 1.0},
+                        {"blur 1", 0.0, 1.0, 4, 0.02, 4.0}};
+  for (const Case& c : cases) {
+    double s2_border = 0.0, max_border = 0.0;
+    int n_border = 0, n_cut = 0, n_rejected_inside = 0;
+    for (int side = 0; side < 4; ++side) {  // 0 left, 1 right, 2 top, 3 bottom
+      for (double e : {-4.0, -1.0, -0.3, 0.2, 0.6, 1.0, 1.5, 2.5, 4.0, 7.0}) {
+        // Centre of the outermost column / row at distance r + e from the image edge (-0.5 or
+        // size - 0.5), through a translation parallel to the image plane (frontal: exact).
+        Rigid3 pose = GenericPose(0, 0, 0, z);
+        Eigen::Vector2d first, last;
+        cam.Project(pose * target.Centre(0, 0, 0), &first);
+        cam.Project(pose * target.Centre(0, target.rows - 1, target.cols - 1), &last);
+        const double d = r_px + e;
+        Eigen::Vector2d shift_px = Eigen::Vector2d::Zero();
+        if (side == 0) shift_px.x() = (-0.5 + d) - first.x();
+        if (side == 1) shift_px.x() = (cam.width() - 0.5 - d) - last.x();
+        if (side == 2) shift_px.y() = (-0.5 + d) - first.y();
+        if (side == 3) shift_px.y() = (cam.height() - 0.5 - d) - last.y();
+        pose.translation.head<2>() += shift_px * (z / f);
+        RenderOptions ro;
+        ro.noise_sigma = c.noise;
+        ro.blur_sigma_px = c.blur;
+        ro.seed = 100 + side;
+        const RenderResult r = RenderTarget(cam, pose, target, 0, ro);
+        ASSERT_TRUE(r.IsUsable());
+        DiskDetectorOptions o;
+        o.window_margin_px = c.margin;
+        const DiskGridDetection det = DetectDiskGrid(r.image, 6, 8, o);
+        ASSERT_TRUE(det.IsUsable()) << c.name << " side " << side << " e " << e << ": " << det.message;
+        EXPECT_EQ(Compare(det, r).wrong, 0);
+        for (const GridDisk& g : det.grid) {
+          const RenderedDisk& t = r.disks[g.row * 8 + g.col];
+          const bool on_side = (side == 0 && g.col == 0) || (side == 1 && g.col == 7) ||
+                               (side == 2 && g.row == 0) || (side == 3 && g.row == 5);
+          const double edge = std::min({t.centre_px.x() + 0.5, t.centre_px.y() + 0.5, cam.width() - 0.5 - t.centre_px.x(),
+                                        cam.height() - 0.5 - t.centre_px.y()}) - r_px;
+          if (edge < 0.0) {
+            ++n_cut;
+            EXPECT_FALSE(g.found) << c.name << " side " << side << " e " << e << ": a cut disk was measured";
+            continue;
+          }
+          if (!g.found) {
+            n_rejected_inside += on_side;
+            EXPECT_LT(edge, c.must_find_e) << c.name << " side " << side << " e " << e << " (" << g.row << ", " << g.col << ")";
+            if (c.blur == 0.0) EXPECT_FALSE(t.inside) << c.name << " side " << side << " e " << e;
+            continue;
+          }
+          const double err = (g.image - t.centroid_px).norm();
+          EXPECT_LE(err, c.tol_centroid) << c.name << " side " << side << " e " << e << " (" << g.row << ", " << g.col << ")";
+          EXPECT_LE((g.image - t.centre_px).norm(), 0.05) << c.name << " side " << side << " e " << e;
+          if (on_side && edge < 8.0) {
+            s2_border += err * err;
+            max_border = std::max(max_border, err);
+            ++n_border;
+          }
+        }
+        for (const DetectedBlob& b : det.blobs)
+          if (!b.accepted)
+            EXPECT_EQ(b.reject_reason.rfind("cut by the image border", 0), 0u) << c.name << ": " << b.reject_reason;
+        EXPECT_EQ(static_cast<int>(det.Missing().size()), 48 - det.num_found);
+      }
+    }
+    EXPECT_GT(n_border, 50) << c.name;
+    EXPECT_GT(n_cut, 50) << c.name;
+    std::printf("%s: %d disks < 8 px from the border found, RMS %.4f px (max %.4f) to the area centroid; "
+                "%d cut disks missing; %d inside near the border rejected\n",
+                c.name, n_border, std::sqrt(s2_border / std::max(1, n_border)), max_border, n_cut, n_rejected_inside);
+  }
 }
 
 TEST(DetectDiskGrid, FailsCleanly) {
