@@ -133,6 +133,41 @@ TEST(EstimatePose, ExactRecoveryWithDistortionBothMethods) {
   }
 }
 
+// The dedicated 6-parameter solver of EstimatePose and the structured solver of CalibrateCamera
+// with every intrinsic fixed solve the same problem. Each stops where the predicted decrease of
+// C2 is below 1e-10 C2, i.e. within sqrt(1e-10 C2) / sigma = sqrt(1e-10 dof) ~ 2e-4 sd of the
+// minimum: the poses agree to 1e-3 sd, and so do the standard deviations (relative).
+TEST(EstimatePose, SameAsCalibrateCameraWithEveryIntrinsicFixed) {
+  std::mt19937 rng(15);
+  std::uniform_real_distribution<double> noise(-0.5, 0.5);
+  for (const Camera& cam : {Camera::Rr0994(387, 578, 120, 153, -4e-7, 256, 256),
+                            Camera(CameraModelId::kOpenCv, 256, 256,
+                                   {387, 578, 120, 153, -0.1, 0.05, 1e-3, -1e-3, 0.0})}) {
+    const auto pts = Grid(6, 8, 32.0, {0.0, 50.0, 100.0, 150.0, 200.0});
+    for (int trial = 0; trial < 5; ++trial) {
+      const Rigid3 truth = RandomPose(rng, Eigen::Vector3d(112, 80, 100), 900, 0.5);
+      auto obs = Observe(cam, truth, pts);
+      for (auto& o : obs) o.image += Eigen::Vector2d(noise(rng), noise(rng));
+      const PoseResult pose = EstimatePose(cam, obs);
+      ASSERT_TRUE(pose.IsUsable()) << pose.message;
+      CalibrationOptions options;
+      options.model = cam.model();
+      options.initial_camera = cam;
+      for (std::string_view name : cam.ParamNames()) options.fixed[std::string(name)] = std::nan("");
+      const CalibrationResult cal = CalibrateCamera({View{"v", obs}}, 256, 256, options);
+      ASSERT_TRUE(cal.IsUsable()) << cal.message;
+      Vector6d a, b;
+      a << pose.cam_from_object.RotationVector(), pose.cam_from_object.translation;
+      b << cal.views[0].cam_from_object.RotationVector(), cal.views[0].cam_from_object.translation;
+      for (int k = 0; k < 6; ++k) {
+        EXPECT_LE(std::abs(a[k] - b[k]), 1e-3 * pose.stddev[k]) << k;
+        EXPECT_NEAR(pose.stddev[k] / cal.views[0].pose_stddev[k], 1.0, 1e-3) << k;
+      }
+      EXPECT_NEAR(pose.c2, cal.c2, 1e-9 * cal.c2);
+    }
+  }
+}
+
 TEST(CalibrateCamera, BadInputAndDegenerateData) {
   const Camera truth = Camera::Rr0994(400, 500, 121, 141, 0.0, 256, 256);
   const Rigid3 pose = Rigid3::FromRotationVector({0.2, 0.1, 0.3}, {-100, -120, 500});

@@ -7,6 +7,7 @@
 #include <limits>
 #include <random>
 
+#include "eyeinhand/calib/calibrate.h"
 #include "eyeinhand/geometry/rotation.h"
 #include "linear_test_scenes.h"
 
@@ -321,6 +322,37 @@ TEST(EstimatePoseLinear, BadInputs) {
     const LinearPoseResult r = EstimatePoseLinear(scene.camera, pts);
     EXPECT_EQ(r.status, Status::kDegenerate) << r.message;
     EXPECT_NE(r.message.find("behind the camera"), std::string::npos) << r.message;
+  }
+}
+
+// EstimatePose starts from the linear pose without its depth pass: the nonlinear step finds the
+// points behind the camera and reports the linear step's message.
+TEST(EstimatePose, PointsBehindTheCameraNamedAsByTheLinearStep) {
+  const Scene scene = testing::ReportScene();
+  const auto pts = PointsSomeBehind(scene.camera, 20, 4);
+  const PoseResult r = EstimatePose(scene.camera, pts);
+  EXPECT_EQ(r.status, Status::kDegenerate);
+  EXPECT_NE(r.message.find("4 of 24 points lie behind the camera"), std::string::npos) << r.message;
+}
+
+// The linear methods take "not coplanar" from the centred scatter matrix when it is clearly not
+// flat and ask AnalysePointSet otherwise: across flatness ratios on both sides of the fast test
+// (1e-6 in singular values) and of AnalysePointSet's threshold (1e-9), the decision is the same.
+TEST(CalibrateLinear, CoplanarDecisionSameAsAnalysePointSet) {
+  const Camera camera = Camera::Rr0994(400, 500, 121, 141, 0, 256, 256);
+  const Rigid3 pose = Rigid3::FromRotationVector({0.2, 0.1, 0.3}, {-100, -120, 500});
+  std::mt19937 rng(5);
+  for (double flatness : {1e-2, 1e-5, 1e-6, 3e-7, 1e-7, 1e-8, 3e-9, 1e-9, 3e-10, 1e-12, 0.0}) {
+    std::vector<PointObservation> pts;
+    for (int r = 0; r < 6; ++r)
+      for (int c = 0; c < 8; ++c)
+        pts.push_back({Eigen::Vector3d(32.0 * c, 32.0 * r, 224.0 * flatness * testing::Uniform(rng, -1, 1)), {}});
+    testing::ProjectAll(camera, pose, &pts);
+    const bool coplanar = AnalysePointSet(pts).coplanar;
+    const LinearCalibrationResult r = CalibrateLinear(pts, 256, 256);
+    EXPECT_EQ(r.message.find("coplanar") != std::string::npos, coplanar)
+        << "flatness " << flatness << ": " << r.message;
+    if (flatness >= 1e-5) EXPECT_TRUE(r.IsUsable()) << r.message;
   }
 }
 
