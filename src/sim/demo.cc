@@ -185,8 +185,9 @@ DemoResult RunDemo(const DemoOptions& options) {
       const ViewDetection& d = s.detections.back();
       if (!d.IsUsable())
         return fail("camera", d.status, "DetectTargetView stage " + std::to_string(k) + ": " + d.message);
-      // Disks the detector rejects (within a few px of the border: a cut disk's centroid is biased)
-      // are reported and left out, never guessed; the report's scene has 3 such disks at stage 0.
+      // Disks the detector rejects (cut by the image border: their centroid would be biased) are
+      // reported and left out, never guessed. The report's scene has none: its 3 disks of stage 0
+      // nearest the border lie 6.5-7.7 px from it (~3 px of background beside them) and are measured.
       for (const auto& [row, col] : d.missing) s.missing.push_back({static_cast<int>(k), row, col});
       for (const PointObservation& p : d.view.points) s.raw_view.points.push_back(p);
     }
@@ -194,7 +195,7 @@ DemoResult RunDemo(const DemoOptions& options) {
       return fail("camera", Status::kDegenerate,
                   Format("only %zu of %zu disks detected", s.raw_view.points.size(),
                          scene.target.DisksPerPlane() * s.images.size()));
-    progress(Format("      detected %zu of %zu disks in %zu images (%zu near the border rejected, left out); one view: "
+    progress(Format("      detected %zu of %zu disks in %zu images (%zu cut by the border, rejected and left out); one view: "
                     "the stage positions share the pose",
                     s.raw_view.points.size(), scene.target.DisksPerPlane() * s.images.size(), s.images.size(),
                     s.missing.size()));

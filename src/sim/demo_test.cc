@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -31,15 +32,34 @@ TEST(Demo, AllStagesRunAndEveryCheckedEstimateIsWithinThreeSd) {
   EXPECT_LT(r.zeros.defect_report.q5.discrepancy_max_px, 1e-6);
   EXPECT_GT(r.zeros.defect_report.q23.discrepancy_max_px, 0.1);
 
-  // Ch. 3: missing disks are only those the detector rejects at the border: their true centres lie
-  // within 10 px of it (disk radius ~4 px + the detector's window margin).
+  // Ch. 3: all 240 disks are inside the images (the nearest 6.5 px from the border, radius ~4.5 px)
+  // and all are detected; those within 10 px of the border as accurately as the others: their
+  // distance to the area centroid (the detector's own, noise-driven error) within 4 x the RMS of all
+  // 240 (2-D Gaussian error: P(|e| > 4 RMS) = exp(-16); a partial background ring makes it at most
+  // ~1.5x noisier, still < 1e-3 per disk).
   const DemoCameraStage& c = r.camera;
-  EXPECT_EQ(c.raw_view.points.size() + c.missing.size(), 240u);
-  for (const auto& m : c.missing) {
-    const RenderedDisk& d = c.images.at(m.stage).disks.at(m.row * c.target.cols + m.col);
-    const double margin = std::min({d.centre_px.x(), d.centre_px.y(), 255.0 - d.centre_px.x(), 255.0 - d.centre_px.y()});
-    EXPECT_LT(margin, 10.0) << m.stage << " " << m.row << " " << m.col;
-  }
+  EXPECT_EQ(c.raw_view.points.size(), 240u);
+  EXPECT_TRUE(c.missing.empty());
+  std::vector<std::pair<double, double>> err_margin;  // (error to the area centroid, centre's margin)
+  for (size_t k = 0; k < c.images.size(); ++k)
+    for (const RenderedDisk& d : c.images[k].disks) {
+      EXPECT_TRUE(d.inside) << k << " " << d.row << " " << d.col;
+      const double margin = std::min({d.centre_px.x(), d.centre_px.y(), 255.0 - d.centre_px.x(), 255.0 - d.centre_px.y()});
+      for (const PointObservation& p : c.detections.at(k).view.points)
+        if ((p.object - d.object).norm() < 1e-9) err_margin.emplace_back((p.image - d.centroid_px).norm(), margin);
+    }
+  ASSERT_EQ(err_margin.size(), 240u);
+  double s2 = 0.0;
+  for (const auto& [e, m] : err_margin) s2 += e * e;
+  const double rms = std::sqrt(s2 / 240.0);
+  EXPECT_LT(rms, 0.05);
+  int near_border = 0;
+  for (const auto& [e, m] : err_margin)
+    if (m < 10.0) {
+      ++near_border;
+      EXPECT_LE(e, 4.0 * rms) << "margin " << m;
+    }
+  EXPECT_GE(near_border, 3);
   EXPECT_LT(c.corrected_centroid_rms_px, c.raw_centroid_rms_px);
 
   // Ch. 4: the calibrated camera's covariance only adds to the refinement's.

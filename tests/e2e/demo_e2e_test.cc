@@ -67,9 +67,9 @@ TEST(DemoE2e, EveryEstimateWithinItsPredictedUncertaintyAndFilesParse) {
   // The detection and the bias correction worked: the corrected centres are nearer the true
   // projections (bias RMS ~0.012 px against ~0.006 px of centroid noise).
   const auto& cam = j.at("camera");
-  // 240 disks minus those the detector rejects near the border (reported, never guessed).
-  EXPECT_EQ(cam.at("points").get<size_t>() + cam.at("missing").size(), 240u);
-  EXPECT_GE(cam.at("points").get<int>(), 230);
+  // All 240 disks are detected, also the 3 of stage 0 that lie 6.5-7.7 px from the image border.
+  EXPECT_EQ(cam.at("points").get<size_t>(), 240u);
+  EXPECT_TRUE(cam.at("missing").empty());
   EXPECT_LT(cam.at("corrected_centre_error_rms_px").get<double>(), cam.at("raw_centre_error_rms_px").get<double>());
   // (C2 itself need not drop: the parameters absorb most of the smooth bias, the noise dominates.)
 
