@@ -4,8 +4,8 @@
 // Run: build/bench/robot_benchmark  (prints Google Benchmark figures, then a ratio table).
 #include <benchmark/benchmark.h>
 
-#include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <random>
 
 #include "eyeinhand/robot/identification.h"
@@ -125,11 +125,18 @@ void BM_KdlIkLmaOneSolution(benchmark::State& state) {
 BENCHMARK(BM_KdlIkLmaOneSolution);
 #endif
 
+// Thread CPU time per call (the machine is shared: wall time moves with the load, CPU time less).
+double ThreadCpuNs() {
+  timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return 1e9 * static_cast<double>(t.tv_sec) + static_cast<double>(t.tv_nsec);
+}
+
 template <typename F>
 double NsPerCall(int n, F&& f) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const double t0 = ThreadCpuNs();
   for (int i = 0; i < n; ++i) f(i);
-  return std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / n;
+  return (ThreadCpuNs() - t0) / n;
 }
 
 void PrintRatios() {
@@ -141,7 +148,7 @@ void PrintRatios() {
   double sink = 0;
   const double fk = NsPerCall(2000000, [&](int i) { sink += robot.BaseFromWrist(qs[i & 255]).translation.x(); });
   const double iks = NsPerCall(200000, [&](int i) { sink += ik.Solve(poses[i & 255]).num_solutions; });
-  std::printf("\nrobot_benchmark summary (aid-v5):\n  eyeinhand fk %.1f ns (goal < 200), all-IK %.1f ns (goal < 2000)\n", fk, iks);
+  std::printf("\nrobot_benchmark summary (aid-v5, thread CPU time per call):\n  eyeinhand fk %.1f ns (goal < 200), all-IK %.1f ns (goal < 2000)\n", fk, iks);
 #ifdef EYEINHAND_HAVE_KDL
   const KDL::Chain chain = KdlChain(robot);
   KDL::ChainFkSolverPos_recursive kfk(chain);

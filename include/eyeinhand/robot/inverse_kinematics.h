@@ -1,6 +1,6 @@
 // Closed-form inverse kinematics for 6R arms with a concurrent (spherical) wrist.
 //
-// Requirements (checked by IkGeometry::Build): axes 2 and 3 parallel, axes 4, 5, 6 meeting in one
+// Requirements (checked by the InverseKinematics constructor): axes 2 and 3 parallel, axes 4, 5, 6 meeting in one
 // point (the wrist centre) at the zero configuration. Any first axis is allowed (shoulder offsets
 // too). The method is the product-of-exponentials form of the chain with Paden-Kahan subproblems:
 //   1. wrist centre p = base_from_wrist * last_from_wrist^-1 * ... (fixed by joints 4-6);
@@ -10,10 +10,16 @@
 //      of joints 2-3: 0, 1 or 2 solutions; elbow flag), theta_2 by a planar rotation;
 //   4. theta_4, theta_5 from the direction of axis 6 (subproblem 2: 2 solutions; wrist flag),
 //      theta_6 by subproblem 1.
-// Up to 8 solutions, fixed-size storage, no heap. Singular cases (the report's procedures use them):
+// Up to 8 solutions, fixed-size storage, no heap, no rotation matrices: each angle is carried as
+// (cos, sin) taken from its equation, one atan2 per output angle (~0.9 us for all 8, docs/robot.md).
+// Singular cases (the report's procedures use them):
 //   shoulder: the wrist centre is on axis 1 (theta_1 free: set to the hint);
-//   elbow:    the arm fully extended or folded (the two elbow solutions coincide: one is returned);
-//   wrist:    axes 4 and 6 aligned (only theta_4 + theta_6 is determined: theta_4 = hint).
+//   elbow:    the arm fully extended or folded (the two elbow solutions coincide: the tangent point
+//             is returned once, labelled "up");
+//   wrist:    axes 4 and 6 aligned (only theta_4 + theta_6 is determined: theta_4 = hint; labelled
+//             "noflip").
+// The pose of every solution holds to rounding, also at and near these singularities (the angles
+// themselves are determined only to ~sqrt(eps) there).
 // A pose outside the workspace gives Status::kUnreachable.
 #pragma once
 
@@ -30,9 +36,9 @@ struct IkConfiguration {
   // direction (axis 1 x axis 2 at theta_1), else "back".
   bool shoulder_front = true;
   // elbow: "up" when the elbow (axis 3) lies above the line from axis 2 to the wrist centre,
-  // "above" measured along axis 1.
+  // "above" measured along axis 1; "up" at the elbow singularity (elbow on that line).
   bool elbow_up = true;
-  // wrist: "flip" when sin(theta_5) < 0.
+  // wrist: "flip" when sin(theta_5) < 0; "noflip" at the wrist singularity (sin(theta_5) ~ 0).
   bool wrist_flip = false;
   std::string Label() const;  // e.g. "front/up/noflip"
 };
