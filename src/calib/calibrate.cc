@@ -47,6 +47,7 @@ struct Linearization {
   VecC g;
   std::vector<ViewBlocks> views;
   double c2 = 0.0;
+  double max2 = 0.0;  // largest squared point distance (fixed-size path only)
 };
 
 // Pose parameters: rotation vector (rad) then translation.
@@ -183,6 +184,7 @@ class StructuredSolver {
     lin->g.setZero(K);
     lin->views.resize(views_.size());
     lin->c2 = 0.0;
+    lin->max2 = 0.0;
     ViewSums<K> sums;
     for (size_t j = 0; j < views_.size(); ++j) {
       if (!AccumulateView<Model, K>(params, views_[j], poses[j], free_of_full, &sums)) return false;
@@ -197,6 +199,7 @@ class StructuredSolver {
         b.W.resize(0, 6);
       }
       lin->c2 += sums.c2;
+      lin->max2 = std::max(lin->max2, sums.max2);
     }
     return std::isfinite(lin->c2);
   }
@@ -354,6 +357,8 @@ class StructuredSolver {
 struct SolveOutcome {
   Status status = Status::kOk;
   std::string message;
+  bool start_behind = false;  // some point is not in front of the camera at the start
+  bool tail_step = false;     // the last step was checked by C2 only (lin.max2 is one step old)
   int iterations = 0;
   Linearization lin;  // at the solution
 };
@@ -367,6 +372,7 @@ SolveOutcome RunLevenbergMarquardt(const StructuredSolver<Model>& solver, const 
   SolveOutcome out;
   const double zero_c2 = 1e-26 * static_cast<double>(std::max<size_t>(1, solver.NumPoints()));
   if (!solver.Linearize(params->data(), *poses, &out.lin)) {
+    out.start_behind = true;
     out.status = Status::kDegenerate;
     out.message = "some points lie behind the camera at the initial estimate";
     return out;
@@ -426,6 +432,7 @@ SolveOutcome RunLevenbergMarquardt(const StructuredSolver<Model>& solver, const 
         params->swap(trial_params);
         poses->swap(trial_poses);
         out.lin.c2 = c2;
+        out.tail_step = true;
       }
       converged = true;
       ++it;
@@ -463,138 +470,6 @@ SolveOutcome RunLevenbergMarquardt(const StructuredSolver<Model>& solver, const 
     out.status = Status::kNoConvergence;
     std::ostringstream msg;
     msg << "no convergence after " << it << " iterations (C2 = " << out.lin.c2 << " px^2)";
-    out.message = msg.str();
-  }
-  return out;
-}
-
-// ---- Pose only (3.16): a fixed-size solver -------------------------------------------------------
-// The same Levenberg-Marquardt as RunLevenbergMarquardt with no free intrinsics (same damping,
-// acceptance and stopping rules), on fixed-size 6x6 normal equations accumulated point by point:
-// no dynamic matrices, no allocation.
-
-struct PoseNormalEquations {
-  Matrix6d H;  // J^T J in the parameters (rotation vector, translation)
-  Vector6d g;  // J^T r
-  double c2 = 0.0;
-  double max2 = 0.0;  // largest squared point distance
-};
-
-// Residuals and normal equations of the pose at `pose`; false if a point is not in front of the
-// camera (or C2 is not finite).
-template <typename Model>
-bool LinearizePose(const double* params, std::span<const PointObservation> points,
-                   const Vector6d& pose, PoseNormalEquations* ne) {
-  ViewSums<0> sums;
-  if (!AccumulateView<Model, 0>(params, points, pose, nullptr, &sums)) return false;
-  ne->H = sums.H;
-  ne->g = sums.g;
-  ne->c2 = sums.c2;
-  ne->max2 = sums.max2;
-  return true;
-}
-
-// C2 and the largest squared distance at `pose`; false if a point is not in front of the camera.
-template <typename Model>
-bool PoseCost(const double* params, std::span<const PointObservation> points, const Vector6d& pose,
-              double* c2, double* max2) {
-  const Eigen::Matrix3d R = RotationFromVector(pose.head<3>());
-  const Eigen::Vector3d t = pose.tail<3>();
-  double sum = 0.0, largest = 0.0;
-  for (const PointObservation& obs : points) {
-    const Eigen::Vector3d x = R * obs.object + t;
-    if (!(x.z() > 0.0)) return false;
-    const double e2 = (ProjectWithModel<Model>(params, x) - obs.image).squaredNorm();
-    sum += e2;
-    largest = std::max(largest, e2);
-  }
-  *c2 = sum;
-  *max2 = largest;
-  return std::isfinite(sum);
-}
-
-struct PoseSolveOutcome {
-  Status status = Status::kOk;
-  std::string message;
-  bool start_behind = false;  // some point is not in front of the camera at the start
-  int iterations = 0;
-  PoseNormalEquations ne;  // at the solution
-};
-
-template <typename Model>
-PoseSolveOutcome SolvePose(const double* params, std::span<const PointObservation> points,
-                           Vector6d* pose, int max_iterations, double function_tolerance,
-                           double parameter_tolerance) {
-  PoseSolveOutcome out;
-  const double zero_c2 = 1e-26 * static_cast<double>(std::max<size_t>(1, points.size()));
-  if (!LinearizePose<Model>(params, points, *pose, &out.ne)) {
-    out.start_behind = true;
-    out.status = Status::kDegenerate;
-    out.message = "some points lie behind the camera at the initial estimate";
-    return out;
-  }
-  PoseNormalEquations trial;
-  double lambda = 1e-6, nu = 2.0;
-  bool converged = out.ne.c2 <= zero_c2;
-  int it = 0;
-  for (; it < max_iterations && !converged; ++it) {
-    Matrix6d A = out.ne.H;
-    A.diagonal() += lambda * out.ne.H.diagonal();
-    const Eigen::LLT<Matrix6d> llt(A);
-    const Vector6d dp = llt.info() == Eigen::Success ? Vector6d(llt.solve(-out.ne.g)) : Vector6d();
-    if (llt.info() != Eigen::Success || !dp.allFinite()) {
-      lambda = std::max(lambda * nu, 1e-8);
-      nu *= 2.0;
-      if (lambda > 1e16) break;
-      continue;
-    }
-    const double rel_step = std::sqrt(dp.squaredNorm() / std::max(pose->squaredNorm(), 1e-300));
-    const double predicted = -2.0 * out.ne.g.dot(dp) - dp.dot(out.ne.H * dp);
-    Vector6d candidate = *pose + dp;
-    WrapRotationVector(&candidate);
-    if (predicted >= 0.0 &&
-        (predicted <= function_tolerance * out.ne.c2 || rel_step <= parameter_tolerance)) {
-      // Last step: the model predicts a decrease below the tolerance, so the step is taken after
-      // checking only C2 (no new Jacobian); the covariance then comes from the Jacobian one
-      // negligible step earlier.
-      double c2 = 0.0, max2 = 0.0;
-      if (PoseCost<Model>(params, points, candidate, &c2, &max2) && c2 <= out.ne.c2) {
-        *pose = candidate;
-        out.ne.c2 = c2;
-        out.ne.max2 = max2;
-      }
-      converged = true;
-      ++it;
-      break;
-    }
-    const bool valid = LinearizePose<Model>(params, points, candidate, &trial);
-    if (valid && trial.c2 < out.ne.c2) {
-      const double rho = predicted > 0.0 ? (out.ne.c2 - trial.c2) / predicted : 1.0;
-      const double rel_decrease = (out.ne.c2 - trial.c2) / out.ne.c2;
-      *pose = candidate;
-      out.ne = trial;
-      lambda *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
-      lambda = std::max(lambda, 1e-12);
-      nu = 2.0;
-      if (rel_decrease <= function_tolerance || rel_step <= parameter_tolerance ||
-          out.ne.c2 <= zero_c2)
-        converged = true;
-    } else {
-      if (rel_step <= parameter_tolerance) {
-        converged = true;  // at machine precision: no smaller step can decrease C2
-        ++it;
-        break;
-      }
-      lambda *= nu;
-      nu *= 2.0;
-      if (lambda > 1e16) break;
-    }
-  }
-  out.iterations = it;
-  if (!converged) {
-    out.status = Status::kNoConvergence;
-    std::ostringstream msg;
-    msg << "no convergence after " << it << " iterations (C2 = " << out.ne.c2 << " px^2)";
     out.message = msg.str();
   }
   return out;
@@ -935,16 +810,16 @@ PoseResult EstimatePose(const Camera& camera, std::span<const PointObservation> 
       result.message = "at least 4 points are needed for the nonlinear pose";
       return result;
     }
-    Vector6d pose = ParamsFromPose(linear.cam_from_object);
-    PoseSolveOutcome outcome = SolvePose<Model>(camera.params().data(), points, &pose,
-                                                options.max_iterations, 1e-10, 1e-10);
+    const std::vector<std::span<const PointObservation>> views = {points};
+    IntrinsicsMap map;
+    map.free_of_full.assign(camera.NumParams(), -1);
+    const StructuredSolver<Model> solver(views, map);
+    std::vector<Vector6d> poses = {ParamsFromPose(linear.cam_from_object)};
+    std::vector<double> params = camera.params();
+    SolveOutcome outcome =
+        RunLevenbergMarquardt(solver, map, &params, &poses, options.max_iterations, 1e-10, 1e-10);
     result.iterations = outcome.iterations;
-    result.cam_from_object = PoseFromParams(pose);
-    const PoseNormalEquations& ne = outcome.ne;
-    result.c2 = ne.c2;
-    result.rms_px = std::sqrt(ne.c2 / std::max(1, n));
-    result.max_px = std::sqrt(ne.max2);
-    result.sigma_px = std::sqrt(ne.c2 / dof);
+    result.cam_from_object = PoseFromParams(poses[0]);
     result.status = outcome.status;
     result.message = outcome.message;
     if (outcome.start_behind) {
@@ -954,19 +829,25 @@ PoseResult EstimatePose(const Camera& camera, std::span<const PointObservation> 
         result.message = linear.message;
       }
     }
-    if (outcome.status != Status::kOk) {
-      residuals(result.cam_from_object);  // the failure may precede any linearization
-      return result;
+    if (outcome.status != Status::kOk || outcome.tail_step) {
+      residuals(result.cam_from_object);
+    } else {
+      result.c2 = outcome.lin.c2;
+      result.rms_px = std::sqrt(outcome.lin.c2 / std::max(1, n));
+      result.max_px = std::sqrt(outcome.lin.max2);
+      result.sigma_px = std::sqrt(outcome.lin.c2 / dof);
     }
-    const Eigen::LDLT<Matrix6d> ldlt(ne.H);
-    if (ldlt.info() != Eigen::Success ||
-        !(ldlt.vectorD().minCoeff() > 1e-12 * ne.H.diagonal().maxCoeff())) {
+    if (outcome.status != Status::kOk) return result;
+    MatC cov_c;
+    std::vector<Matrix6d> cov_p;
+    std::string why;
+    if (!solver.Covariance(outcome.lin, &cov_c, &cov_p, &why)) {
       result.status = Status::kDegenerate;
-      result.message = "the pose of view 0 is not determined by its points";
+      result.message = why;
       return result;
     }
     if (options.compute_covariance) {
-      result.covariance = result.sigma_px * result.sigma_px * ldlt.solve(Matrix6d::Identity());
+      result.covariance = result.sigma_px * result.sigma_px * cov_p[0];
       result.stddev = result.covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
     }
     std::ostringstream msg;

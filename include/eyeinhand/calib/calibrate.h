@@ -42,7 +42,9 @@ struct CalibrationOptions {
   bool compute_covariance = true;
   int max_iterations = 100;
   // Stop when a step decreases C2 by less than this fraction, or changes every parameter by less
-  // than this fraction (intrinsics relative to themselves, poses relative to their norm).
+  // than this fraction (intrinsics relative to themselves, poses relative to their norm). A step
+  // whose predicted decrease is already below it is the last one and is checked by C2 only (its
+  // covariance comes from the Jacobian before that negligible step).
   double function_tolerance = 1e-10;
   double parameter_tolerance = 1e-10;
 
