@@ -370,9 +370,10 @@ bool WeightedCentroid(const GrayImage& img, const std::vector<BlobEllipse>& elli
   // pixels along the border: they must be background within the dead band (weight 0 in the sum
   // below; the pixels beyond them, farther from the convex disk, would be too). One pixel above the
   // band but below twice the band is taken for noise (probability ~6e-4 per pixel for Gaussian
-  // noise: 3 sd + 0.5); the disk's image reaching the border covers a run of border pixels, or one
-  // with a larger weight (an isolated one between 1 and 2 bands loses < 1/10 of a pixel's weight
-  // beyond the border). Pixels near another blob are not used and not tested.
+  // noise above 3 sd + 0.5); the disk's image reaching the border covers a run of border pixels, or
+  // one with a larger weight. (An isolated pixel under 2 bands, a few % of the contrast, means a
+  // sliver of that order beyond the border: negligible against the disk's contrast x area.)
+  // Pixels near another blob are not used and not tested.
   int above_band = 0;
   for (const auto& [x, y] : border_px) {
     const auto cut = row_cuts(y);

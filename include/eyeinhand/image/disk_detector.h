@@ -1,8 +1,9 @@
 // Detection of the disks of a rows x cols grid target in a grayscale image, and their identification.
 //
-//  1. Threshold: Otsu's between-class variance maximum on a 256-bin histogram (subsampled 2x2 for
+//  1. Threshold: Otsu's between-class variance maximum on a 256-bin histogram (subsampled 4x4 for
 //     images above 512k pixels), or a fixed level.
-//  2. Connected components (8-connected) of the dark (or bright) pixels, by runs and union-find;
+//  2. Connected components (8-connected) of the dark (or bright) pixels, by runs (each row as a bit
+//     mask, runs read with bit scans) and union-find;
 //     per component area, bounding box and second moments of the mask.
 //  3. Rejection of non-disk blobs: too small or too large, touching the image border (a cut disk has
 //     a biased centroid), or not elliptic: the image of a disk is an ellipse (to first order), whose
@@ -13,7 +14,12 @@
 //        w(x, y) = B(x, y) - I(x, y)      (I - B for bright disks)
 //        c = sum w (x, y) / sum w        over the blob's ellipse grown by window_margin_px,
 //     where B is a plane fitted by least squares (one 3-MAD rejection pass) to a 2 px ring outside
-//     the window (illumination gradients), pixels near other blobs left out. Dead band: with s the
+//     the window (illumination gradients), pixels near other blobs left out. Near the image border
+//     the window and ring are clipped to the image and the plane is fitted to the part of the ring
+//     inside (a constant if that part cannot tell a gradient); the blob is rejected as cut only
+//     when its image reaches the border: two window pixels on the border (or one by more than two
+//     dead bands, below) above the background. So a disk with one pixel of background between it
+//     and the border is measured as accurately as in the middle of the image. Dead band: with s the
 //     ring's robust noise sd and C the disk contrast (mean w deep inside the blob), w < 3 s + 0.5
 //     is set to 0 and w > C - (3 s + 0.5) to C, so that the noise of the many pure-background and
 //     pure-disk pixels does not enter the centroid (it halves the error at noise sd 2), while the
