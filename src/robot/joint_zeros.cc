@@ -527,11 +527,12 @@ class Searcher {
   }
 
   // d x / d upstream by central differences of the signed discrepancy at the result: one pair at
-  // +-step for each upstream zero (`images` images each), G = -H^-1 J^T dr/du.
+  // +-step for each upstream zero (`images`, at least 4, images each), G = -(J^T J)^-1 J^T dr/du.
   Eigen::MatrixXd UpstreamGain(const ModelFit& fit, int num_upstream, int images, bool* ok) {
     const int m = static_cast<int>(fit.x.size());
     Eigen::MatrixXd gain(m, num_upstream);
     const Eigen::MatrixXd jtj = fit.J.transpose() * fit.J;
+    images = std::max(images, 4);
     for (int u = 0; u < num_upstream; ++u) {
       Eigen::VectorXd rs[2];
       for (int side = 0; side < 2; ++side) {

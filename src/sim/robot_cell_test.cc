@@ -83,18 +83,18 @@ TEST(JointZeros, WithNoiseWithinThreePredictedSd) {
   const JointZeroReport rep = FindJointZeros(cell, cell.nominal(), DefaultCheckPose(cell.nominal()));
   ASSERT_EQ(rep.status, Status::kOk) << rep.message;
   const JointVector truth = cell.TrueZeros();
-  // q0_5: the vertex sd comes from a 7-point parabola (4 degrees of freedom): Student t 99% = 4.6.
-  EXPECT_LT(std::abs(rep.q5.zeros[0] - truth[4]), 4.6 * rep.q5.predicted_sd[0]);
-  // q0_2/q0_3 at 0.1 px are limited by the long valley of (2.3) (docs/robot.md): far worse than the
-  // general identification on the same cell and noise, which the CLI comparison reports.
+  // Every zero within 3 of its predicted sd (the chain's propagation included); 4 checks, each
+  // failing with probability 0.27 % if the sd is right. Many seeds: src/sim/joint_zeros_test.cc.
+  for (int i = 1; i <= 4; ++i)
+    EXPECT_LT(std::abs(rep.zeros[i] - truth[i]), 3.0 * std::sqrt(rep.covariance(i, i))) << "q0_" << i + 1;
+  // The general identification on the same cell and noise is within its own 3 sd too.
   SimulatedRobotCell cell2(o);
   IdentificationOptions io;
   io.pixel_sigma = 0.1;
   io.noise_known = true;
   const IdentificationResult id = IdentifyKinematics(SimulateIdentificationProblem(cell2, 50, 4), io);
   ASSERT_EQ(id.status, Status::kOk);
-  for (int i = 1; i <= 2; ++i)
-    EXPECT_LT(std::abs(id.zeros[i].value - truth[i]), std::abs(rep.zeros[i] - truth[i]) + 3 * id.zeros[i].sd);
+  for (int i = 1; i <= 4; ++i) EXPECT_LT(std::abs(id.zeros[i].value - truth[i]), 3 * id.zeros[i].sd);
 }
 
 TEST(JointZeros, SearchThatCannotBracketStopsWithAStatus) {

@@ -99,7 +99,9 @@ struct JointZeroOptions {
   int max_images_per_configuration = 32;
   double target_sd = 5e-5;             // radians (0.003 deg): stop refining when the pooled sd is below
   double design_displacement_px = 3.0;  // image displacement at the edge of each design axis
-  double upstream_step = 1e-3;         // radians: +- step of the upstream zeros for the bias gains
+  // Radians: +- step of the upstream zeros for their gains. Large enough that the gains' own noise
+  // (which adds to the propagated variance) stays small: the pairs' slopes are linear over it.
+  double upstream_step = 1e-2;
   SearchOptions search;
   bool IsValid(std::string* why = nullptr) const;
 };
