@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <memory>
 
 #include "eyeinhand/robot/inverse_kinematics.h"
 #include "eyeinhand/util/error.h"
@@ -632,6 +633,52 @@ void Fail(const SignedSearchResult& s, const Counter& counter, ZeroSearchResult*
   out->images = counter.images;
 }
 
+
+// The search's failure into `out` (cost so far included).
+void Failed(Status status, const std::string& message, const Counter& counter, ZeroSearchResult* out) {
+  out->status = status;
+  out->message = message;
+  out->moves = counter.moves;
+  out->images = counter.images;
+}
+
+// A 1-D procedure: the noise probe at q_probe, the search from `centre`, the fit into `out`. Returns
+// the searcher (for the upstream gains), or null with `out` holding the failure.
+std::unique_ptr<Searcher> ProbeAndSearch1D(CameraRobot& robot, const SignedFunction& f, const JointVector& q_probe,
+                                           double centre, const JointZeroOptions& options, Counter* counter,
+                                           SignedSearchResult* s, ZeroSearchResult* out) {
+  double noise = 0.0;
+  std::string why;
+  if (!ProbeNoise(robot, q_probe, kProbeImages, counter, &noise, &why)) {
+    Failed(Status::kDegenerate, why, *counter, out);
+    return nullptr;
+  }
+  auto searcher = std::make_unique<Searcher>(f, options, counter, noise);
+  *s = searcher->Search1D(centre, options.search.half_range, options.search.max_refinements, true);
+  if (s->status != Status::kOk) {
+    Fail(*s, *counter, out);
+    return nullptr;
+  }
+  TakeFit(*s, out);
+  out->noise_px = noise;
+  out->iterations = s->designs;
+  return searcher;
+}
+
+// Measures the gains on the upstream zeros and propagates their covariance; false on failure.
+bool AddUpstream(Searcher& searcher, const SignedSearchResult& s, const Eigen::MatrixXd& upstream_cov,
+                 const std::vector<int>& joints, const Counter& counter, ZeroSearchResult* out) {
+  bool ok = false;
+  const Eigen::MatrixXd gain =
+      searcher.UpstreamGain(s.fit, static_cast<int>(joints.size()), s.images_per_configuration, &ok);
+  if (!ok) {
+    Failed(Status::kDegenerate, searcher.failure(), counter, out);
+    return false;
+  }
+  Propagate(gain, upstream_cov, joints, out);
+  return true;
+}
+
 }  // namespace
 
 ZeroSearchResult FindZeroQ5(CameraRobot& robot, const RobotModel& model, const JointVector& base_q,
@@ -648,25 +695,10 @@ ZeroSearchResult FindZeroQ5(CameraRobot& robot, const RobotModel& model, const J
     q[4] = x[0];
     return MeasurePairVector(robot, q, Pair(q, 3, d, 5, -d), images);
   };
-  double noise = 0.0;
   JointVector q_start = base_q;
   q_start[4] = model.joint(4).zero;
-  if (!ProbeNoise(robot, q_start, kProbeImages, &counter, &noise, &out.message)) {
-    out.status = Status::kDegenerate;
-    out.moves = counter.moves;
-    out.images = counter.images;
-    return out;
-  }
-  Searcher searcher(f, options, &counter, noise);
-  const SignedSearchResult s =
-      searcher.Search1D(model.joint(4).zero, options.search.half_range, options.search.max_refinements, true);
-  if (s.status != Status::kOk) {
-    Fail(s, counter, &out);
-    return out;
-  }
-  TakeFit(s, &out);
-  out.noise_px = noise;
-  out.iterations = s.designs;
+  SignedSearchResult s;
+  if (!ProbeAndSearch1D(robot, f, q_start, model.joint(4).zero, options, &counter, &s, &out)) return out;
   out.status = Status::kOk;
   Finish(f, s.fit.x, s.images_per_configuration, &counter, &out);
   return out;
@@ -696,10 +728,9 @@ ZeroSearchResult FindZerosQ2Q3(CameraRobot& robot, const RobotModel& model, doub
   double q2 = model.joint(1).zero, q3 = model.joint(2).zero;
   double step2 = options.search.half_range, step3 = options.search.half_range;
   double noise = 0.0;
-  if (!ProbeNoise(robot, pair_at(q2, q3, q05), kProbeImages, &counter, &noise, &out.message)) {
-    out.status = Status::kDegenerate;
-    out.moves = counter.moves;
-    out.images = counter.images;
+  std::string failure;
+  if (!ProbeNoise(robot, pair_at(q2, q3, q05), kProbeImages, &counter, &noise, &failure)) {
+    Failed(Status::kDegenerate, failure, counter, &out);
     return out;
   }
   Eigen::MatrixXd J(0, 2);
@@ -743,18 +774,9 @@ ZeroSearchResult FindZerosQ2Q3(CameraRobot& robot, const RobotModel& model, doub
   TakeFit(s, &out);
   out.noise_px = noise;
   out.iterations += s.designs;
-  if (q05_variance > 0.0) {
-    bool ok = false;
-    const Eigen::MatrixXd gain = searcher.UpstreamGain(s.fit, 1, s.images_per_configuration, &ok);
-    if (!ok) {
-      out.status = Status::kDegenerate;
-      out.message = searcher.failure();
-      out.moves = counter.moves;
-      out.images = counter.images;
-      return out;
-    }
-    Propagate(gain, Eigen::MatrixXd::Constant(1, 1, q05_variance), {4}, &out);
-  }
+  if (q05_variance > 0.0 &&
+      !AddUpstream(searcher, s, Eigen::MatrixXd::Constant(1, 1, q05_variance), {4}, counter, &out))
+    return out;
   out.status = Status::kOk;
   Finish(f2, s.fit.x, s.images_per_configuration, &counter, &out);
   return out;
@@ -838,41 +860,19 @@ ZeroSearchResult FindZeroQ4(CameraRobot& robot, const RobotModel& model, const J
     }
     return MeasurePairVector(robot, q, Pair(q, 0, d, 5, -d), images);
   };
-  double noise = 0.0;
-  {
-    JointVector q;
-    std::string failure;
-    if (!VerticalWristJoints(model, options.vertical_wrist_height_fraction, &q, &failure) ||
-        !ProbeNoise(robot, q, kProbeImages, &counter, &noise, &failure)) {
-      out.status = Status::kDegenerate;
-      out.message = failure;
-      out.moves = counter.moves;
-      out.images = counter.images;
-      return out;
-    }
-  }
-  Searcher searcher(f, options, &counter, noise);
-  const SignedSearchResult s =
-      searcher.Search1D(model.joint(3).zero, options.search.half_range, options.search.max_refinements, true);
-  if (s.status != Status::kOk) {
-    Fail(s, counter, &out);
+  JointVector q_start;
+  std::string failure;
+  if (!VerticalWristJoints(model, options.vertical_wrist_height_fraction, &q_start, &failure)) {
+    Failed(Status::kDegenerate, failure, counter, &out);
     return out;
   }
-  TakeFit(s, &out);
-  out.noise_px = noise;
-  out.iterations = s.designs;
-  if (upstream_covariance.diagonal().maxCoeff() > 0.0) {
-    bool ok = false;
-    const Eigen::MatrixXd gain = searcher.UpstreamGain(s.fit, 3, s.images_per_configuration, &ok);
-    if (!ok) {
-      out.status = Status::kDegenerate;
-      out.message = searcher.failure();
-      out.moves = counter.moves;
-      out.images = counter.images;
-      return out;
-    }
-    Propagate(gain, upstream_covariance, {1, 2, 4}, &out);
-  }
+  SignedSearchResult s;
+  const std::unique_ptr<Searcher> searcher =
+      ProbeAndSearch1D(robot, f, q_start, model.joint(3).zero, options, &counter, &s, &out);
+  if (!searcher) return out;
+  if (upstream_covariance.diagonal().maxCoeff() > 0.0 &&
+      !AddUpstream(*searcher, s, upstream_covariance, {1, 2, 4}, counter, &out))
+    return out;
   out.status = Status::kOk;
   Finish(f, s.fit.x, s.images_per_configuration, &counter, &out);
   return out;
