@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <utility>
 
 #include "eyeinhand/image/disk_projection.h"
 #include "image_test_scenes.h"
@@ -305,6 +306,35 @@ TEST(DetectDiskGrid, DisksNearTheBorder) {
                 "%d cut disks missing; %d inside near the border rejected\n",
                 c.name, n_border, std::sqrt(s2_border / std::max(1, n_border)), max_border, n_cut, n_rejected_inside);
   }
+}
+
+// Bright disks on a dark ground, 16-bit samples and a width that is not a multiple of 64 (the row
+// masks' scalar tail): the same detection as dark 8-bit disks, every disk found, within 0.005 px of
+// the area centroids (the render test's sampling residue is ~0.003 px).
+TEST(DetectDiskGrid, BrightSixteenBitOddWidth) {
+  const auto target = GenericTarget();
+  const Camera cam = Camera::OpenCv(800, 800, 300.0, 239.5, 0, 0, 0, 0, 0, 601, 480);
+  const Rigid3 pose = GenericPose(20, -10, 5, 600);
+  for (bool bright : {false, true})
+    for (int bits : {8, 16}) {
+      RenderOptions ro;
+      ro.bit_depth = bits;
+      if (bright) std::swap(ro.background, ro.disk);
+      const RenderResult r = RenderTarget(cam, pose, target, 0, ro);
+      ASSERT_TRUE(r.IsUsable());
+      DiskDetectorOptions o;
+      o.dark_disks = !bright;
+      const DiskGridDetection det = DetectDiskGrid(r.image, 6, 8, o);
+      ASSERT_TRUE(det.IsUsable()) << det.message;
+      const MatchStats m = Compare(det, r);
+      EXPECT_EQ(m.matched, 48) << bright << " " << bits;
+      EXPECT_LE(m.rms_centroid, 0.005) << bright << " " << bits;
+      // The wrong polarity sees one large region (the ground), no grid.
+      o.dark_disks = bright;
+      const DiskGridDetection wrong = DetectDiskGrid(r.image, 6, 8, o);
+      EXPECT_EQ(wrong.status, Status::kDegenerate) << bright << " " << bits;
+      EXPECT_EQ(wrong.num_found, 0);
+    }
 }
 
 TEST(DetectDiskGrid, FailsCleanly) {
