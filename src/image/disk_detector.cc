@@ -178,10 +178,11 @@ float MedianOf(const std::vector<float>& v, std::vector<float>* select) {
 
 // Background-subtracted centroid over the blob's ellipse grown by `margin` px (the window); background
 // plane fitted (least squares, one pass of 3-MAD outlier rejection) to the ring between margin and
-// margin + 2 px. Pixels within 1.5 px of another blob's ellipse are left out of both. The window must
-// lie inside the image (else the disk's boundary could be cut: its centroid biased); the ring may be
-// cut by the image border, the plane is then fitted to the part inside (the window inside the image
-// leaves most of the ring: its inner edge is the window's).
+// margin + 2 px. Pixels within 1.5 px of another blob's ellipse are left out of both. Near the image
+// border the window and the ring are clipped to the image and the plane is fitted to the part of the
+// ring inside; the blob is rejected when the disk's image reaches the border (see below), since the
+// part cut off would bias the centroid. Per row, the pixels of each ellipse come from its analytic
+// x-range (RowRange), not from a test per pixel.
 bool WeightedCentroid(const GrayImage& img, const std::vector<BlobEllipse>& ellipses, int self,
                       double margin, bool dark, CentroidScratch* scratch, Eigen::Vector2d* centroid,
                       std::string* why) {
@@ -266,7 +267,8 @@ bool WeightedCentroid(const GrayImage& img, const std::vector<BlobEllipse>& elli
   auto& ring = scratch->ring;
   ring.clear();
   for (int y = wy0; y <= wy1; ++y) {
-    const auto [oa, ob, ia, ib, ca_, cb_] = spans[y - wy0];
+    const CentroidScratch::RowSpans& sp = spans[y - wy0];
+    const int oa = sp.oa, ob = sp.ob, ia = sp.ia, ib = sp.ib;
     if (oa > ob) continue;
     const auto cut = row_cuts(y);
     const uint16_t* row = img.Row(y);
