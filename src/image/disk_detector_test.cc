@@ -218,8 +218,9 @@ TEST(DetectDiskGrid, RejectsNonDiskBlobs) {
 // Disks close to the image border (the demo's stage 0 has disks 7.5 px from it): the centroid
 // window is clipped to the image, the background plane fitted to the part of the ring inside, and a
 // disk is rejected only when its image (with its blur) reaches the border. A frontal grid (disks of
-// radius 8 px, 640 x 480) is moved so that its first or last column or row goes from 4 px outside
-// the image to 7 px inside (edge distance e = distance of the disk's edge from the image's edge).
+// radius 8 px, 640 x 480) is moved so that its first or last column or row, or both (a corner), goes
+// from 4 px outside the image to 7 px inside (edge distance e = distance of the disk's edge from the
+// image's edge).
 // Sharp images: every disk with e >= 1 px (a full pixel of background beside it: the renderer's
 // `inside`) is found, within 0.005 px of its area centroid (as the interior disks) and within the
 // 0.05 px goal of its centre; every disk partly outside the image (e < 0) is missing, never guessed.
@@ -242,7 +243,7 @@ TEST(DetectDiskGrid, DisksNearTheBorder) {
   for (const Case& c : cases) {
     double s2_border = 0.0, max_border = 0.0;
     int n_border = 0, n_cut = 0, n_rejected_inside = 0;
-    for (int side = 0; side < 4; ++side) {  // 0 left, 1 right, 2 top, 3 bottom
+    for (int side = 0; side < 6; ++side) {  // 0 left, 1 right, 2 top, 3 bottom, 4 top-left, 5 bottom-right
       for (double e : {-4.0, -1.0, -0.3, 0.2, 0.6, 1.0, 1.5, 2.5, 4.0, 7.0}) {
         // Centre of the outermost column / row at distance r + e from the image edge (-0.5 or
         // size - 0.5), through a translation parallel to the image plane (frontal: exact).
@@ -252,10 +253,10 @@ TEST(DetectDiskGrid, DisksNearTheBorder) {
         cam.Project(pose * target.Centre(0, target.rows - 1, target.cols - 1), &last);
         const double d = r_px + e;
         Eigen::Vector2d shift_px = Eigen::Vector2d::Zero();
-        if (side == 0) shift_px.x() = (-0.5 + d) - first.x();
-        if (side == 1) shift_px.x() = (cam.width() - 0.5 - d) - last.x();
-        if (side == 2) shift_px.y() = (-0.5 + d) - first.y();
-        if (side == 3) shift_px.y() = (cam.height() - 0.5 - d) - last.y();
+        if (side == 0 || side == 4) shift_px.x() = (-0.5 + d) - first.x();
+        if (side == 1 || side == 5) shift_px.x() = (cam.width() - 0.5 - d) - last.x();
+        if (side == 2 || side == 4) shift_px.y() = (-0.5 + d) - first.y();
+        if (side == 3 || side == 5) shift_px.y() = (cam.height() - 0.5 - d) - last.y();
         pose.translation.head<2>() += shift_px * (z / f);
         RenderOptions ro;
         ro.noise_sigma = c.noise;
@@ -270,8 +271,8 @@ TEST(DetectDiskGrid, DisksNearTheBorder) {
         EXPECT_EQ(Compare(det, r).wrong, 0);
         for (const GridDisk& g : det.grid) {
           const RenderedDisk& t = r.disks[g.row * 8 + g.col];
-          const bool on_side = (side == 0 && g.col == 0) || (side == 1 && g.col == 7) ||
-                               (side == 2 && g.row == 0) || (side == 3 && g.row == 5);
+          const bool on_side = ((side == 0 || side == 4) && g.col == 0) || ((side == 1 || side == 5) && g.col == 7) ||
+                               ((side == 2 || side == 4) && g.row == 0) || ((side == 3 || side == 5) && g.row == 5);
           const double edge = std::min({t.centre_px.x() + 0.5, t.centre_px.y() + 0.5, cam.width() - 0.5 - t.centre_px.x(),
                                         cam.height() - 0.5 - t.centre_px.y()}) - r_px;
           if (edge < 0.0) {
