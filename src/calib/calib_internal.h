@@ -26,10 +26,14 @@ Rigid3 CamFromPlaneFromHomography(const Eigen::Matrix3d& K, const Eigen::Matrix3
 // EstimatePoseLinear with steps that a caller refining the pose nonlinearly can skip:
 // `polish`, the iterative refinement of the Lagrange solution (it brings the noise-free error from
 // ~cond^2 eps to ~cond eps); `reproject`, the depth test and reprojection RMS of the result
-// (rms_px stays 0; CheckLinearPose does it later).
+// (rms_px stays 0; CheckLinearPose does it later); `resolve_translation`, the translation re-solved
+// for the rotation once it is projected onto SO(3) (a better start for the nonlinear step: the
+// projection alone moves every image point; it is not the report's (3.16), so the public linear
+// pose keeps it off).
 struct LinearPoseOptions {
   bool polish = true;
   bool reproject = true;
+  bool resolve_translation = false;
 };
 LinearPoseResult EstimatePoseLinear(const Camera& camera, std::span<const PointObservation> points,
                                     const LinearPoseOptions& options);

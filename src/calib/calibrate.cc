@@ -14,11 +14,13 @@
 #include "eyeinhand/calib/calibrate.h"
 
 #include "calib_internal.h"
+#include "lanes.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <sstream>
 #include <utility>
 
@@ -91,9 +93,137 @@ struct ViewSums {
 // d(exp(d) y)/dd = -[y]x with y = R x_o, whose rows are y x a for the rows a of J_pixel_point
 // (no 3x3 products); the sums are mapped to the rotation vector by J_l(T) once per view
 // (d(R(T) x)/dT = -[R x]x J_l(T)). Only the upper triangle of J^T J is accumulated.
+// Four points at a time for the pose-only sums (K = 0), through the GCC/Clang vector extension:
+// two SSE2 instructions per operation on x86-64, plain scalar code on targets without vectors.
+// The arithmetic is AccumulateView's, point for point; only the order of the sums differs.
+// Measured in docs/benchmarks.md (the 240-point pose: ~7 us per linearization point by point).
+using internal::kLanes;
+using internal::LaneMask;
+using internal::Lanes;
+
+// The pixel and J_pixel_m of a camera model on Lanes; kAvailable = false keeps the scalar path.
+template <typename Model>
+struct LanePixel {
+  static constexpr bool kAvailable = false;
+};
+template <>
+struct LanePixel<Rr0994Model> {
+  static constexpr bool kAvailable = true;
+  // RR-0994 eq. (3.4), as Rr0994Model::ImageFromNormalized.
+  static void Project(const double* p, const Lanes& mx, const Lanes& my, Lanes* u, Lanes* v, Lanes* j00,
+                      Lanes* j01, Lanes* j10, Lanes* j11) {
+    const double fx = p[Rr0994Model::kFx], fy = p[Rr0994Model::kFy], kd = p[Rr0994Model::kKd];
+    const Lanes a = fx * mx, b = fy * my;
+    const Lanes s = a * a + b * b;
+    const Lanes g = 1.0 + kd * s;
+    const Lanes uab = 2.0 * kd * a * b;
+    *j00 = (g + 2.0 * kd * a * a) * fx;
+    *j01 = uab * fy;
+    *j10 = uab * fx;
+    *j11 = (g + 2.0 * kd * b * b) * fy;
+    *u = p[Rr0994Model::kCx] + a * g;
+    *v = p[Rr0994Model::kCy] + b * g;
+  }
+};
+
+// The points of a view as five arrays (object x, y, z, image u, v) of the first
+// floor(n / 4) * 4 points, for vector loads (building Lanes from the interleaved points
+// goes through the stack and stalls on store forwarding).
+struct PointLanes {
+  int num_grouped = 0;
+  std::vector<double> data;  // 5 rows of num_grouped values (no alignment assumed: loadu)
+  explicit PointLanes(std::span<const PointObservation> points)
+      : num_grouped(static_cast<int>(points.size()) / kLanes * kLanes),
+        data(5 * static_cast<size_t>(num_grouped)) {
+    for (int i = 0; i < num_grouped; ++i) {
+      const PointObservation& p = points[i];
+      const double v[5] = {p.object.x(), p.object.y(), p.object.z(), p.image.x(), p.image.y()};
+      for (int r = 0; r < 5; ++r) data[static_cast<size_t>(r) * num_grouped + i] = v[r];
+    }
+  }
+  [[gnu::always_inline]] Lanes Load(int row, int i) const {
+    Lanes v;
+    std::memcpy(&v, data.data() + static_cast<size_t>(row) * num_grouped + i, sizeof(v));
+    return v;
+  }
+};
+
+// Pose-only sums of the first floor(n / 4) * 4 points into the upper triangle of H, g, c2, max2;
+// returns the number of points done (-1: a point is not in front of the camera). Compiled twice on
+// x86-64 with GCC or Clang (AccumulatePoseLanes picks at run time): the default SSE2 build and an
+// AVX2 + FMA one (one instruction per Lanes operation instead of two; results differ by rounding).
+template <typename Model>
+[[gnu::always_inline]] inline int AccumulatePoseLanesBody(const double* params, const PointLanes& soa,
+                                                 const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
+                                                 Matrix6d* H, Vector6d* g, double* c2,
+                                                 double* max2) {
+  const int n4 = soa.num_grouped;
+  Lanes h[21] = {}, gv[6] = {}, c2v = {}, max2v = {};
+  LaneMask in_front = ~LaneMask{};
+  for (int i = 0; i < n4; i += kLanes) {
+    const Lanes ox = soa.Load(0, i), oy = soa.Load(1, i), oz = soa.Load(2, i);
+    const Lanes iu = soa.Load(3, i), iv = soa.Load(4, i);
+    const Lanes y0 = R(0, 0) * ox + R(0, 1) * oy + R(0, 2) * oz;
+    const Lanes y1 = R(1, 0) * ox + R(1, 1) * oy + R(1, 2) * oz;
+    const Lanes y2 = R(2, 0) * ox + R(2, 1) * oy + R(2, 2) * oz;
+    const Lanes z = y2 + t.z();
+    in_front &= z > 0.0;  // (a point behind makes the sums garbage; they are discarded)
+    const Lanes iz = 1.0 / z;
+    const Lanes mx = (y0 + t.x()) * iz, my = (y1 + t.y()) * iz;
+    Lanes u, v, j00, j01, j10, j11;
+    LanePixel<Model>::Project(params, mx, my, &u, &v, &j00, &j01, &j10, &j11);
+    const Lanes r0 = u - iu, r1 = v - iv;
+    const Lanes e2 = r0 * r0 + r1 * r1;
+    c2v += e2;
+    max2v = e2 > max2v ? e2 : max2v;
+    // Rows a of J_pixel_point, then J^T = (y x a, a) as in AccumulateView.
+    const Lanes a0x = j00 * iz, a0y = j01 * iz, a0z = -(j00 * mx + j01 * my) * iz;
+    const Lanes a1x = j10 * iz, a1y = j11 * iz, a1z = -(j10 * mx + j11 * my) * iz;
+    const Lanes c0[6] = {y1 * a0z - y2 * a0y, y2 * a0x - y0 * a0z, y0 * a0y - y1 * a0x, a0x, a0y, a0z};
+    const Lanes c1[6] = {y1 * a1z - y2 * a1y, y2 * a1x - y0 * a1z, y0 * a1y - y1 * a1x, a1x, a1y, a1z};
+    int k = 0;
+    for (int b = 0; b < 6; ++b) {
+      for (int a = 0; a <= b; ++a, ++k) h[k] += c0[a] * c0[b] + c1[a] * c1[b];
+      gv[b] += c0[b] * r0 + c1[b] * r1;
+    }
+  }
+  for (int l = 0; l < kLanes; ++l)
+    if (!in_front[l]) return -1;
+  const auto sum = internal::SumLanes;
+  int k = 0;
+  for (int b = 0; b < 6; ++b) {
+    for (int a = 0; a <= b; ++a, ++k) (*H)(a, b) += sum(h[k]);
+    (*g)(b) += sum(gv[b]);
+  }
+  *c2 += sum(c2v);
+  for (int l = 0; l < kLanes; ++l) *max2 = std::max(*max2, max2v[l]);
+  return n4;
+}
+
+#if EYEINHAND_HAVE_AVX2_BUILD
+template <typename Model>
+EYEINHAND_AVX2_TARGET int AccumulatePoseLanesAvx2(const double* params, const PointLanes& soa,
+                                                      const Eigen::Matrix3d& R,
+                                                      const Eigen::Vector3d& t, Matrix6d* H,
+                                                      Vector6d* g, double* c2, double* max2) {
+  return AccumulatePoseLanesBody<Model>(params, soa, R, t, H, g, c2, max2);
+}
+#endif
+
+template <typename Model>
+int AccumulatePoseLanes(const double* params, const PointLanes& soa, const Eigen::Matrix3d& R,
+                        const Eigen::Vector3d& t, Matrix6d* H, Vector6d* g, double* c2,
+                        double* max2) {
+#if EYEINHAND_HAVE_AVX2_BUILD
+  if (internal::CpuHasAvx2Fma()) return AccumulatePoseLanesAvx2<Model>(params, soa, R, t, H, g, c2, max2);
+#endif
+  return AccumulatePoseLanesBody<Model>(params, soa, R, t, H, g, c2, max2);
+}
+
 template <typename Model, int K>
 bool AccumulateView(const double* params, std::span<const PointObservation> points,
-                    const Vector6d& pose, const int* free_of_full, ViewSums<K>* sums) {
+                    const Vector6d& pose, const int* free_of_full, ViewSums<K>* sums,
+                    const PointLanes* lanes = nullptr) {
   constexpr int N = K + 6;
   const Eigen::Vector3d v = pose.head<3>();
   const Eigen::Vector3d t = pose.tail<3>();
@@ -101,6 +231,13 @@ bool AccumulateView(const double* params, std::span<const PointObservation> poin
   Eigen::Matrix<double, N, N> H = Eigen::Matrix<double, N, N>::Zero();
   Eigen::Matrix<double, N, 1> g = Eigen::Matrix<double, N, 1>::Zero();
   double c2 = 0.0, max2 = 0.0;
+  if constexpr (K == 0 && LanePixel<Model>::kAvailable) {
+    if (lanes != nullptr) {
+      const int done = AccumulatePoseLanes<Model>(params, *lanes, R, t, &H, &g, &c2, &max2);
+      if (done < 0) return false;
+      points = points.subspan(done);  // the remaining n % 4 points below
+    }
+  }
   Eigen::Matrix2d J_pm;
   typename Model::ParamJacobian J_params;
   Eigen::Matrix<double, N, 2> Jt;  // J^T of the point
@@ -160,7 +297,10 @@ class StructuredSolver {
  public:
   StructuredSolver(const std::vector<std::span<const PointObservation>>& views,
                    const IntrinsicsMap& map)
-      : views_(views), map_(map) {}
+      : views_(views), map_(map) {
+    if (LanePixel<Model>::kAvailable && map.num_free == 0)
+      for (const auto& view : views) lanes_.emplace_back(view);
+  }
 
   // Residuals, C2 and normal equations at (params, poses); false if a point is not in front.
   bool Linearize(const double* params, const std::vector<Vector6d>& poses, Linearization* lin) const {
@@ -187,7 +327,9 @@ class StructuredSolver {
     lin->max2 = 0.0;
     ViewSums<K> sums;
     for (size_t j = 0; j < views_.size(); ++j) {
-      if (!AccumulateView<Model, K>(params, views_[j], poses[j], free_of_full, &sums)) return false;
+      const PointLanes* lanes = j < lanes_.size() ? &lanes_[j] : nullptr;
+      if (!AccumulateView<Model, K>(params, views_[j], poses[j], free_of_full, &sums, lanes))
+        return false;
       ViewBlocks& b = lin->views[j];
       b.V = sums.H.template bottomRightCorner<6, 6>();
       b.g = sums.g.template tail<6>();
@@ -328,18 +470,24 @@ class StructuredSolver {
   }
 
   // C2 at (params, poses); false if a point is not in front of the camera.
-  bool Cost(const double* params, const std::vector<Vector6d>& poses, double* c2) const {
-    double sum = 0.0;
+  // C2 (and the largest squared point distance) at (params, poses); false if a point is not in
+  // front.
+  bool Cost(const double* params, const std::vector<Vector6d>& poses, double* c2,
+            double* max2 = nullptr) const {
+    double sum = 0.0, largest = 0.0;
     for (size_t j = 0; j < views_.size(); ++j) {
       const Eigen::Matrix3d R = RotationFromVector(poses[j].head<3>());
       const Eigen::Vector3d t = poses[j].tail<3>();
       for (const PointObservation& obs : views_[j]) {
         const Eigen::Vector3d x = R * obs.object + t;
         if (!(x.z() > 0.0)) return false;
-        sum += (ProjectWithModel<Model>(params, x) - obs.image).squaredNorm();
+        const double e2 = (ProjectWithModel<Model>(params, x) - obs.image).squaredNorm();
+        sum += e2;
+        largest = std::max(largest, e2);
       }
     }
     *c2 = sum;
+    if (max2 != nullptr) *max2 = largest;
     return std::isfinite(sum);
   }
 
@@ -352,13 +500,15 @@ class StructuredSolver {
  private:
   const std::vector<std::span<const PointObservation>>& views_;
   const IntrinsicsMap& map_;
+  std::vector<PointLanes> lanes_;  // pose only (no free intrinsic), for the vector kernel
 };
 
 struct SolveOutcome {
   Status status = Status::kOk;
   std::string message;
   bool start_behind = false;  // some point is not in front of the camera at the start
-  bool tail_step = false;     // the last step was checked by C2 only (lin.max2 is one step old)
+  bool tail_step = false;     // the last step was checked by C2 only (lin's Jacobian blocks are
+                              // one step old; its c2 and max2 are at the solution)
   int iterations = 0;
   Linearization lin;  // at the solution
 };
@@ -427,11 +577,12 @@ SolveOutcome RunLevenbergMarquardt(const StructuredSolver<Model>& solver, const 
       // Last step: the model predicts a decrease below the tolerance, so the step is taken after
       // checking only C2 (no new Jacobian); the covariance then comes from the Jacobian one
       // negligible step earlier.
-      double c2 = 0.0;
-      if (solver.Cost(trial_params.data(), trial_poses, &c2) && c2 <= out.lin.c2) {
+      double c2 = 0.0, max2 = 0.0;
+      if (solver.Cost(trial_params.data(), trial_poses, &c2, &max2) && c2 <= out.lin.c2) {
         params->swap(trial_params);
         poses->swap(trial_poses);
         out.lin.c2 = c2;
+        out.lin.max2 = max2;
         out.tail_step = true;
       }
       converged = true;
@@ -774,6 +925,7 @@ PoseResult EstimatePose(const Camera& camera, std::span<const PointObservation> 
   internal::LinearPoseOptions linear_options;
   linear_options.polish = options.linear_only;
   linear_options.reproject = options.linear_only;
+  linear_options.resolve_translation = !options.linear_only;
   LinearPoseResult linear = internal::EstimatePoseLinear(camera, points, linear_options);
   if (!linear.IsUsable()) {
     result.status = linear.status;
@@ -816,8 +968,15 @@ PoseResult EstimatePose(const Camera& camera, std::span<const PointObservation> 
     const StructuredSolver<Model> solver(views, map);
     std::vector<Vector6d> poses = {ParamsFromPose(linear.cam_from_object)};
     std::vector<double> params = camera.params();
-    SolveOutcome outcome =
-        RunLevenbergMarquardt(solver, map, &params, &poses, options.max_iterations, 1e-10, 1e-10);
+    // Stopping rule: a step whose predicted C2 decrease dx^T H dx is below (0.01 sigma)^2, i.e.
+    // a step shorter than 1% of a standard deviation in the metric of the covariance (sigma^2 =
+    // C2 / dof), is the last one: it is taken after a C2 check, and Gauss-Newton's quadratic
+    // convergence leaves the result far closer to the minimum than that (1e-10 relative floor
+    // for noise-free data).
+    constexpr double kLastStepSd = 0.01;
+    const double function_tolerance = std::max(1e-10, kLastStepSd * kLastStepSd / dof);
+    SolveOutcome outcome = RunLevenbergMarquardt(solver, map, &params, &poses, options.max_iterations,
+                                                 function_tolerance, 1e-10);
     result.iterations = outcome.iterations;
     result.cam_from_object = PoseFromParams(poses[0]);
     result.status = outcome.status;
@@ -829,7 +988,7 @@ PoseResult EstimatePose(const Camera& camera, std::span<const PointObservation> 
         result.message = linear.message;
       }
     }
-    if (outcome.status != Status::kOk || outcome.tail_step) {
+    if (outcome.status != Status::kOk) {
       residuals(result.cam_from_object);
     } else {
       result.c2 = outcome.lin.c2;

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "eyeinhand/geometry/rotation.h"
@@ -133,10 +134,11 @@ TEST(EstimatePose, ExactRecoveryWithDistortionBothMethods) {
   }
 }
 
-// The dedicated 6-parameter solver of EstimatePose and the structured solver of CalibrateCamera
-// with every intrinsic fixed solve the same problem. Each stops where the predicted decrease of
-// C2 is below 1e-10 C2, i.e. within sqrt(1e-10 C2) / sigma = sqrt(1e-10 dof) ~ 2e-4 sd of the
-// minimum: the poses agree to 1e-3 sd, and so do the standard deviations (relative).
+// EstimatePose and CalibrateCamera with every intrinsic fixed solve the same problem.
+// CalibrateCamera's last step is one whose predicted C2 decrease is below 1e-10 C2, i.e. shorter
+// than sqrt(1e-10 dof) ~ 2e-4 sd; EstimatePose's last step is shorter than 0.01 sd, and after it
+// Gauss-Newton's quadratic convergence leaves far less: the poses agree to 1e-3 sd, and so do the
+// standard deviations (relative; they come from the Jacobian before each last step).
 TEST(EstimatePose, SameAsCalibrateCameraWithEveryIntrinsicFixed) {
   std::mt19937 rng(15);
   std::uniform_real_distribution<double> noise(-0.5, 0.5);
@@ -166,6 +168,48 @@ TEST(EstimatePose, SameAsCalibrateCameraWithEveryIntrinsicFixed) {
       EXPECT_NEAR(pose.c2, cal.c2, 1e-9 * cal.c2);
     }
   }
+}
+
+// The pose-only sums run four points at a time for the report's model (vector kernel, the n % 4
+// remaining points by the scalar code) and point by point for the OpenCV model. With kd = 0 and
+// k1 = k2 = p1 = p2 = k3 = 0 both models are the same pinhole, so the two paths must agree to
+// rounding for every remainder n % 4, and both must see a point behind the camera in a group.
+TEST(EstimatePose, VectorKernelSameAsScalarPath) {
+  std::mt19937 rng(16);
+  std::uniform_real_distribution<double> noise(-0.5, 0.5);
+  const Camera rr = Camera::Rr0994(387, 578, 120, 153, 0.0, 256, 256);
+  const Camera cv(CameraModelId::kOpenCv, 256, 256, {387, 578, 120, 153, 0, 0, 0, 0, 0});
+  const auto grid = Grid(6, 8, 32.0, {0.0, 50.0, 100.0, 150.0, 200.0});
+  for (int n : {240, 237, 238, 239, 7}) {
+    const Rigid3 truth = RandomPose(rng, Eigen::Vector3d(112, 80, 100), 900, 0.5);
+    auto obs = Observe(rr, truth, grid);
+    ASSERT_GE(static_cast<int>(obs.size()), n);
+    std::shuffle(obs.begin(), obs.end(), rng);  // (the first 7 of the grid are collinear)
+    obs.resize(n);
+    for (auto& o : obs) o.image += Eigen::Vector2d(noise(rng), noise(rng));
+    const PoseResult a = EstimatePose(rr, obs);
+    const PoseResult b = EstimatePose(cv, obs);
+    ASSERT_TRUE(a.IsUsable()) << a.message;
+    ASSERT_TRUE(b.IsUsable()) << b.message;
+    Vector6d pa, pb;
+    pa << a.cam_from_object.RotationVector(), a.cam_from_object.translation;
+    pb << b.cam_from_object.RotationVector(), b.cam_from_object.translation;
+    for (int k = 0; k < 6; ++k) {
+      EXPECT_LE(std::abs(pa[k] - pb[k]), 1e-6 * a.stddev[k]) << "n " << n << " k " << k;
+      EXPECT_NEAR(a.stddev[k] / b.stddev[k], 1.0, 1e-9) << "n " << n << " k " << k;
+    }
+    EXPECT_NEAR(a.c2, b.c2, 1e-12 * b.c2) << n;
+  }
+  // A point far behind the camera, second of the first group of four: the linear start still
+  // comes from the others' geometry, and both paths refuse with the same status.
+  const Rigid3 truth = RandomPose(rng, Eigen::Vector3d(112, 80, 100), 900, 0.5);
+  auto obs = Observe(rr, truth, grid);
+  obs[1].object = truth.Inverse() * Eigen::Vector3d(0.0, 0.0, -2000.0);
+  const PoseResult a = EstimatePose(rr, obs);
+  const PoseResult b = EstimatePose(cv, obs);
+  EXPECT_FALSE(a.IsUsable());
+  EXPECT_EQ(a.status, b.status);
+  EXPECT_EQ(a.message, b.message);
 }
 
 TEST(CalibrateCamera, BadInputAndDegenerateData) {

@@ -9,11 +9,14 @@
 #include <vector>
 
 #include "calib_internal.h"
+#include "lanes.h"
 #include "eyeinhand/calib/homography.h"
 #include "eyeinhand/geometry/rotation.h"
 
 namespace eyeinhand {
 namespace {
+
+using internal::Lanes;
 
 using Matrix34d = Eigen::Matrix<double, 3, 4>;
 using Matrix39d = Eigen::Matrix<double, 3, 9>;
@@ -46,6 +49,57 @@ struct LagrangeSolution {
 // `polish`: the iterative refinement below; `criterion`: lambda from the residuals of the final
 // solution (one more pass over the points; otherwise lambda is the residual criterion before the
 // last refinement step, or the eigenvalue when not polishing).
+// The moments of SolveLagrange: column c of `mom` is the sum over the points of m_c w, with the
+// weights w = (1, x, y, x^2 + y^2) as one Lanes value (one vector operation per monomial).
+template <typename PixelOf>
+[[gnu::always_inline]] inline void AccumulateMomentsBody(std::span<const PointObservation> points,
+                                                         const PixelOf& pixel_of,
+                                                         const Eigen::Vector3d& cp,
+                                                         const Eigen::Vector2d& cu,
+                                                         Eigen::Matrix<double, 4, 10>* mom) {
+  Lanes acc[10] = {};
+  const int n = static_cast<int>(points.size());
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d& o = points[i].object;
+    const double q0 = o.x() - cp.x(), q1 = o.y() - cp.y(), q2 = o.z() - cp.z();
+    const Eigen::Vector2d pixel = pixel_of(i);
+    const double x = pixel.x() - cu.x(), y = pixel.y() - cu.y();
+    const Lanes w = {1.0, x, y, x * x + y * y};
+    acc[0] += (q0 * q0) * w;
+    acc[1] += (q0 * q1) * w;
+    acc[2] += (q0 * q2) * w;
+    acc[3] += (q1 * q1) * w;
+    acc[4] += (q1 * q2) * w;
+    acc[5] += (q2 * q2) * w;
+    acc[6] += q0 * w;
+    acc[7] += q1 * w;
+    acc[8] += q2 * w;
+    acc[9] += w;
+  }
+  for (int c = 0; c < 10; ++c)
+    for (int r = 0; r < 4; ++r) (*mom)(r, c) = acc[c][r];
+}
+
+#if EYEINHAND_HAVE_AVX2_BUILD
+template <typename PixelOf>
+EYEINHAND_AVX2_TARGET void AccumulateMomentsAvx2(std::span<const PointObservation> points,
+                                                 const PixelOf& pixel_of, const Eigen::Vector3d& cp,
+                                                 const Eigen::Vector2d& cu,
+                                                 Eigen::Matrix<double, 4, 10>* mom) {
+  AccumulateMomentsBody(points, pixel_of, cp, cu, mom);
+}
+#endif
+
+template <typename PixelOf>
+void AccumulateMoments(std::span<const PointObservation> points, const PixelOf& pixel_of,
+                       const Eigen::Vector3d& cp, const Eigen::Vector2d& cu,
+                       Eigen::Matrix<double, 4, 10>* mom) {
+#if EYEINHAND_HAVE_AVX2_BUILD
+  if (internal::CpuHasAvx2Fma()) return AccumulateMomentsAvx2(points, pixel_of, cp, cu, mom);
+#endif
+  AccumulateMomentsBody(points, pixel_of, cp, cu, mom);
+}
+
 template <typename PixelOf>
 LagrangeSolution SolveLagrange(std::span<const PointObservation> points, PixelOf pixel_of,
                                bool polish = true, bool criterion_at_solution = true) {
@@ -64,16 +118,8 @@ LagrangeSolution SolveLagrange(std::span<const PointObservation> points, PixelOf
   // w m^T for the weights w = (1, x, y, r) and the monomials
   // m = (q0 q0, q0 q1, q0 q2, q1 q1, q1 q2, q2 q2, q0, q1, q2, 1), one fixed-size outer product
   // per point.
-  Eigen::Matrix<double, 4, 10> mom = Eigen::Matrix<double, 4, 10>::Zero();
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3d q = points[i].object - cp;
-    const Eigen::Vector2d uv = pixel_of(i) - cu;
-    const Eigen::Vector4d w(1.0, uv.x(), uv.y(), uv.squaredNorm());
-    Eigen::Matrix<double, 10, 1> m;
-    m << q(0) * q(0), q(0) * q(1), q(0) * q(2), q(1) * q(1), q(1) * q(2), q(2) * q(2), q(0), q(1),
-        q(2), 1.0;
-    for (int c = 0; c < 10; ++c) mom.col(c) += m(c) * w;
-  }
+  Eigen::Matrix<double, 4, 10> mom;
+  AccumulateMoments(points, pixel_of, cp, cu, &mom);
   auto sym = [&](int row) {
     Eigen::Matrix3d out;
     out << mom(row, 0), mom(row, 1), mom(row, 2), mom(row, 1), mom(row, 3), mom(row, 4), mom(row, 2),
@@ -396,6 +442,47 @@ LinearCalibrationResult CalibrateLinear(std::span<const PointObservation> points
   return result;
 }
 
+namespace {
+
+// The translation that best explains the pinhole pixels for a given rotation: the linear least
+// squares of u' (y_z + t_z) = Fx (y_x + t_x), v' (y_z + t_z) = Fy (y_y + t_y) (u', v' relative to
+// the principal point, y = R x_o), each point's two rows divided by its current depth so that the
+// residuals are approximately pixels. 3x3 normal equations, one pass; the pose is kept when the
+// system is singular or a depth is not positive.
+void ResolveTranslation(const Camera& camera, std::span<const PointObservation> points,
+                        const std::vector<Eigen::Vector2d>& pinhole, Rigid3* cam_from_object) {
+  const double fx = camera.fx(), fy = camera.fy(), cx = camera.cx(), cy = camera.cy();
+  const Eigen::Matrix3d& R = cam_from_object->rotation;
+  const Eigen::Vector3d& t0 = cam_from_object->translation;
+  Eigen::Matrix3d N = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3d y = R * points[i].object;
+    const double depth = y.z() + t0.z();
+    if (!(depth > 0.0)) return;
+    const double w = 1.0 / (depth * depth);
+    const double u = pinhole[i].x() - cx, v = pinhole[i].y() - cy;
+    // Rows (-fx, 0, u) t = fx y_x - u y_z and (0, -fy, v) t = fy y_y - v y_z.
+    const double ru = fx * y.x() - u * y.z(), rv = fy * y.y() - v * y.z();
+    N(0, 0) += w * fx * fx;
+    N(0, 2) -= w * fx * u;
+    N(1, 1) += w * fy * fy;
+    N(1, 2) -= w * fy * v;
+    N(2, 2) += w * (u * u + v * v);
+    b(0) -= w * fx * ru;
+    b(1) -= w * fy * rv;
+    b(2) += w * (u * ru + v * rv);
+  }
+  N(2, 0) = N(0, 2);
+  N(2, 1) = N(1, 2);
+  const Eigen::LDLT<Eigen::Matrix3d> ldlt(N);
+  if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > 1e-12)) return;
+  const Eigen::Vector3d t = ldlt.solve(b);
+  if (t.allFinite()) cam_from_object->translation = t;
+}
+
+}  // namespace
+
 // RR-0994 eq. (3.16) (3-D points) or the plane's homography (coplanar points).
 namespace internal {
 LinearPoseResult EstimatePoseLinear(const Camera& camera, std::span<const PointObservation> points,
@@ -477,6 +564,7 @@ LinearPoseResult EstimatePoseLinear(const Camera& camera, std::span<const PointO
       return result;
     }
   }
+  if (options.resolve_translation) ResolveTranslation(camera, points, pinhole, &cam_from_object);
   result.cam_from_object = cam_from_object;
   if (options.reproject) {
     FinishWithReprojection(camera, points, "linear pose: ", &result);

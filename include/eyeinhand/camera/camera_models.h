@@ -58,8 +58,8 @@ struct Rr0994Model {
 
   static bool NormalizedFromImage(const double* p, const Eigen::Vector2d& pixel, Eigen::Vector2d* m) {
     const double du = pixel.x() - p[kCx], dv = pixel.y() - p[kCy], kd = p[kKd];
-    const double rd = std::hypot(du, dv);
     double scale = 1.0;  // rho / rd, rho the undistorted radius in pixels: rho (1 + kd rho^2) = rd
+    const double rd = kd != 0.0 ? std::hypot(du, dv) : 0.0;  // (not needed without distortion)
     if (kd != 0.0 && rd > 0.0) {
       if (kd < 0.0 && rd >= 2.0 / (3.0 * std::sqrt(-3.0 * kd))) return false;  // beyond the fold
       double rho = rd;
