@@ -29,7 +29,7 @@ struct DemoArgs {
   std::string format = "text";
   uint64_t seed = 1;
   double noise = 2.0;
-  double zeros_noise = 0.0;
+  double zeros_noise = 0.1;
   int poses = 8;
   double rotation_deg = 5.0;
   double target_distance = 750.0;
@@ -210,7 +210,7 @@ void PrintText(const DemoResult& r, const std::vector<std::string>& files) {
     std::printf("  (report: q0_5 exact, ~1 px for q0_2/q0_3)\n");
   }
   const DemoCameraStage& c = r.camera;
-  std::printf("== 2. camera (ch. 3): %zu images, %zu points (%zu disks near the border rejected); C2 raw %.4g -> bias-corrected %.4g px^2 (%d rounds, bias RMS %.3g px, "
+  std::printf("== 2. camera (ch. 3): %zu images, %zu points (%zu disks missing: cut by the image border or not found); C2 raw %.4g -> bias-corrected %.4g px^2 (%d rounds, bias RMS %.3g px, "
               "max %.3g px); centre error vs truth %.4f -> %.4f px RMS\n",
               c.images.size(), c.raw_view.points.size(), c.missing.size(), c.calibration.raw.c2, c.calibration.corrected.c2,
               c.calibration.iterations, c.calibration.rms_bias_px, c.calibration.max_bias_px, c.raw_centroid_rms_px,

@@ -23,7 +23,6 @@ bool SearchOptions::IsValid(std::string* why) const {
   if (!(half_range > 0.0) || !std::isfinite(half_range)) return fail("half_range must be positive");
   if (coarse_samples < 5) return fail("coarse_samples must be >= 5");
   if (samples_per_window < 4) return fail("samples_per_window must be >= 4 (quadratic fit and a residual)");
-  if (!(shrink > 0.0 && shrink < 1.0)) return fail("shrink must be in (0, 1)");
   if (!(tolerance > 0.0)) return fail("tolerance must be positive");
   if (max_refinements < 1 || max_shifts < 0) return fail("iteration bounds must be positive");
   return true;

@@ -118,6 +118,13 @@ bool SimulatedRobotCell::ProjectAt(const JointVector& q, std::vector<Eigen::Vect
 
 CameraObservation SimulatedRobotCell::MoveAndObserve(const JointVector& q) {
   ++moves_;
+  return Observe(q);
+}
+
+CameraObservation SimulatedRobotCell::ObserveAgain(const JointVector& q) { return Observe(q); }
+
+CameraObservation SimulatedRobotCell::Observe(const JointVector& q) {
+  ++images_;
   CameraObservation obs;
   if (!q.allFinite()) {
     obs.message = "joint readings not finite";

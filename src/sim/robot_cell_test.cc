@@ -23,6 +23,22 @@ TEST(RobotCell, DefaultSceneIsSeenWhenTheArmStandsUp) {
   }
 }
 
+// Another image at the same configuration is not a move, and carries new noise.
+TEST(RobotCell, ObserveAgainCountsAnImageNotAMove) {
+  RobotCellOptions o;
+  o.noise_sigma_px = 0.1;
+  SimulatedRobotCell cell(o);
+  const JointVector q = cell.TrueZeros();
+  const CameraObservation a = cell.MoveAndObserve(q);
+  const CameraObservation b = cell.ObserveAgain(q);
+  ASSERT_TRUE(a.ok) << a.message;
+  ASSERT_TRUE(b.ok) << b.message;
+  EXPECT_EQ(cell.moves(), 1);
+  EXPECT_EQ(cell.images(), 2);
+  ASSERT_EQ(a.points.size(), b.points.size());
+  EXPECT_NE(a.points[0], b.points[0]);
+}
+
 TEST(RobotCell, SingularPairsGiveIdenticalImagesAtTheTrueZeros) {
   // RR-0994 (2.2) and (2.3) hold in the simulated cell at the true zeros (no defects).
   SimulatedRobotCell cell(RobotCellOptions{});

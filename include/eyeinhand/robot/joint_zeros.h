@@ -71,7 +71,6 @@ struct SearchOptions {
   double half_range = 0.0872664626;  // initial bracket around the nominal zero: +-5 deg
   int coarse_samples = 11;           // samples of the initial scan
   int samples_per_window = 7;        // configurations of each 1-D design (>= 4: quadratic fit + residual)
-  double shrink = 0.2;               // unused since the signed-discrepancy fits (kept for source compatibility)
   double tolerance = 1e-9;           // radians: converged when a step is below (noise-free case)
   int max_refinements = 8;           // designs (fits) per search, including recentring ones
   int max_shifts = 4;                // bracket moves when the minimum sits at its edge
@@ -92,7 +91,6 @@ struct JointZeroOptions {
   double vertical_wrist_height_fraction = 0.8;
   int max_alternations = 1;     // sweeps (q3 then q2) of (2.3) before the 2-D designs
   double alternation_tolerance = 1e-9;  // radians: a 2-D step below this converges (noise-free case)
-  double q23_grid_start = 0.01;         // unused since the signed-discrepancy fits (source compatibility)
   // Images averaged per configuration: 0 = automatic (1 for the first design, then what reaches
   // target_sd for the noise the fits measure, at most max_images_per_configuration).
   int images_per_configuration = 0;

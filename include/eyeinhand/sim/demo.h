@@ -49,8 +49,8 @@ struct DemoOptions {
   uint64_t seed = 1;
   // Sensor noise of the rendered images, standard deviation in grey levels (8-bit).
   double image_noise = 2.0;
-  // Gaussian noise (px) on the image points of the ch. 2 cell.
-  double zeros_noise_px = 0.0;
+  // Gaussian noise (px, sd) on the image points of the ch. 2 cell (0: noise-free searches).
+  double zeros_noise_px = 0.1;
   // Also run the ch. 2 procedures on a cell with the report-like defects (non-concurrent axes).
   bool defect_run = true;
   int handeye_poses = 8;              // wrist rotations (>= 6 for the cross-validation)
@@ -97,7 +97,7 @@ struct DemoCameraStage {
   struct MissingDisk {
     int stage = 0, row = 0, col = 0;
   };
-  std::vector<MissingDisk> missing;       // disks not detected (rejected near the border)
+  std::vector<MissingDisk> missing;       // disks not detected (cut by the image border, or not found)
   BiasCorrectedCalibration calibration;
   double raw_centroid_rms_px = 0.0;        // detected vs true projected centre
   double corrected_centroid_rms_px = 0.0;  // after the final bias correction

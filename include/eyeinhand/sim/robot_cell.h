@@ -71,6 +71,8 @@ class SimulatedRobotCell : public CameraRobot {
   explicit SimulatedRobotCell(RobotCellOptions options);
 
   CameraObservation MoveAndObserve(const JointVector& q) override;
+  // One more image at q without a move (new noise; moves() unchanged, images() counted).
+  CameraObservation ObserveAgain(const JointVector& q) override;
   // Noise-free image points at q (no move counted); false if a point is behind the camera.
   bool ProjectAt(const JointVector& q, std::vector<Eigen::Vector2d>* pixels) const;
   // The true cam_from_object at q.
@@ -83,12 +85,16 @@ class SimulatedRobotCell : public CameraRobot {
   const std::vector<Eigen::Vector3d>& scene_points() const { return options_.scene_points; }
   const Rigid3& base_from_object() const { return options_.base_from_object; }
   int moves() const { return moves_; }
+  int images() const { return images_; }
 
  private:
+  CameraObservation Observe(const JointVector& q);
+
   RobotCellOptions options_;
   RobotModel true_robot_;
   std::mt19937 rng_;
   int moves_ = 0;
+  int images_ = 0;
 };
 
 // A pose for the sec. 2.5 check seen by the default cell: the wrist a little off the base axis,
