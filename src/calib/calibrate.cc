@@ -126,6 +126,28 @@ struct LanePixel<Rr0994Model> {
   }
 };
 
+template <>
+struct LanePixel<OpenCvModel> {
+  static constexpr bool kAvailable = true;
+  // Brown-Conrady, as OpenCvModel::Distort and ImageFromNormalized.
+  static void Project(const double* p, const Lanes& x, const Lanes& y, Lanes* u, Lanes* v,
+                      Lanes* j00, Lanes* j01, Lanes* j10, Lanes* j11) {
+    using M = OpenCvModel;
+    const double k1 = p[M::kK1], k2 = p[M::kK2], k3 = p[M::kK3], p1 = p[M::kP1], p2 = p[M::kP2];
+    const double fx = p[M::kFx], fy = p[M::kFy];
+    const Lanes r2 = x * x + y * y;
+    const Lanes g = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
+    const Lanes dg = k1 + r2 * (2.0 * k2 + 3.0 * k3 * r2);  // dg/d(r^2)
+    const Lanes cross = 2.0 * x * y * dg + 2.0 * p1 * x + 2.0 * p2 * y;
+    *j00 = fx * (g + 2.0 * x * x * dg + 2.0 * p1 * y + 6.0 * p2 * x);
+    *j01 = fx * cross;
+    *j10 = fy * cross;
+    *j11 = fy * (g + 2.0 * y * y * dg + 6.0 * p1 * y + 2.0 * p2 * x);
+    *u = fx * (x * g + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x)) + p[M::kCx];
+    *v = fy * (y * g + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y) + p[M::kCy];
+  }
+};
+
 // The points of a view as five arrays (object x, y, z, image u, v) of the first
 // floor(n / 4) * 4 points, for vector loads (building Lanes from the interleaved points
 // goes through the stack and stalls on store forwarding).

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+
 #include <algorithm>
 #include <random>
 
@@ -170,46 +173,68 @@ TEST(EstimatePose, SameAsCalibrateCameraWithEveryIntrinsicFixed) {
   }
 }
 
-// The pose-only sums run four points at a time for the report's model (vector kernel, the n % 4
-// remaining points by the scalar code) and point by point for the OpenCV model. With kd = 0 and
-// k1 = k2 = p1 = p2 = k3 = 0 both models are the same pinhole, so the two paths must agree to
-// rounding for every remainder n % 4, and both must see a point behind the camera in a group.
-TEST(EstimatePose, VectorKernelSameAsScalarPath) {
+// The pose-only sums run four points at a time (vector kernel; the n % 4 remaining points by the
+// scalar code). Checked against an independent computation: at the returned pose the Gauss-Newton
+// step of C2, with the Jacobian by central differences through Rigid3 and Camera::Project, is
+// below 1e-3 sd (a stationary point), and the reported covariance is sigma^2 (J^T J)^-1 of that
+// Jacobian (relative 1e-5: the difference step's error). Both models, with distortion, every
+// remainder n % 4; a point behind the camera inside a group of four is refused.
+TEST(EstimatePose, VectorKernelAgreesWithNumericNormalEquations) {
   std::mt19937 rng(16);
   std::uniform_real_distribution<double> noise(-0.5, 0.5);
-  const Camera rr = Camera::Rr0994(387, 578, 120, 153, 0.0, 256, 256);
-  const Camera cv(CameraModelId::kOpenCv, 256, 256, {387, 578, 120, 153, 0, 0, 0, 0, 0});
   const auto grid = Grid(6, 8, 32.0, {0.0, 50.0, 100.0, 150.0, 200.0});
-  for (int n : {240, 237, 238, 239, 7}) {
-    const Rigid3 truth = RandomPose(rng, Eigen::Vector3d(112, 80, 100), 900, 0.5);
-    auto obs = Observe(rr, truth, grid);
-    ASSERT_GE(static_cast<int>(obs.size()), n);
-    std::shuffle(obs.begin(), obs.end(), rng);  // (the first 7 of the grid are collinear)
-    obs.resize(n);
-    for (auto& o : obs) o.image += Eigen::Vector2d(noise(rng), noise(rng));
-    const PoseResult a = EstimatePose(rr, obs);
-    const PoseResult b = EstimatePose(cv, obs);
-    ASSERT_TRUE(a.IsUsable()) << a.message;
-    ASSERT_TRUE(b.IsUsable()) << b.message;
-    Vector6d pa, pb;
-    pa << a.cam_from_object.RotationVector(), a.cam_from_object.translation;
-    pb << b.cam_from_object.RotationVector(), b.cam_from_object.translation;
-    for (int k = 0; k < 6; ++k) {
-      EXPECT_LE(std::abs(pa[k] - pb[k]), 1e-6 * a.stddev[k]) << "n " << n << " k " << k;
-      EXPECT_NEAR(a.stddev[k] / b.stddev[k], 1.0, 1e-9) << "n " << n << " k " << k;
+  for (const Camera& cam : {Camera::Rr0994(387, 578, 120, 153, -4e-7, 256, 256),
+                            Camera(CameraModelId::kOpenCv, 256, 256,
+                                   {387, 578, 120, 153, -0.1, 0.05, 1e-3, -1e-3, 0.01})}) {
+    for (int n : {240, 237, 238, 239, 7}) {
+      const Rigid3 truth = RandomPose(rng, Eigen::Vector3d(112, 80, 100), 900, 0.5);
+      auto obs = Observe(cam, truth, grid);
+      ASSERT_GE(static_cast<int>(obs.size()), n);
+      std::shuffle(obs.begin(), obs.end(), rng);  // (the first 7 of the grid are collinear)
+      obs.resize(n);
+      for (auto& o : obs) o.image += Eigen::Vector2d(noise(rng), noise(rng));
+      const PoseResult r = EstimatePose(cam, obs);
+      ASSERT_TRUE(r.IsUsable()) << r.message;
+      Vector6d p0;
+      p0 << r.cam_from_object.RotationVector(), r.cam_from_object.translation;
+      auto residuals = [&](const Vector6d& p) {
+        const Rigid3 pose = Rigid3::FromRotationVector(p.head<3>(), p.tail<3>());
+        Eigen::VectorXd res(2 * n);
+        for (int i = 0; i < n; ++i) {
+          Eigen::Vector2d px;
+          EXPECT_TRUE(cam.Project(pose * obs[i].object, &px));
+          res.segment<2>(2 * i) = px - obs[i].image;
+        }
+        return res;
+      };
+      Eigen::MatrixXd J(2 * n, 6);
+      for (int k = 0; k < 6; ++k) {
+        const double h = k < 3 ? 1e-6 : 1e-4;
+        Vector6d a = p0, b = p0;
+        a[k] += h;
+        b[k] -= h;
+        J.col(k) = (residuals(a) - residuals(b)) / (2.0 * h);
+      }
+      const Eigen::VectorXd res = residuals(p0);
+      const Matrix6d JtJ = J.transpose() * J;
+      const Vector6d step = JtJ.ldlt().solve(J.transpose() * res);
+      const double sigma2 = res.squaredNorm() / (2 * n - 6);
+      const Matrix6d cov = sigma2 * JtJ.inverse();
+      EXPECT_NEAR(r.c2, res.squaredNorm(), 1e-12 * res.squaredNorm());
+      for (int k = 0; k < 6; ++k) {
+        const double sd = std::sqrt(cov(k, k));
+        EXPECT_LE(std::abs(step[k]), 1e-3 * sd) << CameraModelName(cam.model()) << " n " << n << " k " << k;
+        EXPECT_NEAR(r.stddev[k] / sd, 1.0, 1e-5) << CameraModelName(cam.model()) << " n " << n << " k " << k;
+      }
     }
-    EXPECT_NEAR(a.c2, b.c2, 1e-12 * b.c2) << n;
+    // A point far behind the camera, second of the first group of four.
+    const Rigid3 truth = RandomPose(rng, Eigen::Vector3d(112, 80, 100), 900, 0.5);
+    auto obs = Observe(cam, truth, grid);
+    obs[1].object = truth.Inverse() * Eigen::Vector3d(0.0, 0.0, -2000.0);
+    const PoseResult r = EstimatePose(cam, obs);
+    EXPECT_FALSE(r.IsUsable());
+    EXPECT_NE(r.message.find("behind"), std::string::npos) << r.message;
   }
-  // A point far behind the camera, second of the first group of four: the linear start still
-  // comes from the others' geometry, and both paths refuse with the same status.
-  const Rigid3 truth = RandomPose(rng, Eigen::Vector3d(112, 80, 100), 900, 0.5);
-  auto obs = Observe(rr, truth, grid);
-  obs[1].object = truth.Inverse() * Eigen::Vector3d(0.0, 0.0, -2000.0);
-  const PoseResult a = EstimatePose(rr, obs);
-  const PoseResult b = EstimatePose(cv, obs);
-  EXPECT_FALSE(a.IsUsable());
-  EXPECT_EQ(a.status, b.status);
-  EXPECT_EQ(a.message, b.message);
 }
 
 TEST(CalibrateCamera, BadInputAndDegenerateData) {
