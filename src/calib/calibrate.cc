@@ -669,6 +669,7 @@ bool CalibrationOptions::IsValid(std::string* why) const {
   if (max_iterations < 0) return fail("max_iterations must be >= 0");
   if (!(function_tolerance >= 0.0) || !(parameter_tolerance >= 0.0))
     return fail("tolerances must be >= 0");
+  if (!(last_step_sd >= 0.0 && last_step_sd <= 1.0)) return fail("last_step_sd must be in [0, 1]");
   return true;
 }
 
@@ -870,8 +871,10 @@ CalibrationResult CalibrateWithModel(const std::vector<View>& views, int width, 
   std::vector<Vector6d> poses;
   for (const Rigid3& pose : init.cam_from_object) poses.push_back(ParamsFromPose(pose));
   std::vector<double> params = init.camera.params();
+  const double function_tolerance = std::max(
+      options.function_tolerance, options.last_step_sd * options.last_step_sd / result.dof);
   SolveOutcome outcome = RunLevenbergMarquardt(solver, map, &params, &poses, options.max_iterations,
-                                               options.function_tolerance, options.parameter_tolerance);
+                                               function_tolerance, options.parameter_tolerance);
   result.iterations = outcome.iterations;
   result.camera = Camera(options.model, width, height, params);
   for (size_t j = 0; j < views.size(); ++j) result.views[j].cam_from_object = PoseFromParams(poses[j]);

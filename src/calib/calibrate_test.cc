@@ -123,6 +123,43 @@ TEST(CalibrateCamera, FixedParametersAndEqualFocal) {
   EXPECT_EQ(r.num_free_params, 2 + 6);  // f shared, cy
 }
 
+// The statistical stopping rule (last step shorter than last_step_sd sd) against the classic
+// tolerance alone (last_step_sd = 0): the estimates agree to 1e-3 sd and the sd to 1e-3
+// (relative), on noisy data with the OpenCV model (k1 free, where the rule saves an iteration);
+// bad values of the option are refused.
+TEST(CalibrateCamera, LastStepRuleChangesTheEstimateByFarLessThanItsSd) {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> noise(-0.5, 0.5);
+  const Camera truth(CameraModelId::kOpenCv, 256, 256, {400, 500, 121, 141, -0.05, 0, 0, 0, 0});
+  const auto pts = Grid(6, 8, 30.0, {0.0, 50.0, 100.0, 150.0, 200.0});
+  const Rigid3 pose = RandomPose(rng, Eigen::Vector3d(75, 105, 100), 900, 0.3);
+  auto obs = Observe(truth, pose, pts);
+  for (auto& o : obs) o.image += Eigen::Vector2d(noise(rng), noise(rng));
+  const std::vector<View> views = {View{"v", obs}};
+  CalibrationOptions fast;
+  fast.model = CameraModelId::kOpenCv;
+  fast.fixed = {{"k2", 0.0}, {"k3", 0.0}, {"p1", 0.0}, {"p2", 0.0}};
+  CalibrationOptions classic = fast;
+  classic.last_step_sd = 0.0;
+  const CalibrationResult a = CalibrateCamera(views, 256, 256, fast);
+  const CalibrationResult b = CalibrateCamera(views, 256, 256, classic);
+  ASSERT_TRUE(a.IsUsable()) << a.message;
+  ASSERT_TRUE(b.IsUsable()) << b.message;
+  EXPECT_LE(a.iterations, b.iterations);
+  for (int k : {0, 1, 2, 3, 4}) {
+    ASSERT_GT(b.stddev[k], 0.0) << k;
+    EXPECT_LE(std::abs(a.camera.params()[k] - b.camera.params()[k]), 1e-3 * b.stddev[k]) << k;
+    EXPECT_NEAR(a.stddev[k] / b.stddev[k], 1.0, 1e-3) << k;
+  }
+  for (double bad : {-0.1, 2.0, std::nan("")}) {
+    CalibrationOptions o = fast;
+    o.last_step_sd = bad;
+    std::string why;
+    EXPECT_FALSE(o.IsValid(&why)) << bad;
+    EXPECT_NE(why.find("last_step_sd"), std::string::npos) << why;
+  }
+}
+
 TEST(EstimatePose, ExactRecoveryWithDistortionBothMethods) {
   std::mt19937 rng(14);
   const Camera cam = Camera::Rr0994(387, 578, 120, 153, -4e-7, 256, 256);
@@ -137,9 +174,8 @@ TEST(EstimatePose, ExactRecoveryWithDistortionBothMethods) {
   }
 }
 
-// EstimatePose and CalibrateCamera with every intrinsic fixed solve the same problem.
-// CalibrateCamera's last step is one whose predicted C2 decrease is below 1e-10 C2, i.e. shorter
-// than sqrt(1e-10 dof) ~ 2e-4 sd; EstimatePose's last step is shorter than 0.01 sd, and after it
+// EstimatePose and CalibrateCamera with every intrinsic fixed solve the same problem from
+// different starts. Each last step is shorter than 0.01 sd (last_step_sd), and after it
 // Gauss-Newton's quadratic convergence leaves far less: the poses agree to 1e-3 sd, and so do the
 // standard deviations (relative; they come from the Jacobian before each last step).
 TEST(EstimatePose, SameAsCalibrateCameraWithEveryIntrinsicFixed) {

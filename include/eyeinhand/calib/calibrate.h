@@ -47,6 +47,12 @@ struct CalibrationOptions {
   // covariance comes from the Jacobian before that negligible step).
   double function_tolerance = 1e-10;
   double parameter_tolerance = 1e-10;
+  // Statistical stopping rule: a step whose predicted C2 decrease is below (last_step_sd sigma)^2,
+  // sigma^2 = C2 / dof, i.e. a step shorter than last_step_sd standard deviations in the metric
+  // of the covariance, is also the last one (taken after the C2 check; Gauss-Newton's quadratic
+  // convergence leaves the result far closer than that). 0: function_tolerance alone. EstimatePose
+  // uses the same rule with 0.01.
+  double last_step_sd = 0.01;
 
   // Checks the names of fixed parameters against the model; the reason on failure.
   bool IsValid(std::string* why = nullptr) const;
