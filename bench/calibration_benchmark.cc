@@ -107,6 +107,17 @@ void BM_Ours_Pose(benchmark::State& state) {
 }
 BENCHMARK(BM_Ours_Pose)->ArgName("sd")->Arg(0)->Arg(1);
 
+// The same pose with the OpenCV-compatible model (the scene's intrinsics, zero distortion
+// coefficients: the same pinhole; its linear start undistorts iteratively).
+void BM_Ours_PoseOpenCvModel(benchmark::State& state) {
+  const Data& d = GetData();
+  const Camera& c = d.scene.camera;
+  const Camera opencv(CameraModelId::kOpenCv, c.width(), c.height(),
+                      {c.fx(), c.fy(), c.cx(), c.cy(), 0.0, 0.0, 0.0, 0.0, 0.0});
+  for (auto _ : state) benchmark::DoNotOptimize(EstimatePose(opencv, d.noisy));
+}
+BENCHMARK(BM_Ours_PoseOpenCvModel);
+
 void BM_Ours_PoseLinear(benchmark::State& state) {
   const Data& d = GetData();
   for (auto _ : state) benchmark::DoNotOptimize(EstimatePoseLinear(d.scene.camera, d.noisy));

@@ -491,7 +491,6 @@ class StructuredSolver {
     return true;
   }
 
-  // C2 at (params, poses); false if a point is not in front of the camera.
   // C2 (and the largest squared point distance) at (params, poses); false if a point is not in
   // front.
   bool Cost(const double* params, const std::vector<Vector6d>& poses, double* c2,
@@ -529,11 +528,18 @@ struct SolveOutcome {
   Status status = Status::kOk;
   std::string message;
   bool start_behind = false;  // some point is not in front of the camera at the start
-  bool tail_step = false;     // the last step was checked by C2 only (lin's Jacobian blocks are
-                              // one step old; its c2 and max2 are at the solution)
   int iterations = 0;
   Linearization lin;  // at the solution
 };
+
+// The relative C2 tolerance of RunLevenbergMarquardt for the statistical stopping rule
+// (CalibrationOptions::last_step_sd): a step whose predicted decrease is below
+// (last_step_sd sigma)^2 = last_step_sd^2 C2 / dof is shorter than last_step_sd standard
+// deviations in the metric of the covariance and is the last one; `floor` (the classic relative
+// tolerance) decides for noise-free data.
+double StoppingTolerance(double floor, double last_step_sd, int dof) {
+  return std::max(floor, last_step_sd * last_step_sd / std::max(1, dof));
+}
 
 // Levenberg-Marquardt on the structured problem; params and poses are updated in place.
 template <typename Model>
@@ -604,8 +610,7 @@ SolveOutcome RunLevenbergMarquardt(const StructuredSolver<Model>& solver, const 
         params->swap(trial_params);
         poses->swap(trial_poses);
         out.lin.c2 = c2;
-        out.lin.max2 = max2;
-        out.tail_step = true;
+        out.lin.max2 = max2;  // (lin's Jacobian blocks stay one negligible step old)
       }
       converged = true;
       ++it;
@@ -871,10 +876,10 @@ CalibrationResult CalibrateWithModel(const std::vector<View>& views, int width, 
   std::vector<Vector6d> poses;
   for (const Rigid3& pose : init.cam_from_object) poses.push_back(ParamsFromPose(pose));
   std::vector<double> params = init.camera.params();
-  const double function_tolerance = std::max(
-      options.function_tolerance, options.last_step_sd * options.last_step_sd / result.dof);
-  SolveOutcome outcome = RunLevenbergMarquardt(solver, map, &params, &poses, options.max_iterations,
-                                               function_tolerance, options.parameter_tolerance);
+  SolveOutcome outcome = RunLevenbergMarquardt(
+      solver, map, &params, &poses, options.max_iterations,
+      StoppingTolerance(options.function_tolerance, options.last_step_sd, result.dof),
+      options.parameter_tolerance);
   result.iterations = outcome.iterations;
   result.camera = Camera(options.model, width, height, params);
   for (size_t j = 0; j < views.size(); ++j) result.views[j].cam_from_object = PoseFromParams(poses[j]);
@@ -946,6 +951,11 @@ PoseResult EstimatePose(const Camera& camera, std::span<const PointObservation> 
     result.message = "camera: " + why;
     return result;
   }
+  if (!(options.last_step_sd >= 0.0 && options.last_step_sd <= 1.0)) {
+    result.status = Status::kInvalidInput;
+    result.message = "pose options: last_step_sd must be in [0, 1]";
+    return result;
+  }
   // The nonlinear step polishes the pose and tests the depths: the linear step skips both.
   internal::LinearPoseOptions linear_options;
   linear_options.polish = options.linear_only;
@@ -993,15 +1003,9 @@ PoseResult EstimatePose(const Camera& camera, std::span<const PointObservation> 
     const StructuredSolver<Model> solver(views, map);
     std::vector<Vector6d> poses = {ParamsFromPose(linear.cam_from_object)};
     std::vector<double> params = camera.params();
-    // Stopping rule: a step whose predicted C2 decrease dx^T H dx is below (0.01 sigma)^2, i.e.
-    // a step shorter than 1% of a standard deviation in the metric of the covariance (sigma^2 =
-    // C2 / dof), is the last one: it is taken after a C2 check, and Gauss-Newton's quadratic
-    // convergence leaves the result far closer to the minimum than that (1e-10 relative floor
-    // for noise-free data).
-    constexpr double kLastStepSd = 0.01;
-    const double function_tolerance = std::max(1e-10, kLastStepSd * kLastStepSd / dof);
-    SolveOutcome outcome = RunLevenbergMarquardt(solver, map, &params, &poses, options.max_iterations,
-                                                 function_tolerance, 1e-10);
+    SolveOutcome outcome = RunLevenbergMarquardt(
+        solver, map, &params, &poses, options.max_iterations,
+        StoppingTolerance(1e-10, options.last_step_sd, dof), 1e-10);
     result.iterations = outcome.iterations;
     result.cam_from_object = PoseFromParams(poses[0]);
     result.status = outcome.status;

@@ -158,6 +158,23 @@ TEST(CalibrateCamera, LastStepRuleChangesTheEstimateByFarLessThanItsSd) {
     EXPECT_FALSE(o.IsValid(&why)) << bad;
     EXPECT_NE(why.find("last_step_sd"), std::string::npos) << why;
   }
+  // The same rule in EstimatePose.
+  PoseOptions pose_classic;
+  pose_classic.last_step_sd = 0.0;
+  const PoseResult pa = EstimatePose(truth, obs);
+  const PoseResult pb = EstimatePose(truth, obs, pose_classic);
+  ASSERT_TRUE(pa.IsUsable()) << pa.message;
+  ASSERT_TRUE(pb.IsUsable()) << pb.message;
+  EXPECT_LE(pa.iterations, pb.iterations);
+  Vector6d va, vb;
+  va << pa.cam_from_object.RotationVector(), pa.cam_from_object.translation;
+  vb << pb.cam_from_object.RotationVector(), pb.cam_from_object.translation;
+  for (int k = 0; k < 6; ++k) EXPECT_LE(std::abs(va[k] - vb[k]), 1e-3 * pb.stddev[k]) << k;
+  PoseOptions pose_bad;
+  pose_bad.last_step_sd = -1.0;
+  const PoseResult pc = EstimatePose(truth, obs, pose_bad);
+  EXPECT_EQ(pc.status, Status::kInvalidInput);
+  EXPECT_NE(pc.message.find("last_step_sd"), std::string::npos) << pc.message;
 }
 
 TEST(EstimatePose, ExactRecoveryWithDistortionBothMethods) {

@@ -50,8 +50,7 @@ struct CalibrationOptions {
   // Statistical stopping rule: a step whose predicted C2 decrease is below (last_step_sd sigma)^2,
   // sigma^2 = C2 / dof, i.e. a step shorter than last_step_sd standard deviations in the metric
   // of the covariance, is also the last one (taken after the C2 check; Gauss-Newton's quadratic
-  // convergence leaves the result far closer than that). 0: function_tolerance alone. EstimatePose
-  // uses the same rule with 0.01.
+  // convergence leaves the result far closer than that). 0: function_tolerance alone.
   double last_step_sd = 0.01;
 
   // Checks the names of fixed parameters against the model; the reason on failure.
@@ -97,6 +96,9 @@ struct PoseOptions {
   bool linear_only = false;
   bool compute_covariance = true;
   int max_iterations = 100;
+  // The statistical stopping rule of CalibrationOptions::last_step_sd (0: relative C2 tolerance
+  // 1e-10 alone); must be in [0, 1].
+  double last_step_sd = 0.01;
 };
 
 struct PoseResult {
