@@ -18,6 +18,8 @@ endif()
 option(EYEINHAND_BUILD_TESTS "Build the unit and end-to-end tests" ON)
 option(EYEINHAND_BUILD_BENCHMARKS "Build the benchmarks (peers side by side when installed)" ON)
 option(EYEINHAND_BUILD_APPS "Build the eyeinhand command-line tool" ON)
+set(EYEINHAND_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
+    "Public image and pose sets read by the tests (skipped when absent)")
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.2 REQUIRED)

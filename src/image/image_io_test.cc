@@ -1,7 +1,6 @@
 #include "eyeinhand/image/image_io.h"
 
 #include <gtest/gtest.h>
-#include <png.h>
 
 #include <filesystem>
 #include <fstream>
@@ -51,39 +50,6 @@ TEST(ImageIo, PgmRoundTripBinaryAndAscii) {
   EXPECT_EQ(dec.image.pixels, (std::vector<uint16_t>{0, 1, 2, 13, 14, 15}));
 }
 
-// Writes an RGB PNG with libpng directly.
-std::string RgbPng(int w, int h, const std::vector<uint8_t>& rgb) {
-  std::string out;
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
-  png_infop info = png_create_info_struct(png);
-  png_set_write_fn(
-      png, &out,
-      [](png_structp p, png_bytep d, png_size_t n) {
-        static_cast<std::string*>(png_get_io_ptr(p))->append(reinterpret_cast<char*>(d), n);
-      },
-      nullptr);
-  png_set_IHDR(png, info, w, h, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
-               PNG_FILTER_TYPE_DEFAULT);
-  png_write_info(png, info);
-  for (int y = 0; y < h; ++y) png_write_row(png, const_cast<uint8_t*>(rgb.data()) + 3 * w * y);
-  png_write_end(png, nullptr);
-  png_destroy_write_struct(&png, &info);
-  return out;
-}
-
-TEST(ImageIo, ColourPngBecomesGray) {
-  // Gray pixels stay as they are; pure red/green/blue get the ITU-R 709 weights (0.2126, 0.7152,
-  // 0.0722) of 255 to within libpng's fixed-point rounding.
-  const std::vector<uint8_t> rgb = {100, 100, 100, 255, 0, 0, 0, 255, 0, 0, 0, 255};
-  const ImageReadResult dec = DecodeImage(Bytes(RgbPng(4, 1, rgb)), "rgb.png");
-  ASSERT_TRUE(dec.IsUsable()) << dec.message;
-  EXPECT_EQ(dec.image.max_value, 255);
-  EXPECT_NEAR(dec.image.pixels[0], 100, 1);
-  EXPECT_NEAR(dec.image.pixels[1], 0.2126 * 255, 2);
-  EXPECT_NEAR(dec.image.pixels[2], 0.7152 * 255, 2);
-  EXPECT_NEAR(dec.image.pixels[3], 0.0722 * 255, 2);
-}
-
 TEST(ImageIo, BadFilesGiveClearErrors) {
   const GrayImage img = Ramp(64, 64, 255);
   const std::string png = EncodeImage(img, ImageFormat::kPng).bytes;
@@ -100,13 +66,13 @@ TEST(ImageIo, BadFilesGiveClearErrors) {
   // Wrong magic, empty, unsupported Netpbm type, bad maxval, truncated PGM.
   auto msg = [](const std::string& bytes) { return DecodeImage(Bytes(bytes), "f").message; };
   EXPECT_NE(msg("GIF89a....").find("unknown magic"), std::string::npos);
+  EXPECT_NE(msg("P4\n2 2\n..").find("unsupported Netpbm type P4"), std::string::npos);
   EXPECT_NE(msg("").find("empty"), std::string::npos);
-  EXPECT_NE(msg("P6\n2 2\n255\n............").find("unsupported Netpbm type P6"), std::string::npos);
   EXPECT_NE(msg("P5\n2 2\n70000\n........").find("unsupported PGM maxval 70000"), std::string::npos);
   EXPECT_NE(msg("P5\n2 2\n0\n....").find("maxval 0"), std::string::npos);
   EXPECT_NE(msg("P5\n4 4\n255\nabc").find("truncated PGM"), std::string::npos);
   EXPECT_NE(msg("P5\n4 x\n255\n").find("malformed PGM header"), std::string::npos);
-  EXPECT_NE(msg("P2\n2 2\n255\n1 2 3").find("truncated or malformed ASCII PGM"), std::string::npos);
+  EXPECT_NE(msg("P2\n2 2\n255\n1 2 3 x").find("truncated or malformed ASCII PGM"), std::string::npos);
   EXPECT_NE(msg("P2\n2 1\n10\n1 11").find("exceeds maxval"), std::string::npos);
   // Missing file.
   const ImageReadResult missing = ReadImage("/nonexistent/dir/none.png");

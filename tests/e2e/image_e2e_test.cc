@@ -104,7 +104,7 @@ TEST(ImageE2e, BadInputs) {
   CliResult r = RunCli("detect " + f.Path("bad.png") + " --out " + f.Path("obs.json"));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(LineCount(r.err), 1);
-  EXPECT_NE(r.err.find("bad.png: not a PNG or PGM file"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("bad.png: not a JPEG, TIFF, PNG, BMP, PGM or PPM file"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(f.Path("obs.json")));
   ASSERT_EQ(RunCli("render --camera " + f.Path("cam.json") + " --pose " + f.Path("pose.json") + " --stage 3 --out " +
                    f.Path("ok.png"))
