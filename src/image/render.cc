@@ -108,7 +108,160 @@ void GaussianBlur(double sigma, int w, int h, std::vector<double>* img) {
     }
 }
 
+// Radiometry: illumination gain, blur, noise, rounding to the bit depth. `img` holds the grey
+// level (fraction of white) before the gain.
+GrayImage FinishImage(std::vector<double> img, int w, int h, const RenderOptions& options) {
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const double gain = 1.0 + options.gradient.x() * (x - 0.5 * w) / w +
+                          options.gradient.y() * (y - 0.5 * h) / h;
+      img[static_cast<size_t>(y) * w + x] *= gain;
+    }
+  if (options.blur_sigma_px > 0.0) GaussianBlur(options.blur_sigma_px, w, h, &img);
+  const int max_value = options.bit_depth == 16 ? 65535 : 255;
+  GrayImage out(w, h, max_value);
+  std::mt19937_64 rng(options.seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (size_t i = 0; i < img.size(); ++i) {
+    double v = img[i] * max_value;
+    if (options.noise_sigma > 0.0) v += options.noise_sigma * normal(rng);
+    out.pixels[i] = static_cast<uint16_t>(std::clamp(std::lround(v), 0L, static_cast<long>(max_value)));
+  }
+  return out;
+}
+
+// Appends the image of the object-plane segment a -> b (b excluded) to `out`, bisecting until the
+// projected midpoint of each piece is within `tol` px of its chord. False if a point is behind.
+bool ProjectEdge(const Camera& camera, const Rigid3& cam_from_object, const Eigen::Vector2d& a,
+                 const Eigen::Vector2d& b, const Eigen::Vector2d& pa, const Eigen::Vector2d& pb, double tol,
+                 int depth, std::vector<Eigen::Vector2d>* out) {
+  const Eigen::Vector2d m = 0.5 * (a + b);
+  Eigen::Vector2d pm;
+  if (!camera.Project(cam_from_object * Eigen::Vector3d(m.x(), m.y(), 0.0), &pm)) return false;
+  if (depth >= 20 || (pm - 0.5 * (pa + pb)).norm() <= tol) {
+    out->push_back(pa);
+    return true;
+  }
+  return ProjectEdge(camera, cam_from_object, a, m, pa, pm, tol, depth + 1, out) &&
+         ProjectEdge(camera, cam_from_object, m, b, pm, pb, tol, depth + 1, out);
+}
+
+bool CheckCommon(const Camera& camera, const RenderOptions& options, int* w, int* h, std::string* message) {
+  std::string why;
+  if (!options.IsValid(&why)) {
+    *message = "render options: " + why;
+    return false;
+  }
+  if (!camera.IsValid(&why)) {
+    *message = "camera: " + why;
+    return false;
+  }
+  *w = options.width > 0 ? options.width : camera.width();
+  *h = options.height > 0 ? options.height : camera.height();
+  if (*w <= 0 || *h <= 0) {
+    *message = "image size is zero";
+    return false;
+  }
+  return true;
+}
+
 }  // namespace
+
+PlanarRenderResult RenderPlanarPolygons(const Camera& camera, const Rigid3& cam_from_object,
+                                        const std::vector<PlanarPolygon>& polygons,
+                                        const RenderOptions& options) {
+  PlanarRenderResult r;
+  int w = 0, h = 0;
+  if (!CheckCommon(camera, options, &w, &h, &r.message)) return r;
+  std::vector<double> base(static_cast<size_t>(w) * h, options.background);
+  std::vector<double> coverage(base.size());
+  std::vector<Eigen::Vector2d> projected, image_poly;
+  for (size_t k = 0; k < polygons.size(); ++k) {
+    const PlanarPolygon& poly = polygons[k];
+    if (poly.vertices.size() < 3) continue;
+    if (!(poly.level >= 0.0 && poly.level <= 1.0)) {
+      r.message = "polygon " + std::to_string(k) + ": level must be in [0, 1]";
+      return r;
+    }
+    const size_t n = poly.vertices.size();
+    projected.resize(n);
+    for (size_t i = 0; i < n; ++i)
+      if (!camera.Project(cam_from_object * Eigen::Vector3d(poly.vertices[i].x(), poly.vertices[i].y(), 0.0),
+                          &projected[i])) {
+        r.message = "polygon " + std::to_string(k) + " is not in front of the camera";
+        return r;
+      }
+    image_poly.clear();
+    for (size_t i = 0; i < n; ++i) {
+      const size_t j = (i + 1) % n;
+      if (!ProjectEdge(camera, cam_from_object, poly.vertices[i], poly.vertices[j], projected[i], projected[j],
+                       options.max_chord_error_px, 0, &image_poly)) {
+        r.message = "polygon " + std::to_string(k) + " is not in front of the camera";
+        return r;
+      }
+    }
+    // Coverage of this polygon alone (so that the clamp to 1 acts per polygon), then its level.
+    // Only the polygon's bounding box is touched (and zeroed again).
+    AccumulatePolygonCoverage(image_poly, w, h, &coverage);
+    Eigen::Vector2d lo = image_poly[0], hi = image_poly[0];
+    for (const auto& q : image_poly) {
+      lo = lo.cwiseMin(q);
+      hi = hi.cwiseMax(q);
+    }
+    const int x0 = std::clamp(static_cast<int>(std::floor(lo.x())) - 1, 0, w);
+    const int x1 = std::clamp(static_cast<int>(std::ceil(hi.x())) + 2, 0, w);
+    const int y0 = std::clamp(static_cast<int>(std::floor(lo.y())) - 1, 0, h);
+    const int y1 = std::clamp(static_cast<int>(std::ceil(hi.y())) + 2, 0, h);
+    const double d = poly.level - options.background;
+    for (int y = y0; y < y1; ++y)
+      for (int x = x0; x < x1; ++x) {
+        double& c = coverage[static_cast<size_t>(y) * w + x];
+        base[static_cast<size_t>(y) * w + x] += d * std::min(1.0, c);
+        c = 0.0;
+      }
+  }
+  r.image = FinishImage(std::move(base), w, h, options);
+  r.status = Status::kOk;
+  return r;
+}
+
+std::vector<PlanarPolygon> ChessboardPolygons(const ChessboardTarget& target, double black) {
+  std::vector<PlanarPolygon> out;
+  const double s = target.square;
+  for (int j = -1; j < target.rows; ++j)
+    for (int i = -1; i < target.cols; ++i)
+      if (ChessboardTarget::SquareIsBlack(i, j))
+        out.push_back({{{i * s, j * s}, {(i + 1) * s, j * s}, {(i + 1) * s, (j + 1) * s}, {i * s, (j + 1) * s}}, black});
+  return out;
+}
+
+ChessboardRenderResult RenderChessboard(const Camera& camera, const Rigid3& cam_from_object,
+                                        const ChessboardTarget& target, const RenderOptions& options) {
+  ChessboardRenderResult r;
+  if (target.rows < 2 || target.cols < 2 || !(target.square > 0.0) || !std::isfinite(target.square)) {
+    r.message = "chessboard: need rows, cols >= 2 and square > 0";
+    return r;
+  }
+  const PlanarRenderResult p =
+      RenderPlanarPolygons(camera, cam_from_object, ChessboardPolygons(target, options.disk), options);
+  r.message = p.message;
+  if (!p.IsUsable()) return r;
+  r.image = p.image;
+  const double m = r.inside_margin_px;
+  for (int row = 0; row < target.rows; ++row)
+    for (int col = 0; col < target.cols; ++col) {
+      RenderedCorner c;
+      c.row = row;
+      c.col = col;
+      c.object = target.Corner(row, col);
+      c.in_front = camera.Project(cam_from_object * c.object, &c.px);
+      c.inside = c.in_front && c.px.x() >= m && c.px.y() >= m && c.px.x() <= r.image.width - 1 - m &&
+                 c.px.y() <= r.image.height - 1 - m;
+      r.corners.push_back(c);
+    }
+  r.status = Status::kOk;
+  return r;
+}
 
 bool RenderOptions::IsValid(std::string* why) const {
   auto fail = [&](const std::string& m) {
@@ -221,25 +374,10 @@ RenderResult RenderTarget(const Camera& camera, const Rigid3& cam_from_object,
       }
       r.disks.push_back(d);
     }
-  // Radiometry.
-  std::vector<double> img(coverage.size());
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      const size_t i = static_cast<size_t>(y) * w + x;
-      const double gain = 1.0 + options.gradient.x() * (x - 0.5 * w) / w +
-                          options.gradient.y() * (y - 0.5 * h) / h;
-      img[i] = gain * (options.background - (options.background - options.disk) * std::min(1.0, coverage[i]));
-    }
-  if (options.blur_sigma_px > 0.0) GaussianBlur(options.blur_sigma_px, w, h, &img);
-  const int max_value = options.bit_depth == 16 ? 65535 : 255;
-  r.image = GrayImage(w, h, max_value);
-  std::mt19937_64 rng(options.seed);
-  std::normal_distribution<double> normal(0.0, 1.0);
-  for (size_t i = 0; i < img.size(); ++i) {
-    double v = img[i] * max_value;
-    if (options.noise_sigma > 0.0) v += options.noise_sigma * normal(rng);
-    r.image.pixels[i] = static_cast<uint16_t>(std::clamp(std::lround(v), 0L, static_cast<long>(max_value)));
-  }
+  std::vector<double> base(coverage.size());
+  for (size_t i = 0; i < base.size(); ++i)
+    base[i] = options.background - (options.background - options.disk) * std::min(1.0, coverage[i]);
+  r.image = FinishImage(std::move(base), w, h, options);
   r.status = Status::kOk;
   return r;
 }

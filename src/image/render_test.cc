@@ -164,5 +164,93 @@ TEST(RenderStageImages, OneImagePerStage) {
   }
 }
 
+
+// A chessboard seen by a pinhole camera: every square images to a quadrilateral (a homography),
+// so the image's total darkness equals (background - black) times the summed areas of the
+// projected squares, to the rounding of the grey levels.
+Camera ChessCamera(double k1) { return Camera::OpenCv(600, 600, 320, 240, k1, 0, 0, 0, 0, 640, 480); }
+Rigid3 ChessPose(double tilt_deg) {
+  const double d2r = std::numbers::pi / 180.0;
+  const Eigen::Matrix3d R =
+      Rigid3::FromRotationVector(Eigen::Vector3d(0.3 * tilt_deg * d2r, tilt_deg * d2r, 0.1), Eigen::Vector3d::Zero()).rotation;
+  return Rigid3(R, Eigen::Vector3d(0, 0, 400) - R * Eigen::Vector3d(100, 62.5, 0));
+}
+
+TEST(RenderChessboard, DarknessIsTheProjectedSquaresArea) {
+  ChessboardTarget t;
+  t.rows = 6;
+  t.cols = 9;
+  t.square = 25;
+  RenderOptions o;
+  o.background = 0.9;
+  o.disk = 0.1;
+  o.bit_depth = 16;
+  const Camera cam = ChessCamera(0.0);
+  const Rigid3 pose = ChessPose(35);
+  const auto r = RenderChessboard(cam, pose, t, o);
+  ASSERT_TRUE(r.IsUsable()) << r.message;
+  double area = 0;
+  for (const auto& p : ChessboardPolygons(t, 0.1)) {
+    std::vector<Eigen::Vector2d> q;
+    for (const auto& v : p.vertices) {
+      Eigen::Vector2d px;
+      ASSERT_TRUE(cam.Project(pose * Eigen::Vector3d(v.x(), v.y(), 0), &px));
+      q.push_back(px);
+    }
+    area += std::abs(ComputePolygonMoments(q).area);
+  }
+  double dark = 0;
+  for (uint16_t v : r.image.pixels) dark += 0.9 - v / 65535.0;
+  // Rounding: at most 0.5 / 65535 per pixel, 640 * 480 pixels.
+  EXPECT_NEAR(dark / 0.8, area, 0.5 / 65535.0 * 640 * 480 / 0.8);
+  EXPECT_GT(area, 1000.0);
+  // Truth: corners inside, the square diagonally outside corner (0, 0) is black.
+  ASSERT_EQ(r.corners.size(), 54u);
+  for (const auto& c : r.corners) EXPECT_TRUE(c.inside);
+  Eigen::Vector2d px;
+  cam.Project(pose * Eigen::Vector3d(-12.5, -12.5, 0), &px);
+  EXPECT_LT(r.image(std::lround(px.x()), std::lround(px.y())), 0.11 * 65535);
+  cam.Project(pose * Eigen::Vector3d(12.5, -12.5, 0), &px);
+  EXPECT_GT(r.image(std::lround(px.x()), std::lround(px.y())), 0.89 * 65535);
+}
+
+// Under strong distortion the edges are curves: the image equals a reference rendered with a
+// chord tolerance 100 times finer to well under one grey level (16-bit levels).
+TEST(RenderChessboard, CurvedEdgesUnderDistortion) {
+  ChessboardTarget t;
+  RenderOptions o;
+  o.bit_depth = 16;
+  o.max_chord_error_px = 1e-3;
+  const Camera cam = ChessCamera(-0.3);
+  const auto a = RenderChessboard(cam, ChessPose(20), t, o);
+  o.max_chord_error_px = 1e-5;
+  const auto b = RenderChessboard(cam, ChessPose(20), t, o);
+  ASSERT_TRUE(a.IsUsable() && b.IsUsable());
+  int worst = 0;
+  for (size_t i = 0; i < a.image.pixels.size(); ++i)
+    worst = std::max(worst, std::abs(a.image.pixels[i] - b.image.pixels[i]));
+  // Area error per pixel <= edge length in the pixel (<= 1.5) x chord error 1e-3 -> 1.5e-3 of the
+  // contrast (0.65 of 65535) = 64 levels.
+  EXPECT_LE(worst, 64);
+  // And the curvature is real: straight edges between projected vertices differ by far more.
+  o.max_chord_error_px = 1e3;
+  const auto c = RenderChessboard(cam, ChessPose(20), t, o);
+  int worst_straight = 0;
+  for (size_t i = 0; i < a.image.pixels.size(); ++i)
+    worst_straight = std::max(worst_straight, std::abs(c.image.pixels[i] - b.image.pixels[i]));
+  EXPECT_GT(worst_straight, 20 * 64);
+}
+
+TEST(RenderChessboard, RefusesBadInput) {
+  ChessboardTarget t;
+  t.rows = 1;
+  EXPECT_FALSE(RenderChessboard(ChessCamera(0), ChessPose(0), t).IsUsable());
+  t.rows = 6;
+  const Rigid3 behind(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, -100));
+  const auto r = RenderChessboard(ChessCamera(0), behind, t);
+  EXPECT_FALSE(r.IsUsable());
+  EXPECT_NE(r.message.find("in front"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace eyeinhand

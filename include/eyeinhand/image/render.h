@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "eyeinhand/camera/camera.h"
+#include "eyeinhand/geometry/chessboard_target.h"
 #include "eyeinhand/geometry/disk_target.h"
 #include "eyeinhand/geometry/rigid3.h"
 #include "eyeinhand/image/gray_image.h"
@@ -78,6 +79,57 @@ RenderResult RenderTarget(const Camera& camera, const Rigid3& cam_from_object,
 std::vector<RenderResult> RenderStageImages(const Camera& camera, const Rigid3& cam_from_object,
                                             const DiskGridTarget& target,
                                             const RenderOptions& options = {});
+
+// Planar scenes of straight-edged polygons (chessboards, tag grids) rendered the same way: every
+// polygon lies in the object plane z_o = 0 and has its own grey level (fraction of white); the rest
+// of the plane has options.background. Under lens distortion a straight edge images to a curve:
+// each edge is subdivided (recursive bisection in the object plane) until the projected midpoint
+// of every piece is within options.max_chord_error_px of its chord, then the polygon through the
+// projected vertices is rasterised with exact area coverage. Polygons must not overlap (shared
+// edges are fine: their coverages add to 1). The grey level is
+//   I = gain * (background + sum_k (level_k - background) * coverage_k)   (* then blur, noise).
+struct PlanarPolygon {
+  std::vector<Eigen::Vector2d> vertices;  // (x_o, y_o), either orientation
+  double level = 0.0;
+};
+
+struct PlanarRenderResult {
+  Status status = Status::kInvalidInput;
+  std::string message;
+  GrayImage image;
+  bool IsUsable() const { return status == Status::kOk; }
+};
+
+// Fails (kInvalidInput) when a polygon point is not in front of the camera.
+PlanarRenderResult RenderPlanarPolygons(const Camera& camera, const Rigid3& cam_from_object,
+                                        const std::vector<PlanarPolygon>& polygons,
+                                        const RenderOptions& options = {});
+
+struct RenderedCorner {
+  int row = 0, col = 0;
+  Eigen::Vector3d object = Eigen::Vector3d::Zero();
+  bool in_front = false;
+  Eigen::Vector2d px = Eigen::Vector2d::Zero();  // Project(cam_from_object * object)
+  // Inside the image with `margin` px to spare (ChessboardRenderResult::inside_margin_px).
+  bool inside = false;
+};
+
+struct ChessboardRenderResult {
+  Status status = Status::kInvalidInput;
+  std::string message;
+  GrayImage image;
+  std::vector<RenderedCorner> corners;  // row-major, rows * cols
+  double inside_margin_px = 2.0;
+  bool IsUsable() const { return status == Status::kOk; }
+};
+
+// A chessboard (geometry/chessboard_target.h): black squares at options.disk, white squares and the
+// paper around the board at options.background. Truth: every inner corner projected.
+ChessboardRenderResult RenderChessboard(const Camera& camera, const Rigid3& cam_from_object,
+                                        const ChessboardTarget& target, const RenderOptions& options = {});
+
+// The squares of a chessboard as planar polygons (black ones at level `black`).
+std::vector<PlanarPolygon> ChessboardPolygons(const ChessboardTarget& target, double black);
 
 // Adds the exact area coverage of a polygon (pixel coordinates, any orientation, may extend beyond
 // the image) to `coverage` (width * height, row-major). Exposed for tests.
