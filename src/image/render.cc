@@ -9,6 +9,9 @@
 namespace eyeinhand {
 namespace {
 
+// Largest image RenderTarget makes: it holds about 18 bytes per pixel while rendering (~600 MB).
+constexpr long long kMaxRenderPixels = 1LL << 25;
+
 using Poly = std::vector<Eigen::Vector2d>;
 
 // Sutherland-Hodgman against one axis-aligned half-plane: keep coord(axis) <= / >= bound.
@@ -44,13 +47,18 @@ void AccumulateLine(Eigen::Vector2d p0, Eigen::Vector2d p1, int w, int h, double
   }
   const int stride = w + 2;
   const double dxdy = (p1.x() - p0.x()) / (p1.y() - p0.y());
-  double x = p0.x();
+  // The end points lie in [0, w] x [0, h] (the polygon is clipped); x at each row boundary is
+  // computed from p0 (not accumulated) and clamped to [0, w], so rounding never indexes outside
+  // the row (cells 0 .. w + 1).
+  auto x_at = [&](double y) { return std::clamp(p0.x() + dxdy * (y - p0.y()), 0.0, static_cast<double>(w)); };
+  double x = std::clamp(p0.x(), 0.0, static_cast<double>(w));
   const int y_begin = std::max(0, static_cast<int>(std::floor(p0.y())));
   const int y_end = std::min(h, static_cast<int>(std::ceil(p1.y())));
   for (int y = y_begin; y < y_end; ++y) {
     double* line = acc + static_cast<size_t>(y) * stride;
-    const double dy = std::min<double>(y + 1, p1.y()) - std::max<double>(y, p0.y());
-    const double xnext = x + dxdy * dy;
+    const double y_next = std::min<double>(y + 1, p1.y());
+    const double dy = y_next - std::max<double>(y, p0.y());
+    const double xnext = y_next == p1.y() ? std::clamp(p1.x(), 0.0, static_cast<double>(w)) : x_at(y_next);
     const double d = dy * dir;
     const double x0 = std::min(x, xnext), x1 = std::max(x, xnext);
     const double x0floor = std::floor(x0);
@@ -269,6 +277,8 @@ bool RenderOptions::IsValid(std::string* why) const {
     return false;
   };
   if (width < 0 || height < 0 || width > 32768 || height > 32768) return fail("image size out of range");
+  if (static_cast<long long>(width) * height > kMaxRenderPixels)
+    return fail("image size above the limit of " + std::to_string(kMaxRenderPixels) + " pixels");
   if (bit_depth != 8 && bit_depth != 16) return fail("bit_depth must be 8 or 16");
   if (!(background >= 0.0 && background <= 1.0 && disk >= 0.0 && disk <= 1.0))
     return fail("background and disk levels must be in [0, 1]");
@@ -342,6 +352,11 @@ RenderResult RenderTarget(const Camera& camera, const Rigid3& cam_from_object,
   const int h = options.height > 0 ? options.height : camera.height();
   if (w <= 0 || h <= 0) {
     r.message = "image size is zero";
+    return r;
+  }
+  if (static_cast<long long>(w) * h > kMaxRenderPixels) {
+    r.message = "image size " + std::to_string(w) + "x" + std::to_string(h) + " is above the limit of " +
+                std::to_string(kMaxRenderPixels) + " pixels";
     return r;
   }
   std::vector<double> coverage(static_cast<size_t>(w) * h, 0.0);

@@ -14,13 +14,18 @@
 
 namespace eyeinhand {
 
+namespace {
+constexpr double kMinSigma = 1e-9, kMaxSigma = 1e6;
+}  // namespace
+
 bool IdentificationOptions::IsValid(std::string* why) const {
   auto fail = [&](const char* m) {
     if (why) *why = m;
     return false;
   };
-  if (!(pixel_sigma > 0.0) || !std::isfinite(pixel_sigma)) return fail("pixel_sigma must be positive");
-  if (!(pose_sigma > 0.0) || !std::isfinite(pose_sigma)) return fail("pose_sigma must be positive");
+  // The residuals are divided by the sigmas and squared: outside these ranges they overflow.
+  if (!(pixel_sigma >= kMinSigma && pixel_sigma <= kMaxSigma)) return fail("pixel_sigma must be in [1e-9, 1e6]");
+  if (!(pose_sigma >= kMinSigma && pose_sigma <= kMaxSigma)) return fail("pose_sigma must be in [1e-9, 1e6]");
   if (!(rank_tolerance > 0.0 && rank_tolerance < 1.0)) return fail("rank_tolerance must be in (0, 1)");
   if (max_iterations < 1) return fail("max_iterations must be >= 1");
   return true;

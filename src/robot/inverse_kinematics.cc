@@ -186,6 +186,11 @@ InverseKinematics::InverseKinematics(const RobotModel& model, double tolerance) 
 IkResult InverseKinematics::Solve(const Rigid3& base_from_wrist, const IkOptions& options) const {
   EYEINHAND_CHECK(ok_, "inverse kinematics not available: " << why_);
   IkResult result;
+  if (!base_from_wrist.rotation.allFinite() || !base_from_wrist.translation.allFinite()) {
+    result.status = Status::kInvalidInput;
+    result.message = "the wanted pose is not finite";
+    return result;
+  }
   const double tol = options.singular_tolerance;
   // g1 = e1 e2 ... e6 (product of exponentials), RR-0994 (2.1) rewritten about the zero pose.
   const Rigid3 g1 = base_from_wrist * zero_from_base_;
@@ -338,7 +343,21 @@ IkResult InverseKinematics::Solve(const Rigid3& base_from_wrist, const IkOptions
       }
     }
   }
+  // A chain that is singular in a way the closed form does not single out (a hand-written model
+  // with, e.g., axes 4 and 5 parallel) yields non-finite angles: such solutions are dropped, never
+  // returned.
+  int kept = 0;
+  for (int k = 0; k < result.num_solutions; ++k)
+    if (result.solutions[k].q.allFinite()) result.solutions[kept++] = result.solutions[k];
+  const int dropped = result.num_solutions - kept;
+  result.num_solutions = kept;
   if (result.num_solutions == 0) {
+    if (dropped > 0) {
+      result.status = Status::kDegenerate;
+      result.message = "no finite solution: the chain is singular for this pose (" + std::to_string(dropped) +
+                       " candidate solutions had non-finite joint angles)";
+      return result;
+    }
     result.message = any_elbow_reach ? "orientation out of reach of the wrist"
                                      : "the wrist centre is out of reach (too far or too close)";
     return result;

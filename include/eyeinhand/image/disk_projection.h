@@ -36,7 +36,10 @@ namespace eyeinhand {
 // projected radius of `radius_px` pixels.
 inline int DiskBoundaryVertices(double radius_px, double max_chord_error_px = 1e-4) {
   const double n = 2.0 * std::numbers::pi * std::sqrt(std::max(radius_px, 0.1) / (8.0 * max_chord_error_px));
-  return std::clamp(static_cast<int>(std::ceil(n / 8.0)) * 8, 64, 16384);
+  // Clamped as a double: a huge (or NaN) radius must not reach the int conversion.
+  const double eighths = std::ceil(n / 8.0);
+  if (!(eighths < 16384.0 / 8.0)) return 16384;
+  return std::max(static_cast<int>(eighths) * 8, 64);
 }
 
 // n points of the projected boundary, counter-clockwise in the object's (x_o, y_o) plane. False if
