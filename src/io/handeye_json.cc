@@ -27,7 +27,7 @@ std::vector<PointObservation> PointsFromJson(const JsonField& f) {
   std::vector<PointObservation> pts;
   for (size_t k = 0; k < f.Size(); ++k) {
     const JsonField p = f[k];
-    p.RequireObject();
+    p.AllowOnly({"object", "image"}, "a point");
     PointObservation o;
     o.object = p["object"].Vector<3>();
     o.image = p["image"].Vector<2>();
@@ -38,19 +38,8 @@ std::vector<PointObservation> PointsFromJson(const JsonField& f) {
 
 }  // namespace
 
-Rigid3 RigidFromJson(const JsonField& field) {
-  const Eigen::MatrixXd m = field.Matrix(4, 4);
-  if (std::abs(m(3, 0)) > 1e-9 || std::abs(m(3, 1)) > 1e-9 || std::abs(m(3, 2)) > 1e-9 ||
-      std::abs(m(3, 3) - 1.0) > 1e-9)
-    field.Fail("the last row of a 4x4 rigid transform must be 0 0 0 1");
-  const Eigen::Matrix3d r = m.topLeftCorner<3, 3>();
-  if (!IsRigid(r, 1e-4))
-    field.Fail("the rotation block is not orthonormal with determinant +1 (to 1e-4)");
-  return Rigid3(ProjectToSO3(r), m.topRightCorner<3, 1>());
-}
-
 HandEyeData HandEyeDataFromJson(const JsonField& root) {
-  root.RequireObject();
+  root.AllowOnly({"camera", "robot", "poses"}, "hand-eye data");
   HandEyeData data;
   if (auto cam = root.Find("camera")) data.camera = CameraFromJson(*cam);
   std::optional<RobotModel> robot;
@@ -80,10 +69,12 @@ HandEyeData HandEyeDataFromJson(const JsonField& root) {
   const JsonField poses = root["poses"];
   poses.RequireArray();
   if (poses.Size() == 0) poses.Fail("expected at least one pose");
+  if (poses.Size() > kMaxHandEyePoses)
+    poses.Fail(std::to_string(poses.Size()) + " poses, more than the limit of " + std::to_string(kMaxHandEyePoses));
   std::set<std::string> names;
   for (size_t i = 0; i < poses.Size(); ++i) {
     const JsonField pf = poses[i];
-    pf.RequireObject();
+    pf.AllowOnly({"name", "base_from_wrist", "joints", "joints_deg", "cam_from_object", "points"}, "a pose");
     HandEyePose p;
     p.name = "pose" + std::to_string(i);
     if (auto n = pf.Find("name")) p.name = n->NonEmptyString();
@@ -110,7 +101,7 @@ HandEyeData HandEyeDataFromJson(const JsonField& root) {
         if (static_cast<int>(p.points.size()) < kMinPointsPerView)
           pts->Fail("expected at least " + std::to_string(kMinPointsPerView) + " points to estimate the pose");
         const PoseResult pr = EstimatePose(*data.camera, p.points);
-        if (!pr.IsUsable()) pts->Fail("cannot estimate cam_from_object from the points: " + OneLine(pr.message));
+        if (!pr.IsUsable()) pts->Fail("cannot estimate cam_from_object from the points: " + pr.message);
         p.cam_from_object = pr.cam_from_object;
         ++data.num_from_points;
         data.max_pose_rms_px = std::max(data.max_pose_rms_px, pr.rms_px);
@@ -246,7 +237,14 @@ nlohmann::json CrossValidationToJson(const CrossValidation& cv) {
 HandEyeFile ReadHandEyeFile(const std::string& path) {
   const JsonDocument doc = ReadJsonFile(path);
   const JsonField root(doc.json, doc.file);
-  root.RequireObject();
+  // Every key HandEyeResultToJson and `eyeinhand handeye` write (X.json is an output read back).
+  root.AllowOnly({"method", "status", "message", "wrist_from_cam", "rotation_vector_deg", "rotation_angle_deg",
+                  "translation", "stddev", "covariance", "variance_factor", "base_from_object",
+                  "base_from_object_rotation_vector_deg", "base_from_object_translation", "refined_on_points",
+                  "rotation_condition", "translation_condition", "num_poses", "pairs_used", "pairs_dropped",
+                  "rms_rotation_deg", "rms_translation", "rms_px", "iterations", "outliers", "residuals", "camera",
+                  "data", "methods", "poses_from_points", "max_pose_rms_px"},
+                 "a hand-eye result");
   HandEyeFile f;
   if (root.Has("wrist_from_cam")) {
     f.wrist_from_cam = RigidFromJson(root["wrist_from_cam"]);

@@ -20,12 +20,15 @@ DiskGridTarget DefaultDiskTarget() {
 }
 
 DiskGridTarget TargetFromJson(const JsonField& root) {
-  root.RequireObject();
+  root.AllowOnly({"rows", "cols", "pitch", "radius", "origin", "stage_z", "units"}, "target");
   DiskGridTarget t;
   t.rows = root["rows"].Int();
   if (t.rows < 1 || t.rows > 1000) root["rows"].Fail("expected an integer in [1, 1000]");
   t.cols = root["cols"].Int();
   if (t.cols < 1 || t.cols > 1000) root["cols"].Fail("expected an integer in [1, 1000]");
+  if (t.rows * t.cols > kMaxTargetDisks)
+    root.Fail("rows x cols = " + std::to_string(t.rows * t.cols) + " disks, more than the limit of " +
+              std::to_string(kMaxTargetDisks));
   t.pitch = root["pitch"].Number();
   if (!(t.pitch > 0.0)) root["pitch"].Fail("expected a positive number");
   t.radius = root["radius"].Number();
@@ -33,6 +36,8 @@ DiskGridTarget TargetFromJson(const JsonField& root) {
     root["radius"].Fail("expected 0 < radius < pitch / 2 (pitch " + std::to_string(t.pitch) + ")");
   if (auto o = root.Find("origin")) t.origin = o->Vector<2>();
   if (auto z = root.Find("stage_z")) {
+    if (z->IsArray() && z->Size() > kMaxTargetStages)
+      z->Fail("more than " + std::to_string(kMaxTargetStages) + " stage positions");
     t.stage_z = z->Numbers(1);
   }
   if (auto u = root.Find("units")) u->NonEmptyString();

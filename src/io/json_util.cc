@@ -1,5 +1,7 @@
 #include "eyeinhand/io/json_util.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -9,6 +11,7 @@
 #include <set>
 #include <sstream>
 
+#include "eyeinhand/geometry/rotation.h"
 #include "eyeinhand/util/error.h"
 
 namespace eyeinhand {
@@ -33,6 +36,7 @@ class TrackingDomBuilder {
   bool binary(json::binary_t& v) { return Value(std::move(v)); }
 
   bool start_object(std::size_t) {
+    if (!EnterContainer()) return false;
     json* j = Insert(json::value_t::object);
     frames_.push_back({j, false, 0, "", {}});
     return true;
@@ -49,6 +53,7 @@ class TrackingDomBuilder {
   }
   bool end_object() { return EndContainer(); }
   bool start_array(std::size_t) {
+    if (!EnterContainer()) return false;
     json* j = Insert(json::value_t::array);
     frames_.push_back({j, true, 0, "", {}});
     return true;
@@ -112,6 +117,13 @@ class TrackingDomBuilder {
     return &slot;
   }
 
+  bool EnterContainer() {
+    if (static_cast<int>(frames_.size()) < kMaxJsonDepth) return true;
+    error_path_ = Path();
+    error_ = "nested deeper than " + std::to_string(kMaxJsonDepth) + " levels";
+    return false;
+  }
+
   bool EndContainer() {
     frames_.pop_back();
     Advance();
@@ -173,6 +185,14 @@ std::string FieldMessage(const std::string& file, const std::string& path,
 }
 
 json ParseJsonText(std::string_view text, const std::string& file) {
+  if (text.size() > kMaxJsonFileBytes)
+    throw InputError(file + ": larger than the limit of " + std::to_string(kMaxJsonFileBytes >> 20) + " MiB");
+  // nlohmann stops at a NUL byte as if the text ended there: refuse it instead of ignoring the rest.
+  if (const auto nul = text.find('\0'); nul != std::string_view::npos) {
+    int line = 0, column = 0;
+    LineAndColumn(text, nul, &line, &column);
+    throw InputError(file + ": NUL byte at line " + std::to_string(line) + ", column " + std::to_string(column));
+  }
   json root;
   TrackingDomBuilder builder(&root);
   bool ok = false;
@@ -201,10 +221,15 @@ JsonDocument ReadJsonFile(const std::string& path) {
     const int err = errno;
     throw InputError(path + ": cannot open (" + (err ? std::strerror(err) : "unknown error") + ")");
   }
-  std::ostringstream ss;
-  ss << in.rdbuf();
+  // Never more than the limit (+1 byte to detect it), whatever the file claims or is (/dev/zero).
+  std::string text;
+  char buf[1 << 16];
+  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
+    text.append(buf, static_cast<std::size_t>(in.gcount()));
+    if (text.size() > kMaxJsonFileBytes)
+      throw InputError(path + ": larger than the limit of " + std::to_string(kMaxJsonFileBytes >> 20) + " MiB");
+  }
   if (in.bad()) throw InputError(path + ": cannot read");
-  const std::string text = ss.str();
   return {path, ParseJsonText(text, path)};
 }
 
@@ -260,6 +285,75 @@ std::vector<std::string> JsonField::Keys() const {
   std::vector<std::string> keys;
   for (auto it = value_->begin(); it != value_->end(); ++it) keys.push_back(it.key());
   return keys;
+}
+
+namespace {
+
+std::string Lower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
+// Levenshtein distance, with underscores and case ignored ("k_2" ~ "k2", "K1" ~ "k1").
+std::size_t EditDistance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string Squash(std::string_view s) {
+  std::string out;
+  for (char c : Lower(s))
+    if (c != '_' && c != '-' && c != ' ') out += c;
+  return out;
+}
+
+}  // namespace
+
+std::string NearestKey(std::string_view key, const std::vector<std::string>& known) {
+  if (key.size() > 256) return "";
+  const std::string k = Squash(key);
+  std::string best;
+  std::size_t best_d = std::numeric_limits<std::size_t>::max();
+  for (const std::string& cand : known) {
+    const std::size_t d = EditDistance(k, Squash(cand));
+    if (d < best_d) {
+      best_d = d;
+      best = cand;
+    }
+  }
+  // Close enough to be a typo: at most a third of the key's length (and at least 1 edit allowed).
+  if (best.empty() || best_d > std::max<std::size_t>(1, k.size() / 3)) return "";
+  return best;
+}
+
+const JsonField& JsonField::AllowOnly(std::initializer_list<std::string_view> known,
+                                      std::string_view what) const {
+  std::vector<std::string> v(known.begin(), known.end());
+  return AllowOnly(v, what);
+}
+
+const JsonField& JsonField::AllowOnly(const std::vector<std::string>& known, std::string_view what) const {
+  RequireObject();
+  for (auto it = value_->begin(); it != value_->end(); ++it) {
+    const std::string& key = it.key();
+    if (std::find(known.begin(), known.end(), key) != known.end()) continue;
+    std::string printable;
+    for (char c : key.substr(0, 64)) printable += (static_cast<unsigned char>(c) < 0x20) ? '?' : c;
+    if (key.size() > 64) printable += "...";
+    std::string message = "unknown key '" + printable + "' in " + std::string(what);
+    const std::string nearest = NearestKey(key, known);
+    if (!nearest.empty()) message += " (did you mean '" + nearest + "'?)";
+    Fail(message);
+  }
+  return *this;
 }
 
 std::size_t JsonField::Size() const {
@@ -374,23 +468,22 @@ Eigen::MatrixXd JsonField::Matrix(int rows, int cols) const {
   return m;
 }
 
-bool IsSameFile(const std::string& a, const std::string& b) {
-  std::error_code ec;
-  const bool same = std::filesystem::equivalent(a, b, ec);
-  return !ec && same;
+Eigen::Matrix3d RotationFromJson(const JsonField& field) {
+  const Eigen::Matrix3d r = field.Matrix(3, 3);
+  if (!IsRigid(r, kRotationTolerance))
+    field.Fail("the rotation block is not orthonormal with determinant +1 (to 1e-4)");
+  return ProjectToSO3(r);
 }
 
-void RemoveStaleOutputFile(const std::string& path) {
-  if (path.empty()) return;
-  std::error_code ec;
-  if (std::filesystem::is_regular_file(path, ec)) std::filesystem::remove(path, ec);
-}
-
-std::string OneLine(std::string message) {
-  for (char& c : message) {
-    if (c == '\n' || c == '\r') c = ' ';
-  }
-  return message;
+Rigid3 RigidFromJson(const JsonField& field) {
+  const Eigen::MatrixXd m = field.Matrix(4, 4);
+  if (std::abs(m(3, 0)) > 1e-9 || std::abs(m(3, 1)) > 1e-9 || std::abs(m(3, 2)) > 1e-9 ||
+      std::abs(m(3, 3) - 1.0) > 1e-9)
+    field.Fail("the last row of a 4x4 rigid transform must be 0 0 0 1");
+  const Eigen::Matrix3d r = m.topLeftCorner<3, 3>();
+  if (!IsRigid(r, kRotationTolerance))
+    field.Fail("the rotation block is not orthonormal with determinant +1 (to 1e-4)");
+  return Rigid3(ProjectToSO3(r), m.topRightCorner<3, 1>());
 }
 
 nlohmann::json JsonNumber(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }

@@ -47,7 +47,7 @@ int Observations::NumPoints() const {
 }
 
 Observations ObservationsFromJson(const JsonField& root) {
-  root.RequireObject();
+  root.AllowOnly({"image_size", "views"}, "observations");
   Observations obs;
   ReadImageSize(root, &obs.width, &obs.height);
   const JsonField views = root["views"];
@@ -56,7 +56,7 @@ Observations ObservationsFromJson(const JsonField& root) {
   std::map<std::string, std::size_t> name_index;
   for (std::size_t i = 0; i < views.Size(); ++i) {
     const JsonField v = views[i];
-    v.RequireObject();
+    v.AllowOnly({"name", "points"}, "a view");
     View view;
     if (auto name = v.Find("name")) {
       view.name = name->NonEmptyString();
@@ -77,7 +77,7 @@ Observations ObservationsFromJson(const JsonField& root) {
     view.points.reserve(points.Size());
     for (std::size_t k = 0; k < points.Size(); ++k) {
       const JsonField p = points[k];
-      p.RequireObject();
+      p.AllowOnly({"object", "image"}, "a point");
       PointObservation obs_point;
       obs_point.object = p["object"].Vector<3>();
       const JsonField image = p["image"];
@@ -122,7 +122,7 @@ Camera CameraFromJson(const JsonField& camera) {
   int width = 0, height = 0;
   ReadImageSize(camera, &width, &height);
   const auto names = CameraParamNames(*model);
-  // A parameter of the other model is a mistake (e.g. "kd" in an opencv camera).
+  // A parameter of the other model is a mistake (e.g. "kd" in an opencv camera), reported as such.
   for (CameraModelId other : {CameraModelId::kRr0994, CameraModelId::kOpenCv}) {
     if (other == *model) continue;
     for (std::string_view n : CameraParamNames(other)) {
@@ -138,6 +138,9 @@ Camera CameraFromJson(const JsonField& camera) {
       }
     }
   }
+  std::vector<std::string> known = {"model", "image_size"};
+  for (std::string_view n : names) known.emplace_back(n);
+  camera.AllowOnly(known, "camera");
   std::vector<double> params(names.size(), 0.0);
   for (std::size_t i = 0; i < names.size(); ++i) {
     const bool required = i < 4;  // fx, fy, cx, cy; distortion defaults to 0
@@ -167,21 +170,13 @@ Camera ReadCamera(const std::string& path) {
 }
 
 Rigid3 PoseFromJson(const JsonField& pose) {
-  pose.RequireObject();
+  pose.AllowOnly({"rotation_vector_deg", "translation", "cam_from_object"}, "pose");
   if (pose.Has("rotation_vector_deg") || pose.Has("translation")) {
     const Eigen::Vector3d r_deg = pose["rotation_vector_deg"].Vector<3>();
     const Eigen::Vector3d t = pose["translation"].Vector<3>();
     return Rigid3::FromRotationVector(r_deg / kDegPerRad, t);
   }
-  if (pose.Has("cam_from_object")) {
-    const JsonField m_field = pose["cam_from_object"];
-    const Eigen::Matrix4d m = m_field.Matrix(4, 4);
-    if (m.row(3) != Eigen::RowVector4d(0, 0, 0, 1)) m_field.Fail("last row must be 0 0 0 1");
-    if (!IsRigid(m.topLeftCorner<3, 3>(), 1e-6)) {
-      m_field.Fail("rotation block is not a rotation (orthonormal, det +1, to 1e-6)");
-    }
-    return Rigid3::FromMatrix(m);
-  }
+  if (pose.Has("cam_from_object")) return RigidFromJson(pose["cam_from_object"]);
   pose.Fail("missing 'rotation_vector_deg' and 'translation' (or 'cam_from_object')");
 }
 

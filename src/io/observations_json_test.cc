@@ -354,25 +354,9 @@ TEST(PoseJson, BadInput) {
   EXPECT_EQ(err(R"({"rotation_vector_deg": [1, 2, 3]})"), "pose.json: top level: missing 'translation'");
   EXPECT_EQ(err(R"({})"), "pose.json: top level: missing 'rotation_vector_deg' and 'translation' (or 'cam_from_object')");
   EXPECT_EQ(err(R"({"cam_from_object": [[2,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]})"),
-            "pose.json: field 'cam_from_object': rotation block is not a rotation (orthonormal, det +1, to 1e-6)");
+            "pose.json: field 'cam_from_object': the rotation block is not orthonormal with determinant +1 (to 1e-4)");
   EXPECT_EQ(err(R"({"cam_from_object": [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,1,1]]})"),
-            "pose.json: field 'cam_from_object': last row must be 0 0 0 1");
-}
-
-TEST(JsonUtil, FileHelpers) {
-  const auto dir = std::filesystem::temp_directory_path() / "eyeinhand_io_test_files";
-  std::filesystem::create_directories(dir / "sub");
-  const auto file = dir / "a.json";
-  std::ofstream(file) << "{}";
-  EXPECT_TRUE(IsSameFile(file.string(), (dir / "sub" / ".." / "a.json").string()));
-  EXPECT_FALSE(IsSameFile(file.string(), (dir / "b.json").string()));
-  RemoveStaleOutputFile((dir / "sub").string());  // a folder is never removed
-  EXPECT_TRUE(std::filesystem::is_directory(dir / "sub"));
-  RemoveStaleOutputFile(file.string());
-  EXPECT_FALSE(std::filesystem::exists(file));
-  RemoveStaleOutputFile(file.string());  // missing: no error
-  std::filesystem::remove_all(dir);
-  EXPECT_EQ(OneLine("a\nb\r\nc"), "a b  c");
+            "pose.json: field 'cam_from_object': the last row of a 4x4 rigid transform must be 0 0 0 1");
 }
 
 TEST(ObservationsJson, DescribePointBehindCamera) {

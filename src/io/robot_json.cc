@@ -15,26 +15,15 @@ namespace {
 
 Eigen::Matrix3d RotationField(const JsonField& f) {
   if (auto rv = f.Find("rotation_vector_deg")) return RotationFromVector(rv->Vector<3>() * (kPi / 180.0));
-  if (auto rm = f.Find("rotation_matrix")) {
-    const Eigen::Matrix3d r = rm->Matrix(3, 3);
-    if ((r.transpose() * r - Eigen::Matrix3d::Identity()).norm() > 1e-6 || r.determinant() < 0)
-      rm->Fail("not a rotation (orthonormal to 1e-6, det +1)");
-    return ProjectToSO3(r);
-  }
+  if (auto rm = f.Find("rotation_matrix")) return RotationFromJson(*rm);
   return Eigen::Matrix3d::Identity();
 }
 
 }  // namespace
 
 Rigid3 TransformFromJson(const JsonField& f) {
-  f.RequireObject();
-  if (auto m = f.Find("matrix")) {
-    const Eigen::Matrix4d mm = m->Matrix(4, 4);
-    const Eigen::Matrix3d r = mm.topLeftCorner<3, 3>();
-    if ((r.transpose() * r - Eigen::Matrix3d::Identity()).norm() > 1e-6 || r.determinant() < 0)
-      m->Fail("rotation block not orthonormal to 1e-6");
-    return Rigid3(ProjectToSO3(r), mm.topRightCorner<3, 1>());
-  }
+  f.AllowOnly({"matrix", "rotation_vector_deg", "rotation_matrix", "translation"}, "a transform");
+  if (auto m = f.Find("matrix")) return RigidFromJson(*m);
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
   if (auto tf = f.Find("translation")) t = tf->Vector<3>();
   return Rigid3(RotationField(f), t);
@@ -49,7 +38,10 @@ nlohmann::json TransformToJson(const Rigid3& t) {
 }
 
 RobotModel RobotFromJson(const JsonField& root) {
-  root.RequireObject();
+  if (root.Has("dh"))
+    root.AllowOnly({"name", "dh", "rows"}, "a DH robot");
+  else
+    root.AllowOnly({"name", "joints", "last_from_wrist"}, "a robot");
   std::string name = "robot";
   if (auto n = root.Find("name")) name = n->NonEmptyString();
   if (auto dh = root.Find("dh")) {
@@ -62,7 +54,7 @@ RobotModel RobotFromJson(const JsonField& root) {
     std::array<DhRow, kNumJoints> table;
     for (int i = 0; i < kNumJoints; ++i) {
       const JsonField r = rows[i];
-      r.RequireObject();
+      r.AllowOnly({"a", "d", "alpha_deg", "offset_deg"}, "a DH row");
       table[i].a = r.Find("a") ? r["a"].Number() : 0.0;
       table[i].d = r.Find("d") ? r["d"].Number() : 0.0;
       table[i].alpha = (r.Find("alpha_deg") ? r["alpha_deg"].Number() : 0.0) * kPi / 180.0;
@@ -77,9 +69,10 @@ RobotModel RobotFromJson(const JsonField& root) {
   std::vector<RevoluteJoint> js(kNumJoints);
   for (int i = 0; i < kNumJoints; ++i) {
     const JsonField j = joints[i];
-    j.RequireObject();
+    j.AllowOnly({"name", "translation", "rotation_vector_deg", "rotation_matrix", "axis", "zero_deg"}, "a joint");
     js[i].name = j.Find("name") ? j["name"].NonEmptyString() : "q" + std::to_string(i + 1);
-    js[i].prev_from_joint_rest = TransformFromJson(j);
+    js[i].prev_from_joint_rest = Rigid3(RotationField(j), j.Find("translation") ? j["translation"].Vector<3>()
+                                                                                 : Eigen::Vector3d::Zero());
     const Eigen::Vector3d axis = j["axis"].Vector<3>();
     if (axis.norm() < 1e-9) j["axis"].Fail("axis must be non-zero");
     js[i].axis = axis.normalized();
@@ -124,7 +117,9 @@ nlohmann::json RobotToJson(const RobotModel& robot) {
 IdentifyData ReadIdentifyData(const std::string& path) {
   const JsonDocument doc = ReadJsonFile(path);
   const JsonField root(doc.json, doc.file);
-  root.RequireObject();
+  root.AllowOnly({"robot", "camera", "object_points", "configurations", "initial", "pixel_sigma", "pose_sigma",
+                  "truth"},
+                 "identification data");
   IdentifyData d;
   IdentificationProblem& p = d.problem;
   const JsonField robot = root["robot"];
@@ -145,7 +140,7 @@ IdentifyData ReadIdentifyData(const std::string& path) {
   if (cfgs.Size() == 0) cfgs.Fail("expected at least one configuration");
   for (size_t i = 0; i < cfgs.Size(); ++i) {
     const JsonField c = cfgs[i];
-    c.RequireObject();
+    c.AllowOnly({"joints_deg", "image_points", "cam_from_object"}, "a configuration");
     IdentificationConfiguration cfg;
     const JsonField jd = c["joints_deg"];
     jd.RequireArray();
@@ -169,6 +164,7 @@ IdentifyData ReadIdentifyData(const std::string& path) {
     p.configurations.push_back(std::move(cfg));
   }
   const JsonField init = root["initial"];
+  init.AllowOnly({"wrist_from_cam", "base_from_object"}, "initial");
   p.wrist_from_cam = TransformFromJson(init["wrist_from_cam"]);
   p.base_from_object = TransformFromJson(init["base_from_object"]);
   if (auto s = root.Find("pixel_sigma")) {

@@ -45,12 +45,13 @@ struct HandEyeData {
 
 // Reads and checks DATA.json. Throws InputError "FILE: field 'poses[2].joints': ...".
 HandEyeData ReadHandEyeData(const std::string& path);
+// Most poses a DATA.json may hold: the solvers use every pair of poses (memory and time grow with
+// the square of the count).
+constexpr std::size_t kMaxHandEyePoses = 1000;
 HandEyeData HandEyeDataFromJson(const JsonField& root);
 // DATA.json of poses (base_from_wrist, cam_from_object when present, points when present).
 nlohmann::json HandEyeDataToJson(const std::vector<HandEyePose>& poses, const Camera* camera = nullptr);
 
-// A rigid 4x4 row-major matrix field (checks as for DATA.json).
-Rigid3 RigidFromJson(const JsonField& field);
 
 nlohmann::json HandEyeResultToJson(const HandEyeResult& result);
 nlohmann::json ChainValidationToJson(const ChainValidation& validation);

@@ -28,6 +28,9 @@ DiskGridTarget DefaultDiskTarget();
 
 DiskGridTarget TargetFromJson(const JsonField& root);
 DiskGridTarget ReadTarget(const std::string& path);
+// Limits of TARGET.json (docs/formats.md): detection and rendering time grow with the disk count.
+constexpr int kMaxTargetDisks = 10000;
+constexpr std::size_t kMaxTargetStages = 1000;
 nlohmann::json TargetToJson(const DiskGridTarget& target, const std::string& units = "mm");
 
 // Render truth: {"image": IMG, "image_size": [w, h], "stage": s, "camera": {...}, "pose": {...},

@@ -26,8 +26,11 @@
 #pragma once
 
 #include <Eigen/Core>
+
+#include "eyeinhand/geometry/rigid3.h"
 #include <cstddef>
 #include <nlohmann/json.hpp>
+#include <initializer_list>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -41,10 +44,19 @@ struct JsonDocument {
   nlohmann::json json;
 };
 
-// Reads and parses a JSON file. Throws InputError "FILE: cannot open (reason)", "FILE: malformed
-// JSON at line L, column C: ...", "FILE: field 'x': duplicate key" or "FILE: field 'x': number ... is
-// out of range (not finite)".
+// Limits of every JSON input (checked before the text or the document is allocated beyond them).
+constexpr std::size_t kMaxJsonFileBytes = std::size_t{256} << 20;  // 256 MiB
+constexpr int kMaxJsonDepth = 64;                                  // nested arrays/objects
+
+// Reads and parses a JSON file. Throws InputError "FILE: cannot open (reason)", "FILE: larger than
+// the limit of 256 MiB", "FILE: malformed JSON at line L, column C: ...", "FILE: field 'x':
+// duplicate key", "FILE: field 'x': number ... is out of range (not finite)", "FILE: NUL byte at
+// line L, column C" or "FILE: field 'x': nested deeper than 64 levels". Reads at most the limit from
+// a stream that is not a regular file (a pipe, /dev/zero).
 JsonDocument ReadJsonFile(const std::string& path);
+
+// The known key nearest to `key` (edit distance, case-insensitive), or "" when none is close.
+std::string NearestKey(std::string_view key, const std::vector<std::string>& known);
 
 // Parses JSON text with the same checks and messages; `file` names the source in messages.
 nlohmann::json ParseJsonText(std::string_view text, const std::string& file);
@@ -85,6 +97,10 @@ class JsonField {
   std::optional<JsonField> Find(std::string_view key) const;
   // Member names, sorted (nlohmann::json does not keep the file's order).
   std::vector<std::string> Keys() const;
+  // Strict schema: fails on the first member not in `known`, naming it, the object (`what`) and the
+  // nearest known key: "unknown key 'K1' in camera (did you mean 'k1'?)". Requires an object.
+  const JsonField& AllowOnly(std::initializer_list<std::string_view> known, std::string_view what) const;
+  const JsonField& AllowOnly(const std::vector<std::string>& known, std::string_view what) const;
 
   // Array access. Size() requires an array; operator[](i) requires i < Size().
   std::size_t Size() const;
@@ -122,15 +138,13 @@ class JsonField {
   std::string path_;
 };
 
-// True when two paths name the same existing file (after resolving links and "..").
-bool IsSameFile(const std::string& a, const std::string& b);
-
-// Removes `path` if it is a regular file (or a link to one): a failed command leaves no stale
-// output, and a mistaken --out naming a folder is never deleted. Ignores a missing file.
-void RemoveStaleOutputFile(const std::string& path);
-
-// `message` with line breaks replaced by spaces (CLI errors are one line).
-std::string OneLine(std::string message);
+// The one reader of rotation matrices and 4x4 rigid transforms (row-major, nested or flat) of every
+// file: the rotation block must be orthonormal with determinant +1 to kRotationTolerance (robot
+// controllers print few digits) and is then projected onto SO(3); a 4x4's last row must be 0 0 0 1
+// to 1e-9. "the rotation block is not orthonormal with determinant +1 (to 1e-4)".
+constexpr double kRotationTolerance = 1e-4;
+Eigen::Matrix3d RotationFromJson(const JsonField& field);
+Rigid3 RigidFromJson(const JsonField& field);
 
 // Writing helpers: a JSON array of the numbers of a vector or of a matrix (row-major, nested rows).
 // Non-finite values are written as null (JSON has no NaN/Inf); readers reject them.
