@@ -104,10 +104,7 @@ struct CalibrateArgs {
 };
 
 int RunCalibrate(const CalibrateArgs& a) {
-  if (!a.out.empty() && IsSameFile(a.out, a.obs_path)) {
-    throw CommandError{kExitBadInput, "--out " + a.out + ": is the input file (refusing to overwrite it)"};
-  }
-  try {
+  {
     const CameraModelId model = *CameraModelFromName(a.model);
     CalibrationOptions options;
     options.model = model;
@@ -174,9 +171,6 @@ int RunCalibrate(const CalibrateArgs& a) {
       if (!a.out.empty()) std::cout << "\nwrote " << a.out << "\n";
     }
     return kExitOk;
-  } catch (...) {
-    RemoveStaleOutputFile(a.out);
-    throw;
   }
 }
 
@@ -198,7 +192,7 @@ Command MakeCalibrateCommand() {
                 ->delimiter(',')
                 ->allow_extra_args(false);
             sub.add_flag("--equal-focal", a->equal_focal, "One focal length: fx = fy");
-            sub.add_option("--out", a->out, "Write RESULT.json here (atomically)");
+            MarkOutput(sub.add_option("--out", a->out, "Write RESULT.json here (atomically)"));
             AddFormatOption(sub, &a->format);
             return [a] { return RunCalibrate(*a); };
           }};

@@ -20,6 +20,7 @@
 #include "eyeinhand/io/observations_json.h"
 #include "eyeinhand/io/robot_json.h"
 #include "eyeinhand/sim/demo.h"
+#include "zeros_json.h"
 
 namespace eyeinhand::cli {
 namespace {
@@ -37,31 +38,10 @@ struct DemoArgs {
   bool quiet = false;
 };
 
-nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
-
 nlohmann::json DegArray(const JointVector& q) {
   nlohmann::json a = nlohmann::json::array();
-  for (int i = 0; i < kNumJoints; ++i) a.push_back(Num(DegFromRad(q[i])));
+  for (int i = 0; i < kNumJoints; ++i) a.push_back(JsonNumber(DegFromRad(q[i])));
   return a;
-}
-
-nlohmann::json SearchJson(const ZeroSearchResult& r, const JointVector& truth) {
-  nlohmann::json j;
-  j["status"] = std::string(StatusName(r.status));
-  j["joints"] = nlohmann::json::array();
-  for (size_t k = 0; k < r.joints.size(); ++k) {
-    const int i = r.joints[k];
-    j["joints"].push_back({{"name", "q0_" + std::to_string(i + 1)},
-                           {"identified_deg", Num(DegFromRad(r.zeros[k]))},
-                           {"true_deg", Num(DegFromRad(truth[i]))},
-                           {"error_deg", Num(DegFromRad(r.zeros[k] - truth[i]))},
-                           {"predicted_sd_deg", Num(DegFromRad(r.predicted_sd[k]))}});
-  }
-  j["discrepancy_rms_px"] = Num(r.discrepancy_rms_px);
-  j["discrepancy_max_px"] = Num(r.discrepancy_max_px);
-  j["moves"] = r.moves;
-  j["images"] = r.images;
-  return j;
 }
 
 nlohmann::json ZeroReportJson(const JointZeroReport& rep, const JointVector& nominal, const JointVector& truth) {
@@ -73,15 +53,15 @@ nlohmann::json ZeroReportJson(const JointZeroReport& rep, const JointVector& nom
             {"q0_2,q0_3 (2.3)", SearchJson(rep.q23, truth)},
             {"q0_4 (2.4)-(2.6)", SearchJson(rep.q4, truth)}}},
           {"check_2_5",
-           {{"num_solutions", rep.check.num_solutions}, {"max_discrepancy_px", Num(rep.check.max_discrepancy_px)}}},
+           {{"num_solutions", rep.check.num_solutions}, {"max_discrepancy_px", JsonNumber(rep.check.max_discrepancy_px)}}},
           {"moves", rep.moves},
           {"images", rep.images},
           {"note", "q0_1 and q0_6 stay nominal: the camera cannot identify them (RR-0994 ch. 2)"}};
 }
 
 nlohmann::json EstimateJson(const DemoEstimate& e) {
-  return {{"stage", e.stage},       {"name", e.name},   {"unit", e.unit},           {"estimate", Num(e.estimate)},
-          {"truth", Num(e.truth)},  {"sd", Num(e.sd)},  {"tolerance", Num(e.tolerance)}, {"checked", e.checked},
+  return {{"stage", e.stage},       {"name", e.name},   {"unit", e.unit},           {"estimate", JsonNumber(e.estimate)},
+          {"truth", JsonNumber(e.truth)},  {"sd", JsonNumber(e.sd)},  {"tolerance", JsonNumber(e.tolerance)}, {"checked", e.checked},
           {"within", e.within},     {"report", e.report}};
 }
 
@@ -91,14 +71,14 @@ nlohmann::json SummaryJson(const DemoResult& r, const DemoArgs& a, const std::ve
   j["seed"] = a.seed;
   j["image_noise"] = a.noise;
   j["zeros_noise_px"] = a.zeros_noise;
-  j["seconds"] = Num(r.seconds);
+  j["seconds"] = JsonNumber(r.seconds);
   j["all_within"] = r.all_within;
   nlohmann::json est = nlohmann::json::array();
   for (const DemoEstimate& e : r.estimates) est.push_back(EstimateJson(e));
   j["estimates"] = est;
   const DemoZerosStage& z = r.zeros;
   j["zeros"] = ZeroReportJson(z.report, z.nominal, z.truth);
-  j["zeros"]["seconds"] = Num(z.seconds);
+  j["zeros"]["seconds"] = JsonNumber(z.seconds);
   if (z.has_defect_run) j["zeros"]["defect_run"] = ZeroReportJson(z.defect_report, z.nominal, z.defect_truth);
   const DemoCameraStage& c = r.camera;
   nlohmann::json missing = nlohmann::json::array();
@@ -106,24 +86,24 @@ nlohmann::json SummaryJson(const DemoResult& r, const DemoArgs& a, const std::ve
   j["camera"] = {{"images", c.images.size()},
                  {"points", c.raw_view.points.size()},
                  {"missing", missing},
-                 {"raw_c2", Num(c.calibration.raw.c2)},
-                 {"c2", Num(c.calibration.corrected.c2)},
-                 {"sigma_px", Num(c.calibration.corrected.sigma_px)},
+                 {"raw_c2", JsonNumber(c.calibration.raw.c2)},
+                 {"c2", JsonNumber(c.calibration.corrected.c2)},
+                 {"sigma_px", JsonNumber(c.calibration.corrected.sigma_px)},
                  {"bias_rounds", c.calibration.iterations},
-                 {"bias_rms_px", Num(c.calibration.rms_bias_px)},
-                 {"bias_max_px", Num(c.calibration.max_bias_px)},
-                 {"raw_centre_error_rms_px", Num(c.raw_centroid_rms_px)},
-                 {"corrected_centre_error_rms_px", Num(c.corrected_centroid_rms_px)},
+                 {"bias_rms_px", JsonNumber(c.calibration.rms_bias_px)},
+                 {"bias_max_px", JsonNumber(c.calibration.max_bias_px)},
+                 {"raw_centre_error_rms_px", JsonNumber(c.raw_centroid_rms_px)},
+                 {"corrected_centre_error_rms_px", JsonNumber(c.corrected_centroid_rms_px)},
                  {"true_camera", CameraToJson(c.true_camera)},
                  {"camera", CameraToJson(c.calibration.corrected.camera)},
-                 {"seconds", Num(c.seconds)}};
+                 {"seconds", JsonNumber(c.seconds)}};
   const DemoHandEyeStage& h = r.handeye;
   nlohmann::json poses = nlohmann::json::array();
   for (size_t i = 0; i < h.poses.size(); ++i)
     poses.push_back({{"name", h.handeye_poses[i].name},
                      {"joints_deg", DegArray(h.joints[i])},
-                     {"pose_rms_px", Num(h.poses[i].corrected.rms_px)},
-                     {"bias_rms_px", Num(h.poses[i].rms_bias_px)}});
+                     {"pose_rms_px", JsonNumber(h.poses[i].corrected.rms_px)},
+                     {"bias_rms_px", JsonNumber(h.poses[i].rms_bias_px)}});
   j["handeye"] = {{"poses", poses},
                   {"true_wrist_from_cam", TransformToJson(h.true_wrist_from_cam)},
                   {"mounted_wrist_from_cam", TransformToJson(h.mounted_wrist_from_cam)},
@@ -132,24 +112,15 @@ nlohmann::json SummaryJson(const DemoResult& r, const DemoArgs& a, const std::ve
                   {"sd_note", "refinement covariance + calibrated-camera covariance propagated"},
                   {"tsai", HandEyeResultToJson(h.tsai)},
                   {"refined", HandEyeResultToJson(h.refined)},
-                  {"seconds", Num(h.seconds)}};
+                  {"seconds", JsonNumber(h.seconds)}};
   const DemoValidationStage& v = r.validation;
   j["validation"] = {{"chain", ChainValidationToJson(v.chain)},
                      {"cross_validation", CrossValidationToJson(v.cross)},
-                     {"predicted_rms_translation_mm", Num(v.predicted_rms_translation_mm)},
-                     {"predicted_rms_rotation_deg", Num(v.predicted_rms_rotation_deg)},
-                     {"seconds", Num(v.seconds)}};
+                     {"predicted_rms_translation_mm", JsonNumber(v.predicted_rms_translation_mm)},
+                     {"predicted_rms_rotation_deg", JsonNumber(v.predicted_rms_rotation_deg)},
+                     {"seconds", JsonNumber(v.seconds)}};
   if (!files.empty()) j["files"] = files;
   return j;
-}
-
-// Every file name the demo writes into DIR (for stale-output removal).
-std::vector<std::string> OutputNames(int stages, int poses) {
-  std::vector<std::string> names = {"OBS.json", "RESULT.json", "CAMERA.json", "X.json", "DATA.json",
-                                    "HANDEYE_OBS.json", "zeros.json", "validation.json", "demo.json"};
-  for (int k = 0; k < stages; ++k) names.push_back("stage" + std::to_string(k) + ".png");
-  for (int i = 1; i <= poses; ++i) names.push_back("pose" + std::to_string(i) + ".png");
-  return names;
 }
 
 std::vector<std::string> WriteOutputs(const DemoResult& r, const DemoArgs& a) {
@@ -262,13 +233,11 @@ int RunDemoCommand(const DemoArgs& a) {
   o.defect_run = !a.no_defect_run;
   std::string why;
   if (!o.IsValid(&why)) throw CommandError{kExitBadInput, "options: " + why};
-  const std::vector<std::string> names = OutputNames(5, a.poses);
   if (!a.out.empty()) {
     namespace fs = std::filesystem;
     std::error_code ec;
     if (fs::exists(a.out, ec) && !fs::is_directory(a.out, ec))
       throw CommandError{kExitBadInput, "--out " + a.out + ": exists and is not a folder"};
-    for (const std::string& n : names) RemoveStaleOutput((fs::path(a.out) / n).string());
     fs::create_directories(a.out, ec);
     if (ec) throw CommandError{kExitBadInput, "--out " + a.out + ": cannot create the folder: " + ec.message()};
   }
@@ -298,8 +267,9 @@ Command MakeDemoCommand() {
           "RR-0994 end to end on a simulated cell: joint zeros, camera calibration from rendered images, hand-eye, validation",
           [](CLI::App& sub) -> std::function<int()> {
             auto a = std::make_shared<DemoArgs>();
-            sub.add_option("--out", a->out, "Folder for the images (PNG), OBS.json, RESULT.json, CAMERA.json, X.json, "
-                                            "DATA.json, zeros.json, validation.json, demo.json");
+            MarkOutput(sub.add_option("--out", a->out, "Folder for the images (PNG), OBS.json, RESULT.json, CAMERA.json, X.json, "
+                                            "DATA.json, zeros.json, validation.json, demo.json"),
+                       /*folder=*/true);
             sub.add_option("--seed", a->seed, "Random seed (sensor noise)")->capture_default_str();
             sub.add_option("--noise", a->noise, "Sensor noise of the rendered images, sd in grey levels (8-bit)")
                 ->capture_default_str();
@@ -315,16 +285,7 @@ Command MakeDemoCommand() {
                          "Skip the ch. 2 run on the cell with non-concurrent axes");
             sub.add_flag("--quiet", a->quiet, "No progress lines on stderr");
             AddFormatOption(sub, &a->format);
-            return [a] {
-              try {
-                return RunDemoCommand(*a);
-              } catch (...) {
-                if (!a->out.empty())
-                  for (const std::string& n : OutputNames(5, a->poses))
-                    RemoveStaleOutput((std::filesystem::path(a->out) / n).string());
-                throw;
-              }
-            };
+            return [a] { return RunDemoCommand(*a); };
           }};
 }
 

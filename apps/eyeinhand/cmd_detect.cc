@@ -30,7 +30,7 @@ struct DetectArgs {
 };
 
 int RunDetect(const DetectArgs& a) {
-  try {
+  {
     const DiskGridTarget target = a.target_path.empty() ? DefaultDiskTarget() : ReadTarget(a.target_path);
     if (!a.stages.empty() && a.stages.size() != a.images.size())
       throw CommandError{kExitBadInput, "--stages: " + std::to_string(a.stages.size()) + " values for " +
@@ -142,9 +142,6 @@ int RunDetect(const DetectArgs& a) {
       if (!a.out.empty()) std::cout << "wrote " << a.out << " (" << views.size() << (views.size() == 1 ? " view" : " views") << ")\n";
     }
     return kExitOk;
-  } catch (...) {
-    RemoveStaleOutput(a.out);
-    throw;
   }
 }
 
@@ -154,7 +151,7 @@ Command MakeDetectCommand() {
             auto a = std::make_shared<DetectArgs>();
             sub.add_option("IMG", a->images, "Images (.png or .pgm, 8/16-bit, colour converted to gray)")->required();
             sub.add_option("--target", a->target_path, "TARGET.json (default: the report's 6x8 grid)");
-            sub.add_option("--out", a->out, "OBS.json to write (atomically)");
+            MarkOutput(sub.add_option("--out", a->out, "OBS.json to write (atomically)"));
             sub.add_option("--stages", a->stages, "Stage index of each image, comma-separated (default 0 for all)")
                 ->delimiter(',');
             sub.add_option("--merge", a->merge, "Put all images into one view of this name (the stage images of one pose)");

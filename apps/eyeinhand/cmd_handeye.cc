@@ -44,9 +44,6 @@ void PrintResult(const HandEyeResult& r) {
 }
 
 int RunHandEye(const HandEyeArgs& a) {
-  if (!a.out.empty() && IsSameFile(a.out, a.data_path))
-    throw CommandError{kExitBadInput, "--out " + a.out + ": is the input file (refusing to overwrite it)"};
-  if (!a.out.empty()) RemoveStaleOutputFile(a.out);
   HandEyeOptions options;
   const bool all = a.method == "all";
   if (!all) options.method = *HandEyeMethodFromName(a.method);
@@ -152,7 +149,7 @@ CLI::App* Setup(CLI::App& sub, HandEyeArgs* a) {
   sub.add_option("--method", a->method, "solver")
       ->check(CLI::IsMember({"tsai", "translations", "park", "daniilidis", "shah", "refine", "all"}))
       ->capture_default_str();
-  sub.add_option("--out", a->out, "write X.json (the result) here");
+  MarkOutput(sub.add_option("--out", a->out, "write X.json (the result) here"));
   sub.add_flag("--reject-outliers", a->reject_outliers, "remove flagged outlier poses and solve again");
   sub.add_flag("--no-points", a->no_points, "refine on the poses even when points are given");
   sub.add_flag("--refine-intrinsics", a->refine_intrinsics, "refine the camera parameters too (points)");

@@ -68,16 +68,9 @@ Command MakeIdentifyCommand() {
                            "Parameters that must be identifiable (comma-separated, or none); exit 3 otherwise")
                 ->capture_default_str();
             sub.add_option("--pixel-sigma", a->pixel_sigma, "Known pixel noise sigma (px); default: the file's, else a posteriori");
-            sub.add_option("--out", a->out, "Write the result JSON here (atomically)");
+            MarkOutput(sub.add_option("--out", a->out, "Write the result JSON here (atomically)"));
             AddFormatOption(sub, &a->format);
-            return [a] {
-              try {
-                return RunIdentify(*a);
-              } catch (...) {
-                if (!a->out.empty()) RemoveStaleOutput(a->out);
-                throw;
-              }
-            };
+            return [a] { return RunIdentify(*a); };
           }};
 }
 

@@ -48,12 +48,7 @@ void PrintText(const PoseArgs& a, const Camera& camera, const std::vector<View>&
 }
 
 int RunPose(const PoseArgs& a) {
-  for (const std::string* input : {&a.obs_path, &a.camera_path}) {
-    if (!a.out.empty() && IsSameFile(a.out, *input)) {
-      throw CommandError{kExitBadInput, "--out " + a.out + ": is an input file (refusing to overwrite it)"};
-    }
-  }
-  try {
+  {
     const Camera camera = ReadCamera(a.camera_path);
     const Observations obs = ReadObservations(a.obs_path);
     if (obs.width != camera.width() || obs.height != camera.height()) {
@@ -92,9 +87,6 @@ int RunPose(const PoseArgs& a) {
       if (!a.out.empty()) std::cout << "\nwrote " << a.out << "\n";
     }
     return kExitOk;
-  } catch (...) {
-    RemoveStaleOutputFile(a.out);
-    throw;
   }
 }
 
@@ -108,7 +100,7 @@ Command MakePoseCommand() {
                 ->required();
             sub.add_option("OBS.json", a->obs_path, "Observations (docs/formats.md)")->required();
             sub.add_flag("--linear-only", a->linear_only, "Stop after the linear step (3.16)");
-            sub.add_option("--out", a->out, "Write POSE.json here (atomically)");
+            MarkOutput(sub.add_option("--out", a->out, "Write POSE.json here (atomically)"));
             AddFormatOption(sub, &a->format);
             return [a] { return RunPose(*a); };
           }};

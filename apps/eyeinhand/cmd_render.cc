@@ -30,7 +30,8 @@ struct RenderArgs {
 
 int RunRender(const RenderArgs& a) {
   const std::string truth_path = a.truth.empty() ? a.out + ".truth.json" : a.truth;
-  try {
+  if (a.truth.empty()) Outputs().Declare(truth_path, "--truth (default)");
+  {
     ImageFormat format;
     if (!ImageFormatFromPath(a.out, &format))
       throw CommandError{kExitBadInput, "--out " + a.out + ": unknown image extension (use .png or .pgm)"};
@@ -77,10 +78,6 @@ int RunRender(const RenderArgs& a) {
                 << "wrote " << a.out << " and " << truth_path << "\n";
     }
     return kExitOk;
-  } catch (...) {
-    RemoveStaleOutput(a.out);
-    RemoveStaleOutput(truth_path);
-    throw;
   }
 }
 
@@ -94,8 +91,8 @@ Command MakeRenderCommand() {
                 ->required();
             sub.add_option("--target", a->target_path, "TARGET.json (default: the report's 6x8 grid, pitch 32 mm, radius 8 mm)");
             sub.add_option("--stage", a->stage, "Stage position index into the target's stage_z (default 0)");
-            sub.add_option("--out", a->out, "Image to write (.png or .pgm)")->required();
-            sub.add_option("--truth", a->truth, "Ground truth JSON (default IMG.truth.json beside --out)");
+            MarkOutput(sub.add_option("--out", a->out, "Image to write (.png or .pgm)")->required());
+            MarkOutput(sub.add_option("--truth", a->truth, "Ground truth JSON (default IMG.truth.json beside --out)"));
             sub.add_option("--width", a->width, "Image width (default: the camera's)");
             sub.add_option("--height", a->height, "Image height (default: the camera's)");
             sub.add_option("--bit-depth", a->bit_depth, "8 or 16 (default 8)");

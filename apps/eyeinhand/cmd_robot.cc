@@ -61,7 +61,8 @@ int RunIk(const RobotArgs& a) {
   if (!ik.ok()) throw CommandError{kExitBadInput, a.robot + ": no closed-form inverse: " + ik.why()};
   const IkResult r = ik.Solve(target);
   if (r.status != Status::kOk)
-    throw CommandError{kExitFailed, "pose " + a.pose + " " + std::string(StatusName(r.status)) + ": " + r.message};
+    throw CommandError{r.status == Status::kInvalidInput ? kExitBadInput : kExitFailed,
+                       "pose " + a.pose + " " + std::string(StatusName(r.status)) + ": " + r.message};
   nlohmann::json j;
   j["robot"] = robot.name();
   j["status"] = "ok";

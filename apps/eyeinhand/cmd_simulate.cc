@@ -100,10 +100,22 @@ int RunSimulate(const SimulateArgs& args) {
   Rr0994Scene scene = DefaultRr0994Scene();
   if (args.pitch > 0.0) scene.target.pitch = args.pitch;
   const Camera& cam = scene.camera;
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(INFINITY), hi = -lo;
   for (const auto& obs : scene.ExactObservations()) {
     if (obs.image.x() < -0.5 || obs.image.y() < -0.5 || obs.image.x() > cam.width() - 0.5 ||
         obs.image.y() > cam.height() - 0.5)
       throw CommandError{kExitBadInput, "--pitch: the target does not fit in the image"};
+    lo = lo.cwiseMin(obs.image);
+    hi = hi.cwiseMax(obs.image);
+  }
+  // The study needs a target image that determines the parameters: a few pixels of spread is
+  // degenerate (the Cramer-Rao bound diverges), refused before running.
+  constexpr double kMinSpreadPx = 10.0;
+  if ((hi - lo).minCoeff() < kMinSpreadPx) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "--pitch %g: degenerate: the target's image spans %.3g x %.3g px (need >= %g px)",
+                  args.pitch, hi.x() - lo.x(), hi.y() - lo.y(), kMinSpreadPx);
+    throw CommandError{kExitFailed, buf};
   }
   std::vector<StudyTableId> ids;
   if (args.table == "3.1" || args.table == "all") ids.push_back(StudyTableId::kTable31Lagrange);
@@ -116,6 +128,17 @@ int RunSimulate(const SimulateArgs& args) {
   std::vector<StudyTable> tables;
   for (StudyTableId id : ids) tables.push_back(RunStudyTable(id, scene, options));
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  // No NaN/Inf in an output: a non-finite summary means the scene is degenerate for that table.
+  for (const StudyTable& table : tables)
+    for (const StudyBlock& b : table.blocks) {
+      if (b.trials > 0 && b.failures == b.trials)
+        throw CommandError{kExitFailed, table.title + ": degenerate: every trial failed at eps = " +
+                                            std::to_string(b.eps) + " px"};
+      for (const ParameterSummary& p : b.params)
+        if (!std::isfinite(p.crlb_sd) || (b.failures < b.trials && !(std::isfinite(p.mean) && std::isfinite(p.sd))))
+          throw CommandError{kExitFailed, table.title + ": degenerate: parameter " + p.name +
+                                              " has no finite estimate or Cramer-Rao bound in this scene"};
+    }
 
   const auto& t = scene.target;
   if (args.format == "json") {

@@ -24,9 +24,6 @@ struct ValidateArgs {
 };
 
 int RunValidate(const ValidateArgs& a) {
-  if (!a.out.empty() && (IsSameFile(a.out, a.data_path) || IsSameFile(a.out, a.handeye_path)))
-    throw CommandError{kExitBadInput, "--out " + a.out + ": is an input file (refusing to overwrite it)"};
-  if (!a.out.empty()) RemoveStaleOutputFile(a.out);
   const HandEyeFile x = ReadHandEyeFile(a.handeye_path);
   const HandEyeData data = ReadHandEyeData(a.data_path);
   const Camera* camera = data.camera ? &*data.camera : nullptr;
@@ -92,7 +89,7 @@ EYEINHAND_REGISTER_COMMAND(kValidateRegistered,
                                          ->capture_default_str();
                                      sub.add_flag("--no-cross-validation", a->no_cross_validation,
                                                   "only the chain check");
-                                     sub.add_option("--out", a->out, "write the validation JSON here");
+                                     MarkOutput(sub.add_option("--out", a->out, "write the validation JSON here"));
                                      AddFormatOption(sub, &a->format);
                                      return [a] { return RunValidate(*a); };
                                    }});

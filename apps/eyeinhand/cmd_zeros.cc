@@ -14,6 +14,7 @@
 #include "eyeinhand/robot/inverse_kinematics.h"
 #include "eyeinhand/sim/robot_cell.h"
 #include "robot_cli_util.h"
+#include "zeros_json.h"
 
 namespace eyeinhand::cli {
 namespace {
@@ -53,41 +54,10 @@ RobotDefects ParseDefects(const std::string& text) {
   return d;
 }
 
-nlohmann::json SearchJson(const ZeroSearchResult& r, const JointVector& truth) {
-  nlohmann::json j;
-  j["status"] = std::string(StatusName(r.status));
-  if (!r.message.empty()) j["message"] = r.message;
-  j["joints"] = nlohmann::json::array();
-  for (size_t k = 0; k < r.joints.size(); ++k) {
-    const int i = r.joints[k];
-    j["joints"].push_back({{"name", "q0_" + std::to_string(i + 1)},
-                           {"identified_deg", JsonNumber(DegFromRad(r.zeros[k]))},
-                           {"true_deg", JsonNumber(DegFromRad(truth[i]))},
-                           {"error_deg", JsonNumber(DegFromRad(r.zeros[k] - truth[i]))},
-                           {"predicted_sd_deg", JsonNumber(DegFromRad(r.predicted_sd[k]))},
-                           {"search_sd_deg", JsonNumber(DegFromRad(r.search_sd[k]))}});
-  }
-  nlohmann::json slopes = nlohmann::json::array();
-  for (double v : r.slopes_px_per_rad) slopes.push_back(JsonNumber(v * (kPi / 180.0)));
-  j["slopes_px_per_deg"] = slopes;
-  nlohmann::json up = nlohmann::json::array();
-  for (int u : r.upstream_joints) up.push_back("q0_" + std::to_string(u + 1));
-  j["upstream_zeros"] = up;
-  j["noise_px"] = JsonNumber(r.noise_px);
-  j["images_per_configuration"] = r.images_per_configuration;
-  j["fitted_discrepancy_max_px"] = JsonNumber(r.fitted_discrepancy_max_px);
-  j["discrepancy_rms_px"] = JsonNumber(r.discrepancy_rms_px);
-  j["discrepancy_max_px"] = JsonNumber(r.discrepancy_max_px);
-  j["moves"] = r.moves;
-  j["images"] = r.images;
-  j["iterations"] = r.iterations;
-  return j;
-}
-
 int RunZeros(const ZerosArgs& a) {
-  if (!a.write_identify_data.empty()) RemoveStaleOutput(a.write_identify_data);
   if (!a.simulate) throw CommandError{kExitBadInput, "only --simulate is implemented (a real cell plugs into robot/joint_zeros.h CameraRobot)"};
-  if (!(a.noise >= 0.0) || !std::isfinite(a.noise)) throw CommandError{kExitBadInput, "--noise must be >= 0 (pixels)"};
+  if (!(a.noise == 0.0 || (a.noise >= 1e-6 && a.noise <= 100.0)))
+    throw CommandError{kExitBadInput, "--noise must be 0 or in [1e-6, 100] (pixels)"};
   if (a.configurations < 10 || a.configurations > 10000)
     throw CommandError{kExitBadInput, "--configurations must be in [10, 10000]"};
   RobotCellOptions o;
@@ -119,6 +89,8 @@ int RunZeros(const ZerosArgs& a) {
   io.noise_known = a.noise > 0;
   io.estimate_link_lengths = o.defects.Any();
   const IdentificationResult id = IdentifyKinematics(problem, io);
+  if (id.zeros.size() != static_cast<size_t>(kNumJoints))
+    throw CommandError{kExitFailed, "general identification: " + std::string(StatusName(id.status)) + ": " + id.message};
 
   nlohmann::json j;
   j["robot"] = cell.nominal().name();
@@ -206,17 +178,10 @@ Command MakeZerosCommand() {
             sub.add_option("--seed", a->seed, "Random seed")->capture_default_str();
             sub.add_option("--configurations", a->configurations,
                            "Configurations of the general identification")->capture_default_str();
-            sub.add_option("--write-identify-data", a->write_identify_data,
-                           "Write the general identification's data as IDENTIFY.json (for `eyeinhand identify`)");
+            MarkOutput(sub.add_option("--write-identify-data", a->write_identify_data,
+                                      "Write the general identification's data as IDENTIFY.json (for `eyeinhand identify`)"));
             AddFormatOption(sub, &a->format);
-            return [a] {
-              try {
-                return RunZeros(*a);
-              } catch (...) {
-                if (!a->write_identify_data.empty()) RemoveStaleOutput(a->write_identify_data);
-                throw;
-              }
-            };
+            return [a] { return RunZeros(*a); };
           }};
 }
 

@@ -1,8 +1,11 @@
 // eyeinhand: calibrate a camera carried by a robot arm, end to end (INRIA RR-0994 and beyond).
 // One binary, one subcommand per cmd_<verb>.cc; see docs/cli.md.
 #include <iostream>
+#include <new>
 
+#include "cli_util.h"
 #include "command.h"
+#include "output_guard.h"
 #include "eyeinhand/util/error.h"
 
 namespace eyeinhand::cli {
@@ -43,21 +46,46 @@ int main(int argc, char** argv) {
   for (auto& [sub, run] : runners) {
     if (!sub->parsed()) continue;
     current = "eyeinhand " + sub->get_name();
+    // stdout is held back until the command succeeded; output files are committed after it.
+    StdoutCapture capture;
+    int code = kExitBadInput;
     try {
-      return run();
+      Outputs().Begin(*sub);
+      code = run();
     } catch (const CommandError& e) {
-      std::cerr << current << ": " << e.message << "\n";
-      return e.exit_code;
+      std::cerr << current << ": " << OneLine(e.message) << "\n";
+      code = e.exit_code;
     } catch (const eyeinhand::InputError& e) {
-      std::cerr << current << ": " << e.what() << "\n";
-      return kExitBadInput;
+      std::cerr << current << ": " << OneLine(e.what()) << "\n";
+      code = kExitBadInput;
     } catch (const eyeinhand::InvalidArgument& e) {
-      std::cerr << current << ": invalid argument: " << e.what() << "\n";
-      return kExitBadInput;
+      std::cerr << current << ": invalid argument: " << OneLine(e.what()) << "\n";
+      code = kExitBadInput;
+    } catch (const std::bad_alloc&) {
+      std::cerr << current << ": out of memory\n";
+      code = 1;
     } catch (const std::exception& e) {
-      std::cerr << current << ": internal error: " << e.what() << "\n";
-      return 1;
+      std::cerr << current << ": internal error: " << OneLine(e.what()) << "\n";
+      code = 1;
     }
+    std::string why;
+    if (code != kExitOk) {
+      capture.Finish(false, &why);
+      Outputs().Abort();
+      return code;
+    }
+    if (!capture.Finish(true, &why)) {
+      Outputs().Abort();
+      std::cerr << current << ": stdout: write failed (" << why << ")\n";
+      return kExitBadInput;
+    }
+    try {
+      Outputs().Commit();
+    } catch (const CommandError& e) {
+      std::cerr << current << ": " << OneLine(e.message) << "\n";
+      return e.exit_code;
+    }
+    return kExitOk;
   }
   return kExitBadInput;
 }
