@@ -20,6 +20,19 @@ option(EYEINHAND_BUILD_BENCHMARKS "Build the benchmarks (peers side by side when
 option(EYEINHAND_BUILD_APPS "Build the eyeinhand command-line tool" ON)
 set(EYEINHAND_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Public image and pose sets read by the tests (skipped when absent)")
+# Sanitizer build (a separate build folder; scripts/sanitize.sh): AddressSanitizer +
+# UndefinedBehaviorSanitizer on everything, any report fatal. With EYEINHAND_BUILD_FUZZERS (clang):
+# libFuzzer coverage on the library and the harnesses of fuzz/.
+option(EYEINHAND_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(EYEINHAND_BUILD_FUZZERS "Build the libFuzzer harnesses of fuzz/ (clang; implies EYEINHAND_SANITIZE)" OFF)
+if(EYEINHAND_BUILD_FUZZERS)
+  set(EYEINHAND_SANITIZE ON)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+if(EYEINHAND_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.2 REQUIRED)
@@ -43,6 +56,10 @@ endif()
 
 if(EYEINHAND_BUILD_TESTS)
   add_subdirectory(tests)
+endif()
+
+if(EYEINHAND_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 
 if(EYEINHAND_BUILD_BENCHMARKS)

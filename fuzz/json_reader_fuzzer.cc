@@ -1,0 +1,129 @@
+// libFuzzer harness for the JSON readers: the fuzzer's bytes are written to a file and read with
+// the reader of one file kind, named by the executable (fuzz_json_<kind>, one per kind,
+// fuzz/CMakeLists.txt). A reader may refuse the input with InputError (bad input) or
+// InvalidArgument (a model the library refuses); anything else (another exception, a crash, a
+// sanitizer report, a leak, a timeout) is a finding. What a reader accepts must be finite.
+#include <unistd.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "eyeinhand/io/handeye_json.h"
+#include "eyeinhand/io/image_json.h"
+#include "eyeinhand/io/json_util.h"
+#include "eyeinhand/io/observations_json.h"
+#include "eyeinhand/io/robot_json.h"
+#include "eyeinhand/util/error.h"
+
+namespace {
+
+using namespace eyeinhand;
+
+void Require(bool ok, const char* what) {
+  if (!ok) {
+    std::fprintf(stderr, "fuzz invariant violated: %s\n", what);
+    std::abort();
+  }
+}
+
+bool Finite(const Rigid3& t) { return t.rotation.allFinite() && t.translation.allFinite(); }
+
+enum class Kind { kObservations, kCamera, kTarget, kPose, kRobot, kIdentify, kHandEyeData, kHandEyeResult, kMoveit };
+Kind g_kind = Kind::kObservations;
+
+bool KindFromName(const std::string& name, Kind* kind) {
+  static const std::pair<const char*, Kind> kKinds[] = {
+      {"observations", Kind::kObservations}, {"camera", Kind::kCamera}, {"target", Kind::kTarget},
+      {"pose", Kind::kPose}, {"robot", Kind::kRobot}, {"identify", Kind::kIdentify},
+      {"handeye_data", Kind::kHandEyeData}, {"handeye_result", Kind::kHandEyeResult},
+      {"moveit_samples", Kind::kMoveit}};
+  for (const auto& [n, k] : kKinds)
+    if (name == n) {
+      *kind = k;
+      return true;
+    }
+  return false;
+}
+
+void ReadOne(const std::string& path) {
+  switch (g_kind) {
+    case Kind::kObservations: {
+      const Observations obs = ReadObservations(path);
+      for (const View& v : obs.views)
+        for (const PointObservation& p : v.points) Require(p.object.allFinite() && p.image.allFinite(), "finite points");
+      break;
+    }
+    case Kind::kCamera:
+      Require(ReadCamera(path).IsValid(), "valid camera");
+      break;
+    case Kind::kTarget: {
+      const DiskGridTarget t = ReadTarget(path);
+      Require(t.rows >= 1 && t.cols >= 1 && t.pitch > 0 && t.radius > 0, "valid target");
+      break;
+    }
+    case Kind::kPose: {
+      const JsonDocument doc = ReadJsonFile(path);
+      Require(Finite(PoseFromJson(JsonField(doc.json, doc.file))), "finite pose");
+      break;
+    }
+    case Kind::kRobot: {
+      const RobotModel robot = ReadRobot(path);
+      Require(Finite(robot.BaseFromWrist(robot.Zeros())), "finite forward kinematics");
+      break;
+    }
+    case Kind::kIdentify: {
+      const IdentifyData d = ReadIdentifyData(path);
+      Require(d.pixel_sigma > 0 && d.pose_sigma > 0, "positive sigmas");
+      break;
+    }
+    case Kind::kHandEyeData:
+      for (const HandEyePose& p : ReadHandEyeData(path).poses)
+        Require(Finite(p.base_from_wrist) && Finite(p.cam_from_object.value()), "finite poses");
+      break;
+    case Kind::kHandEyeResult:
+      Require(Finite(ReadHandEyeFile(path).wrist_from_cam), "finite wrist_from_cam");
+      break;
+    case Kind::kMoveit:
+      for (const auto& [a, b] : ReadMoveitPoseSamples(path)) Require(Finite(a) && Finite(b), "finite samples");
+      break;
+  }
+}
+
+const std::string& InputPath() {
+  static const std::string path = [] {
+    const char* dir = std::getenv("EYEINHAND_FUZZ_TMP");
+    return std::string(dir ? dir : "/tmp") + "/eyeinhand_fuzz_" + std::to_string(getpid()) + ".json";
+  }();
+  return path;
+}
+
+}  // namespace
+
+// The kind comes from the executable's name, fuzz_json_<kind> (one build, one link per kind).
+extern "C" int LLVMFuzzerInitialize(int* argc, char*** argv) {
+  std::string name = (*argc > 0) ? (*argv)[0] : "";
+  name = name.substr(name.find_last_of('/') + 1);
+  const std::string prefix = "fuzz_json_";
+  if (name.rfind(prefix, 0) != 0 || !KindFromName(name.substr(prefix.size()), &g_kind)) {
+    std::fprintf(stderr, "%s: the name must be fuzz_json_<kind>\n", name.c_str());
+    std::exit(2);
+  }
+  return 0;
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const std::string& path = InputPath();
+  FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) std::abort();
+  if (size > 0 && std::fwrite(data, 1, size, f) != size) std::abort();
+  std::fclose(f);
+  try {
+    ReadOne(path);
+  } catch (const InputError&) {
+  } catch (const InvalidArgument&) {
+  }
+  return 0;
+}
