@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
 """Mutation campaign of every eyeinhand subcommand.
 
-Makes valid inputs with the CLI itself (render -> detect -> calibrate, zeros -> IDENTIFY.json,
-handeye -> X.json, the report's camera/pose/target), then runs each subcommand on mutated copies of
-its input files and on extreme option values, and classifies every run:
+Makes valid inputs with the CLI itself (render -> detect -> calibrate, zeros -> IDENTIFY.json, the
+report's camera/pose/target; DATA.json from fuzz/corpus, X.json by handeye), then runs each
+subcommand on mutated copies of its input files and on extreme option values, and classifies every
+run:
 
   ok        exit 0, 2 or 3, at most one line on stderr, and on exit 0 no nan/inf in stdout
   crash     killed by a signal, or exit 1 (internal error), or any sanitizer report on stderr
@@ -140,14 +141,17 @@ def main():
     setup += [["detect"] + [w("s%d.png" % s) for s in range(5)] + ["--stages", "0,1,2,3,4", "--merge", "r", "--out",
                                                                    w("obs.json")],
               ["calibrate", w("obs.json"), "--out", w("result.json")],
-              ["zeros", "--simulate", "--configurations", "10", "--write-identify-data", w("ident.json")],
-              ["demo", "--quiet", "--out", w("demo")]]
+              ["zeros", "--simulate", "--configurations", "10", "--write-identify-data", w("ident.json")]]
     for s in setup:
         code, _, err = run(cli, s, 600, work)
         if code != 0:
             sys.exit("setup failed: %s: %s" % (" ".join(s), err.decode()))
-    shutil.copy(w("demo/DATA.json"), w("data.json"))
-    shutil.copy(w("demo/X.json"), w("x.json"))
+    # Hand-eye inputs: a simulated DATA.json of the repository's seed corpus and the X.json handeye makes.
+    here = os.path.dirname(os.path.abspath(__file__))
+    shutil.copy(os.path.join(here, "..", "fuzz", "corpus", "handeye_data", "poses.json"), w("data.json"))
+    code, _, _ = run(cli, ["handeye", w("data.json"), "--method", "tsai", "--out", w("x.json")], 600, work)
+    if code != 0:
+        shutil.copy(os.path.join(here, "..", "fuzz", "corpus", "handeye_result", "x.json"), w("x.json"))
     robot = json.load(open(w("ident.json")))["robot"]
     json.dump(robot, open(w("robot.json"), "w"))
     # subcommand -> (argument template with {NAME} for mutated files, the files mutated)

@@ -170,7 +170,12 @@ Camera ReadCamera(const std::string& path) {
 }
 
 Rigid3 PoseFromJson(const JsonField& pose) {
-  pose.AllowOnly({"rotation_vector_deg", "translation", "cam_from_object"}, "pose");
+  // A pose, or a POSE.json / RESULT.json view that `pose` and `calibrate` write around one (their
+  // other keys, and only those, are accepted beside it).
+  pose.AllowOnly({"rotation_vector_deg", "translation", "cam_from_object", "views", "num_points", "c2", "rms_px",
+                  "max_px", "linear_only", "camera", "observations", "name", "stddev", "sigma_px", "iterations",
+                  "status", "message"},
+                 "pose");
   if (pose.Has("rotation_vector_deg") || pose.Has("translation")) {
     const Eigen::Vector3d r_deg = pose["rotation_vector_deg"].Vector<3>();
     const Eigen::Vector3d t = pose["translation"].Vector<3>();
