@@ -2,8 +2,8 @@ cmake_minimum_required(VERSION 3.20)
 project(eyeinhand VERSION 0.1.0 LANGUAGES CXX)
 
 # eyeinhand: calibrate a camera carried by a robot arm, end to end (INRIA RR-0994 and beyond).
-# Modules are layered (never include upward):
-#   util -> geometry -> camera -> image -> calib -> robot, handeye -> sim -> io -> apps
+# Modules are layered (never include or link upward; docs/architecture.md):
+#   util -> geometry -> camera -> target -> image -> calib -> detect | robot | handeye -> sim -> io -> apps
 # Each module is a static library eyeinhand_<module>; `eyeinhand` (alias eyeinhand::eyeinhand) is the
 # whole library.
 

@@ -8,7 +8,7 @@
 // OpenCV camera with barrel distortion (k1 = -0.1), three target poses (tilt/yaw/roll), sensor noise
 // sigma 0 and 2 grey levels. After the timed benchmarks the program prints, per scene, the RMS
 // distance of each method's points to the true projected disk centres (eyeinhand raw and with the
-// bias correction of calib/centroid_bias.h using the true model), the median time of each method
+// bias correction of detect/centroid_bias.h using the true model), the median time of each method
 // over 200 runs and the speed ratio.
 #include <benchmark/benchmark.h>
 
@@ -19,7 +19,7 @@
 #include <numbers>
 #include <vector>
 
-#include "eyeinhand/calib/centroid_bias.h"
+#include "eyeinhand/detect/centroid_bias.h"
 #include "eyeinhand/image/disk_detector.h"
 #include "eyeinhand/image/disk_projection.h"
 #include "eyeinhand/image/render.h"

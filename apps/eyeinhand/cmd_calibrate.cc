@@ -10,7 +10,7 @@
 #include "cli_util.h"
 #include "command.h"
 #include "eyeinhand/calib/calibrate.h"
-#include "eyeinhand/calib/observations.h"
+#include "eyeinhand/calib/point_set.h"
 #include "eyeinhand/io/json_util.h"
 #include "eyeinhand/io/observations_json.h"
 #include "eyeinhand/util/status.h"

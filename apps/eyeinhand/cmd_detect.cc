@@ -9,7 +9,8 @@
 
 #include "cli_util.h"
 #include "command.h"
-#include "eyeinhand/calib/centroid_bias.h"
+#include "eyeinhand/detect/centroid_bias.h"
+#include "eyeinhand/detect/target_view.h"
 #include "eyeinhand/image/disk_projection.h"
 #include "eyeinhand/image/image_io.h"
 #include "eyeinhand/io/image_json.h"

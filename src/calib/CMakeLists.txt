@@ -1,1 +1,1 @@
-eyeinhand_add_module(calib DEPS image)
+eyeinhand_add_module(calib DEPS camera geometry target)

@@ -1,4 +1,4 @@
-// Private helpers of the calib module shared by observations.cc, linear.cc and homography.cc
+// Private helpers of the calib module shared by point_set.cc, linear.cc and homography.cc
 // (not installed, not part of the public API).
 #pragma once
 
@@ -6,7 +6,7 @@
 #include <span>
 
 #include "eyeinhand/calib/linear.h"
-#include "eyeinhand/calib/observations.h"
+#include "eyeinhand/calib/point_set.h"
 #include "eyeinhand/geometry/rigid3.h"
 
 namespace eyeinhand::internal {

@@ -8,7 +8,7 @@
 #include <random>
 #include <vector>
 
-#include "eyeinhand/calib/observations.h"
+#include "eyeinhand/calib/point_set.h"
 #include "eyeinhand/camera/camera.h"
 #include "eyeinhand/geometry/rigid3.h"
 #include "eyeinhand/geometry/rotation.h"

@@ -1,1 +1,1 @@
-eyeinhand_add_module(camera DEPS geometry)
+eyeinhand_add_module(camera DEPS util)

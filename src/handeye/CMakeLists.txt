@@ -1,1 +1,1 @@
-eyeinhand_add_module(handeye DEPS calib)
+eyeinhand_add_module(handeye DEPS camera geometry target)

@@ -1,1 +1,1 @@
-eyeinhand_add_module(image DEPS camera LIBS PNG::PNG)
+eyeinhand_add_module(image DEPS camera geometry target LIBS PNG::PNG)

@@ -6,10 +6,10 @@
 #include <numbers>
 
 #include "eyeinhand/camera/camera.h"
-#include "eyeinhand/geometry/disk_target.h"
 #include "eyeinhand/geometry/rigid3.h"
 #include "eyeinhand/image/disk_detector.h"
 #include "eyeinhand/image/render.h"
+#include "eyeinhand/target/disk_grid.h"
 
 namespace eyeinhand::testing {
 

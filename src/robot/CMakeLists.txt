@@ -1,1 +1,1 @@
-eyeinhand_add_module(robot DEPS calib)
+eyeinhand_add_module(robot DEPS camera geometry)

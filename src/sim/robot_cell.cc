@@ -3,9 +3,9 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
-#include "eyeinhand/geometry/disk_target.h"
 #include "eyeinhand/geometry/rotation.h"
 #include "eyeinhand/robot/inverse_kinematics.h"
+#include "eyeinhand/target/disk_grid.h"
 #include "eyeinhand/util/error.h"
 
 namespace eyeinhand {

@@ -18,9 +18,9 @@
 #include <string>
 #include <vector>
 
-#include "eyeinhand/calib/observations.h"
 #include "eyeinhand/camera/camera.h"
 #include "eyeinhand/geometry/rigid3.h"
+#include "eyeinhand/target/view.h"
 #include "eyeinhand/util/status.h"
 
 namespace eyeinhand {

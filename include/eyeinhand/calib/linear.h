@@ -11,9 +11,9 @@
 #include <span>
 #include <string>
 
-#include "eyeinhand/calib/observations.h"
 #include "eyeinhand/camera/camera.h"
 #include "eyeinhand/geometry/rigid3.h"
+#include "eyeinhand/target/view.h"
 #include "eyeinhand/util/status.h"
 
 namespace eyeinhand {

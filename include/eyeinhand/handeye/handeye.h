@@ -47,9 +47,9 @@
 #include <string_view>
 #include <vector>
 
-#include "eyeinhand/calib/observations.h"
 #include "eyeinhand/camera/camera.h"
 #include "eyeinhand/geometry/rigid3.h"
+#include "eyeinhand/target/view.h"
 #include "eyeinhand/util/status.h"
 
 namespace eyeinhand {

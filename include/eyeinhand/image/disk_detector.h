@@ -25,7 +25,7 @@
 //     pure-disk pixels does not enter the centroid (it halves the error at noise sd 2), while the
 //     partially covered boundary pixels keep their linear weight. Without noise this is the area
 //     centroid of the disk's image; the perspective/distortion bias (image/disk_projection.h) is
-//     corrected in calib/centroid_bias.h.
+//     corrected in detect/centroid_bias.h.
 //  5. Grid identification: the lattice is grown from a seed blob by predicting each neighbour
 //     (second differences along a lattice line, else the local lattice vectors) and accepting the
 //     nearest blob within 40% of the local spacing; this follows perspective and distortion. The

@@ -9,7 +9,7 @@
 //
 //   b = AreaCentroid(region) - Project(cam_from_object * c)
 //
-// can be predicted from the current camera model and pose and subtracted (calib/centroid_bias.h).
+// can be predicted from the current camera model and pose and subtracted (detect/centroid_bias.h).
 //
 // The region is approximated by the inscribed polygon of n boundary points (every vertex exactly on
 // the projected curve); its area and centroid follow from Green's theorem:

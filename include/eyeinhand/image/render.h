@@ -1,4 +1,4 @@
-// Synthetic images of the disk target (geometry/disk_target.h) through the full camera model.
+// Synthetic images of the disk target (target/disk_grid.h) through the full camera model.
 //
 // Each disk's projected boundary (image/disk_projection.h: every vertex through Camera::Project,
 // distortion included, chord error <= 1e-4 px) is rasterised with EXACT area coverage: a pixel's
@@ -25,9 +25,9 @@
 #include <vector>
 
 #include "eyeinhand/camera/camera.h"
-#include "eyeinhand/geometry/disk_target.h"
 #include "eyeinhand/geometry/rigid3.h"
 #include "eyeinhand/image/gray_image.h"
+#include "eyeinhand/target/disk_grid.h"
 #include "eyeinhand/util/status.h"
 
 namespace eyeinhand {

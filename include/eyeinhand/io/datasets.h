@@ -17,8 +17,8 @@
 #include <string>
 #include <vector>
 
-#include "eyeinhand/calib/observations.h"
 #include "eyeinhand/geometry/rigid3.h"
+#include "eyeinhand/target/view.h"
 
 namespace eyeinhand {
 

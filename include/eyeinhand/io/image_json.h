@@ -8,18 +8,18 @@
 // 0 < 2 radius < pitch; origin: the centre of disk (0, 0) in (x_o, y_o), default [0, 0]; stage_z:
 // z_o of each stage position, at least one, default [0]; units: a label (default "mm"), all lengths
 // in it. Disk (row, col) at stage s is centred at (origin.x + col pitch, origin.y + row pitch,
-// stage_z[s]) (geometry/disk_target.h).
+// stage_z[s]) (target/disk_grid.h).
 #pragma once
 
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "eyeinhand/camera/camera.h"
-#include "eyeinhand/geometry/disk_target.h"
 #include "eyeinhand/geometry/rigid3.h"
 #include "eyeinhand/image/disk_detector.h"
 #include "eyeinhand/image/render.h"
 #include "eyeinhand/io/json_util.h"
+#include "eyeinhand/target/disk_grid.h"
 
 namespace eyeinhand {
 

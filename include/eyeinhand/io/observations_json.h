@@ -27,10 +27,10 @@
 #include <vector>
 
 #include "eyeinhand/calib/calibrate.h"
-#include "eyeinhand/calib/observations.h"
 #include "eyeinhand/camera/camera.h"
 #include "eyeinhand/geometry/rigid3.h"
 #include "eyeinhand/io/json_util.h"
+#include "eyeinhand/target/view.h"
 
 namespace eyeinhand {
 

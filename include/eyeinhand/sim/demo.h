@@ -8,7 +8,7 @@
 //  2. Camera calibration (ch. 3): the 5 stage images of the 6 x 8 disk grid of the report's scene
 //     (sim/rr0994_study.h) rendered with sensor noise, disks detected (DetectTargetView), one view of
 //     240 points, CalibrateCamera (Lagrange + nonlinear (3.15)) iterated with the centroid-bias
-//     correction (calib/centroid_bias.h).
+//     correction (detect/centroid_bias.h).
 //  3. Hand-eye (ch. 4): wrist rotations only (joints 4-6 about a central configuration), one rendered
 //     image of the grid per pose, detection, EstimatePose with the calibrated camera (bias corrected),
 //     base_from_wrist from the robot model with the identified zeros; Tsai-Lenz (4.9) and the joint
@@ -31,16 +31,17 @@
 #include <vector>
 
 #include "eyeinhand/calib/calibrate.h"
-#include "eyeinhand/calib/centroid_bias.h"
-#include "eyeinhand/calib/observations.h"
 #include "eyeinhand/camera/camera.h"
-#include "eyeinhand/geometry/disk_target.h"
+#include "eyeinhand/detect/centroid_bias.h"
+#include "eyeinhand/detect/target_view.h"
 #include "eyeinhand/geometry/rigid3.h"
 #include "eyeinhand/handeye/handeye.h"
 #include "eyeinhand/handeye/validation.h"
 #include "eyeinhand/image/render.h"
 #include "eyeinhand/robot/joint_zeros.h"
 #include "eyeinhand/robot/robot_model.h"
+#include "eyeinhand/target/disk_grid.h"
+#include "eyeinhand/target/view.h"
 #include "eyeinhand/util/status.h"
 
 namespace eyeinhand {

@@ -17,10 +17,10 @@
 #include <string>
 #include <vector>
 
-#include "eyeinhand/calib/observations.h"
 #include "eyeinhand/camera/camera.h"
-#include "eyeinhand/geometry/disk_target.h"
 #include "eyeinhand/geometry/rigid3.h"
+#include "eyeinhand/target/disk_grid.h"
+#include "eyeinhand/target/view.h"
 
 namespace eyeinhand {
 

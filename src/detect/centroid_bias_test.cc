@@ -1,4 +1,4 @@
-#include "eyeinhand/calib/centroid_bias.h"
+#include "eyeinhand/detect/centroid_bias.h"
 
 #include <gtest/gtest.h>
 

@@ -18,41 +18,21 @@
 //   stop when the bias changes by less than tolerance_px (usually 2-3 iterations: b depends on the
 //   model only to first order in its error).
 //
-// Also here: DetectTargetView, the detector's output as a View of object/image correspondences
-// (one image of one stage position), for the CLI and the demo.
+// The detector's output as a View is in detect/target_view.h.
 #pragma once
 
 #include <Eigen/Core>
 #include <span>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "eyeinhand/calib/calibrate.h"
-#include "eyeinhand/calib/observations.h"
 #include "eyeinhand/camera/camera.h"
-#include "eyeinhand/geometry/disk_target.h"
 #include "eyeinhand/geometry/rigid3.h"
-#include "eyeinhand/image/disk_detector.h"
-#include "eyeinhand/image/gray_image.h"
+#include "eyeinhand/target/view.h"
 #include "eyeinhand/util/status.h"
 
 namespace eyeinhand {
-
-// ---- detection to a View ----
-struct ViewDetection {
-  Status status = Status::kInvalidInput;
-  std::string message;
-  View view;                                // found disks only, row-major
-  std::vector<std::pair<int, int>> missing; // (row, col) of the disks not found
-  DiskGridDetection detection;              // the detector's full output (blobs, threshold)
-  bool IsUsable() const { return status == Status::kOk; }
-};
-
-// Detects and identifies the target's rows x cols disks; object points are the disk centres at
-// stage position `stage` (target.Centre(stage, row, col)).
-ViewDetection DetectTargetView(const GrayImage& image, const DiskGridTarget& target, int stage,
-                               const std::string& name, const DiskDetectorOptions& options = {});
 
 // ---- bias prediction and correction ----
 // Predicted bias of each point (object = disk centre in a plane z_o = const, radius `radius`).

@@ -1,25 +1,13 @@
-// Point correspondences: a known point of the target (object frame, user units, mm by default) and
-// its measured pixel (docs/conventions.md). A View is one camera pose: every point of a view shares
-// one cam_from_object. In the report's setup the 5 stage positions of the grid are one view (the
-// camera does not move; the stage moves the grid along z_o by known amounts).
+// Geometry of the object points of a view (target/view.h): rank and flatness, which choose and guard
+// the linear methods.
 #pragma once
 
 #include <Eigen/Core>
 #include <span>
-#include <string>
-#include <vector>
+
+#include "eyeinhand/target/view.h"
 
 namespace eyeinhand {
-
-struct PointObservation {
-  Eigen::Vector3d object = Eigen::Vector3d::Zero();  // in the object frame
-  Eigen::Vector2d image = Eigen::Vector2d::Zero();   // pixel
-};
-
-struct View {
-  std::string name;
-  std::vector<PointObservation> points;
-};
 
 // Geometry of a point set, used to choose and guard the linear methods.
 struct PointSetShape {

@@ -1,4 +1,4 @@
-#include "eyeinhand/calib/observations.h"
+#include "eyeinhand/calib/point_set.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "eyeinhand/geometry/disk_target.h"
+#include "eyeinhand/target/disk_grid.h"
 
 namespace eyeinhand {
 

@@ -1,0 +1,1 @@
+eyeinhand_add_module(detect DEPS calib image)

@@ -1,0 +1,31 @@
+#include "eyeinhand/detect/target_view.h"
+
+namespace eyeinhand {
+
+ViewDetection DetectTargetView(const GrayImage& image, const DiskGridTarget& target, int stage,
+                               const std::string& name, const DiskDetectorOptions& options) {
+  ViewDetection out;
+  out.view.name = name;
+  if (stage < 0 || stage >= static_cast<int>(target.stage_z.size())) {
+    out.message = "stage " + std::to_string(stage) + " out of range (the target has " +
+                  std::to_string(target.stage_z.size()) + " stage positions)";
+    return out;
+  }
+  out.detection = DetectDiskGrid(image, target.rows, target.cols, options);
+  out.status = out.detection.status;
+  out.message = out.detection.message;
+  if (!out.detection.IsUsable()) return out;
+  for (const GridDisk& g : out.detection.grid) {
+    if (!g.found) {
+      out.missing.emplace_back(g.row, g.col);
+      continue;
+    }
+    PointObservation p;
+    p.object = target.Centre(stage, g.row, g.col);
+    p.image = g.image;
+    out.view.points.push_back(p);
+  }
+  return out;
+}
+
+}  // namespace eyeinhand

@@ -1,0 +1,1 @@
+eyeinhand_add_module(target)
