@@ -10,6 +10,7 @@
 #include "cli_util.h"
 #include "command.h"
 #include "eyeinhand/calib/centroid_bias.h"
+#include "eyeinhand/image/aprilgrid_detector.h"
 #include "eyeinhand/image/disk_projection.h"
 #include "eyeinhand/image/image_io.h"
 #include "eyeinhand/io/image_json.h"
@@ -29,8 +30,74 @@ struct DetectArgs {
   int window_margin = 3;
 };
 
+// An AprilGrid (TARGET.json "type": "aprilgrid"): one view per image with the corners seen, labelled
+// by the grid; views with fewer than kMinPointsPerView corners are left out and reported.
+int RunDetectAprilGrid(const DetectArgs& a, const AprilGridTarget& target) {
+  if (!a.stages.empty() || !a.merge.empty() || !a.pose_path.empty() || a.correct_bias || !a.hint.empty() || a.bright)
+    throw CommandError{kExitBadInput, a.target_path + ": an aprilgrid target takes none of --stages, --merge, "
+                                                      "--pose, --correct-bias, --x-axis-hint, --bright-disks"};
+  Observations obs;
+  nlohmann::json per_image = nlohmann::json::array();
+  for (size_t i = 0; i < a.images.size(); ++i) {
+    const std::string& path = a.images[i];
+    const ImageReadResult img = ReadImage(path);
+    if (!img.IsUsable()) throw CommandError{kExitBadInput, img.message};
+    if (i == 0) {
+      obs.width = img.image.width;
+      obs.height = img.image.height;
+    } else if (img.image.width != obs.width || img.image.height != obs.height) {
+      throw CommandError{kExitBadInput, path + ": image size " + std::to_string(img.image.width) + "x" +
+                                            std::to_string(img.image.height) + " differs from the first image's"};
+    }
+    const AprilGridDetection d = DetectAprilGrid(img.image, target);
+    if (d.status == Status::kInvalidInput) throw CommandError{kExitBadInput, path + ": " + d.message};
+    nlohmann::json corners = nlohmann::json::array();
+    for (const AprilGridCorner& c : d.corners)
+      corners.push_back({{"index", c.index}, {"tag", c.tag_id}, {"image", {c.pixel.x(), c.pixel.y()}},
+                         {"edge_sd_px", c.edge_sd_px}});
+    nlohmann::json s = {{"image", path}, {"tags", d.tag_ids}, {"rejected_tags", d.rejected_ids},
+                        {"found", d.corners.size()}, {"dropped", d.dropped_corners}, {"corners", corners}};
+    if (!d.IsUsable()) s["reason"] = d.message;
+    else if (static_cast<int>(d.corners.size()) < kMinPointsPerView)
+      s["reason"] = "fewer than " + std::to_string(kMinPointsPerView) + " corners: view left out";
+    per_image.push_back(s);
+    if (!d.IsUsable() || static_cast<int>(d.corners.size()) < kMinPointsPerView) continue;
+    View v;
+    v.name = std::filesystem::path(path).stem().string();
+    for (const View& u : obs.views)
+      if (u.name == v.name) v.name += "_" + std::to_string(i);
+    for (const AprilGridCorner& c : d.corners) v.points.push_back({c.object, c.pixel});
+    obs.views.push_back(v);
+  }
+  if (obs.views.empty())
+    throw CommandError{kExitFailed, "no image shows at least " + std::to_string(kMinPointsPerView) +
+                                        " corners of the AprilGrid (" + per_image.back().value("reason", "") + ")"};
+  const nlohmann::json obs_json = ObservationsToJson(obs);
+  if (!a.out.empty()) WriteFileAtomically(a.out, obs_json.dump(2) + "\n");
+  if (a.format == "json") {
+    nlohmann::json j = {{"images", per_image}, {"observations", obs_json}};
+    if (!a.out.empty()) j["out"] = a.out;
+    PrintJson(j);
+  } else {
+    for (const auto& s : per_image) {
+      std::cout << s["image"].get<std::string>() << ": " << s["tags"].size() << " of " << target.NumTags()
+                << " tags, " << s["found"].get<size_t>() << " corners";
+      if (!s["rejected_tags"].empty()) std::cout << ", " << s["rejected_tags"].size() << " stray tags";
+      if (s.contains("reason")) std::cout << " (" << s["reason"].get<std::string>() << ")";
+      std::cout << "\n";
+    }
+    if (!a.out.empty()) std::cout << "wrote " << a.out << " (" << obs.views.size() << (obs.views.size() == 1 ? " view" : " views") << ")\n";
+  }
+  return kExitOk;
+}
+
 int RunDetect(const DetectArgs& a) {
   try {
+    if (!a.target_path.empty()) {
+      const JsonDocument doc = ReadJsonFile(a.target_path);
+      const JsonField root(doc.json, doc.file);
+      if (TargetIsAprilGrid(root)) return RunDetectAprilGrid(a, AprilGridTargetFromJson(root));
+    }
     const DiskGridTarget target = a.target_path.empty() ? DefaultDiskTarget() : ReadTarget(a.target_path);
     if (!a.stages.empty() && a.stages.size() != a.images.size())
       throw CommandError{kExitBadInput, "--stages: " + std::to_string(a.stages.size()) + " values for " +
@@ -152,7 +219,7 @@ Command MakeDetectCommand() {
   return {"detect", "Detect and identify the target's disks in images; write OBS.json",
           [](CLI::App& sub) -> std::function<int()> {
             auto a = std::make_shared<DetectArgs>();
-            sub.add_option("IMG", a->images, "Images (.png or .pgm, 8/16-bit, colour converted to gray)")->required();
+            sub.add_option("IMG", a->images, "Images (JPEG, TIFF, PNG, BMP, PGM/PPM; 8/16-bit; colour converted to gray)")->required();
             sub.add_option("--target", a->target_path, "TARGET.json (default: the report's 6x8 grid)");
             sub.add_option("--out", a->out, "OBS.json to write (atomically)");
             sub.add_option("--stages", a->stages, "Stage index of each image, comma-separated (default 0 for all)")

@@ -39,6 +39,28 @@ DiskGridTarget TargetFromJson(const JsonField& root) {
   return t;
 }
 
+bool TargetIsAprilGrid(const JsonField& root) {
+  if (!root.json().is_object()) return false;
+  const auto type = root.Find("type");
+  return type && type->String() == "aprilgrid";
+}
+
+AprilGridTarget AprilGridTargetFromJson(const JsonField& root) {
+  root.RequireObject();
+  for (const std::string& k : root.Keys())
+    if (k != "type" && k != "tagRows" && k != "tagCols" && k != "tagSize" && k != "tagSpacing" && k != "units")
+      root[k].Fail("unknown key for an aprilgrid target (tagRows, tagCols, tagSize, tagSpacing, units)");
+  AprilGridTarget t;
+  t.tag_rows = root["tagRows"].Int();
+  t.tag_cols = root["tagCols"].Int();
+  t.tag_size = root["tagSize"].Number();
+  t.tag_spacing = root["tagSpacing"].Number();
+  if (auto u = root.Find("units")) u->NonEmptyString();
+  std::string why;
+  if (!t.IsValid(&why)) root.Fail(why);
+  return t;
+}
+
 DiskGridTarget ReadTarget(const std::string& path) {
   const JsonDocument doc = ReadJsonFile(path);
   return TargetFromJson(JsonField(doc.json, doc.file));

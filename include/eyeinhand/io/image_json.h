@@ -17,6 +17,7 @@
 #include "eyeinhand/camera/camera.h"
 #include "eyeinhand/geometry/disk_target.h"
 #include "eyeinhand/geometry/rigid3.h"
+#include "eyeinhand/geometry/aprilgrid_target.h"
 #include "eyeinhand/image/disk_detector.h"
 #include "eyeinhand/image/render.h"
 #include "eyeinhand/io/json_util.h"
@@ -27,6 +28,11 @@ namespace eyeinhand {
 DiskGridTarget DefaultDiskTarget();
 
 DiskGridTarget TargetFromJson(const JsonField& root);
+
+// TARGET.json of "type": "aprilgrid" (docs/formats.md): Kalibr's keys "tagRows", "tagCols",
+// "tagSize", "tagSpacing" (all required), optional "units"; any other key is an error.
+bool TargetIsAprilGrid(const JsonField& root);
+AprilGridTarget AprilGridTargetFromJson(const JsonField& root);
 DiskGridTarget ReadTarget(const std::string& path);
 nlohmann::json TargetToJson(const DiskGridTarget& target, const std::string& units = "mm");
 
