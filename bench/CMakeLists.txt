@@ -23,3 +23,8 @@ foreach(src IN LISTS bench_sources)
     target_link_libraries(${name} PRIVATE ${orocos_kdl_LIBRARIES})
   endif()
 endforeach()
+# cv::aruco (OpenCV contrib) for the AprilGrid benchmark, when present.
+if(OpenCV_FOUND AND TARGET opencv_aruco AND TARGET aprilgrid_benchmark)
+  target_compile_definitions(aprilgrid_benchmark PRIVATE EYEINHAND_HAVE_OPENCV_ARUCO=1)
+  target_link_libraries(aprilgrid_benchmark PRIVATE opencv_aruco)
+endif()

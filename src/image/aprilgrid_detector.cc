@@ -99,7 +99,7 @@ Line FitEdge(const GrayImage& img, const Eigen::Vector2d& p0, const Eigen::Vecto
   Eigen::Matrix<double, 5, 5> jtj;
   Eigen::Matrix<double, 5, 1> jtr;
   cost = evaluate(theta, rho, a, b, ls, &jtj, &jtr);
-  for (int it = 0; it < 30; ++it) {
+  for (int it = 0; it < 15; ++it) {
     Eigen::Matrix<double, 5, 5> m = jtj;
     for (int k = 0; k < 5; ++k) m(k, k) *= 1.0 + lambda;
     const Eigen::Matrix<double, 5, 1> step = -m.ldlt().solve(jtr);
@@ -109,7 +109,7 @@ Line FitEdge(const GrayImage& img, const Eigen::Vector2d& p0, const Eigen::Vecto
     if (c2 < cost) {
       theta += step[0], rho += step[1], a += step[2], b += step[3];
       ls = std::clamp(ls + step[4], kMinLogBlur, std::log(8.0));
-      const bool small = std::abs(step[1]) < 1e-5 && std::abs(step[0]) < 1e-6;
+      const bool small = std::abs(step[1]) < 1e-4 && std::abs(step[0]) < 1e-5;
       cost = evaluate(theta, rho, a, b, ls, &jtj, &jtr);
       lambda = std::max(1e-7, lambda * 0.3);
       if (small) break;

@@ -109,6 +109,25 @@ TEST(AprilGridDetector, LabelsAndAccuracyOnRenderedGrids) {
   }
 }
 
+TEST(AprilGridDetector, StrongBarrelDistortion) {
+  // k1 = -0.3: the edges curve; the half-edge fits keep the corners within the same bounds.
+  const Scene s = MakeScene(20.0, -0.3);
+  RenderOptions ro;
+  ro.background = 0.85;
+  ro.disk = 0.1;
+  ro.blur_sigma_px = 0.7;
+  ro.noise_sigma = 2.0;
+  const AprilGridRenderResult truth = RenderAprilGrid(s.camera, s.cam_from_object, s.target, ro);
+  ASSERT_TRUE(truth.IsUsable()) << truth.message;
+  const AprilGridDetection d = DetectAprilGrid(truth.image, s.target);
+  ASSERT_TRUE(d.IsUsable()) << d.message;
+  EXPECT_EQ(d.corners.size(), 144u);
+  const Errors e = Compare(d, truth);
+  EXPECT_LT(e.max_refined, 0.5);
+  EXPECT_LT(e.rms_refined, 0.5 * e.rms_apriltag);
+  EXPECT_LT(e.rms_refined, 0.06);
+}
+
 TEST(AprilGridDetector, ApriltagPixelOffset) {
   // Sharp noise-free frontal grid: apriltag's corners, shifted by kApriltagPixelOffset into our
   // convention, have no mean offset left (a wrong convention would leave 0.5 px in x and y).

@@ -27,7 +27,7 @@ namespace eyeinhand {
 
 struct AprilGridDetectorOptions {
   bool refine = true;                // false: apriltag's corners as they are
-  double quad_decimate = 1.0;        // apriltag's quad_decimate (1 = full resolution)
+  double quad_decimate = 2.0;        // apriltag's quad_decimate (1 = full resolution)
   double max_refine_shift_px = 2.0;  // refined corner farther than this from apriltag's: dropped
   double border_margin_px = 2.0;     // corners nearer the image border are dropped
   int max_hamming = 1;               // bit errors corrected in a tag code
