@@ -104,15 +104,19 @@ Line FitEdge(const GrayImage& img, const Eigen::Vector2d& p0, const Eigen::Vecto
     for (int k = 0; k < 5; ++k) m(k, k) *= 1.0 + lambda;
     const Eigen::Matrix<double, 5, 1> step = -m.ldlt().solve(jtr);
     if (!step.allFinite()) return line;
-    const double c2 = evaluate(theta + step[0], rho + step[1], a + step[2], b + step[3],
-                               std::clamp(ls + step[4], kMinLogBlur, std::log(8.0)), nullptr, nullptr);
+    // The trial point's cost and normal equations in one pass: kept when the step is accepted.
+    Eigen::Matrix<double, 5, 5> jtj2;
+    Eigen::Matrix<double, 5, 1> jtr2;
+    const double ls2 = std::clamp(ls + step[4], kMinLogBlur, std::log(8.0));
+    const double c2 = evaluate(theta + step[0], rho + step[1], a + step[2], b + step[3], ls2, &jtj2, &jtr2);
     if (c2 < cost) {
       theta += step[0], rho += step[1], a += step[2], b += step[3];
-      ls = std::clamp(ls + step[4], kMinLogBlur, std::log(8.0));
-      const bool small = std::abs(step[1]) < 1e-4 && std::abs(step[0]) < 1e-5;
-      cost = evaluate(theta, rho, a, b, ls, &jtj, &jtr);
+      ls = ls2;
+      cost = c2;
+      jtj = jtj2;
+      jtr = jtr2;
       lambda = std::max(1e-7, lambda * 0.3);
-      if (small) break;
+      if (std::abs(step[1]) < 1e-4 && std::abs(step[0]) < 1e-5) break;
     } else {
       lambda *= 10;
       if (lambda > 1e6) break;
