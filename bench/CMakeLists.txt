@@ -1,6 +1,6 @@
 # Benchmarks (Google Benchmark). Peers are built side by side only when installed:
 # OpenCV 4 (libopencv-dev), Ceres (libceres-dev), Orocos KDL (liborocos-kdl-dev).
-find_package(OpenCV 4 QUIET COMPONENTS core calib3d imgproc features2d)
+find_package(OpenCV 4 QUIET COMPONENTS core calib3d imgproc features2d imgcodecs)
 find_package(Ceres QUIET)
 find_package(orocos_kdl QUIET)
 file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_benchmark.cc)
