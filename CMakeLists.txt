@@ -17,11 +17,15 @@ endif()
 
 option(EYEINHAND_BUILD_TESTS "Build the unit and end-to-end tests" ON)
 option(EYEINHAND_BUILD_BENCHMARKS "Build the benchmarks (peers side by side when installed)" ON)
+set(EYEINHAND_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
+    "Public datasets the tests read (skipped when absent)")
 option(EYEINHAND_BUILD_APPS "Build the eyeinhand command-line tool" ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.2 REQUIRED)
 find_package(PNG REQUIRED)
+find_package(yaml-cpp REQUIRED)   # io: OpenCV/ROS/Kalibr YAML camera files
+find_package(tinyxml2 REQUIRED)   # io: OpenCV/ViSP XML camera files
 
 include(GNUInstallDirs)
 include(cmake/EyeinhandModule.cmake)

@@ -47,7 +47,7 @@ function(eyeinhand_add_module name)
         add_executable(${exe} ${files})
         target_link_libraries(${exe} PRIVATE ${target} GTest::gtest GTest::gtest_main)
         target_compile_definitions(${exe} PRIVATE
-          EYEINHAND_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+          EYEINHAND_SHARED_DATA_DIR="${EYEINHAND_SHARED_DATA_DIR}"
           EYEINHAND_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
         if(kind STREQUAL "slowtest")
           gtest_discover_tests(${exe} PROPERTIES LABELS slow DISCOVERY_TIMEOUT 60)

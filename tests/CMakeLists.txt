@@ -10,3 +10,11 @@ add_test(NAME architecture.install_find_package
          COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -DBUILD=${PROJECT_BINARY_DIR}
                  -DWORK=${PROJECT_BINARY_DIR}/install-check -P ${CMAKE_CURRENT_SOURCE_DIR}/check_install.cmake)
 set_tests_properties(architecture.install_find_package PROPERTIES TIMEOUT 600)
+
+# Camera files read by OpenCV itself (only when the peer is installed).
+find_package(OpenCV 4 QUIET COMPONENTS core calib3d)
+if(OpenCV_FOUND)
+  add_subdirectory(opencv)
+else()
+  message(STATUS "OpenCV not found: the OpenCV camera-file cross-check is not built")
+endif()

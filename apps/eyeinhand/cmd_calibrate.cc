@@ -11,6 +11,7 @@
 #include "command.h"
 #include "eyeinhand/calib/calibrate.h"
 #include "eyeinhand/calib/observations.h"
+#include "eyeinhand/io/camera_formats.h"
 #include "eyeinhand/io/json_util.h"
 #include "eyeinhand/io/observations_json.h"
 #include "eyeinhand/util/status.h"
@@ -100,13 +101,31 @@ struct CalibrateArgs {
   std::vector<std::string> fix;
   bool equal_focal = false;
   std::string out;
+  std::string write_format;
   std::string format;
 };
+
+// The format of --out: --write-format, else the extension (.json RESULT.json, .yml/.yaml OpenCV
+// YAML, .xml OpenCV XML).
+CameraFormat OutFormat(const CalibrateArgs& a) {
+  if (!a.write_format.empty()) return *CameraFormatFromName(a.write_format);
+  const auto f = CameraFormatFromExtension(a.out);
+  if (!f) {
+    throw CommandError{kExitBadInput, "--out " + a.out + ": unknown extension (.json, .yml, .yaml, "
+                                      ".xml); name the format with --write-format (" +
+                                      CameraFormatNames() + ")"};
+  }
+  return *f;
+}
 
 int RunCalibrate(const CalibrateArgs& a) {
   if (!a.out.empty() && IsSameFile(a.out, a.obs_path)) {
     throw CommandError{kExitBadInput, "--out " + a.out + ": is the input file (refusing to overwrite it)"};
   }
+  if (!a.write_format.empty() && a.out.empty()) {
+    throw CommandError{kExitBadInput, "--write-format needs --out"};
+  }
+  const CameraFormat out_format = a.out.empty() ? CameraFormat::kJson : OutFormat(a);
   try {
     const CameraModelId model = *CameraModelFromName(a.model);
     CalibrationOptions options;
@@ -166,7 +185,13 @@ int RunCalibrate(const CalibrateArgs& a) {
 
     nlohmann::json j = CalibrationResultToJson(result, options);
     j["observations"] = a.obs_path;
-    if (!a.out.empty()) WriteFileAtomically(a.out, j.dump(2) + "\n");
+    if (!a.out.empty()) {
+      // RESULT.json, or the camera alone in another tool's format (an error, and no file, when the
+      // format cannot hold the model).
+      WriteFileAtomically(a.out, out_format == CameraFormat::kJson
+                                     ? j.dump(2) + "\n"
+                                     : CameraToText(result.camera, out_format, a.out));
+    }
     if (a.format == "json") {
       PrintJson(j);
     } else {
@@ -198,7 +223,13 @@ Command MakeCalibrateCommand() {
                 ->delimiter(',')
                 ->allow_extra_args(false);
             sub.add_flag("--equal-focal", a->equal_focal, "One focal length: fx = fy");
-            sub.add_option("--out", a->out, "Write RESULT.json here (atomically)");
+            sub.add_option("--out", a->out,
+                           "Write RESULT.json here (atomically); a .yml/.yaml/.xml name writes the "
+                           "camera as OpenCV FileStorage YAML/XML");
+            sub.add_option("--write-format", a->write_format,
+                           "Format of --out: json (RESULT.json) or the camera alone as opencv-yaml, "
+                           "opencv-xml, ros (camera_info), visp (vpXmlParserCamera), kalibr (camchain)")
+                ->check(CLI::IsMember({"json", "opencv-yaml", "opencv-xml", "ros", "visp", "kalibr"}));
             AddFormatOption(sub, &a->format);
             return [a] { return RunCalibrate(*a); };
           }};

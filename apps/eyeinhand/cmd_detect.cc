@@ -14,6 +14,7 @@
 #include "eyeinhand/image/image_io.h"
 #include "eyeinhand/io/image_json.h"
 #include "eyeinhand/io/json_util.h"
+#include "eyeinhand/io/camera_formats.h"
 #include "eyeinhand/io/observations_json.h"
 
 namespace eyeinhand::cli {
@@ -42,7 +43,7 @@ int RunDetect(const DetectArgs& a) {
     if ((a.correct_bias || !a.pose_path.empty()) && a.camera_path.empty())
       throw CommandError{kExitBadInput, "--correct-bias and --pose need --camera"};
     std::optional<Camera> camera;
-    if (!a.camera_path.empty()) camera = ReadCamera(a.camera_path);
+    if (!a.camera_path.empty()) camera = ReadCameraFile(a.camera_path);
     std::optional<Rigid3> pose;
     if (!a.pose_path.empty()) {
       const JsonDocument d = ReadJsonFile(a.pose_path);
@@ -158,7 +159,7 @@ Command MakeDetectCommand() {
             sub.add_option("--stages", a->stages, "Stage index of each image, comma-separated (default 0 for all)")
                 ->delimiter(',');
             sub.add_option("--merge", a->merge, "Put all images into one view of this name (the stage images of one pose)");
-            sub.add_option("--camera", a->camera_path, "CAMERA.json or RESULT.json, for --pose and --correct-bias");
+            sub.add_option("--camera", a->camera_path, "Camera file: CAMERA.json, RESULT.json, OpenCV YAML/XML, ROS camera_info, ViSP XML or Kalibr camchain (docs/formats.md), for --pose and --correct-bias");
             sub.add_option("--pose", a->pose_path, "Approximate POSE.json: predicts the disks (partial or rotated views)");
             sub.add_flag("--correct-bias", a->correct_bias,
                          "Remove the perspective/distortion centroid bias (pose per view estimated with --camera)");

@@ -12,6 +12,7 @@
 #include "eyeinhand/calib/calibrate.h"
 #include "eyeinhand/calib/observations.h"
 #include "eyeinhand/io/json_util.h"
+#include "eyeinhand/io/camera_formats.h"
 #include "eyeinhand/io/observations_json.h"
 #include "eyeinhand/util/status.h"
 
@@ -54,7 +55,7 @@ int RunPose(const PoseArgs& a) {
     }
   }
   try {
-    const Camera camera = ReadCamera(a.camera_path);
+    const Camera camera = ReadCameraFile(a.camera_path);
     const Observations obs = ReadObservations(a.obs_path);
     if (obs.width != camera.width() || obs.height != camera.height()) {
       throw CommandError{kExitBadInput,
@@ -104,7 +105,7 @@ Command MakePoseCommand() {
           [](CLI::App& sub) -> std::function<int()> {
             auto a = std::make_shared<PoseArgs>();
             sub.add_option("--camera", a->camera_path,
-                           "CAMERA.json, or a RESULT.json of `eyeinhand calibrate`")
+                           "Camera file: CAMERA.json, RESULT.json, OpenCV YAML/XML, ROS camera_info, ViSP XML or Kalibr camchain (docs/formats.md)")
                 ->required();
             sub.add_option("OBS.json", a->obs_path, "Observations (docs/formats.md)")->required();
             sub.add_flag("--linear-only", a->linear_only, "Stop after the linear step (3.16)");

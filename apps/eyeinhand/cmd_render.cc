@@ -12,6 +12,7 @@
 #include "eyeinhand/image/render.h"
 #include "eyeinhand/io/image_json.h"
 #include "eyeinhand/io/json_util.h"
+#include "eyeinhand/io/camera_formats.h"
 #include "eyeinhand/io/observations_json.h"
 
 namespace eyeinhand::cli {
@@ -34,7 +35,7 @@ int RunRender(const RenderArgs& a) {
     ImageFormat format;
     if (!ImageFormatFromPath(a.out, &format))
       throw CommandError{kExitBadInput, "--out " + a.out + ": unknown image extension (use .png or .pgm)"};
-    const Camera camera = ReadCamera(a.camera_path);
+    const Camera camera = ReadCameraFile(a.camera_path);
     const JsonDocument pose_doc = ReadJsonFile(a.pose_path);
     const Rigid3 pose = PoseFromJson(JsonField(pose_doc.json, pose_doc.file));
     const DiskGridTarget target = a.target_path.empty() ? DefaultDiskTarget() : ReadTarget(a.target_path);
@@ -88,7 +89,7 @@ Command MakeRenderCommand() {
   return {"render", "Render a synthetic image of the disk target (and its ground truth)",
           [](CLI::App& sub) -> std::function<int()> {
             auto a = std::make_shared<RenderArgs>();
-            sub.add_option("--camera", a->camera_path, "CAMERA.json (docs/formats.md)")->required();
+            sub.add_option("--camera", a->camera_path, "Camera file: CAMERA.json, RESULT.json, OpenCV YAML/XML, ROS camera_info, ViSP XML or Kalibr camchain (docs/formats.md)")->required();
             sub.add_option("--pose", a->pose_path,
                            "POSE.json: {\"rotation_vector_deg\", \"translation\"} = cam_from_object")
                 ->required();

@@ -1,1 +1,1 @@
-eyeinhand_add_module(io DEPS sim LIBS nlohmann_json::nlohmann_json)
+eyeinhand_add_module(io DEPS sim LIBS nlohmann_json::nlohmann_json yaml-cpp tinyxml2::tinyxml2)

@@ -15,7 +15,7 @@ foreach(kind IN ITEMS test slowtest)
   target_link_libraries(eyeinhand_e2e_${kind} PRIVATE eyeinhand::eyeinhand GTest::gtest GTest::gtest_main)
   target_compile_definitions(eyeinhand_e2e_${kind} PRIVATE
     EYEINHAND_CLI="$<TARGET_FILE:eyeinhand_cli>"
-    EYEINHAND_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+    EYEINHAND_SHARED_DATA_DIR="${EYEINHAND_SHARED_DATA_DIR}"
     EYEINHAND_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
   add_dependencies(eyeinhand_e2e_${kind} eyeinhand_cli)
   if(kind STREQUAL "slowtest")

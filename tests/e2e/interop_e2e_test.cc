@@ -1,0 +1,113 @@
+// Camera files of other tools on the command line: calibrate --out / --write-format, and every
+// format read back by pose --camera (docs/formats.md, "Camera files of other tools").
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "cli_runner.h"
+#include "eyeinhand/io/camera_formats.h"
+#include "eyeinhand/io/datasets.h"
+#include "eyeinhand/io/observations_json.h"
+
+namespace eyeinhand::e2e {
+namespace {
+
+using json = nlohmann::json;
+namespace fs = std::filesystem;
+
+class InteropCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const fs::path calib1 = fs::path(EYEINHAND_SHARED_DATA_DIR) / "opencv_extra_calib1" / "calib1.dat";
+    if (!fs::exists(calib1)) GTEST_SKIP() << "shared data not present";
+    const OpenCvCalib1Dataset d = ReadOpenCvCalib1(calib1);
+    Observations obs;
+    obs.width = d.width;
+    obs.height = d.height;
+    obs.views = d.views;
+    dir_ = TempDir("interop");
+    obs_ = (dir_ / "obs.json").string();
+    WriteFile(obs_, ObservationsToJson(obs).dump() + "\n");
+  }
+  void TearDown() override {
+    if (!dir_.empty()) fs::remove_all(dir_);
+  }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+
+  fs::path dir_;
+  std::string obs_;
+};
+
+TEST_F(InteropCli, CalibrateWritesEachFormatAndPoseReadsItBack) {
+  const CliResult ref = RunCli("calibrate --model opencv " + obs_ + " --out " + Path("result.json"));
+  ASSERT_EQ(ref.exit_code, 0) << ref.err;
+  const Camera truth = ReadCamera(Path("result.json"));
+  const CliResult pose_ref =
+      RunCli("pose --format json --camera " + Path("result.json") + " " + obs_);
+  ASSERT_EQ(pose_ref.exit_code, 0) << pose_ref.err;
+  const json pose_ref_json = json::parse(pose_ref.out);
+
+  struct Case {
+    std::string file, args;
+    CameraFormat format;
+  };
+  const std::vector<Case> cases = {
+      {"cam.yml", "", CameraFormat::kOpenCvYaml},
+      {"cam.xml", "", CameraFormat::kOpenCvXml},
+      {"ros.yaml", "--write-format ros", CameraFormat::kRosYaml},
+      {"cam.json", "", CameraFormat::kJson}};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.file);
+    const CliResult r = RunCli("calibrate --model opencv " + obs_ + " --out " + Path(c.file) + " " + c.args);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const std::string text = ReadFile(Path(c.file));
+    EXPECT_EQ(DetectCameraFormat(text), c.format);
+    // The same camera, digit for digit.
+    EXPECT_EQ(ReadCameraFile(Path(c.file)).params(), truth.params());
+    const CliResult p = RunCli("pose --format json --camera " + Path(c.file) + " " + obs_);
+    ASSERT_EQ(p.exit_code, 0) << p.err;
+    ASSERT_TRUE(pose_ref_json.contains("views"));
+    EXPECT_EQ(json::parse(p.out)["views"], pose_ref_json["views"]);
+  }
+}
+
+TEST_F(InteropCli, AFormatThatCannotHoldTheCameraFailsWithoutOutput) {
+  // The rr0994 model's kd with fx != fy has no OpenCV equivalent; Kalibr's radtan has no k3.
+  const CliResult rr = RunCli("calibrate " + obs_ + " --out " + Path("rr.yml"));
+  EXPECT_EQ(rr.exit_code, 2);
+  EXPECT_NE(rr.err.find(Path("rr.yml") + ": opencv-yaml cannot hold this camera: model rr0994 with kd = "),
+            std::string::npos)
+      << rr.err;
+  EXPECT_EQ(LineCount(rr.err), 1);
+  EXPECT_FALSE(fs::exists(Path("rr.yml")));
+  const CliResult kalibr =
+      RunCli("calibrate --model opencv " + obs_ + " --write-format kalibr --out " + Path("k.yaml"));
+  EXPECT_EQ(kalibr.exit_code, 2);
+  EXPECT_NE(kalibr.err.find("kalibr cannot hold this camera: k3 = "), std::string::npos) << kalibr.err;
+  EXPECT_FALSE(fs::exists(Path("k.yaml")));
+  // With k3 fixed at 0 radtan holds it.
+  const CliResult k3 = RunCli("calibrate --model opencv --fix k3 " + obs_ +
+                              " --write-format kalibr --out " + Path("k.yaml"));
+  EXPECT_EQ(k3.exit_code, 0) << k3.err;
+  EXPECT_EQ(ReadCameraFile(Path("k.yaml")).Param("k3"), 0.0);
+}
+
+TEST_F(InteropCli, UnknownExtensionAndMissingOutAreUsageErrors) {
+  const CliResult ext = RunCli("calibrate " + obs_ + " --out " + Path("cam.txt"));
+  EXPECT_EQ(ext.exit_code, 2);
+  EXPECT_NE(ext.err.find("unknown extension"), std::string::npos) << ext.err;
+  const CliResult no_out = RunCli("calibrate " + obs_ + " --write-format ros");
+  EXPECT_EQ(no_out.exit_code, 2);
+  EXPECT_NE(no_out.err.find("--write-format needs --out"), std::string::npos) << no_out.err;
+  const CliResult bad = RunCli("calibrate " + obs_ + " --write-format colmap --out " + Path("c.txt"));
+  EXPECT_EQ(bad.exit_code, 2);
+  WriteFile(Path("bad.yml"), "%YAML:1.0\n---\nimage_width: 640\n");
+  const CliResult pose = RunCli("pose --camera " + Path("bad.yml") + " " + obs_);
+  EXPECT_EQ(pose.exit_code, 2);
+  EXPECT_NE(pose.err.find(Path("bad.yml")), std::string::npos) << pose.err;
+}
+
+}  // namespace
+}  // namespace eyeinhand::e2e
