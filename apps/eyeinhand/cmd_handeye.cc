@@ -8,6 +8,7 @@
 #include "command.h"
 #include "eyeinhand/geometry/rotation.h"
 #include "eyeinhand/handeye/handeye.h"
+#include "eyeinhand/io/handeye_formats.h"
 #include "eyeinhand/io/handeye_json.h"
 #include "eyeinhand/io/json_util.h"
 
@@ -24,7 +25,20 @@ struct HandEyeArgs {
   bool refine_intrinsics = false;
   double min_pair_rotation_deg = 2.0;
   std::vector<double> robot_noise, camera_noise;
+  std::string write_format = "json";
+  std::string units = "mm";
+  std::string parent_frame = "tool0", child_frame = "camera_optical_frame";
 };
+
+// The file --out receives: X.json, or wrist_from_cam for ROS (static transform + URDF joint) or
+// ViSP (vpPoseVector YAML), in metres (docs/formats.md).
+std::string OutText(const HandEyeArgs& a, const nlohmann::json& j, const Rigid3& wrist_from_cam) {
+  const HandEyeFormat f = *HandEyeFormatFromName(a.write_format);
+  const double metres = *MetresPerUnit(a.units);
+  if (f == HandEyeFormat::kRos) return RosStaticTransformText(wrist_from_cam, metres, a.parent_frame, a.child_frame);
+  if (f == HandEyeFormat::kVisp) return VispPoseVectorYaml(wrist_from_cam, metres);
+  return j.dump(2) + "\n";
+}
 
 void PrintResult(const HandEyeResult& r) {
   if (!r.IsUsable()) {
@@ -47,6 +61,8 @@ int RunHandEye(const HandEyeArgs& a) {
   if (!a.out.empty() && IsSameFile(a.out, a.data_path))
     throw CommandError{kExitBadInput, "--out " + a.out + ": is the input file (refusing to overwrite it)"};
   if (!a.out.empty()) RemoveStaleOutputFile(a.out);
+  if (a.write_format != "json" && a.out.empty()) throw CommandError{kExitBadInput, "--write-format needs --out"};
+  RosStaticTransformText(Rigid3(), 1.0, a.parent_frame, a.child_frame);  // checks the frame names now
   HandEyeOptions options;
   const bool all = a.method == "all";
   if (!all) options.method = *HandEyeMethodFromName(a.method);
@@ -142,7 +158,7 @@ int RunHandEye(const HandEyeArgs& a) {
                   << (a.reject_outliers ? "; removed" : "; rerun with --reject-outliers to remove them") << "\n";
     }
   }
-  if (!a.out.empty()) WriteFileAtomically(a.out, j.dump(2) + "\n");
+  if (!a.out.empty()) WriteFileAtomically(a.out, OutText(a, j, primary.wrist_from_cam));
   return kExitOk;
 }
 
@@ -152,7 +168,18 @@ CLI::App* Setup(CLI::App& sub, HandEyeArgs* a) {
   sub.add_option("--method", a->method, "solver")
       ->check(CLI::IsMember({"tsai", "translations", "park", "daniilidis", "shah", "refine", "all"}))
       ->capture_default_str();
-  sub.add_option("--out", a->out, "write X.json (the result) here");
+  sub.add_option("--out", a->out, "write X.json (the result) here, or wrist_from_cam in --write-format");
+  sub.add_option("--write-format", a->write_format,
+                 "format of --out: json (X.json), ros (static_transform_publisher + URDF joint), "
+                 "visp (vpPoseVector YAML)")
+      ->check(CLI::IsMember({"json", "ros", "visp"}))
+      ->capture_default_str();
+  sub.add_option("--units", a->units, "length unit of the data, for the metres of --write-format ros/visp")
+      ->check(CLI::IsMember({"m", "cm", "mm", "um", "in"}))
+      ->capture_default_str();
+  sub.add_option("--parent-frame", a->parent_frame, "ROS parent frame (the wrist/flange)")->capture_default_str();
+  sub.add_option("--child-frame", a->child_frame, "ROS child frame (the camera, optical convention)")
+      ->capture_default_str();
   sub.add_flag("--reject-outliers", a->reject_outliers, "remove flagged outlier poses and solve again");
   sub.add_flag("--no-points", a->no_points, "refine on the poses even when points are given");
   sub.add_flag("--refine-intrinsics", a->refine_intrinsics, "refine the camera parameters too (points)");

@@ -4,12 +4,17 @@
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 
 #include "cli_runner.h"
 #include "eyeinhand/io/camera_formats.h"
 #include "eyeinhand/io/datasets.h"
+#include "eyeinhand/io/handeye_formats.h"
+#include "eyeinhand/io/handeye_json.h"
+#include "eyeinhand/io/json_util.h"
 #include "eyeinhand/io/observations_json.h"
+#include "eyeinhand/sim/handeye_sim.h"
 
 namespace eyeinhand::e2e {
 namespace {
@@ -107,6 +112,46 @@ TEST_F(InteropCli, UnknownExtensionAndMissingOutAreUsageErrors) {
   const CliResult pose = RunCli("pose --camera " + Path("bad.yml") + " " + obs_);
   EXPECT_EQ(pose.exit_code, 2);
   EXPECT_NE(pose.err.find(Path("bad.yml")), std::string::npos) << pose.err;
+}
+
+TEST(InteropHandEyeCli, RosAndVispOutputsCarryTheSameTransformInMetres) {
+  HandEyeSimOptions o;
+  o.num_poses = 10;
+  o.camera_rotation_sd_deg = 0.05;
+  o.camera_translation_sd = 0.2;
+  const HandEyeSimScene s = SimulateHandEye(o);
+  const fs::path dir = TempDir("interop_handeye");
+  const std::string data = (dir / "data.json").string();
+  WriteFile(data, HandEyeDataToJson(s.poses, nullptr).dump());
+  const std::string x = (dir / "x.json").string();
+  ASSERT_EQ(RunCli("handeye " + data + " --out " + x).exit_code, 0);
+  const nlohmann::json xj = nlohmann::json::parse(ReadFile(x));
+  const Eigen::Vector3d t_mm(xj["translation"][0], xj["translation"][1], xj["translation"][2]);
+
+  const std::string ros = (dir / "x.launch.txt").string();
+  const CliResult r = RunCli("handeye " + data + " --write-format ros --parent-frame panda_link8 --out " + ros);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string text = ReadFile(ros);
+  const std::string head = "rosrun tf2_ros static_transform_publisher ";
+  const std::size_t at = text.find(head);
+  ASSERT_NE(at, std::string::npos) << text;
+  std::istringstream line(text.substr(at + head.size()));
+  Eigen::Vector3d t_m;
+  line >> t_m.x() >> t_m.y() >> t_m.z();
+  EXPECT_LT((t_m * 1000.0 - t_mm).norm(), 1e-9 * t_mm.norm());
+  EXPECT_NE(text.find("panda_link8 camera_optical_frame"), std::string::npos);
+  EXPECT_NE(text.find("<joint name=\"panda_link8_to_camera_optical_frame\" type=\"fixed\">"),
+            std::string::npos);
+
+  const std::string visp = (dir / "eMc.yaml").string();
+  ASSERT_EQ(RunCli("handeye " + data + " --write-format visp --units mm --out " + visp).exit_code, 0);
+  EXPECT_NE(ReadFile(visp).find("rows: 6\ncols: 1\ndata:\n  - ["), std::string::npos);
+
+  const CliResult bad = RunCli("handeye " + data + " --write-format ros --child-frame 'a b' --out " + ros);
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("child frame 'a b'"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(ros));  // the stale output is gone and no new one written
+  fs::remove_all(dir);
 }
 
 }  // namespace
