@@ -19,6 +19,7 @@ option(EYEINHAND_BUILD_TESTS "Build the unit and end-to-end tests" ON)
 option(EYEINHAND_BUILD_BENCHMARKS "Build the benchmarks (peers side by side when installed)" ON)
 set(EYEINHAND_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Public datasets the tests read (skipped when absent)")
+option(EYEINHAND_BUILD_PYTHON "Build the Python module (pybind11; skipped when not found)" ON)
 option(EYEINHAND_BUILD_APPS "Build the eyeinhand command-line tool" ON)
 set(EYEINHAND_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Public image and pose sets read by the tests (skipped when absent)")
@@ -43,6 +44,22 @@ add_subdirectory(src)
 if(EYEINHAND_BUILD_APPS)
   find_package(CLI11 REQUIRED)
   add_subdirectory(apps/eyeinhand)
+endif()
+
+if(EYEINHAND_BUILD_PYTHON)
+  # Debian's interpreter (with python3-numpy and python3-pytest) unless -DPython_EXECUTABLE=... is
+  # given: a python3 earlier on PATH (pyenv, venv) may lack numpy.
+  if(NOT Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python for the eyeinhand module and its tests")
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(Python COMPONENTS Interpreter Development.Module QUIET)
+  find_package(pybind11 CONFIG QUIET)
+  if(pybind11_FOUND AND Python_FOUND)
+    add_subdirectory(python)
+  else()
+    message(STATUS "pybind11 not found: the Python module is not built")
+  endif()
 endif()
 
 if(EYEINHAND_BUILD_TESTS)

@@ -6,7 +6,7 @@
 set -euo pipefail
 packages=(build-essential cmake pkg-config libeigen3-dev libcli11-dev nlohmann-json3-dev libpng-dev libjpeg62-turbo-dev libtiff-dev
           libgtest-dev libgmock-dev libbenchmark-dev libapriltag-dev
-          libyaml-cpp-dev libtinyxml2-dev)
+          libyaml-cpp-dev libtinyxml2-dev pybind11-dev python3-dev python3-numpy python3-pytest)
 if [[ "${1:-}" == "--peers" ]]; then
   packages+=(libopencv-dev libceres-dev liborocos-kdl-dev)
 fi

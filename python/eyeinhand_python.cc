@@ -1,0 +1,345 @@
+// Python bindings: `import eyeinhand` (docs/python.md). numpy arrays in and out; results are the
+// dicts of the same JSON the command-line tool writes (RESULT.json, POSE.json, X.json, ...), made
+// by the library's own JSON codecs. Bad input raises eyeinhand.InputError (a ValueError) with the
+// library's one-line message; a failed calibration raises eyeinhand.CalibrationError.
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <ctime>
+#include <nlohmann/json.hpp>
+
+#include "eyeinhand/calib/calibrate.h"
+#include "eyeinhand/handeye/handeye.h"
+#include "eyeinhand/handeye/validation.h"
+#include "eyeinhand/image/disk_detector.h"
+#include "eyeinhand/image/render.h"
+#include "eyeinhand/io/camera_formats.h"
+#include "eyeinhand/io/handeye_json.h"
+#include "eyeinhand/io/image_json.h"
+#include "eyeinhand/io/json_util.h"
+#include "eyeinhand/io/observations_json.h"
+#include "eyeinhand/util/error.h"
+
+namespace py = pybind11;
+using namespace eyeinhand;
+
+namespace {
+
+using Points3 = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+using Points2 = Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>;
+
+struct CalibrationError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Python object <-> nlohmann::json through the json module (exact: doubles as repr).
+py::object ToPython(const nlohmann::json& j) {
+  return py::module_::import("json").attr("loads")(j.dump());
+}
+nlohmann::json FromPython(const py::object& o, const char* what) {
+  const std::string text = py::cast<std::string>(py::module_::import("json").attr("dumps")(o));
+  return ParseJsonText(text, what);
+}
+
+View MakeView(const Points3& object, const Points2& image, const std::string& name) {
+  if (object.rows() != image.rows()) {
+    throw InputError(name + ": " + std::to_string(object.rows()) + " object points but " +
+                     std::to_string(image.rows()) + " image points");
+  }
+  View v;
+  v.name = name;
+  for (Eigen::Index i = 0; i < object.rows(); ++i) {
+    if (!object.row(i).allFinite() || !image.row(i).allFinite()) {
+      throw InputError(name + ": point " + std::to_string(i) + " is not finite");
+    }
+    v.points.push_back({object.row(i).transpose(), image.row(i).transpose()});
+  }
+  return v;
+}
+
+std::vector<View> MakeViews(const std::vector<std::pair<Points3, Points2>>& views) {
+  std::vector<View> out;
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    out.push_back(MakeView(views[i].first, views[i].second, "view" + std::to_string(i)));
+  }
+  return out;
+}
+
+CalibrationOptions MakeCalibrationOptions(const std::string& model,
+                                          const std::map<std::string, double>& fix, bool equal_focal) {
+  const auto id = CameraModelFromName(model);
+  if (!id) throw InputError("model '" + model + "': unknown camera model");
+  CalibrationOptions options;
+  options.model = *id;
+  options.fixed = fix;
+  options.equal_focal = equal_focal;
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError(OneLine(why));
+  return options;
+}
+
+CalibrationResult RunCalibration(const std::vector<View>& views, int width, int height,
+                                 const CalibrationOptions& options) {
+  CalibrationResult r = CalibrateCamera(views, width, height, options);
+  if (!r.IsUsable()) {
+    if (r.status == Status::kInvalidInput) throw InputError(OneLine(r.message));
+    throw CalibrationError(std::string(StatusName(r.status)) + ": " + OneLine(r.message));
+  }
+  return r;
+}
+
+// calibrate()'s result: the library's CalibrationResult as attributes (no copy into Python objects
+// until asked), and to_dict() for the RESULT.json content.
+struct Calibration {
+  CalibrationResult result;
+  CalibrationOptions options;
+};
+
+Calibration Calibrate(const std::vector<std::pair<Points3, Points2>>& views, int width, int height,
+                      const std::string& model, const std::map<std::string, double>& fix,
+                      bool equal_focal) {
+  Calibration c;
+  c.options = MakeCalibrationOptions(model, fix, equal_focal);
+  std::vector<View> v = MakeViews(views);
+  py::gil_scoped_release release;
+  c.result = RunCalibration(v, width, height, c.options);
+  return c;
+}
+
+Rigid3 RigidFromMatrix(const Eigen::Matrix4d& m) {
+  if (!m.allFinite() || (m.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() != 0.0) {
+    throw InputError("expected a 4x4 rigid transform with last row 0 0 0 1");
+  }
+  const Eigen::Matrix3d r = m.topLeftCorner<3, 3>();
+  if ((r.transpose() * r - Eigen::Matrix3d::Identity()).norm() > 1e-6 || r.determinant() < 0) {
+    throw InputError("the rotation block of the 4x4 transform is not a rotation (to 1e-6)");
+  }
+  return Rigid3::FromMatrix(m);
+}
+
+py::array_t<uint16_t> ImageToNumpy(const GrayImage& image) {
+  py::array_t<uint16_t> a({image.height, image.width});
+  std::copy(image.pixels.begin(), image.pixels.end(), a.mutable_data());
+  return a;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(eyeinhand, m) {
+  m.doc() = "eyeinhand: calibrate a camera carried by a robot arm (after INRIA RR-0994)";
+  static py::exception<InputError> input_error(m, "InputError", PyExc_ValueError);
+  static py::exception<CalibrationError> calibration_error(m, "CalibrationError", PyExc_RuntimeError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const InputError& e) {
+      PyErr_SetString(input_error.ptr(), e.what());
+    } catch (const CalibrationError& e) {
+      PyErr_SetString(calibration_error.ptr(), e.what());
+    } catch (const InvalidArgument& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    }
+  });
+
+  py::class_<Camera>(m, "Camera", "A camera: model ('rr0994', 'opencv'), image size, parameters")
+      .def(py::init([](const std::string& model, int width, int height, std::vector<double> params) {
+             const auto id = CameraModelFromName(model);
+             if (!id) throw InputError("model '" + model + "': unknown camera model");
+             if (static_cast<int>(params.size()) != NumCameraParams(*id)) {
+               throw InputError("model " + model + " has " + std::to_string(NumCameraParams(*id)) +
+                                " parameters, got " + std::to_string(params.size()));
+             }
+             Camera c(*id, width, height, std::move(params));
+             std::string why;
+             if (!c.IsValid(&why)) throw InputError("invalid camera: " + why);
+             return c;
+           }),
+           py::arg("model"), py::arg("width"), py::arg("height"), py::arg("params"))
+      .def_property_readonly("model", [](const Camera& c) { return std::string(CameraModelName(c.model())); })
+      .def_property_readonly("width", &Camera::width)
+      .def_property_readonly("height", &Camera::height)
+      .def_property_readonly("params", [](const Camera& c) {
+        return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(c.params().data(), c.NumParams()));
+      })
+      .def_property_readonly("param_names", [](const Camera& c) {
+        std::vector<std::string> names;
+        for (auto n : c.ParamNames()) names.emplace_back(n);
+        return names;
+      })
+      .def_property_readonly("K", &Camera::K)
+      .def("project",
+           [](const Camera& c, const Points3& points_in_cam) {
+             Points2 out(points_in_cam.rows(), 2);
+             for (Eigen::Index i = 0; i < points_in_cam.rows(); ++i) {
+               Eigen::Vector2d px;
+               if (!c.Project(points_in_cam.row(i).transpose(), &px)) px.setConstant(std::nan(""));
+               out.row(i) = px.transpose();
+             }
+             return out;
+           },
+           py::arg("points_in_cam"), "Pixels (N x 2) of points (N x 3) in the camera frame; NaN behind it")
+      .def("to_dict", [](const Camera& c) { return ToPython(CameraToJson(c)); })
+      .def_static("from_dict", [](const py::object& d) {
+        const nlohmann::json j = FromPython(d, "camera");
+        return CameraFromJson(JsonField(j, "camera"));
+      })
+      .def("to_text", [](const Camera& c, const std::string& format) {
+             const auto f = CameraFormatFromName(format);
+             if (!f) throw InputError("format '" + format + "': expected one of " + CameraFormatNames());
+             return CameraToText(c, *f);
+           }, py::arg("format"), "The camera file text in FORMAT (json, opencv-yaml, opencv-xml, ros, visp, kalibr)")
+      .def_static("from_text", [](const std::string& text, const std::string& format) {
+             const auto f = CameraFormatFromName(format);
+             if (!f) throw InputError("format '" + format + "': expected one of " + CameraFormatNames());
+             return CameraFromText(text, *f, "text");
+           }, py::arg("text"), py::arg("format"))
+      .def("__repr__", [](const Camera& c) { return "Camera(" + CameraToJson(c).dump() + ")"; });
+
+  py::class_<Calibration>(m, "Calibration", "Result of calibrate(); to_dict() is RESULT.json")
+      .def_property_readonly("status", [](const Calibration& c) { return std::string(StatusName(c.result.status)); })
+      .def_property_readonly("camera", [](const Calibration& c) { return c.result.camera; })
+      .def_property_readonly("stddev", [](const Calibration& c) {
+        return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(c.result.stddev.data(), c.result.stddev.size()));
+      })
+      .def_property_readonly("covariance", [](const Calibration& c) { return c.result.covariance; })
+      .def_property_readonly("cam_from_object", [](const Calibration& c) {
+        std::vector<Eigen::Matrix4d> poses;
+        for (const ViewCalibration& v : c.result.views) poses.push_back(v.cam_from_object.ToMatrix());
+        return poses;
+      })
+      .def_property_readonly("rms_px", [](const Calibration& c) { return c.result.rms_px; })
+      .def_property_readonly("max_px", [](const Calibration& c) { return c.result.max_px; })
+      .def_property_readonly("sigma_px", [](const Calibration& c) { return c.result.sigma_px; })
+      .def_property_readonly("c2", [](const Calibration& c) { return c.result.c2; })
+      .def_property_readonly("dof", [](const Calibration& c) { return c.result.dof; })
+      .def_property_readonly("iterations", [](const Calibration& c) { return c.result.iterations; })
+      .def("to_dict", [](const Calibration& c) { return ToPython(CalibrationResultToJson(c.result, c.options)); })
+      .def("__getitem__", [](const Calibration& c, const std::string& key) {
+        const nlohmann::json j = CalibrationResultToJson(c.result, c.options);
+        if (!j.contains(key)) throw py::key_error(key);
+        return ToPython(j[key]);
+      });
+
+  m.def("read_camera", &ReadCameraFile, py::arg("path"),
+        "A camera file of any supported format (CAMERA.json, RESULT.json, OpenCV, ROS, ViSP, Kalibr)");
+
+  m.def("calibrate", &Calibrate, py::arg("views"), py::arg("width"), py::arg("height"),
+        py::arg("model") = "rr0994", py::arg("fix") = std::map<std::string, double>{},
+        py::arg("equal_focal") = false,
+        "Calibrate from views [(object N x 3, image N x 2), ...]; returns a Calibration (attributes; "
+        "to_dict() or [key]: the RESULT.json content). "
+        "fix: {name: value} (NaN: at its initial value)");
+
+  m.def("pose",
+        [](const Camera& camera, const Points3& object, const Points2& image) {
+          const std::vector<View> views = {MakeView(object, image, "view0")};
+          const PoseOptions options;
+          std::vector<PoseResult> poses = {EstimatePose(camera, views[0].points, options)};
+          if (!poses[0].IsUsable()) {
+            if (poses[0].status == Status::kInvalidInput) throw InputError(OneLine(poses[0].message));
+            throw CalibrationError(std::string(StatusName(poses[0].status)) + ": " + OneLine(poses[0].message));
+          }
+          return ToPython(PoseResultToJson(views, poses, options));
+        },
+        py::arg("camera"), py::arg("object"), py::arg("image"),
+        "cam_from_object of one view; returns the POSE.json dict");
+
+  m.def("render",
+        [](const Camera& camera, const Eigen::Matrix4d& cam_from_object, const py::object& target,
+           int stage) {
+          DiskGridTarget t;
+          if (!target.is_none()) {
+            const nlohmann::json j = FromPython(target, "target");
+            t = TargetFromJson(JsonField(j, "target"));
+          }
+          if (stage < 0 || stage >= static_cast<int>(t.stage_z.size())) {
+            throw InputError("stage " + std::to_string(stage) + ": the target has " +
+                             std::to_string(t.stage_z.size()) + " stage positions");
+          }
+          const RenderResult r = RenderTarget(camera, RigidFromMatrix(cam_from_object), t, stage);
+          if (!r.IsUsable()) throw InputError(OneLine(r.message));
+          Points2 centres(r.disks.size(), 2);
+          for (std::size_t i = 0; i < r.disks.size(); ++i) centres.row(i) = r.disks[i].centroid_px.transpose();
+          return py::make_tuple(ImageToNumpy(r.image), centres);
+        },
+        py::arg("camera"), py::arg("cam_from_object"), py::arg("target") = py::none(),
+        py::arg("stage") = 0,
+        "Image (H x W uint16) of the disk target (TARGET.json dict, default the report's) and the "
+        "true area centroids (rows*cols x 2)");
+
+  m.def("detect",
+        [](py::array_t<uint16_t, py::array::c_style | py::array::forcecast> image, int rows, int cols,
+           int max_value) {
+          if (image.ndim() != 2) throw InputError("image: expected a 2-D (H x W) array");
+          if (max_value < 1 || max_value > 65535) throw InputError("max_value: expected 1..65535");
+          GrayImage g(static_cast<int>(image.shape(1)), static_cast<int>(image.shape(0)), max_value);
+          std::copy(image.data(), image.data() + image.size(), g.pixels.begin());
+          DiskGridDetection d;
+          {
+            py::gil_scoped_release release;
+            d = DetectDiskGrid(g, rows, cols);
+          }
+          if (!d.IsUsable()) throw CalibrationError(std::string(StatusName(d.status)) + ": " + OneLine(d.message));
+          Points2 pts(d.grid.size(), 2);
+          for (std::size_t i = 0; i < d.grid.size(); ++i) {
+            const Eigen::Vector2d p = d.grid[i].found ? d.grid[i].image : Eigen::Vector2d::Constant(std::nan(""));
+            pts.row(i) = p.transpose();
+          }
+          py::dict out;
+          out["image_points"] = pts;
+          out["num_found"] = d.num_found;
+          out["threshold"] = d.threshold;
+          return out;
+        },
+        py::arg("image"), py::arg("rows"), py::arg("cols"), py::arg("max_value") = 255,
+        "Disk-grid centroids (rows*cols x 2, row-major, NaN where not found)");
+
+  m.def("handeye",
+        [](const py::object& data, const std::string& method) {
+          const nlohmann::json j = FromPython(data, "data");
+          const HandEyeData d = HandEyeDataFromJson(JsonField(j, "data"));
+          HandEyeOptions options;
+          const auto me = HandEyeMethodFromName(method);
+          if (!me) throw InputError("method '" + method + "': unknown hand-eye method");
+          options.method = *me;
+          const HandEyeResult r = CalibrateHandEye(d.poses, options, d.camera ? &*d.camera : nullptr);
+          if (!r.IsUsable()) {
+            if (r.status == Status::kInvalidInput) throw InputError(OneLine(r.message));
+            throw CalibrationError(std::string(StatusName(r.status)) + ": " + OneLine(r.message));
+          }
+          return ToPython(HandEyeResultToJson(r));
+        },
+        py::arg("data"), py::arg("method") = "refine",
+        "Hand-eye calibration of a DATA.json dict; returns the X.json dict");
+
+  m.def("validate",
+        [](const py::object& data, const Eigen::Matrix4d& wrist_from_cam) {
+          const nlohmann::json j = FromPython(data, "data");
+          const HandEyeData d = HandEyeDataFromJson(JsonField(j, "data"));
+          const ChainValidation v = ValidateChain(d.poses, RigidFromMatrix(wrist_from_cam),
+                                                  d.camera ? &*d.camera : nullptr);
+          return ToPython(ChainValidationToJson(v));
+        },
+        py::arg("data"), py::arg("wrist_from_cam"), "Chain validation (RR-0994 ch. 5) of a DATA.json dict");
+
+  // For bench/python_calibrate_bench.py: process CPU seconds per CalibrateCamera call timed inside
+  // C++ on the same views (the clock of Python's time.process_time), so the Python call can be
+  // compared with the library call alone.
+  m.def("_calibrate_seconds_in_cpp",
+        [](const std::vector<std::pair<Points3, Points2>>& views, int width, int height,
+           const std::string& model, int repeats) {
+          const CalibrationOptions options = MakeCalibrationOptions(model, {}, false);
+          const std::vector<View> v = MakeViews(views);
+          py::gil_scoped_release release;
+          const auto cpu = [] {
+            timespec ts{};
+            clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+            return ts.tv_sec + 1e-9 * ts.tv_nsec;
+          };
+          const double start = cpu();
+          for (int i = 0; i < repeats; ++i) RunCalibration(v, width, height, options);
+          return (cpu() - start) / repeats;
+        });
+}

@@ -1,0 +1,138 @@
+"""pytest suite of the Python module (run by ctest as python.pytest)."""
+import math
+import os
+
+import numpy as np
+import pytest
+
+import eyeinhand
+
+
+def rotation(rv):
+    """Rotation matrix of a rotation vector (Rodrigues)."""
+    rv = np.asarray(rv, float)
+    a = np.linalg.norm(rv)
+    if a == 0:
+        return np.eye(3)
+    k = rv / a
+    kx = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + math.sin(a) * kx + (1 - math.cos(a)) * kx @ kx
+
+
+def report_scene(noise_px=0.3, seed=1):
+    """The report's target (6 x 8 disks, pitch 32 mm, 5 stages 50 mm apart: 240 points) seen by an
+    rr0994 camera; returns (truth, cam_from_object 4x4, object, image)."""
+    truth = eyeinhand.Camera("rr0994", 256, 256, [400.0, 500.0, 121.0, 141.0, 2e-7])
+    rows, cols = np.mgrid[0:6, 0:8]
+    grid = np.c_[cols.ravel() * 32.0 - 112.0, rows.ravel() * 32.0 - 80.0]
+    obj = np.vstack([np.c_[grid, np.full(48, z)] for z in (0, 50, 100, 150, 200)])
+    pose = np.eye(4)
+    pose[:3, :3] = rotation(np.radians([10, -8, 5]))
+    pose[:3, 3] = [5, -3, 900]
+    cam_pts = obj @ pose[:3, :3].T + pose[:3, 3]
+    rng = np.random.default_rng(seed)
+    img = truth.project(cam_pts) + rng.uniform(-noise_px, noise_px, (len(obj), 2)) * math.sqrt(3)
+    return truth, pose, obj, img
+
+
+def test_camera_numpy_round_trip_and_formats():
+    cam = eyeinhand.Camera("opencv", 640, 480, [812.5, 809.25, 321.5, 243.75, -0.27, 0.09, 1e-3, -6e-4, 0.0])
+    assert cam.param_names == ["fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3"]
+    np.testing.assert_array_equal(cam.params, [812.5, 809.25, 321.5, 243.75, -0.27, 0.09, 1e-3, -6e-4, 0.0])
+    for fmt in ("json", "opencv-yaml", "opencv-xml", "ros", "kalibr"):
+        back = eyeinhand.Camera.from_text(cam.to_text(fmt), fmt)
+        np.testing.assert_array_equal(back.params, cam.params)
+    k1_only = eyeinhand.Camera("opencv", 640, 480, [812.5, 809.25, 321.5, 243.75, -0.27, 0, 0, 0, 0])
+    np.testing.assert_array_equal(eyeinhand.Camera.from_text(k1_only.to_text("visp"), "visp").params, k1_only.params)
+    assert eyeinhand.Camera.from_dict(cam.to_dict()).to_dict() == cam.to_dict()
+    px = cam.project(np.array([[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]]))
+    np.testing.assert_allclose(px[0], [321.5, 243.75])
+    assert np.isnan(px[1]).all()  # behind the camera
+
+
+def test_errors_carry_the_library_messages():
+    cam = eyeinhand.Camera("opencv", 640, 480, [500, 500, 320, 240, 0.1, 0, 0, 0, 0.01])
+    with pytest.raises(eyeinhand.InputError, match="kalibr cannot hold this camera: k3 = 0.01"):
+        cam.to_text("kalibr")
+    with pytest.raises(ValueError, match="model rr0994 has 5 parameters, got 2"):
+        eyeinhand.Camera("rr0994", 10, 10, [1, 2])
+    with pytest.raises(eyeinhand.InputError, match="camera: top level: missing 'fy'"):
+        eyeinhand.Camera.from_dict({"model": "opencv", "fx": 1, "image_size": [4, 4]})
+    with pytest.raises(eyeinhand.InputError, match="cannot open"):
+        eyeinhand.read_camera("/nonexistent/cam.yml")
+
+
+def test_calibrate_recovers_the_camera_within_its_sd():
+    truth, _, obj, img = report_scene()
+    c = eyeinhand.calibrate([(obj, img)], 256, 256)
+    r = c.to_dict()
+    assert c.status == r["status"] == "ok"
+    np.testing.assert_array_equal(c.camera.params, [r["camera"][n] for n in c.camera.param_names])
+    np.testing.assert_array_equal(c.stddev, [r["stddev"][n] for n in c.camera.param_names])
+    assert c.rms_px == r["rms_px"] and len(c.cam_from_object) == 1
+    assert r["camera"]["model"] == "rr0994"
+    for i, name in enumerate(["fx", "fy", "cx", "cy"]):
+        sd = r["stddev"][name]
+        assert abs(r["camera"][name] - truth.params[i]) < 4 * sd, name
+    # The same dict as RESULT.json: a camera reads back from it.
+    cam = eyeinhand.Camera.from_dict(r["camera"])
+    assert cam.width == 256
+
+
+def test_calibrate_bad_input():
+    _, _, obj, img = report_scene()
+    with pytest.raises(eyeinhand.InputError, match="240 object points but 239 image points"):
+        eyeinhand.calibrate([(obj, img[:-1])], 256, 256)
+    with pytest.raises(eyeinhand.InputError):
+        eyeinhand.calibrate([(obj, img)], 256, 256, model="fisheye9")
+
+
+def test_pose_with_the_true_camera():
+    truth, pose, obj, img = report_scene(noise_px=0.0)
+    p = eyeinhand.pose(truth, obj, img)
+    m = np.array(p["cam_from_object"])
+    np.testing.assert_allclose(m, pose, atol=1e-6)
+
+
+def test_render_then_detect_finds_every_disk():
+    cam = eyeinhand.Camera("rr0994", 512, 512, [800.0, 800.0, 256.0, 256.0, 0.0])
+    pose = np.eye(4)
+    pose[:3, 3] = [-112 + 0.5, -80 + 0.25, 900]
+    image, centres = eyeinhand.render(cam, pose)
+    assert image.shape == (512, 512) and image.dtype == np.uint16
+    d = eyeinhand.detect(image, 6, 8)
+    assert d["num_found"] == 48
+    # Centroids of the rendered disks within a tenth of a pixel (noise-free, sharp image).
+    assert np.nanmax(np.linalg.norm(d["image_points"] - centres, axis=1)) < 0.1
+
+
+def test_handeye_and_validate_on_a_consistent_chain():
+    rng = np.random.default_rng(4)
+    wrist_from_cam = np.eye(4)
+    wrist_from_cam[:3, :3] = rotation([0.1, -0.2, 1.5])
+    wrist_from_cam[:3, 3] = [50.0, -30.0, 40.0]
+    base_from_object = np.eye(4)
+    base_from_object[:3, 3] = [600.0, 100.0, 0.0]
+    poses = []
+    for _ in range(8):
+        base_from_wrist = np.eye(4)
+        base_from_wrist[:3, :3] = rotation(rng.normal(0, 0.5, 3))
+        base_from_wrist[:3, 3] = rng.normal(0, 100, 3) + [500, 0, 500]
+        cam_from_object = np.linalg.inv(base_from_wrist @ wrist_from_cam) @ base_from_object
+        poses.append({"base_from_wrist": base_from_wrist.tolist(), "cam_from_object": cam_from_object.tolist()})
+    x = eyeinhand.handeye({"poses": poses}, method="park")
+    got = np.eye(4)
+    got[:3, :3] = rotation(np.radians(x["rotation_vector_deg"]))
+    got[:3, 3] = x["translation"]
+    np.testing.assert_allclose(got, wrist_from_cam, atol=1e-6)
+    v = eyeinhand.validate({"poses": poses}, wrist_from_cam)
+    assert isinstance(v, dict) and v
+
+
+def test_shared_opencv_file_reads():
+    path = os.path.join(os.environ.get("EYEINHAND_SHARED_DATA_DIR", ""), "opencv_samples_left_reference",
+                        "left_intrinsics.yml")
+    if not os.path.exists(path):
+        pytest.skip("shared data not present")
+    cam = eyeinhand.read_camera(path)
+    assert cam.params[0] == 535.91573396163199
