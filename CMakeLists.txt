@@ -17,8 +17,6 @@ endif()
 
 option(EYEINHAND_BUILD_TESTS "Build the unit and end-to-end tests" ON)
 option(EYEINHAND_BUILD_BENCHMARKS "Build the benchmarks (peers side by side when installed)" ON)
-set(EYEINHAND_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
-    "Public datasets the tests read (skipped when absent)")
 option(EYEINHAND_BUILD_PYTHON "Build the Python module (pybind11; skipped when not found)" ON)
 option(EYEINHAND_BUILD_APPS "Build the eyeinhand command-line tool" ON)
 set(EYEINHAND_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
