@@ -1,4 +1,4 @@
-// Camera calibration speed (issue 2, item 12): eyeinhand against OpenCV 4 (cv::calibrateCamera,
+// Camera calibration speed: eyeinhand against OpenCV 4 (cv::calibrateCamera,
 // cv::solvePnP) and Ceres (the same nonlinear problem), side by side in one run on IDENTICAL data:
 // the report's 240-point set (sim/rr0994_study.h, DefaultRr0994Scene().ExactObservations(), one
 // view of 5 grid positions, non-coplanar) plus seeded uniform noise in [-0.5, 0.5] px (eps = 1 px,

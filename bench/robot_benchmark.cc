@@ -1,5 +1,5 @@
 // Robot kinematics, one joint-zero procedure and the general identification (RR-0994 ch. 2), with
-// Orocos KDL side by side on the same arm when installed (EYEINHAND_HAVE_KDL). Goals (issue 3):
+// Orocos KDL side by side on the same arm when installed (EYEINHAND_HAVE_KDL). Goals:
 // fk < 200 ns, all IK solutions < 2 us, identification with 50 configurations < 20 ms.
 // Run: build/bench/robot_benchmark  (prints Google Benchmark figures, then a ratio table).
 #include <benchmark/benchmark.h>

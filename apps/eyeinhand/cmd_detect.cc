@@ -16,6 +16,7 @@
 #include "eyeinhand/io/image_json.h"
 #include "eyeinhand/io/json_util.h"
 #include "eyeinhand/io/observations_json.h"
+#include "eyeinhand/target/rr0994_setups.h"
 
 namespace eyeinhand::cli {
 namespace {
@@ -32,7 +33,7 @@ struct DetectArgs {
 
 int RunDetect(const DetectArgs& a) {
   try {
-    const DiskGridTarget target = a.target_path.empty() ? DefaultDiskTarget() : ReadTarget(a.target_path);
+    const DiskGridTarget target = a.target_path.empty() ? DefaultDiskGridTarget() : ReadTarget(a.target_path);
     if (!a.stages.empty() && a.stages.size() != a.images.size())
       throw CommandError{kExitBadInput, "--stages: " + std::to_string(a.stages.size()) + " values for " +
                                             std::to_string(a.images.size()) + " images"};

@@ -13,6 +13,7 @@
 #include "eyeinhand/io/image_json.h"
 #include "eyeinhand/io/json_util.h"
 #include "eyeinhand/io/observations_json.h"
+#include "eyeinhand/target/rr0994_setups.h"
 
 namespace eyeinhand::cli {
 namespace {
@@ -37,7 +38,7 @@ int RunRender(const RenderArgs& a) {
     const Camera camera = ReadCamera(a.camera_path);
     const JsonDocument pose_doc = ReadJsonFile(a.pose_path);
     const Rigid3 pose = PoseFromJson(JsonField(pose_doc.json, pose_doc.file));
-    const DiskGridTarget target = a.target_path.empty() ? DefaultDiskTarget() : ReadTarget(a.target_path);
+    const DiskGridTarget target = a.target_path.empty() ? DefaultDiskGridTarget() : ReadTarget(a.target_path);
     if (a.stage < 0 || a.stage >= static_cast<int>(target.stage_z.size()))
       throw CommandError{kExitBadInput, "--stage " + std::to_string(a.stage) + ": the target has " +
                                             std::to_string(target.stage_z.size()) + " stage positions"};

@@ -96,7 +96,7 @@ struct ViewSums {
 // Four points at a time for the pose-only sums (K = 0), through the GCC/Clang vector extension:
 // two SSE2 instructions per operation on x86-64, plain scalar code on targets without vectors.
 // The arithmetic is AccumulateView's, point for point; only the order of the sums differs.
-// Measured in docs/benchmarks.md (the 240-point pose: ~7 us per linearization point by point).
+// Timed in docs/benchmarks.md.
 using internal::kLanes;
 using internal::LaneMask;
 using internal::Lanes;

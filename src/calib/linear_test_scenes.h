@@ -12,17 +12,13 @@
 #include "eyeinhand/camera/camera.h"
 #include "eyeinhand/geometry/rigid3.h"
 #include "eyeinhand/geometry/rotation.h"
+#include "eyeinhand/target/rr0994_setups.h"
+#include "eyeinhand/testing/random.h"
 
 namespace eyeinhand::testing {
 
 inline double Uniform(std::mt19937& rng, double lo, double hi) {
   return std::uniform_real_distribution<double>(lo, hi)(rng);
-}
-
-inline Eigen::Matrix3d RandomRotation(std::mt19937& rng) {
-  Eigen::Quaterniond q(Uniform(rng, -1, 1), Uniform(rng, -1, 1), Uniform(rng, -1, 1),
-                       Uniform(rng, -1, 1));
-  return q.normalized().toRotationMatrix();
 }
 
 // fx in [200, 1500], fy/fx in [0.7, 1.3], principal point up to 15% of the size off-centre.
@@ -109,18 +105,13 @@ inline double RelativeError(double estimate, double truth) {
   return std::abs(estimate - truth) / std::abs(truth);
 }
 
-// The report's true model (SPEC-NOTES, Tables 3.1-3.3) and target: a 6 x 8 grid, pitch 32 mm, at 5
-// stage positions 50 mm apart along z_o (240 points).
+// The report's true model (camera and pose of Tables 3.1-3.3) and the default 6 x 8 disk grid, pitch
+// 32 mm, at 5 stage positions 50 mm apart along z_o (240 points): target/rr0994_setups.h.
 inline Scene ReportScene() {
   Scene scene;
-  scene.camera = Camera::Rr0994(400, 500, 121, 141, 0.0, 256, 256);
-  scene.cam_from_object = Rigid3::FromRotationVector(
-      Eigen::Vector3d(RadFromDeg(14.912), RadFromDeg(16.920), RadFromDeg(31.362)),
-      Eigen::Vector3d(-100, -120, 500));
-  for (int s = 0; s < 5; ++s)
-    for (int r = 0; r < 6; ++r)
-      for (int c = 0; c < 8; ++c)
-        scene.points.push_back({Eigen::Vector3d(32.0 * c, 32.0 * r, 50.0 * s), Eigen::Vector2d::Zero()});
+  scene.camera = Rr0994SimulationCamera();
+  scene.cam_from_object = CalibrationStudyCamFromObject();
+  for (const Eigen::Vector3d& x : DefaultDiskGridTarget().Centres()) scene.points.push_back({x, Eigen::Vector2d::Zero()});
   ProjectAll(scene.camera, scene.cam_from_object, &scene.points);
   return scene;
 }

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <numbers>
 
+#include "eyeinhand/detect/target_view.h"
 #include "eyeinhand/image/disk_projection.h"
 #include "eyeinhand/image/render.h"
 

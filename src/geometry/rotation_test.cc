@@ -7,14 +7,12 @@
 
 #include "eyeinhand/geometry/rigid3.h"
 #include "eyeinhand/testing/numeric_diff.h"
+#include "eyeinhand/testing/random.h"
 
 namespace eyeinhand {
 namespace {
 
-Eigen::Vector3d RandomUnit(std::mt19937& rng) {
-  std::normal_distribution<double> n(0.0, 1.0);
-  return Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
-}
+using testing::RandomUnitVector;
 
 // Angles on which the conversions are stressed: identity, tiny, generic, near and at pi.
 const double kAngles[] = {0.0, 1e-12, 1e-8, 1e-5, 1e-3, 0.1, 1.0, 2.0, 3.0, kPi - 1e-3,
@@ -24,7 +22,7 @@ TEST(Rotation, AxisAngleRoundTripOverWholeRange) {
   std::mt19937 rng(1);
   for (double angle : kAngles) {
     for (int trial = 0; trial < 50; ++trial) {
-      const Eigen::Vector3d u = RandomUnit(rng);
+      const Eigen::Vector3d u = RandomUnitVector(rng);
       const Eigen::Matrix3d r = RotationFromAxisAngle(u, angle);
       EXPECT_TRUE(IsRigid(r, 1e-14));
       const AxisAngle aa = AxisAngleFromRotation(r);
@@ -42,7 +40,7 @@ TEST(Rotation, ReportFormulasMatchEigen) {
   // (1.5) against Eigen's AngleAxis, and (1.6) is the trace formula (not the OCR's product).
   std::mt19937 rng(2);
   for (int i = 0; i < 100; ++i) {
-    const Eigen::Vector3d u = RandomUnit(rng);
+    const Eigen::Vector3d u = RandomUnitVector(rng);
     const double t = std::uniform_real_distribution<double>(0.0, kPi)(rng);
     const Eigen::Matrix3d ref = Eigen::AngleAxisd(t, u).toRotationMatrix();
     EXPECT_LT((RotationFromAxisAngle(u, t) - ref).cwiseAbs().maxCoeff(), 1e-15);
@@ -54,7 +52,7 @@ TEST(Rotation, VectorRoundTripAndExpMatchesAxisAngle) {
   std::mt19937 rng(3);
   for (double angle : kAngles) {
     for (int trial = 0; trial < 30; ++trial) {
-      const Eigen::Vector3d v = angle * RandomUnit(rng);
+      const Eigen::Vector3d v = angle * RandomUnitVector(rng);
       const Eigen::Matrix3d r = RotationFromVector(v);
       if (angle > 0.0)
         EXPECT_LT((r - RotationFromAxisAngle(v, angle)).cwiseAbs().maxCoeff(), 1e-15);
@@ -69,7 +67,7 @@ TEST(Rotation, ProjectToSO3IsNearestRotation) {
   std::mt19937 rng(4);
   std::normal_distribution<double> n(0.0, 1e-3);
   for (int i = 0; i < 100; ++i) {
-    const Eigen::Matrix3d r = RotationFromVector(2.0 * RandomUnit(rng));
+    const Eigen::Matrix3d r = RotationFromVector(2.0 * RandomUnitVector(rng));
     Eigen::Matrix3d noisy = r;
     for (int k = 0; k < 9; ++k) noisy(k) += n(rng);
     const Eigen::Matrix3d p = ProjectToSO3(noisy);
@@ -87,8 +85,8 @@ TEST(Rotation, ProjectToSO3IsNearestRotation) {
 TEST(Rotation, LeftJacobianMatchesNumericDerivative) {
   std::mt19937 rng(5);
   for (double angle : {1e-9, 1e-3, 0.5, 2.0, 3.0}) {
-    const Eigen::Vector3d v = angle * RandomUnit(rng);
-    const Eigen::Vector3d x = RandomUnit(rng) * 3.0;
+    const Eigen::Vector3d v = angle * RandomUnitVector(rng);
+    const Eigen::Vector3d x = RandomUnitVector(rng) * 3.0;
     auto f = [&](const Eigen::VectorXd& w) -> Eigen::VectorXd {
       return RotationFromVector(w.head<3>()) * x;
     };
@@ -105,9 +103,9 @@ TEST(Rotation, LeftJacobianMatchesNumericDerivative) {
 TEST(Rigid3, CompositionInverseAndMatrixRoundTrip) {
   std::mt19937 rng(6);
   for (int i = 0; i < 100; ++i) {
-    const Rigid3 a_from_b = Rigid3::FromRotationVector(2.5 * RandomUnit(rng), 100.0 * RandomUnit(rng));
-    const Rigid3 b_from_c = Rigid3::FromRotationVector(1.5 * RandomUnit(rng), 10.0 * RandomUnit(rng));
-    const Eigen::Vector3d x_in_c = RandomUnit(rng) * 7.0;
+    const Rigid3 a_from_b = Rigid3::FromRotationVector(2.5 * RandomUnitVector(rng), 100.0 * RandomUnitVector(rng));
+    const Rigid3 b_from_c = Rigid3::FromRotationVector(1.5 * RandomUnitVector(rng), 10.0 * RandomUnitVector(rng));
+    const Eigen::Vector3d x_in_c = RandomUnitVector(rng) * 7.0;
     // (1.2): a_from_b * b_from_c maps like applying both.
     EXPECT_LT(((a_from_b * b_from_c) * x_in_c - a_from_b * (b_from_c * x_in_c)).norm(), 1e-12);
     // (1.3)

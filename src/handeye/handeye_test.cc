@@ -91,10 +91,10 @@ TEST(HandEyeExact, HalfTurns) {
   std::mt19937 rng(5);
   for (int trial = 0; trial < 20; ++trial) {
     Scene s = MakeRandomScene(rng, 6);
-    if (trial % 2 == 0) s.wrist_from_cam.rotation = RotationFromVector(kPi * RandomUnit(rng));
+    if (trial % 2 == 0) s.wrist_from_cam.rotation = RotationFromVector(kPi * RandomUnitVector(rng));
     // Pose k+1 = pose k turned by (pi - 1e-4) about a random axis of the wrist.
     for (int k = 1; k < 6; ++k) {
-      const Eigen::Matrix3d turn = RotationFromVector((kPi - 1e-4 * (k % 2)) * RandomUnit(rng));
+      const Eigen::Matrix3d turn = RotationFromVector((kPi - 1e-4 * (k % 2)) * RandomUnitVector(rng));
       s.poses[k].base_from_wrist.rotation = s.poses[k - 1].base_from_wrist.rotation * turn;
     }
     CloseChain(&s);
@@ -158,7 +158,7 @@ TEST(HandEyeDegenerate, TooFewPoses) {
 TEST(HandEyeDegenerate, ParallelAxes) {
   std::mt19937 rng(9);
   Scene s = MakeRandomScene(rng, 5);
-  const Eigen::Vector3d axis = RandomUnit(rng);
+  const Eigen::Vector3d axis = RandomUnitVector(rng);
   for (int k = 0; k < 5; ++k)
     s.poses[k].base_from_wrist.rotation = RotationFromAxisAngle(axis, RadFromDeg(15.0 * k));
   CloseChain(&s);
@@ -202,7 +202,7 @@ TEST(HandEyeRobust, TinyRotationPairsDropped) {
   std::mt19937 rng(12);
   Scene s = MakeRandomScene(rng, 6);
   s.poses[1].base_from_wrist.rotation =
-      s.poses[0].base_from_wrist.rotation * RotationFromVector(RadFromDeg(0.2) * RandomUnit(rng));
+      s.poses[0].base_from_wrist.rotation * RotationFromVector(RadFromDeg(0.2) * RandomUnitVector(rng));
   CloseChain(&s);
   const HandEyeResult r = Solve(s, HandEyeMethod::kTsai);
   ASSERT_TRUE(r.IsUsable());

@@ -7,19 +7,12 @@
 #include "eyeinhand/camera/camera.h"
 #include "eyeinhand/geometry/rotation.h"
 #include "eyeinhand/handeye/handeye.h"
+#include "eyeinhand/testing/random.h"
 
 namespace eyeinhand::handeye_test {
 
-inline Eigen::Vector3d RandomUnit(std::mt19937& rng) {
-  std::normal_distribution<double> n(0.0, 1.0);
-  Eigen::Vector3d v(n(rng), n(rng), n(rng));
-  return v.normalized();
-}
-
-inline Eigen::Matrix3d RandomRotation(std::mt19937& rng, double max_angle = kPi) {
-  std::uniform_real_distribution<double> u(0.0, max_angle);
-  return RotationFromVector(RandomUnit(rng) * u(rng));
-}
+using testing::RandomRotation;  // uniform on SO(3), optionally with a bounded angle
+using testing::RandomUnitVector;
 
 struct Scene {
   Rigid3 wrist_from_cam, base_from_object;
@@ -49,7 +42,7 @@ inline Scene MakeViewingScene(std::mt19937& rng, int n, double max_view_deg = 35
   const auto target = TargetPoints();
   for (int i = 0; i < n; ++i) {
     // Object seen from the camera: rotation up to max_view_deg, centre on the optical axis.
-    const Eigen::Matrix3d r = RotationFromVector(RandomUnit(rng) * RadFromDeg(max_view_deg) *
+    const Eigen::Matrix3d r = RotationFromVector(RandomUnitVector(rng) * RadFromDeg(max_view_deg) *
                                                  std::uniform_real_distribution<double>(0.3, 1.0)(rng));
     const Rigid3 cam_from_object(r, Eigen::Vector3d(off(rng), off(rng), d(rng)));
     HandEyePose p;
@@ -71,7 +64,7 @@ inline Scene MakeViewingScene(std::mt19937& rng, int n, double max_view_deg = 35
 inline Scene MakeRandomScene(std::mt19937& rng, int n) {
   Scene s;
   s.camera = TestCamera();
-  s.wrist_from_cam = Rigid3(RandomRotation(rng), 100.0 * RandomUnit(rng));
+  s.wrist_from_cam = Rigid3(RandomRotation(rng), 100.0 * RandomUnitVector(rng));
   s.base_from_object = Rigid3(RandomRotation(rng), Eigen::Vector3d(500.0, 0.0, 300.0));
   std::uniform_real_distribution<double> u(-300.0, 300.0);
   for (int i = 0; i < n; ++i) {

@@ -16,9 +16,6 @@ namespace {
 
 using testing::Compare;
 using testing::MatchStats;
-using testing::ReportCamera;
-using testing::ReportPose;
-using testing::ReportTarget;
 
 Rigid3 RollAboutOpticalAxis(const Rigid3& cam_from_object, double deg) {
   const Rigid3 roll = Rigid3::FromRotationVector(Eigen::Vector3d(0, 0, deg * std::numbers::pi / 180.0),
@@ -32,11 +29,11 @@ Rigid3 RollAboutOpticalAxis(const Rigid3& cam_from_object, double deg) {
 // are partial views (the report's grid does not fit the image there): the missing disks are
 // reported, none is misidentified.
 TEST(DetectDiskGrid, ReportSetupAllStages) {
-  const auto target = ReportTarget();
+  const auto target = DefaultDiskGridTarget();
   double s2 = 0.0;
   int n = 0;
   for (int stage = 0; stage < 5; ++stage) {
-    const RenderResult r = RenderTarget(ReportCamera(), ReportPose(), target, stage);
+    const RenderResult r = RenderTarget(Rr0994SimulationCamera(), CalibrationStudyCamFromObject(), target, stage);
     ASSERT_TRUE(r.IsUsable());
     const DiskGridDetection det = DetectDiskGrid(r.image, 6, 8);
     ASSERT_TRUE(det.IsUsable()) << "stage " << stage << ": " << det.message;
@@ -115,7 +112,9 @@ TEST(DetectDiskGrid, PartialViews) {
   EXPECT_LT(m.expected, 40);
   EXPECT_EQ(static_cast<int>(det.Missing().size()), 48 - m.matched);
   // Every missing disk is outside the image or too close to its border for a centroid window.
-  EXPECT_EQ(static_cast<int>(det.Missing().size()), 48 - m.expected_clear - (m.matched - m.expected_clear));
+  for (const auto& [row, col] : det.Missing())
+    EXPECT_FALSE(testing::ClearOfBorder(r.disks[row * 8 + col], cam.width(), cam.height()))
+        << "disk (" << row << ", " << col << ") is clear of the border but missing";
 
   // Zoomed in on the centre: a 4 x 4 block or so, missing disks on every side.
   const Camera zoom = Camera::OpenCv(2600, 2600, 319.5, 239.5, 0, 0, 0, 0, 0, 640, 480);
@@ -145,12 +144,12 @@ TEST(DetectDiskGrid, PartialViews) {
 // Sensor noise: the centroid error grows like sigma / contrast; at sigma = 2 grey levels (contrast
 // 166 levels) it stays well below the 0.05 px goal. Blur with a matching window margin too.
 TEST(DetectDiskGrid, NoisyAndBlurred) {
-  const auto target = ReportTarget();
+  const auto target = DefaultDiskGridTarget();
   for (double sigma : {1.0, 2.0, 5.0}) {
     RenderOptions ro;
     ro.noise_sigma = sigma;
     ro.seed = 7;
-    const RenderResult r = RenderTarget(ReportCamera(), ReportPose(), target, 3, ro);
+    const RenderResult r = RenderTarget(Rr0994SimulationCamera(), CalibrationStudyCamFromObject(), target, 3, ro);
     const DiskGridDetection det = DetectDiskGrid(r.image, 6, 8);
     ASSERT_TRUE(det.IsUsable()) << det.message;
     const MatchStats m = Compare(det, r);
@@ -161,7 +160,7 @@ TEST(DetectDiskGrid, NoisyAndBlurred) {
   RenderOptions ro;
   ro.blur_sigma_px = 1.0;
   ro.gradient = Eigen::Vector2d(0.3, -0.2);
-  const RenderResult r = RenderTarget(ReportCamera(), ReportPose(), target, 3, ro);
+  const RenderResult r = RenderTarget(Rr0994SimulationCamera(), CalibrationStudyCamFromObject(), target, 3, ro);
   DiskDetectorOptions o;
   o.window_margin_px = 4;
   const DiskGridDetection det = DetectDiskGrid(r.image, 6, 8, o);

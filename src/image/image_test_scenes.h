@@ -1,5 +1,6 @@
-// Scenes shared by the image module's tests (not installed): the report's camera and pose
-// (SPEC-NOTES, RR-0994 §3.5) and helpers to compare a detection with the renderer's truth.
+// Scenes shared by the image module's tests (not installed): generic grids and poses, and helpers
+// to compare a detection with the renderer's truth. The report's camera, pose and target are in
+// target/rr0994_setups.h.
 #pragma once
 
 #include <cmath>
@@ -10,25 +11,9 @@
 #include "eyeinhand/image/disk_detector.h"
 #include "eyeinhand/image/render.h"
 #include "eyeinhand/target/disk_grid.h"
+#include "eyeinhand/target/rr0994_setups.h"
 
 namespace eyeinhand::testing {
-
-inline Camera ReportCamera() { return Camera::Rr0994(400.0, 500.0, 121.0, 141.0, 0.0, 256, 256); }
-
-inline Rigid3 ReportPose() {
-  const Eigen::Vector3d t_deg(14.912, 16.920, 31.362);
-  return Rigid3::FromRotationVector(t_deg * (std::numbers::pi / 180.0), {-100.0, -120.0, 500.0});
-}
-
-inline DiskGridTarget ReportTarget() {
-  DiskGridTarget t;
-  t.rows = 6;
-  t.cols = 8;
-  t.pitch = 32.0;
-  t.radius = 8.0;
-  t.stage_z = {0.0, 50.0, 100.0, 150.0, 200.0};
-  return t;
-}
 
 // A 6 x 8 grid (pitch 20 mm, radius 6 mm) centred on the optical axis of a camera at `distance`,
 // tilted by `tilt_deg` about the target's x_o axis, then `yaw_deg` about y_o, and rolled by
@@ -71,6 +56,13 @@ struct MatchStats {
   double max_centre = 0;
 };
 
+// A disk fully inside the image and clear of its border by the detector's window (~1.5 r + 5 px).
+inline bool ClearOfBorder(const RenderedDisk& d, int width, int height) {
+  const double m = 1.5 * std::sqrt(d.area_px / std::numbers::pi) + 5.0;
+  const Eigen::Vector2d& c = d.centroid_px;
+  return d.inside && c.x() > m && c.y() > m && c.x() < width - 1 - m && c.y() < height - 1 - m;
+}
+
 // Compares a detection with the render truth; wrong = detected position farther than half the
 // smallest disk radius from the truth of the (row, col) it was given.
 inline MatchStats Compare(const DiskGridDetection& det, const RenderResult& truth) {
@@ -79,9 +71,7 @@ inline MatchStats Compare(const DiskGridDetection& det, const RenderResult& trut
   const int w = truth.image.width, h = truth.image.height;
   for (const RenderedDisk& d : truth.disks) {
     s.expected += d.inside;
-    const double m = 1.5 * std::sqrt(d.area_px / std::numbers::pi) + 5.0;
-    const Eigen::Vector2d& c = d.centroid_px;
-    s.expected_clear += d.inside && c.x() > m && c.y() > m && c.x() < w - 1 - m && c.y() < h - 1 - m;
+    s.expected_clear += ClearOfBorder(d, w, h);
   }
   for (const GridDisk& g : det.grid) {
     if (!g.found) continue;

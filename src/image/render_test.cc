@@ -11,9 +11,6 @@
 namespace eyeinhand {
 namespace {
 
-using testing::ReportCamera;
-using testing::ReportPose;
-using testing::ReportTarget;
 
 double Sum(const std::vector<double>& v) {
   double s = 0;
@@ -83,16 +80,16 @@ TEST(PolygonCoverage, ClipsAtTheImageBorder) {
 TEST(RenderTarget, RenderedCentroidIsTheAreaCentroid) {
   RenderOptions o;
   o.bit_depth = 16;
-  const DiskGridTarget target = ReportTarget();
-  for (const Camera& cam : {ReportCamera(), Camera::Rr0994(400, 500, 121, 141, -4e-6, 256, 256)}) {
-    const RenderResult r = RenderTarget(cam, ReportPose(), target, 2, o);
+  const DiskGridTarget target = DefaultDiskGridTarget();
+  for (const Camera& cam : {Rr0994SimulationCamera(), Camera::Rr0994(400, 500, 121, 141, -4e-6, 256, 256)}) {
+    const RenderResult r = RenderTarget(cam, CalibrationStudyCamFromObject(), target, 2, o);
     ASSERT_TRUE(r.IsUsable()) << r.message;
     const double bg = o.background * 65535.0;
     double worst = 0.0, worst_bias = 0.0, s2 = 0.0;
     for (const RenderedDisk& d : r.disks) {
       ASSERT_TRUE(d.inside);
       // Independent truth: 16384 boundary vertices.
-      const ProjectedDisk ref = ProjectDisk(cam, ReportPose(), d.object, target.radius, 16384);
+      const ProjectedDisk ref = ProjectDisk(cam, CalibrationStudyCamFromObject(), d.object, target.radius, 16384);
       EXPECT_LT((ref.centroid_px - d.centroid_px).norm(), 1e-6);
       EXPECT_LT((d.centre_px - ref.centre_px).norm(), 1e-12);
       // A circular window of radius 11 px: the disks have radius <= 7 px here and the nearest
@@ -124,23 +121,23 @@ TEST(RenderTarget, RenderedCentroidIsTheAreaCentroid) {
 TEST(RenderTarget, RejectsBadOptionsAndStages) {
   RenderOptions o;
   o.bit_depth = 12;
-  EXPECT_EQ(RenderTarget(ReportCamera(), ReportPose(), ReportTarget(), 0, o).status, Status::kInvalidInput);
-  EXPECT_EQ(RenderTarget(ReportCamera(), ReportPose(), ReportTarget(), 7).status, Status::kInvalidInput);
-  DiskGridTarget t = ReportTarget();
+  EXPECT_EQ(RenderTarget(Rr0994SimulationCamera(), CalibrationStudyCamFromObject(), DefaultDiskGridTarget(), 0, o).status, Status::kInvalidInput);
+  EXPECT_EQ(RenderTarget(Rr0994SimulationCamera(), CalibrationStudyCamFromObject(), DefaultDiskGridTarget(), 7).status, Status::kInvalidInput);
+  DiskGridTarget t = DefaultDiskGridTarget();
   t.radius = 20.0;  // disks overlap
-  EXPECT_EQ(RenderTarget(ReportCamera(), ReportPose(), t, 0).status, Status::kInvalidInput);
+  EXPECT_EQ(RenderTarget(Rr0994SimulationCamera(), CalibrationStudyCamFromObject(), t, 0).status, Status::kInvalidInput);
 }
 
 TEST(RenderTarget, NoiseIsSeededAndHasTheRequestedSigma) {
   RenderOptions o;
   o.noise_sigma = 3.0;
   o.seed = 42;
-  const auto a = RenderTarget(ReportCamera(), ReportPose(), ReportTarget(), 0, o);
-  const auto b = RenderTarget(ReportCamera(), ReportPose(), ReportTarget(), 0, o);
+  const auto a = RenderTarget(Rr0994SimulationCamera(), CalibrationStudyCamFromObject(), DefaultDiskGridTarget(), 0, o);
+  const auto b = RenderTarget(Rr0994SimulationCamera(), CalibrationStudyCamFromObject(), DefaultDiskGridTarget(), 0, o);
   EXPECT_EQ(a.image.pixels, b.image.pixels);
   RenderOptions clean = o;
   clean.noise_sigma = 0.0;
-  const auto c = RenderTarget(ReportCamera(), ReportPose(), ReportTarget(), 0, clean);
+  const auto c = RenderTarget(Rr0994SimulationCamera(), CalibrationStudyCamFromObject(), DefaultDiskGridTarget(), 0, clean);
   double s2 = 0;
   for (size_t i = 0; i < a.image.pixels.size(); ++i) s2 += std::pow(a.image.pixels[i] - c.image.pixels[i], 2);
   const double sigma = std::sqrt(s2 / a.image.pixels.size());
@@ -151,7 +148,7 @@ TEST(RenderTarget, NoiseIsSeededAndHasTheRequestedSigma) {
 // The report's geometry (pitch 32 mm from the object origin) puts some disks of stages 0 and 1
 // outside the 256 x 256 image (e.g. stage 0, row 5, col 0 at u = -6 px); stages 2-4 are complete.
 TEST(RenderStageImages, OneImagePerStage) {
-  const auto images = RenderStageImages(ReportCamera(), ReportPose(), ReportTarget());
+  const auto images = RenderStageImages(Rr0994SimulationCamera(), CalibrationStudyCamFromObject(), DefaultDiskGridTarget());
   ASSERT_EQ(images.size(), 5u);
   for (const auto& r : images) {
     ASSERT_TRUE(r.IsUsable());

@@ -8,17 +8,6 @@ namespace eyeinhand {
 
 using json = nlohmann::json;
 
-DiskGridTarget DefaultDiskTarget() {
-  DiskGridTarget t;
-  t.rows = 6;
-  t.cols = 8;
-  t.pitch = 32.0;
-  t.radius = 8.0;
-  t.origin = Eigen::Vector2d::Zero();
-  t.stage_z = {0.0, 50.0, 100.0, 150.0, 200.0};
-  return t;
-}
-
 DiskGridTarget TargetFromJson(const JsonField& root) {
   root.RequireObject();
   DiskGridTarget t;

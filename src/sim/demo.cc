@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "eyeinhand/geometry/rotation.h"
+#include "eyeinhand/handeye/camera_uncertainty.h"
 #include "eyeinhand/image/disk_detector.h"
 #include "eyeinhand/sim/handeye_sim.h"
 #include "eyeinhand/sim/robot_cell.h"
@@ -247,7 +248,7 @@ DemoResult RunDemo(const DemoOptions& options) {
     const double a = RadFromDeg(options.wrist_rotation_deg);
     const std::vector<Eigen::Vector3d> deltas = {{0, 0, 0},  {a, 0, 0},  {-a, 0, 0},         {0, a, 0},
                                                  {0, -a, 0}, {0, 0, 3 * a}, {a, a, -3 * a},  {-a, a, 2 * a}};
-    s.mounted_wrist_from_cam = ReportWristFromCam();
+    s.mounted_wrist_from_cam = HandEyeStudyWristFromCam();
     // The grid (stage 0) seen tilted at target_distance_mm from the camera at q_c.
     const Eigen::Vector3d centre = scene.target.Centre(0, 0, 0) +
                                    Eigen::Vector3d((scene.target.cols - 1) * 0.5 * scene.target.pitch,
@@ -311,43 +312,25 @@ DemoResult RunDemo(const DemoOptions& options) {
     if (!s.refined.has_covariance)
       return fail("handeye", Status::kDegenerate, "CalibrateHandEye (refine): no covariance");
     // The refinement's covariance treats the camera as exact; the calibrated camera carries its own
-    // error (common to every pose: e.g. a focal length error scales every depth). Propagate it:
-    // central differences of the whole pose + hand-eye chain in each camera parameter (step 1 sd),
-    // Cov_X = Cov_X|camera + J Cov_camera J^T, J = d(rotation left perturbation, translation)/d params.
+    // error, common to every pose: propagated through the whole pose + hand-eye chain
+    // (handeye/camera_uncertainty.h), each pose re-estimated with the bias correction.
     {
-      const CalibrationResult& cal = result.camera.calibration.corrected;
-      const int np = camera.NumParams();
-      Eigen::MatrixXd J = Eigen::MatrixXd::Zero(6, np);
-      auto solve_with = [&](const Camera& cam, Rigid3* x_out) -> bool {
-        std::vector<HandEyePose> hp = s.handeye_poses;
-        for (size_t i = 0; i < hp.size(); ++i) {
+      HandEyePoseEstimator estimate_poses = [&](const Camera& cam, std::vector<HandEyePose>* hp) {
+        for (size_t i = 0; i < hp->size(); ++i) {
           const BiasCorrectedPose p = EstimatePoseWithCentroidBias(cam, s.detections[i].view, bias_options);
           if (!p.IsUsable()) return false;
-          hp[i].cam_from_object = p.corrected.cam_from_object;
-          hp[i].points = p.corrected_view.points;
+          (*hp)[i].cam_from_object = p.corrected.cam_from_object;
+          (*hp)[i].points = p.corrected_view.points;
         }
-        HandEyeOptions o;
-        o.detect_outliers = false;
-        const HandEyeResult r = CalibrateHandEye(hp, o, &cam);
-        if (!r.IsUsable()) return false;
-        *x_out = r.wrist_from_cam;
         return true;
       };
-      for (int k = 0; k < np; ++k) {
-        const double h = cal.stddev.at(k);
-        if (!(h > 0.0)) continue;
-        Camera plus = camera, minus = camera;
-        plus.params()[k] += h;
-        minus.params()[k] -= h;
-        Rigid3 xp, xm;
-        if (!solve_with(plus, &xp) || !solve_with(minus, &xm))
-          return fail("handeye", Status::kNoConvergence, "hand-eye with the camera perturbed by 1 sd failed");
-        J.block<3, 1>(0, k) = VectorFromRotation(xp.rotation * xm.rotation.transpose()) / (2.0 * h);
-        J.block<3, 1>(3, k) = (xp.translation - xm.translation) / (2.0 * h);
-      }
-      const Eigen::MatrixXd cov_cam = J * cal.covariance * J.transpose();
-      s.camera_covariance = cov_cam;
-      s.total_covariance = s.refined.covariance + cov_cam;
+      HandEyeOptions o;
+      o.detect_outliers = false;
+      const CameraUncertaintyResult u = PropagateCameraUncertainty(
+          s.handeye_poses, camera, result.camera.calibration.corrected.covariance, estimate_poses, o);
+      if (!u.IsUsable()) return fail("handeye", u.status, "PropagateCameraUncertainty: " + u.message);
+      s.camera_covariance = u.covariance;
+      s.total_covariance = s.refined.covariance + u.covariance;
       for (int k = 0; k < 3; ++k) {
         s.rotation_sd_deg[k] = DegFromRad(std::sqrt(s.total_covariance(k, k)));
         s.translation_sd[k] = std::sqrt(s.total_covariance(3 + k, 3 + k));

@@ -26,8 +26,8 @@ TEST(Demo, AllStagesRunAndEveryCheckedEstimateIsWithinThreeSd) {
   EXPECT_EQ(checked, 17);
 
   // Ch. 2 with the default 0.1 px: every zero within 4 of its predicted sd (the 3-sd check above
-  // is the demo's own); the defect cell leaves a discrepancy for (2.3) well above the noise, and
-  // q0_5 stays at the noise level (RR-0994 sec. 2.5). Noise-free, below.
+  // is the demo's own); the defect cell leaves a discrepancy for (2.3) well above the noise
+  // (RR-0994 sec. 2.5); the noise-free cell is the next test.
   for (int i = 1; i <= 4; ++i) {
     const double sd = std::sqrt(r.zeros.report.covariance(i, i));
     ASSERT_GT(sd, 0.0) << i;
@@ -35,18 +35,6 @@ TEST(Demo, AllStagesRunAndEveryCheckedEstimateIsWithinThreeSd) {
   }
   ASSERT_TRUE(r.zeros.has_defect_run);
   EXPECT_GT(r.zeros.defect_report.q23.discrepancy_max_px, 0.5);
-
-  o.zeros_noise_px = 0.0;
-  o.progress = nullptr;
-  const DemoResult exact = RunDemo(o);
-  ASSERT_TRUE(exact.IsUsable()) << exact.failed_stage << ": " << exact.message;
-  EXPECT_TRUE(exact.all_within) << exact.message;
-  // Noise-free cell: the three procedures recover the zeros to the search tolerance; the defect
-  // cell leaves a discrepancy for (2.3) only (q0_5 stays exact).
-  for (int i = 1; i <= 4; ++i) EXPECT_NEAR(exact.zeros.report.zeros[i], exact.zeros.truth[i], 1e-8) << i;
-  ASSERT_TRUE(exact.zeros.has_defect_run);
-  EXPECT_LT(exact.zeros.defect_report.q5.discrepancy_max_px, 1e-6);
-  EXPECT_GT(exact.zeros.defect_report.q23.discrepancy_max_px, 0.1);
 
   // Ch. 3: all 240 disks are inside the images (the nearest 6.5 px from the border, radius ~4.5 px)
   // and all are detected; those within 10 px of the border as accurately as the others: their
@@ -88,6 +76,22 @@ TEST(Demo, AllStagesRunAndEveryCheckedEstimateIsWithinThreeSd) {
   // Ch. 5: one chain entry per pose, both cross-validation folds.
   EXPECT_EQ(r.validation.chain.poses.size(), 8u);
   EXPECT_EQ(r.validation.cross.folds.size(), 2u);
+}
+
+// The ch. 2 cell without pixel noise (a separate run: the stages downstream are the same).
+TEST(Demo, NoiseFreeZerosAreExactAndTheDefectShowsInTwoThreeOnly) {
+  DemoOptions o;
+  o.zeros_noise_px = 0.0;
+  const DemoResult exact = RunDemo(o);
+  ASSERT_TRUE(exact.IsUsable()) << exact.failed_stage << ": " << exact.message;
+  EXPECT_TRUE(exact.all_within) << exact.message;
+  // Noise-free cell: the three procedures recover the zeros to the search tolerance; the defect
+  // cell leaves a discrepancy for (2.3) only (q0_5 stays exact).
+  for (int i = 1; i <= 4; ++i) EXPECT_NEAR(exact.zeros.report.zeros[i], exact.zeros.truth[i], 1e-8) << i;
+  ASSERT_TRUE(exact.zeros.has_defect_run);
+  EXPECT_LT(exact.zeros.defect_report.q5.discrepancy_max_px, 1e-6);
+  EXPECT_GT(exact.zeros.defect_report.q23.discrepancy_max_px, 0.1);
+
 }
 
 TEST(Demo, InvalidOptionsFailBeforeAnyStage) {

@@ -10,13 +10,7 @@ namespace eyeinhand {
 
 namespace {
 
-Eigen::Matrix3d Rows(double a, double b, double c, double d, double e, double f, double g, double h, double i) {
-  Eigen::Matrix3d m;
-  m << a, b, c, d, e, f, g, h, i;
-  return ProjectToSO3(m);
-}
-
-Eigen::Vector3d RandomUnit(std::mt19937& rng) {
+Eigen::Vector3d RandomUnitVector(std::mt19937& rng) {
   std::normal_distribution<double> n(0.0, 1.0);
   return Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
 }
@@ -29,45 +23,18 @@ Rigid3 Perturb(const Rigid3& t, double rot_sd_rad, double trans_sd, std::mt19937
 
 }  // namespace
 
-Rigid3 ReportWristFromCam() {
-  // RR-0994 §4.2.
-  return Rigid3(Rows(0.9999, -0.0003, -0.0143, 0.0008, 0.9995, 0.0314, 0.0143, -0.0314, 0.9994),
-                Eigen::Vector3d(0.0, -8.0, 189.0));
-}
-
-Rigid3 ReportBaseFromObject() {
-  // RR-0994 §5.1, M_r^o of pose 1.
-  return Rigid3(Rows(0.9992, -0.0404, -0.0044, 0.0403, 0.9986, -0.0335, 0.0057, 0.0333, 0.9994),
-                Eigen::Vector3d(-156.0, -166.0, 1609.0));
-}
-
-Camera ReportCamera() { return Camera::Rr0994(400.0, 500.0, 121.0, 141.0, 0.0, 256, 256); }
-
-std::vector<Eigen::Vector3d> ReportTargetPoints() {
-  std::vector<Eigen::Vector3d> pts;
-  for (int k = 0; k < 5; ++k)
-    for (int i = 0; i < 6; ++i)
-      for (int j = 0; j < 8; ++j) pts.emplace_back(20.0 * i, 20.0 * j, -50.0 * k);
-  return pts;
-}
-
 HandEyeSimScene SimulateHandEye(const HandEyeSimOptions& o) {
   EYEINHAND_CHECK(o.num_poses >= 1, "num_poses must be >= 1");
   std::mt19937 rng(o.seed);
   HandEyeSimScene s;
   s.wrist_from_cam = o.wrist_from_cam;
-  s.camera = ReportCamera();
+  s.camera = Rr0994SimulationCamera();
   const Rigid3& x = s.wrist_from_cam;
   std::vector<Rigid3> wrists;
   switch (o.protocol) {
     case HandEyeProtocol::kReportValidation: {
-      s.base_from_object = ReportBaseFromObject();
-      const Rigid3 base_from_cam[3] = {
-          Rigid3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, 1000)),
-          Rigid3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(50, 50, 1050)),
-          Rigid3(Rows(0.9924, 0.0869, -0.0871, -0.0944, 0.9917, -0.0867, 0.0789, 0.0943, 0.9924),
-                 Eigen::Vector3d(50, 50, 1050))};
-      for (const Rigid3& c : base_from_cam) wrists.push_back(c * x.Inverse());
+      s.base_from_object = HandEyeStudyBaseFromObject();
+      for (const Rigid3& c : HandEyeStudyValidationBaseFromCam()) wrists.push_back(c * x.Inverse());
       break;
     }
     case HandEyeProtocol::kWristRotations: {
@@ -93,9 +60,9 @@ HandEyeSimScene SimulateHandEye(const HandEyeSimOptions& o) {
     case HandEyeProtocol::kGeneral: {
       s.base_from_object = Rigid3(RotationFromVector(Eigen::Vector3d(0.1, -0.2, 0.3)), Eigen::Vector3d(800, 100, 0));
       std::uniform_real_distribution<double> ang(o.min_rotation_deg, o.max_rotation_deg), pos(-200.0, 200.0);
-      Eigen::Matrix3d r = RotationFromVector(RandomUnit(rng) * 1.0);
+      Eigen::Matrix3d r = RotationFromVector(RandomUnitVector(rng) * 1.0);
       for (int k = 0; k < o.num_poses; ++k) {
-        if (k > 0) r = r * RotationFromVector(RandomUnit(rng) * RadFromDeg(ang(rng)));
+        if (k > 0) r = r * RotationFromVector(RandomUnitVector(rng) * RadFromDeg(ang(rng)));
         wrists.push_back(Rigid3(r, Eigen::Vector3d(400 + pos(rng), pos(rng), 500 + pos(rng))));
       }
       break;
@@ -103,7 +70,7 @@ HandEyeSimScene SimulateHandEye(const HandEyeSimOptions& o) {
   }
   // In the §5.1 poses the object origin is at (-156, -166) mm off the optical axis (M_c^o(1)):
   // the grid is shifted there so that it stays in the 256 x 256 image.
-  std::vector<Eigen::Vector3d> target = ReportTargetPoints();
+  std::vector<Eigen::Vector3d> target = HandEyeStudyTargetPoints();
   if (o.protocol == HandEyeProtocol::kReportValidation)
     for (Eigen::Vector3d& t : target) t += Eigen::Vector3d(110.0, 100.0, 0.0);
   for (size_t k = 0; k < wrists.size(); ++k) {

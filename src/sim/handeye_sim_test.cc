@@ -13,7 +13,7 @@ namespace eyeinhand {
 namespace {
 
 TEST(HandEyeSim, ReportTruthIsTheReportsResult) {
-  const Rigid3 x = ReportWristFromCam();
+  const Rigid3 x = HandEyeStudyWristFromCam();
   EXPECT_NEAR(DegFromRad(x.RotationVector().norm()), 1.98, 0.01);
   EXPECT_DOUBLE_EQ(x.translation.z(), 189.0);
 }

@@ -57,12 +57,6 @@ JointVector RobotCellOptions::DefaultTrueOffsets() {
   return d * (kPi / 180.0);
 }
 
-Rigid3 RobotCellOptions::DefaultWristFromCam() {
-  // RR-0994 ch. 4 measured R_p^c a rotation of 1.98 deg and T_p^c = (0, -8, 189) mm; the axis is not
-  // printed: (1, 1, 0)/sqrt(2) here.
-  return Rigid3(AxisRotation(Eigen::Vector3d(1, 1, 0).normalized(), RadFromDeg(1.98)), Eigen::Vector3d(0, -8, 189));
-}
-
 bool RobotCellOptions::IsValid(std::string* why) const {
   auto fail = [&](const std::string& m) {
     if (why) *why = m;

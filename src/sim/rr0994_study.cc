@@ -6,6 +6,7 @@
 #include "eyeinhand/calib/calibrate.h"
 #include "eyeinhand/calib/linear.h"
 #include "eyeinhand/geometry/rotation.h"
+#include "eyeinhand/target/rr0994_setups.h"
 #include "eyeinhand/util/error.h"
 
 namespace eyeinhand {
@@ -43,19 +44,9 @@ std::vector<PointObservation> Rr0994Scene::ExactObservations() const {
 
 Rr0994Scene DefaultRr0994Scene() {
   Rr0994Scene scene;
-  scene.camera = Camera::Rr0994(400.0, 500.0, 121.0, 141.0, 0.0, 256, 256);
-  const Eigen::Vector3d t_deg(14.912, 16.920, 31.362);
-  scene.cam_from_object = Rigid3::FromRotationVector(t_deg * (kPi / 180.0), {-100.0, -120.0, 500.0});
-  scene.target.rows = 6;
-  scene.target.cols = 8;
-  // Pitch and placement: the report prints neither. Among all 6x8 grids (8 disks along x_o) whose
-  // 240 centres stay >= 6 px inside the 256x256 image, this one makes the Cramer-Rao standard
-  // deviations closest to the report's Table 3.2 (least squares on log ratios over the 11
-  // parameters and 4 noise levels, half-width noise): docs/simulation.md.
-  scene.target.pitch = 30.0;
-  scene.target.radius = 5.0;
-  scene.target.origin = Eigen::Vector2d(10.0, -20.0);
-  scene.target.stage_z = {0.0, 50.0, 100.0, 150.0, 200.0};
+  scene.camera = Rr0994SimulationCamera();
+  scene.cam_from_object = CalibrationStudyCamFromObject();
+  scene.target = CalibrationStudyTarget();
   return scene;
 }
 

@@ -1,1 +1,1 @@
-eyeinhand_add_module(target)
+eyeinhand_add_module(target DEPS camera geometry)

@@ -25,7 +25,7 @@ namespace fs = std::filesystem;
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-// The report's true model (SPEC-NOTES), with a small radial distortion so that kd is recovered too.
+// The report's true camera (RR-0994 §3.2, target/rr0994_setups.h), with a small radial distortion so that kd is recovered too.
 Camera TrueRr0994(double kd = 2e-7) { return Camera::Rr0994(400, 500, 121, 141, kd, 256, 256); }
 
 Rigid3 TruePose() {

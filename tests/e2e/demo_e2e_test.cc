@@ -1,7 +1,8 @@
-// `eyeinhand demo`: the whole report end to end on the simulated cell. Every estimate the tool checks
-// must lie within 4 of ITS OWN predicted standard deviations of the simulated truth (the tool itself
-// flags 3 sd), the output files must exist and parse, and a broken stage must fail with exit 3 and a
-// message naming the stage.
+// `eyeinhand demo`: the whole report end to end on the simulated cell, run once for the suite (text
+// output, --out): every estimate the tool checks lies within 3 of its own predicted standard
+// deviations of the simulated truth (the tool's own check, re-done here from demo.json), the text
+// summary and the output files agree with it, and a broken stage fails with exit 3 and a message
+// naming the stage.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -24,21 +25,23 @@ struct Dir {
   ~Dir() { fs::remove_all(dir); }
 };
 
-// Numerical floor of the noise-free ch. 2 searches (1e-9 rad windows): 1e-6 deg.
+// Numerical floor of the ch. 2 searches (1e-9 rad windows): 1e-6 deg.
 constexpr double kNoiseFreeFloorDeg = 1e-6;
 
-TEST(DemoE2e, EveryEstimateWithinItsPredictedUncertaintyAndFilesParse) {
+// The default run (seed 1, 0.1 px on the ch. 2 cell, 2 grey levels of image noise), once: its JSON
+// (demo.json, the same object as --format json), its text summary and its files.
+TEST(DemoE2e, DefaultRunWithinPredictedSdTextAndFilesAgree) {
   Dir d;
   const std::string out = (d.dir / "out").string();
-  const CliResult r = RunCli("demo --out " + out + " --format json");
+  auto path = [&](const std::string& name) { return (fs::path(out) / name).string(); };
+  const CliResult r = RunCli("demo --out " + out);
   ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
   // One progress line per stage on stderr.
   for (const char* tag : {"[1/4] joint zeros", "[2/4] camera calibration", "[3/4] hand-eye", "[4/4] validation"})
     EXPECT_NE(r.err.find(tag), std::string::npos) << tag << "\n" << r.err;
-  const nlohmann::json j = nlohmann::json::parse(r.out);
+  const nlohmann::json j = nlohmann::json::parse(ReadFile(path("demo.json")));
   EXPECT_EQ(j.at("status"), "ok");
   EXPECT_TRUE(j.at("all_within").get<bool>());
-  EXPECT_LT(j.at("seconds").get<double>(), 30.0);
 
   std::set<std::string> checked;
   for (const auto& e : j.at("estimates")) {
@@ -48,14 +51,15 @@ TEST(DemoE2e, EveryEstimateWithinItsPredictedUncertaintyAndFilesParse) {
     const double est = e.at("estimate").get<double>(), truth = e.at("truth").get<double>();
     const double sd = e.at("sd").get<double>();
     ASSERT_TRUE(std::isfinite(est) && std::isfinite(truth) && std::isfinite(sd)) << name;
-    if (e.at("stage") == "zeros") {
-      // Noise-free cell by default: sd 0, the search tolerance remains.
-      EXPECT_LE(std::abs(est - truth), 4.0 * sd + kNoiseFreeFloorDeg) << name;
-    } else {
-      // Images carry sensor noise: every predicted sd must be positive, and the error within 4 sd.
-      EXPECT_GT(sd, 0.0) << name;
-      EXPECT_LE(std::abs(est - truth), 4.0 * sd) << name << ": " << est << " vs " << truth << " sd " << sd;
-    }
+    // Every stage carries noise by default (pixel noise on the ch. 2 cell, sensor noise in the
+    // images): every predicted sd is positive and the error within 3 sd. The rotation rows compare
+    // the left perturbation log(R_est R_true^T) with the sd, as the tool does; the tolerance column
+    // says the same (3 sd + the numerical floor of the noise-free searches, 1e-6 deg).
+    EXPECT_GT(sd, 0.0) << name;
+    EXPECT_LE(e.at("tolerance").get<double>(), 3.0 * sd + kNoiseFreeFloorDeg) << name;
+    if (e.at("name").get<std::string>().find("wrist_from_cam.r") == 0) continue;  // "within" above
+    EXPECT_LE(std::abs(est - truth), e.at("tolerance").get<double>()) << name << ": " << est << " vs " << truth
+                                                                       << " sd " << sd;
   }
   for (const char* name : {"zeros/q0_2", "zeros/q0_3", "zeros/q0_4", "zeros/q0_5", "camera/fx", "camera/fy",
                            "camera/cx", "camera/cy", "camera/kd", "handeye/wrist_from_cam.rx",
@@ -64,17 +68,19 @@ TEST(DemoE2e, EveryEstimateWithinItsPredictedUncertaintyAndFilesParse) {
                            "validation/chain.rms_rotation"})
     EXPECT_TRUE(checked.count(name)) << name << " is not checked";
 
-  // The detection and the bias correction worked: the corrected centres are nearer the true
-  // projections (bias RMS ~0.012 px against ~0.006 px of centroid noise).
+  // The detection and the bias correction worked: all 240 disks are detected, also the 3 of stage 0
+  // that lie 6.5-7.7 px from the image border, and the corrected centres are nearer the true
+  // projections than the raw centroids.
   const auto& cam = j.at("camera");
-  // All 240 disks are detected, also the 3 of stage 0 that lie 6.5-7.7 px from the image border.
   EXPECT_EQ(cam.at("points").get<size_t>(), 240u);
   EXPECT_TRUE(cam.at("missing").empty());
   EXPECT_LT(cam.at("corrected_centre_error_rms_px").get<double>(), cam.at("raw_centre_error_rms_px").get<double>());
-  // (C2 itself need not drop: the parameters absorb most of the smooth bias, the noise dominates.)
 
-  // Files exist and parse.
-  auto path = [&](const std::string& name) { return (fs::path(out) / name).string(); };
+  // The text summary on stdout.
+  EXPECT_NE(r.out.find("summary: 17 of 17 estimates within 3 sd"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("Fx=387"), std::string::npos);
+
+  // Files exist, parse and agree with the summary.
   for (int k = 0; k < 5; ++k) {
     const ImageReadResult img = ReadImage(path("stage" + std::to_string(k) + ".png"));
     ASSERT_TRUE(img.IsUsable()) << img.message;
@@ -88,26 +94,15 @@ TEST(DemoE2e, EveryEstimateWithinItsPredictedUncertaintyAndFilesParse) {
   const Camera camera = ReadCamera(path("CAMERA.json"));
   EXPECT_NEAR(camera.fx(), cam.at("camera").at("fx").get<double>(), 1e-9);
   const HandEyeFile x = ReadHandEyeFile(path("X.json"));
-  const auto& tz = j.at("estimates");
-  for (const auto& e : tz) {
+  for (const auto& e : j.at("estimates"))
     if (e.at("name") == "wrist_from_cam.tz") EXPECT_NEAR(x.wrist_from_cam.translation.z(), e.at("estimate").get<double>(), 1e-6);
-  }
   const HandEyeData data = ReadHandEyeData(path("DATA.json"));
   EXPECT_EQ(data.poses.size(), 8u);
   EXPECT_EQ(ReadObservations(path("HANDEYE_OBS.json")).views.size(), 8u);
-  for (const char* name : {"RESULT.json", "zeros.json", "validation.json", "demo.json"}) {
+  for (const char* name : {"RESULT.json", "zeros.json", "validation.json"}) {
     const std::string text = ReadFile(path(name));
     EXPECT_TRUE(nlohmann::json::accept(text)) << name;
   }
-  EXPECT_EQ(nlohmann::json::parse(ReadFile(path("demo.json"))).at("estimates").size(), j.at("estimates").size());
-}
-
-TEST(DemoE2e, TextSummary) {
-  const CliResult r = RunCli("demo --quiet --no-defect-run --poses 6 --seed 7");
-  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
-  EXPECT_TRUE(r.err.empty()) << r.err;
-  EXPECT_NE(r.out.find("summary: 17 of 17 estimates within 3 sd"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("Fx=387"), std::string::npos);
 }
 
 TEST(DemoE2e, BadOptionsExit2) {

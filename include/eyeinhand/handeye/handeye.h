@@ -7,8 +7,8 @@
 //     B = cam_from_object(j) * cam_from_object(i)^-1     (cam_j from cam_i:     R_c(ij)^o, T_c(ij)^o)
 // whose rotation and translation parts are (4.7) and (4.8):
 //     R_A R_X = R_X R_B,        (R_A - I) T_X = R_X T_B - T_A.
-// Note on (4.6): the translation of A is T_A = R_r(j)^p^T (T_r(i)^p - T_r(j)^p); the report (and
-// SPEC-NOTES) prints R_r(j)^p^-1 (T_r(j)^p - T_r(i)^p) in the definition and a minus sign in (4.6),
+// Note on (4.6): the translation of A is T_A = R_r(j)^p^T (T_r(i)^p - T_r(j)^p); the report
+// prints R_r(j)^p^-1 (T_r(j)^p - T_r(i)^p) in the definition and a minus sign in (4.6),
 // one sign too many; the form above is the one that follows from (4.4) and is what is implemented.
 //
 // Solvers (HandEyeMethod):

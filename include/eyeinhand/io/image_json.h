@@ -23,9 +23,6 @@
 
 namespace eyeinhand {
 
-// The report's target: 6 x 8 disks, pitch 32 mm, radius 8 mm, origin (0, 0), stages 0..200 mm.
-DiskGridTarget DefaultDiskTarget();
-
 DiskGridTarget TargetFromJson(const JsonField& root);
 DiskGridTarget ReadTarget(const std::string& path);
 nlohmann::json TargetToJson(const DiskGridTarget& target, const std::string& units = "mm");

@@ -11,7 +11,7 @@
 //   4. theta_4, theta_5 from the direction of axis 6 (subproblem 2: 2 solutions; wrist flag),
 //      theta_6 by subproblem 1.
 // Up to 8 solutions, fixed-size storage, no heap, no rotation matrices: each angle is carried as
-// (cos, sin) taken from its equation, one atan2 per output angle (~0.9 us for all 8, docs/robot.md).
+// (cos, sin) taken from its equation, one atan2 per output angle (timed in docs/benchmarks.md).
 // Singular cases (the report's procedures use them):
 //   shoulder: the wrist centre is on axis 1 (theta_1 free: set to the hint);
 //   elbow:    the arm fully extended or folded (the two elbow solutions coincide: the tangent point

@@ -31,7 +31,7 @@
 // residuals, not assumed). (2.3) first alternates as the report does (q3, then q2, each a 1-D search
 // as above, `max_alternations` sweeps), then finishes with the 2-D fit: in the default cell the
 // alternation alone crawls, because r barely changes when the forearm tilts so that axis 6 pivots
-// about the scene (0.62 px/deg at d = 90 deg against 132 px/deg across: docs/robot.md).
+// about the scene (its slope is two orders of magnitude below the one across it: docs/robot.md).
 // Errors of the zeros found before a procedure (q0_5 for (2.3); q0_2, q0_3, q0_5 for (2.6)) bias it;
 // the gain is measured by a few extra pairs with the upstream zero moved by +-`upstream_step`, and the
 // upstream covariance propagated into the predicted sd (FindJointZeros does this).
@@ -78,11 +78,9 @@ struct SearchOptions {
 };
 
 struct JointZeroOptions {
-  // d of (2.2), (2.3), (2.6), radians. The slope of r grows with d up to 180 deg (x1.25, and x1.42
-  // along the flat direction of (2.3), over d = 90 deg in the default cell). (2.3) keeps 90 deg: with
-  // the report-like axis offset, 180 deg biases q0_2/q0_3 by 0.10/0.16 deg against 0.014/0.016 deg
-  // at 90 deg (the residual the defect leaves pulls the estimate along the flat direction, by an
-  // amount that depends on d; docs/robot.md).
+  // d of (2.2), (2.3), (2.6), radians. The slope of r grows with d up to 180 deg. (2.3) keeps 90 deg:
+  // with wrist axes that are not concurrent, the residual the defect leaves pulls the estimate along
+  // the flat direction by an amount that grows with d (docs/robot.md).
   double d_q5 = 3.14159265358979;
   double d_q23 = 1.5707963268;
   double d_q4 = 3.14159265358979;

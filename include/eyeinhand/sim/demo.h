@@ -15,12 +15,12 @@
 //     refinement on the image points.
 //  4. Validation (ch. 5): ValidateChain (5.1) and the two-fold cross-validation.
 //
-// Truth of the hand-eye stage: the camera is mounted at ReportWristFromCam() on the TRUE wrist. The
+// Truth of the hand-eye stage: the camera is mounted at HandEyeStudyWristFromCam() on the TRUE wrist. The
 // model's wrist frame differs from the true one by the zeros the camera cannot identify (q0_1 is a
 // rotation of the base frame, absorbed by base_from_object; q0_6 a rotation about the flange,
 // absorbed by wrist_from_cam), so the truth an estimate is compared with is the camera in the
 // MODEL's wrist frame: wrist_from_cam_model = BaseFromWrist_model(q)^-1 BaseFromWrist_model'(q)
-// ReportWristFromCam(), model' = the model with the true q0_6 (independent of q).
+// HandEyeStudyWristFromCam(), model' = the model with the true q0_6 (independent of q).
 //
 // RunDemo never prints: progress lines go to DemoOptions::progress; every result is returned.
 #pragma once
@@ -107,7 +107,7 @@ struct DemoCameraStage {
 
 struct DemoHandEyeStage {
   Rigid3 true_wrist_from_cam;     // in the model's wrist frame (see the top of the file)
-  Rigid3 mounted_wrist_from_cam;  // on the true wrist (ReportWristFromCam)
+  Rigid3 mounted_wrist_from_cam;  // on the true wrist (HandEyeStudyWristFromCam)
   Rigid3 true_base_from_object;
   std::vector<JointVector> joints;   // readings of each pose
   std::vector<Rigid3> true_cam_from_object;

@@ -14,19 +14,13 @@
 #include "eyeinhand/camera/camera.h"
 #include "eyeinhand/geometry/rigid3.h"
 #include "eyeinhand/handeye/handeye.h"
+#include "eyeinhand/target/rr0994_setups.h"
 
 namespace eyeinhand {
 
-// RR-0994 §4.2: the measured M_p^c.
-Rigid3 ReportWristFromCam();
-// RR-0994 §5.1: M_r^o of the first validation pose ([I | (0,0,1000)] * M_c^o(1)).
-Rigid3 ReportBaseFromObject();
-// The camera of RR-0994 ch. 3 (256 x 256, Fx 400, Fy 500, Xc 121, Yc 141, Kd 0).
-Camera ReportCamera();
-// The report's target (fig. 3.4): a 6 x 8 grid of disk centres, pitch 20 mm, translated along z_o
-// to 5 positions over 200 mm (z = 0, -50, ..., -200: towards the camera), 240 points, origin at a corner (kReportValidation shifts it
-// by (110, 100, 0) mm to keep it in the image of the printed poses).
-std::vector<Eigen::Vector3d> ReportTargetPoints();
+// The report's camera, wrist_from_cam, base_from_object and target points: target/rr0994_setups.h
+// (HandEyeStudy*; kReportValidation shifts the target points by (110, 100, 0) mm to keep them in
+// the image of the printed poses).
 
 enum class HandEyeProtocol {
   kGeneral,          // each pose rotated from the previous by [min, max] degrees about a random axis
@@ -41,10 +35,10 @@ struct HandEyeSimOptions {
   double max_rotation_deg = 40.0;   // kGeneral; kWristRotations: amplitude of the wrist rotations
   double robot_rotation_sd_deg = 0.0, robot_translation_sd = 0.0;
   double camera_rotation_sd_deg = 0.0, camera_translation_sd = 0.0;  // on cam_from_object
-  bool with_points = false;  // image points of ReportTargetPoints through the camera
+  bool with_points = false;  // image points of HandEyeStudyTargetPoints through the camera
   double pixel_sd = 0.0;
   bool uniform_pixel_noise = false;
-  Rigid3 wrist_from_cam = ReportWristFromCam();
+  Rigid3 wrist_from_cam = HandEyeStudyWristFromCam();
   uint32_t seed = 1;
 };
 

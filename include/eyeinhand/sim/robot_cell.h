@@ -22,6 +22,7 @@
 #include "eyeinhand/robot/identification.h"
 #include "eyeinhand/robot/joint_zeros.h"
 #include "eyeinhand/robot/robot_model.h"
+#include "eyeinhand/target/rr0994_setups.h"
 
 namespace eyeinhand {
 
@@ -47,8 +48,8 @@ struct RobotCellOptions {
   RobotModel nominal = RobotModel::AidV5();
   JointVector true_offsets = DefaultTrueOffsets();  // true zero - nominal zero (radians)
   RobotDefects defects;
-  Camera camera = Camera::Rr0994(400, 500, 121, 141, 0, 256, 256);
-  Rigid3 wrist_from_cam = DefaultWristFromCam();
+  Camera camera = Rr0994SimulationCamera();
+  Rigid3 wrist_from_cam = JointZeroCellWristFromCam();
   // Scene points in the object frame and base_from_object; empty scene = the default 4 disks.
   std::vector<Eigen::Vector3d> scene_points;
   Rigid3 base_from_object;
@@ -62,7 +63,6 @@ struct RobotCellOptions {
   bool require_in_image = false;
 
   static JointVector DefaultTrueOffsets();
-  static Rigid3 DefaultWristFromCam();
   bool IsValid(std::string* why = nullptr) const;
 };
 

@@ -47,9 +47,9 @@ struct ReportBlock {
 // The report's numbers, RR-0994 Tables 3.1-3.3.
 const std::vector<ReportBlock>& ReportTable(StudyTableId id);
 
-// The true model of the report (SPEC-NOTES: Xc = 121, Yc = 141, Fx = 400, Fy = 500, Kd = 0,
-// cam_from_object translation (-100, -120, 500) mm, rotation vector (14.912, 16.920, 31.362) deg)
-// and a 6 x 8 grid at 5 stage positions 50 mm apart along z_o (240 points, all inside 256 x 256).
+// The true model of the report's ch. 3 simulation (§3.2) and the grid of the study: camera, pose
+// and target of target/rr0994_setups.h (Rr0994SimulationCamera, CalibrationStudyCamFromObject,
+// CalibrationStudyTarget: 240 points at 5 stage positions, all inside 256 x 256).
 struct Rr0994Scene {
   Camera camera;
   Rigid3 cam_from_object;
@@ -58,8 +58,7 @@ struct Rr0994Scene {
   // All target centres with their exact (noise-free) pixels: one view.
   std::vector<PointObservation> ExactObservations() const;
 };
-// The default scene: pitch 30 mm, disk (0, 0) at (10, -20) mm in the object frame, radius 5 mm,
-// stage z_o = 0, 50, ..., 200 mm (the choice is explained in docs/simulation.md).
+// The scene of the study (docs/simulation.md explains the choice of the grid).
 Rr0994Scene DefaultRr0994Scene();
 
 struct StudyOptions {
