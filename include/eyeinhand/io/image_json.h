@@ -19,11 +19,17 @@
 #include "eyeinhand/image/disk_detector.h"
 #include "eyeinhand/image/render.h"
 #include "eyeinhand/io/json_util.h"
+#include "eyeinhand/target/aprilgrid.h"
 #include "eyeinhand/target/disk_grid.h"
 
 namespace eyeinhand {
 
 DiskGridTarget TargetFromJson(const JsonField& root);
+
+// TARGET.json of "type": "aprilgrid" (docs/formats.md): Kalibr's keys "tagRows", "tagCols",
+// "tagSize", "tagSpacing" (all required), optional "units"; any other key is an error.
+bool TargetIsAprilGrid(const JsonField& root);
+AprilGridTarget AprilGridTargetFromJson(const JsonField& root);
 DiskGridTarget ReadTarget(const std::string& path);
 nlohmann::json TargetToJson(const DiskGridTarget& target, const std::string& units = "mm");
 
