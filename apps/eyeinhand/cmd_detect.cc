@@ -14,10 +14,11 @@
 #include "eyeinhand/image/aprilgrid_detector.h"
 #include "eyeinhand/image/disk_projection.h"
 #include "eyeinhand/image/image_io.h"
+#include "eyeinhand/io/camera_formats.h"
 #include "eyeinhand/io/image_json.h"
 #include "eyeinhand/io/json_util.h"
-#include "eyeinhand/io/camera_formats.h"
 #include "eyeinhand/io/observations_json.h"
+#include "eyeinhand/target/rr0994_setups.h"
 
 namespace eyeinhand::cli {
 namespace {
@@ -100,7 +101,7 @@ int RunDetect(const DetectArgs& a) {
       const JsonField root(doc.json, doc.file);
       if (TargetIsAprilGrid(root)) return RunDetectAprilGrid(a, AprilGridTargetFromJson(root));
     }
-    const DiskGridTarget target = a.target_path.empty() ? DefaultDiskTarget() : ReadTarget(a.target_path);
+    const DiskGridTarget target = a.target_path.empty() ? DefaultDiskGridTarget() : ReadTarget(a.target_path);
     if (!a.stages.empty() && a.stages.size() != a.images.size())
       throw CommandError{kExitBadInput, "--stages: " + std::to_string(a.stages.size()) + " values for " +
                                             std::to_string(a.images.size()) + " images"};

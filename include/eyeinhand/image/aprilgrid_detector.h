@@ -1,4 +1,4 @@
-// AprilGrid detection (geometry/aprilgrid_target.h, Kalibr's layout): tags found by the AprilRobotics
+// AprilGrid detection (target/aprilgrid.h, Kalibr's layout): tags found by the AprilRobotics
 // apriltag library (tag36h11), each tag's four corners refined by our own edge-model fit, labelled
 // with the grid's corner indices so that every view shares the one object frame.
 //
@@ -19,8 +19,8 @@
 #include <string>
 #include <vector>
 
-#include "eyeinhand/geometry/aprilgrid_target.h"
 #include "eyeinhand/image/gray_image.h"
+#include "eyeinhand/target/aprilgrid.h"
 #include "eyeinhand/util/status.h"
 
 namespace eyeinhand {

@@ -1,4 +1,4 @@
-// Chessboard corners (geometry/chessboard_target.h) found, labelled and refined in a gray image.
+// Chessboard corners (target/chessboard.h) found, labelled and refined in a gray image.
 //
 // 1. Saddle response. The image is smoothed by a 5-tap binomial (sigma 1 px) and the Hessian H is
 //    taken by central differences; R = Ixy^2 - Ixx Iyy = -det H is large and positive only where
@@ -36,8 +36,8 @@
 #include <string>
 #include <vector>
 
-#include "eyeinhand/geometry/chessboard_target.h"
 #include "eyeinhand/image/gray_image.h"
+#include "eyeinhand/target/chessboard.h"
 #include "eyeinhand/util/status.h"
 
 namespace eyeinhand {

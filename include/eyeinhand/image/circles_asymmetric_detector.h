@@ -1,4 +1,4 @@
-// Detection and labelling of OpenCV's asymmetric circle grid (geometry/circles_asymmetric_target.h).
+// Detection and labelling of OpenCV's asymmetric circle grid (target/circles_asymmetric.h).
 // The disks are found and measured by DetectDiskGrid's blob stage (image/disk_detector.h: Otsu,
 // components, ellipse tests, background-subtracted centroids; identify_grid = false), so the same
 // centroid-bias correction (detect/centroid_bias.h) applies to the view. Labelling: in the grid's
@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "eyeinhand/geometry/circles_asymmetric_target.h"
 #include "eyeinhand/image/disk_detector.h"
+#include "eyeinhand/target/circles_asymmetric.h"
 
 namespace eyeinhand {
 

@@ -16,16 +16,13 @@
 
 #include "eyeinhand/camera/camera.h"
 #include "eyeinhand/geometry/rigid3.h"
-#include "eyeinhand/geometry/aprilgrid_target.h"
 #include "eyeinhand/image/disk_detector.h"
 #include "eyeinhand/image/render.h"
 #include "eyeinhand/io/json_util.h"
+#include "eyeinhand/target/aprilgrid.h"
 #include "eyeinhand/target/disk_grid.h"
 
 namespace eyeinhand {
-
-// The report's target: 6 x 8 disks, pitch 32 mm, radius 8 mm, origin (0, 0), stages 0..200 mm.
-DiskGridTarget DefaultDiskTarget();
 
 DiskGridTarget TargetFromJson(const JsonField& root);
 
