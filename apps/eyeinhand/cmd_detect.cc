@@ -11,6 +11,7 @@
 #include "command.h"
 #include "eyeinhand/calib/centroid_bias.h"
 #include "eyeinhand/image/aprilgrid_detector.h"
+#include "eyeinhand/image/circles_asymmetric_detector.h"
 #include "eyeinhand/image/disk_projection.h"
 #include "eyeinhand/image/image_io.h"
 #include "eyeinhand/io/image_json.h"
@@ -91,12 +92,65 @@ int RunDetectAprilGrid(const DetectArgs& a, const AprilGridTarget& target) {
   return kExitOk;
 }
 
+// OpenCV's asymmetric circle grid: one view per image, the whole grid required.
+int RunDetectCirclesAsymmetric(const DetectArgs& a, const AsymmetricCircleGridTarget& target) {
+  if (!a.stages.empty() || !a.merge.empty() || !a.pose_path.empty() || a.correct_bias)
+    throw CommandError{kExitBadInput, a.target_path + ": a circles-asymmetric target takes none of --stages, "
+                                                      "--merge, --pose, --correct-bias"};
+  DiskDetectorOptions o;
+  o.dark_disks = !a.bright;
+  o.window_margin_px = a.window_margin;
+  if (!a.hint.empty()) {
+    if (a.hint.size() != 2) throw CommandError{kExitBadInput, "--x-axis-hint: expected DX,DY"};
+    o.x_axis_hint = Eigen::Vector2d(a.hint[0], a.hint[1]);
+  }
+  Observations obs;
+  nlohmann::json per_image = nlohmann::json::array();
+  for (size_t i = 0; i < a.images.size(); ++i) {
+    const std::string& path = a.images[i];
+    const ImageReadResult img = ReadImage(path);
+    if (!img.IsUsable()) throw CommandError{kExitBadInput, img.message};
+    if (i == 0) {
+      obs.width = img.image.width;
+      obs.height = img.image.height;
+    } else if (img.image.width != obs.width || img.image.height != obs.height) {
+      throw CommandError{kExitBadInput, path + ": image size differs from the first image's"};
+    }
+    const CirclesAsymmetricDetection d = DetectCirclesAsymmetric(img.image, target, o);
+    if (!d.IsUsable())
+      throw CommandError{d.status == Status::kInvalidInput ? kExitBadInput : kExitFailed,
+                         path + ": detection failed (" + std::string(StatusName(d.status)) + "): " + d.message};
+    per_image.push_back({{"image", path}, {"found", d.centres.size()}, {"symmetric_ambiguity", d.symmetric_ambiguity}});
+    View v;
+    v.name = std::filesystem::path(path).stem().string();
+    for (const View& u : obs.views)
+      if (u.name == v.name) v.name += "_" + std::to_string(i);
+    for (int k = 0; k < target.NumDisks(); ++k) v.points.push_back({target.Centre(k), d.centres[k]});
+    obs.views.push_back(v);
+  }
+  const nlohmann::json obs_json = ObservationsToJson(obs);
+  if (!a.out.empty()) WriteFileAtomically(a.out, obs_json.dump(2) + "\n");
+  if (a.format == "json") {
+    nlohmann::json j = {{"images", per_image}, {"observations", obs_json}};
+    if (!a.out.empty()) j["out"] = a.out;
+    PrintJson(j);
+  } else {
+    for (const auto& s : per_image)
+      std::cout << s["image"].get<std::string>() << ": " << s["found"].get<size_t>() << " disks"
+                << (s["symmetric_ambiguity"].get<bool>() ? " (180-degree symmetric grid: labelled by --x-axis-hint)" : "")
+                << "\n";
+    if (!a.out.empty()) std::cout << "wrote " << a.out << " (" << obs.views.size() << " views)\n";
+  }
+  return kExitOk;
+}
+
 int RunDetect(const DetectArgs& a) {
   try {
     if (!a.target_path.empty()) {
       const JsonDocument doc = ReadJsonFile(a.target_path);
       const JsonField root(doc.json, doc.file);
       if (TargetIsAprilGrid(root)) return RunDetectAprilGrid(a, AprilGridTargetFromJson(root));
+      if (TargetIsCirclesAsymmetric(root)) return RunDetectCirclesAsymmetric(a, CirclesAsymmetricTargetFromJson(root));
     }
     const DiskGridTarget target = a.target_path.empty() ? DefaultDiskTarget() : ReadTarget(a.target_path);
     if (!a.stages.empty() && a.stages.size() != a.images.size())

@@ -61,6 +61,28 @@ AprilGridTarget AprilGridTargetFromJson(const JsonField& root) {
   return t;
 }
 
+bool TargetIsCirclesAsymmetric(const JsonField& root) {
+  if (!root.json().is_object()) return false;
+  const auto type = root.Find("type");
+  return type && type->String() == "circles-asymmetric";
+}
+
+AsymmetricCircleGridTarget CirclesAsymmetricTargetFromJson(const JsonField& root) {
+  root.RequireObject();
+  for (const std::string& k : root.Keys())
+    if (k != "type" && k != "rows" && k != "cols" && k != "spacing" && k != "radius" && k != "units")
+      root[k].Fail("unknown key for a circles-asymmetric target (rows, cols, spacing, radius, units)");
+  AsymmetricCircleGridTarget t;
+  t.rows = root["rows"].Int();
+  t.cols = root["cols"].Int();
+  t.spacing = root["spacing"].Number();
+  t.radius = root["radius"].Number();
+  if (auto u = root.Find("units")) u->NonEmptyString();
+  std::string why;
+  if (!t.IsValid(&why)) root.Fail(why);
+  return t;
+}
+
 DiskGridTarget ReadTarget(const std::string& path) {
   const JsonDocument doc = ReadJsonFile(path);
   return TargetFromJson(JsonField(doc.json, doc.file));

@@ -2,11 +2,13 @@
 // OBS.json with Kalibr's object coordinates; bad target keys; too few corners.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "cli_runner.h"
 #include "eyeinhand/image/image_io.h"
+#include "eyeinhand/geometry/circles_asymmetric_target.h"
 #include "eyeinhand/image/render_aprilgrid.h"
 
 namespace eyeinhand {
@@ -60,6 +62,43 @@ TEST(AprilGridE2e, RenderedGridToObservations) {
   const CliResult none = RunCli("detect " + (dir / "blank.png").string() + " --target " + (dir / "target.json").string());
   EXPECT_EQ(none.exit_code, 3);
   EXPECT_NE(none.err.find("no tag of the AprilGrid found"), std::string::npos) << none.err;
+  fs::remove_all(dir);
+}
+
+TEST(CirclesAsymmetricE2e, RenderedGridToObservations) {
+  const fs::path dir = TempDir("circles_asym");
+  const AsymmetricCircleGridTarget target{5, 4, 15.0, 5.0};
+  const Camera camera = Camera::OpenCv(800, 800, 319.5, 239.5, 0, 0, 0, 0, 0, 640, 480);
+  Rigid3 pose;  // front view (OpenCV's frame: z_o into the board)
+  pose.translation = Eigen::Vector3d(-52.5, -30, 400);
+  std::vector<PlanarPolygon> disks;
+  for (int k = 0; k < target.NumDisks(); ++k) {
+    PlanarPolygon p;
+    for (int v = 0; v < 96; ++v)
+      p.vertices.emplace_back(target.Centre(k).x() + 5.0 * std::cos(2 * M_PI * v / 96),
+                              target.Centre(k).y() + 5.0 * std::sin(2 * M_PI * v / 96));
+    disks.push_back(p);
+  }
+  const PlanarRenderResult img = RenderPlanarPolygons(camera, pose, disks);
+  ASSERT_TRUE(img.IsUsable()) << img.message;
+  ASSERT_TRUE(WriteImage((dir / "grid.png").string(), img.image).IsUsable());
+  WriteFile((dir / "target.json").string(), R"({"type": "circles-asymmetric", "rows": 5, "cols": 4, "spacing": 15, "radius": 5})");
+  const CliResult r = RunCli("detect " + (dir / "grid.png").string() + " --target " + (dir / "target.json").string() +
+                             " --out " + (dir / "obs.json").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json obs = json::parse(ReadFile((dir / "obs.json").string()));
+  ASSERT_EQ(obs["views"][0]["points"].size(), 20u);
+  for (int k = 0; k < 20; ++k) {
+    const json& p = obs["views"][0]["points"][k];
+    Eigen::Vector2d truth;
+    camera.Project(pose * target.Centre(k), &truth);
+    EXPECT_NEAR(p["object"][0].get<double>(), target.Centre(k).x(), 1e-12);
+    EXPECT_LT((Eigen::Vector2d(p["image"][0], p["image"][1]) - truth).norm(), 0.2) << k;
+  }
+  WriteFile((dir / "bad.json").string(), R"({"type": "circles-asymmetric", "rows": 5, "cols": 4, "spacing": 15, "radius": 5, "x": 1})");
+  const CliResult bad = RunCli("detect " + (dir / "grid.png").string() + " --target " + (dir / "bad.json").string());
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("field 'x': unknown key for a circles-asymmetric target"), std::string::npos) << bad.err;
   fs::remove_all(dir);
 }
 

@@ -18,6 +18,7 @@
 #include "eyeinhand/geometry/disk_target.h"
 #include "eyeinhand/geometry/rigid3.h"
 #include "eyeinhand/geometry/aprilgrid_target.h"
+#include "eyeinhand/geometry/circles_asymmetric_target.h"
 #include "eyeinhand/image/disk_detector.h"
 #include "eyeinhand/image/render.h"
 #include "eyeinhand/io/json_util.h"
@@ -33,6 +34,10 @@ DiskGridTarget TargetFromJson(const JsonField& root);
 // "tagSize", "tagSpacing" (all required), optional "units"; any other key is an error.
 bool TargetIsAprilGrid(const JsonField& root);
 AprilGridTarget AprilGridTargetFromJson(const JsonField& root);
+// "type": "circles-asymmetric": "rows", "cols" (OpenCV's boardSize height, width), "spacing",
+// "radius" (all required), optional "units"; any other key is an error.
+bool TargetIsCirclesAsymmetric(const JsonField& root);
+AsymmetricCircleGridTarget CirclesAsymmetricTargetFromJson(const JsonField& root);
 DiskGridTarget ReadTarget(const std::string& path);
 nlohmann::json TargetToJson(const DiskGridTarget& target, const std::string& units = "mm");
 
