@@ -1,7 +1,7 @@
 // Detection and labelling of OpenCV's asymmetric circle grid (geometry/circles_asymmetric_target.h).
 // The disks are found and measured by DetectDiskGrid's blob stage (image/disk_detector.h: Otsu,
 // components, ellipse tests, background-subtracted centroids; identify_grid = false), so the same
-// centroid-bias correction (calib/centroid_bias.h) applies to the view. Labelling: in the grid's
+// centroid-bias correction (detect/centroid_bias.h) applies to the view. Labelling: in the grid's
 // coordinates (x, y) = (2 j + i mod 2, i) every disk's four nearest neighbours are the diagonal ones,
 // so the disks form a square lattice in (u, v) = ((x + y) / 2, (x - y) / 2). That lattice is grown
 // from the blob nearest the blobs' mean (predicting each neighbour from the local lattice vectors,
