@@ -30,6 +30,10 @@ DiskGridTarget TargetFromJson(const JsonField& root);
 // "tagSize", "tagSpacing" (all required), optional "units"; any other key is an error.
 bool TargetIsAprilGrid(const JsonField& root);
 AprilGridTarget AprilGridTargetFromJson(const JsonField& root);
+// "type": "circles-asymmetric": "rows", "cols" (OpenCV's boardSize height, width), "spacing",
+// "radius" (all required), optional "units"; any other key is an error.
+bool TargetIsCirclesAsymmetric(const JsonField& root);
+AsymmetricCircleGridTarget CirclesAsymmetricTargetFromJson(const JsonField& root);
 DiskGridTarget ReadTarget(const std::string& path);
 nlohmann::json TargetToJson(const DiskGridTarget& target, const std::string& units = "mm");
 
