@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "cli_util.h"
+#include "progress_line.h"
 #include "command.h"
 #include "eyeinhand/calib/centroid_bias.h"
 #include "eyeinhand/image/disk_projection.h"
@@ -27,6 +28,7 @@ struct DetectArgs {
   std::vector<double> hint;
   bool correct_bias = false;
   bool bright = false;
+  bool quiet = false;
   int window_margin = 3;
 };
 
@@ -62,7 +64,9 @@ int RunDetect(const DetectArgs& a) {
     Observations obs;
     nlohmann::json per_image = nlohmann::json::array();
     std::vector<View> views;
+    ProgressLine progress("detect", a.quiet);
     for (size_t i = 0; i < a.images.size(); ++i) {
+      progress.Update(static_cast<long>(i), static_cast<long>(a.images.size()));
       const std::string& path = a.images[i];
       const ImageReadResult img = ReadImage(path);
       if (!img.IsUsable()) throw CommandError{kExitBadInput, img.message};
@@ -93,6 +97,7 @@ int RunDetect(const DetectArgs& a) {
                                             " disks found (need " + std::to_string(kMinPointsPerView) + ")"};
       views.push_back(d.view);
     }
+    progress.Finish();
     if (!a.merge.empty()) {
       View merged;
       merged.name = a.merge;
@@ -168,6 +173,7 @@ Command MakeDetectCommand() {
             sub.add_option("--window-margin", a->window_margin, "Centroid window margin in px (default 3; raise for blur)");
             sub.add_flag("--bright-disks", a->bright, "Bright disks on a dark background");
             AddFormatOption(sub, &a->format);
+            sub.add_flag("--quiet", a->quiet, "No progress line on stderr (shown only on a terminal)");
             return [a] { return RunDetect(*a); };
           }};
 }

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "cli_util.h"
+#include "progress_line.h"
 #include "eyeinhand/sim/rr0994_study.h"
 
 namespace eyeinhand::cli {
@@ -88,6 +89,7 @@ struct SimulateArgs {
   std::string format;
   std::string noise = "half";
   double pitch = 0.0;
+  bool quiet = false;
 };
 
 int RunSimulate(const SimulateArgs& args) {
@@ -114,7 +116,14 @@ int RunSimulate(const SimulateArgs& args) {
   }
   const auto start = std::chrono::steady_clock::now();
   std::vector<StudyTable> tables;
-  for (StudyTableId id : ids) tables.push_back(RunStudyTable(id, scene, options));
+  {
+    ProgressLine progress("simulate", args.quiet);
+    options.progress = progress.Callback();
+    for (StudyTableId id : ids) {
+      progress.SetLabel("simulate: " + StudyTableTitle(id));
+      tables.push_back(RunStudyTable(id, scene, options));
+    }
+  }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   const auto& t = scene.target;
@@ -169,6 +178,7 @@ EYEINHAND_REGISTER_COMMAND(kSimulate, Command{
       sub.add_option("--pitch", args->pitch, "Grid pitch in mm (default 32)")
           ->check(CLI::PositiveNumber);
       AddFormatOption(sub, &args->format);
+      sub.add_flag("--quiet", args->quiet, "No progress line on stderr (shown only on a terminal)");
       return [args] { return RunSimulate(*args); };
     }});
 

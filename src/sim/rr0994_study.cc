@@ -177,6 +177,10 @@ StudyTable RunStudyTable(StudyTableId id, const Rr0994Scene& scene, const StudyO
     std::vector<double> reported_sum(names.size(), 0.0);
     int reported_count = 0;
     for (int trial = 0; trial < options.trials; ++trial) {
+      if (options.progress && trial > 0) {
+        options.progress(static_cast<long>(level) * options.trials + trial,
+                         static_cast<long>(options.eps.size()) * options.trials);
+      }
       SplitMix64 rng{options.seed * 0x9E3779B97F4A7C15ull + level * 1000003ull + trial};
       for (size_t i = 0; i < exact.size(); ++i) {
         noisy[i].image.x() = exact[i].image.x() + rng.Uniform(amplitude);
@@ -244,6 +248,10 @@ StudyTable RunStudyTable(StudyTableId id, const Rr0994Scene& scene, const StudyO
       block.params.push_back(s);
     }
     table.blocks.push_back(std::move(block));
+    if (options.progress) {
+      options.progress(static_cast<long>(level + 1) * options.trials,
+                       static_cast<long>(options.eps.size()) * options.trials);
+    }
   }
   return table;
 }

@@ -154,5 +154,36 @@ TEST(InteropHandEyeCli, RosAndVispOutputsCarryTheSameTransformInMetres) {
   fs::remove_all(dir);
 }
 
+// Runs `args` with stdout and stderr on a pseudo-terminal (util-linux `script`); returns what the
+// terminal received.
+std::string RunOnTerminal(const std::string& args, const fs::path& dir) {
+  const std::string out = (dir / "tty.txt").string();
+  const std::string cmd = "script -qfec \"" + std::string(EYEINHAND_CLI) + " " + args + "\" /dev/null > " +
+                          out + " 2>&1 </dev/null";
+  EXPECT_EQ(std::system(cmd.c_str()), 0);
+  return ReadFile(out);
+}
+
+TEST(InteropProgress, LineOnATerminalOnlyAndNotWithQuiet) {
+  if (std::system("command -v script >/dev/null 2>&1") != 0) GTEST_SKIP() << "no `script` (util-linux)";
+  const fs::path dir = TempDir("interop_progress");
+  // Long enough (> 1 s) for the line to appear.
+  const std::string args = "simulate --table 3.2 --trials 1500";
+  const std::string tty = RunOnTerminal(args, dir);
+  const std::size_t line = tty.find("\r\033[Ksimulate: Table 3.2");
+  ASSERT_NE(line, std::string::npos) << tty.substr(0, 300);
+  EXPECT_NE(tty.find("/6000 ("), std::string::npos);
+  // Erased before the table is printed: what follows the last erase is the output, not progress.
+  const std::size_t last_erase = tty.rfind("\033[K") + 3;
+  EXPECT_NE(tty.compare(last_erase, 9, "simulate:"), 0) << tty.substr(last_erase, 80);
+  EXPECT_NE(tty.find("Table 3.2", last_erase), std::string::npos);
+  EXPECT_EQ(RunOnTerminal(args + " --quiet", dir).find("\033[K"), std::string::npos);
+  // Not a terminal: nothing on stderr.
+  const CliResult files = RunCli(args);
+  EXPECT_EQ(files.exit_code, 0);
+  EXPECT_EQ(files.err, "");
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace eyeinhand::e2e

@@ -21,6 +21,7 @@
 #include "eyeinhand/camera/camera.h"
 #include "eyeinhand/geometry/disk_target.h"
 #include "eyeinhand/geometry/rigid3.h"
+#include "eyeinhand/util/progress.h"
 
 namespace eyeinhand {
 
@@ -67,6 +68,8 @@ struct StudyOptions {
   std::uint64_t seed = 1;
   std::vector<double> eps = {0.5, 1.0, 1.5, 2.0};
   NoiseConvention noise = NoiseConvention::kPlusMinusHalfEps;
+  // Called after each trial: done = trials finished over all noise levels, total = trials * levels.
+  ProgressCallback progress;
   bool IsValid(std::string* why = nullptr) const;
 };
 
