@@ -1,6 +1,6 @@
 # Benchmarks (Google Benchmark). Peers are built side by side only when installed:
 # OpenCV 4 (libopencv-dev), Ceres (libceres-dev), Orocos KDL (liborocos-kdl-dev).
-find_package(OpenCV 4 QUIET COMPONENTS core calib3d imgproc features2d)
+find_package(OpenCV 4 QUIET COMPONENTS core calib3d imgproc features2d imgcodecs)
 find_package(Ceres QUIET)
 find_package(orocos_kdl QUIET)
 file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_benchmark.cc)
@@ -23,3 +23,8 @@ foreach(src IN LISTS bench_sources)
     target_link_libraries(${name} PRIVATE ${orocos_kdl_LIBRARIES})
   endif()
 endforeach()
+# cv::aruco (OpenCV contrib) for the AprilGrid benchmark, when present.
+if(OpenCV_FOUND AND TARGET opencv_aruco AND TARGET aprilgrid_benchmark)
+  target_compile_definitions(aprilgrid_benchmark PRIVATE EYEINHAND_HAVE_OPENCV_ARUCO=1)
+  target_link_libraries(aprilgrid_benchmark PRIVATE opencv_aruco)
+endif()

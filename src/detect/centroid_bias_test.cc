@@ -1,10 +1,11 @@
-#include "eyeinhand/calib/centroid_bias.h"
+#include "eyeinhand/detect/centroid_bias.h"
 
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <numbers>
 
+#include "eyeinhand/detect/target_view.h"
 #include "eyeinhand/image/disk_projection.h"
 #include "eyeinhand/image/render.h"
 
