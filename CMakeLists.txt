@@ -22,6 +22,8 @@ option(EYEINHAND_BUILD_APPS "Build the eyeinhand command-line tool" ON)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.2 REQUIRED)
 find_package(PNG REQUIRED)
+find_package(urdfdom REQUIRED)   # io/ only (URDF robot descriptions)
+find_package(yaml-cpp REQUIRED)  # io/ only (ViSP pose YAML)
 
 include(GNUInstallDirs)
 include(cmake/EyeinhandModule.cmake)

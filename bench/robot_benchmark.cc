@@ -16,6 +16,7 @@
 #ifdef EYEINHAND_HAVE_KDL
 #include <kdl/chain.hpp>
 #include <kdl/chainfksolverpos_recursive.hpp>
+#include <kdl/chainjnttojacsolver.hpp>
 #include <kdl/chainiksolverpos_lma.hpp>
 #endif
 
@@ -75,17 +76,119 @@ KDL::Frame ToKdl(const Rigid3& t) {
                     KDL::Vector(t.translation.x(), t.translation.y(), t.translation.z()));
 }
 
-// The same chain: segment i = rotation about joint i's axis, then joint i+1's fixed transform.
+// The same chain: segment i = motion along joint i's axis (rotation or translation), then joint
+// i+1's fixed transform. Zeros must be 0 (KDL has no joint offsets here).
 KDL::Chain KdlChain(const RobotModel& robot) {
   KDL::Chain chain;
+  const int n = robot.num_joints();
   chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None), ToKdl(robot.joint(0).prev_from_joint_rest)));
-  for (int i = 0; i < kNumJoints; ++i) {
+  for (int i = 0; i < n; ++i) {
     const Eigen::Vector3d a = robot.joint(i).axis;
-    const Rigid3 next = i + 1 < kNumJoints ? robot.joint(i + 1).prev_from_joint_rest : robot.last_from_wrist();
-    chain.addSegment(KDL::Segment(KDL::Joint(KDL::Vector::Zero(), KDL::Vector(a.x(), a.y(), a.z()), KDL::Joint::RotAxis),
-                                  ToKdl(next)));
+    const Rigid3 next = i + 1 < n ? robot.joint(i + 1).prev_from_joint_rest : robot.last_from_wrist();
+    const auto type = robot.joint(i).type == JointType::kPrismatic ? KDL::Joint::TransAxis : KDL::Joint::RotAxis;
+    chain.addSegment(KDL::Segment(KDL::Joint(KDL::Vector::Zero(), KDL::Vector(a.x(), a.y(), a.z()), type), ToKdl(next)));
   }
   return chain;
+}
+
+// The Panda on a prismatic rail (8 joints, one prismatic along a general axis): the n-joint case.
+RobotModel PandaOnRail() {
+  std::vector<Joint> j = RobotModel::FrankaPanda().joints();
+  Joint rail;
+  rail.name = "rail";
+  rail.type = JointType::kPrismatic;
+  rail.axis = Eigen::Vector3d(1, 0.5, -0.2).normalized();
+  j.insert(j.begin(), rail);
+  return RobotModel("panda-on-rail", j, RobotModel::FrankaPanda().last_from_wrist());
+}
+
+std::vector<JointValues> RandomReadings(const RobotModel& robot, int count) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<JointValues> qs(count, JointValues(robot.num_joints()));
+  for (auto& q : qs)
+    for (int i = 0; i < q.size(); ++i) q[i] = u(rng) * (robot.joint(i).type == JointType::kPrismatic ? 500.0 : 2.8);
+  return qs;
+}
+
+// n-joint forward kinematics and 6 x n Jacobian, ours and KDL's, on the Panda (arg 0) and the
+// Panda on a rail (arg 1).
+RobotModel NJointArm(int which) { return which == 0 ? RobotModel::FrankaPanda() : PandaOnRail(); }
+
+template <typename Call>
+void RunNJoint(benchmark::State& state, Call call) {
+  const RobotModel robot = NJointArm(static_cast<int>(state.range(0)));
+  const auto qs = RandomReadings(robot, 256);
+  size_t k = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(call(robot, qs[k++ & 255]));
+  state.SetLabel(robot.name());
+}
+void BM_FkNJoint(benchmark::State& state) {
+  RunNJoint(state, [](const RobotModel& r, const JointValues& q) { return r.BaseFromWrist(q); });
+}
+BENCHMARK(BM_FkNJoint)->Arg(0)->Arg(1);
+void BM_JacobianNJoint(benchmark::State& state) {
+  RunNJoint(state, [](const RobotModel& r, const JointValues& q) { return r.GeometricJacobian(q); });
+}
+BENCHMARK(BM_JacobianNJoint)->Arg(0)->Arg(1);
+
+// KDL's solver of type Solver, called as call(solver, q, out) with an Out sized for the arm.
+template <typename Solver, typename Out, typename Call>
+void RunKdlNJoint(benchmark::State& state, Call call) {
+  const RobotModel robot = NJointArm(static_cast<int>(state.range(0)));
+  const KDL::Chain chain = KdlChain(robot);
+  Solver solver(chain);
+  const auto qs = RandomReadings(robot, 256);
+  std::vector<KDL::JntArray> jq(256, KDL::JntArray(robot.num_joints()));
+  for (int k = 0; k < 256; ++k) jq[k].data = qs[k];
+  Out out(robot.num_joints());
+  size_t k = 0;
+  for (auto _ : state) {
+    call(solver, jq[k++ & 255], out);
+    benchmark::DoNotOptimize(out);
+  }
+  state.SetLabel(robot.name());
+}
+struct KdlFrameOut : KDL::Frame {
+  explicit KdlFrameOut(int) {}
+};
+void BM_KdlFkNJoint(benchmark::State& state) {
+  RunKdlNJoint<KDL::ChainFkSolverPos_recursive, KdlFrameOut>(
+      state, [](auto& s, const KDL::JntArray& q, KdlFrameOut& f) { s.JntToCart(q, f); });
+}
+BENCHMARK(BM_KdlFkNJoint)->Arg(0)->Arg(1);
+void BM_KdlJacobianNJoint(benchmark::State& state) {
+  RunKdlNJoint<KDL::ChainJntToJacSolver, KDL::Jacobian>(
+      state, [](auto& s, const KDL::JntArray& q, KDL::Jacobian& j) { s.JntToJac(q, j); });
+}
+BENCHMARK(BM_KdlJacobianNJoint)->Arg(0)->Arg(1);
+
+// Cross-check: pose and Jacobian against KDL's on 256 random readings (printed in the summary).
+void CrossCheckNJoint() {
+  for (int which : {0, 1}) {
+    const RobotModel robot = NJointArm(which);
+    const KDL::Chain chain = KdlChain(robot);
+    KDL::ChainFkSolverPos_recursive fk(chain);
+    KDL::ChainJntToJacSolver jac(chain);
+    KDL::JntArray q(robot.num_joints());
+    KDL::Jacobian J(robot.num_joints());
+    KDL::Frame f;
+    double dp = 0, dr = 0, dj = 0;
+    for (const JointValues& v : RandomReadings(robot, 256)) {
+      q.data = v;
+      fk.JntToCart(q, f);
+      jac.JntToJac(q, J);
+      const Rigid3 m = robot.BaseFromWrist(v);
+      Eigen::Matrix3d r;
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) r(a, b) = f.M(a, b);
+      dp = std::max(dp, (Eigen::Vector3d(f.p.x(), f.p.y(), f.p.z()) - m.translation).norm());
+      dr = std::max(dr, (r - m.rotation).norm());
+      dj = std::max(dj, (J.data - robot.GeometricJacobian(v)).norm());
+    }
+    std::printf("  %s (%d joints) vs KDL: max |p - p_KDL| %.2e mm, |R - R_KDL| %.2e, |J - J_KDL| %.2e\n",
+                robot.name().c_str(), robot.num_joints(), dp, dr, dj);
+  }
 }
 
 void BM_KdlFk(benchmark::State& state) {
@@ -173,6 +276,7 @@ void PrintRatios() {
   std::printf("  KDL fk %.1f ns -> ratio KDL/eyeinhand %.1fx (max |p_KDL - p| = %.2e mm)\n", kdl_fk, kdl_fk / fk, max_diff);
   std::printf("  KDL ChainIkSolverPos_LMA, one solution from a start 0.1 rad away: %.1f ns -> ratio KDL(1 sol)/eyeinhand(all) %.1fx\n",
               kdl_ik, kdl_ik / iks);
+  CrossCheckNJoint();
 #else
   std::printf("  (KDL not installed: no peer figures)\n");
 #endif

@@ -5,7 +5,7 @@
 #                                      Ceres 2.1, Orocos KDL); the library never needs them
 set -euo pipefail
 packages=(build-essential cmake pkg-config libeigen3-dev libcli11-dev nlohmann-json3-dev libpng-dev
-          libgtest-dev libgmock-dev libbenchmark-dev)
+          libgtest-dev libgmock-dev libbenchmark-dev liburdfdom-dev libyaml-cpp-dev)
 if [[ "${1:-}" == "--peers" ]]; then
   packages+=(libopencv-dev libceres-dev liborocos-kdl-dev)
 fi

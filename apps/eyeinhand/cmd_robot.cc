@@ -1,4 +1,4 @@
-// eyeinhand robot fk|ik: forward and inverse kinematics of a 6R arm (RR-0994 (2.1)); docs/cli.md.
+// eyeinhand robot fk|ik: forward kinematics of a serial arm, inverse kinematics of a 6R arm (RR-0994 (2.1)); docs/cli.md.
 #include <iostream>
 #include <memory>
 
@@ -13,7 +13,7 @@ namespace eyeinhand::cli {
 namespace {
 
 struct RobotArgs {
-  std::string robot = "aid-v5";
+  RobotSource source;
   std::string joints;
   std::string pose;
   bool frames = false;
@@ -21,30 +21,38 @@ struct RobotArgs {
   std::string format = "text";
 };
 
-nlohmann::json Deg(const JointVector& q) { return JsonArray(q * (180.0 / kPi)); }
+// Revolute readings in degrees, prismatic ones in length units.
+nlohmann::json Deg(const RobotModel& robot, const JointValues& q) {
+  JointValues d = q;
+  for (int i = 0; i < d.size(); ++i)
+    if (robot.joint(i).type == JointType::kRevolute) d[i] = DegFromRad(d[i]);
+  return JsonArray(d);
+}
 
 int RunFk(const RobotArgs& a) {
-  const RobotModel robot = LoadRobotOption(a.robot);
+  const RobotModel robot = LoadRobotSource(a.source);
   if (a.joints.empty()) throw CommandError{kExitBadInput, "--joints-deg is required"};
-  const std::vector<double> v = ParseNumberList(a.joints, kNumJoints, "--joints-deg");
-  JointVector q;
-  for (int i = 0; i < kNumJoints; ++i) q[i] = RadFromDeg(v[i]);
+  const int n = robot.num_joints();
+  const std::vector<double> v = ParseNumberList(a.joints, n, "--joints-deg");
+  JointValues q(n);
+  for (int i = 0; i < n; ++i) q[i] = robot.joint(i).type == JointType::kRevolute ? RadFromDeg(v[i]) : v[i];
   const Rigid3 m = robot.BaseFromWrist(q);
   nlohmann::json j;
   j["robot"] = robot.name();
-  j["joints_deg"] = Deg(q);
+  j["joints_deg"] = Deg(robot, q);
   j["base_from_wrist"] = TransformToJson(m);
   if (a.frames) {
     JointFrames f;
     robot.Frames(q, &f);
     j["frames"] = nlohmann::json::array();
-    for (int i = 1; i <= kNumJoints; ++i) j["frames"].push_back(TransformToJson(f[i]));
+    for (int i = 1; i <= n; ++i) j["frames"].push_back(TransformToJson(f[i]));
   }
   if (a.jacobian) j["jacobian"] = JsonMatrix(robot.GeometricJacobian(q));
   if (a.format == "json") {
     PrintJson(j);
   } else {
-    std::cout << "robot " << robot.name() << "\nbase_from_wrist (M_0^6):\n" << m.ToMatrix() << "\n";
+    std::cout << "robot " << robot.name() << " (" << n << " joints)\nbase_from_wrist (M_0^" << n << "):\n"
+              << m.ToMatrix() << "\n";
     std::cout << "translation " << m.translation.transpose() << "\nrotation_vector_deg "
               << (VectorFromRotation(m.rotation) * 180.0 / kPi).transpose() << "\n";
   }
@@ -52,13 +60,13 @@ int RunFk(const RobotArgs& a) {
 }
 
 int RunIk(const RobotArgs& a) {
-  const RobotModel robot = LoadRobotOption(a.robot);
+  const RobotModel robot = LoadRobotSource(a.source);
   if (a.pose.empty()) throw CommandError{kExitBadInput, "--pose is required (x,y,z,rx_deg,ry_deg,rz_deg)"};
   const std::vector<double> v = ParseNumberList(a.pose, 6, "--pose");
   const Rigid3 target = Rigid3::FromRotationVector(
       Eigen::Vector3d(RadFromDeg(v[3]), RadFromDeg(v[4]), RadFromDeg(v[5])), Eigen::Vector3d(v[0], v[1], v[2]));
   const InverseKinematics ik(robot);
-  if (!ik.ok()) throw CommandError{kExitBadInput, a.robot + ": no closed-form inverse: " + ik.why()};
+  if (!ik.ok()) throw CommandError{kExitBadInput, a.source.robot + ": no closed-form inverse: " + ik.why()};
   const IkResult r = ik.Solve(target);
   if (r.status != Status::kOk)
     throw CommandError{kExitFailed, "pose " + a.pose + " " + std::string(StatusName(r.status)) + ": " + r.message};
@@ -71,7 +79,7 @@ int RunIk(const RobotArgs& a) {
     const IkSolution& s = r.solutions[k];
     const Rigid3 back = robot.BaseFromWrist(s.q);
     j["solutions"].push_back({{"configuration", s.configuration.Label()},
-                              {"joints_deg", Deg(s.q)},
+                              {"joints_deg", Deg(robot, s.q)},
                               {"shoulder_singular", s.shoulder_singular},
                               {"elbow_singular", s.elbow_singular},
                               {"wrist_singular", s.wrist_singular},
@@ -92,20 +100,28 @@ int RunIk(const RobotArgs& a) {
 }
 
 Command MakeRobotCommand() {
-  return {"robot", "Forward / inverse kinematics of a 6R arm (aid-v5 of RR-0994 (2.1), presets or ROBOT.json)",
+  return {"robot", "Forward kinematics of a serial arm (presets, ROBOT.json or URDF); inverse kinematics of 6R arms",
           [](CLI::App& sub) -> std::function<int()> {
             auto a = std::make_shared<RobotArgs>();
             sub.require_subcommand(1);
             CLI::App* fk = sub.add_subcommand("fk", "Forward kinematics: base_from_wrist (M_0^6) at joint readings");
             CLI::App* ik = sub.add_subcommand("ik", "Inverse kinematics: all solutions (up to 8) with configuration labels");
             for (CLI::App* s : {fk, ik}) {
-              s->add_option("--robot", a->robot, "Preset (aid-v5, kuka-kr6-r900) or ROBOT.json")->capture_default_str();
+              s->add_option("--robot", a->source.robot, "Preset (aid-v5, kuka-kr6-r900, franka-panda), ROBOT.json or FILE.urdf")
+                  ->capture_default_str();
+              s->add_option("--base-link", a->source.base_link, "URDF: the chain's base link");
+              s->add_option("--tip-link", a->source.tip_link, "URDF: the chain's tip (wrist/flange) link");
+              s->add_option("--urdf-scale", a->source.urdf_scale, "URDF: multiply lengths (metres) by this, e.g. 1000 for mm")
+                  ->capture_default_str();
               AddFormatOption(*s, &a->format);
             }
-            fk->add_option("--joints-deg", a->joints, "Six joint readings in degrees, comma-separated")->required();
+            fk->add_option("--joints-deg", a->joints,
+                           "One reading per joint, comma-separated: degrees (revolute), length units (prismatic)")
+                ->required();
             fk->add_flag("--frames", a->frames, "Also print base_from_joint_i for every joint");
-            fk->add_flag("--jacobian", a->jacobian, "Also print the 6x6 geometric Jacobian (v; omega)");
-            ik->add_option("--pose", a->pose, "Wanted base_from_wrist: x,y,z (mm),rx,ry,rz (rotation vector, deg)")
+            fk->add_flag("--jacobian", a->jacobian, "Also print the 6 x n geometric Jacobian (v; omega)");
+            ik->add_option("--pose", a->pose,
+                           "Wanted base_from_wrist: x,y,z (mm),rx,ry,rz (rotation vector, deg); 6R arms only")
                 ->required();
             return [a, fk] { return fk->parsed() ? RunFk(*a) : RunIk(*a); };
           }};

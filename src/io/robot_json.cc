@@ -48,42 +48,88 @@ nlohmann::json TransformToJson(const Rigid3& t) {
   return j;
 }
 
+namespace {
+
+// Strict objects: a key outside `allowed` is an error naming it.
+void RequireKeys(const JsonField& f, std::initializer_list<std::string_view> allowed) {
+  for (const std::string& k : f.Keys()) {
+    bool ok = false;
+    for (std::string_view a : allowed) ok = ok || k == a;
+    if (!ok) {
+      std::string list;
+      for (std::string_view a : allowed) list += std::string(list.empty() ? "" : ", ") + std::string(a);
+      f.Fail("unknown key '" + k + "' (expected: " + list + ")");
+    }
+  }
+}
+
+JointType JointTypeField(const JsonField& f) {
+  const std::string t = f.String();
+  if (t == "revolute") return JointType::kRevolute;
+  if (t == "prismatic") return JointType::kPrismatic;
+  f.Fail("expected \"revolute\" or \"prismatic\"");
+}
+
+void CheckJointCount(const JsonField& list, const char* what) {
+  list.RequireArray();
+  if (list.Size() < 1 || list.Size() > static_cast<std::size_t>(kMaxJoints))
+    list.Fail("expected 1 to " + std::to_string(kMaxJoints) + " " + what + ", got " + std::to_string(list.Size()));
+}
+
+}  // namespace
+
 RobotModel RobotFromJson(const JsonField& root) {
   root.RequireObject();
   std::string name = "robot";
   if (auto n = root.Find("name")) name = n->NonEmptyString();
   if (auto dh = root.Find("dh")) {
+    RequireKeys(root, {"name", "dh", "rows", "last_from_wrist"});
     const std::string kind = dh->String();
     if (kind != "standard" && kind != "modified") dh->Fail("expected \"standard\" or \"modified\"");
     const JsonField rows = root["rows"];
-    rows.RequireArray();
-    if (rows.Size() != kNumJoints)
-      rows.Fail("expected " + std::to_string(kNumJoints) + " rows, got " + std::to_string(rows.Size()));
-    std::array<DhRow, kNumJoints> table;
-    for (int i = 0; i < kNumJoints; ++i) {
+    CheckJointCount(rows, "rows");
+    std::vector<DhRow> table(rows.Size());
+    for (std::size_t i = 0; i < rows.Size(); ++i) {
       const JsonField r = rows[i];
       r.RequireObject();
+      RequireKeys(r, {"a", "d", "alpha_deg", "offset_deg", "type"});
       table[i].a = r.Find("a") ? r["a"].Number() : 0.0;
       table[i].d = r.Find("d") ? r["d"].Number() : 0.0;
       table[i].alpha = (r.Find("alpha_deg") ? r["alpha_deg"].Number() : 0.0) * kPi / 180.0;
       table[i].theta_offset = (r.Find("offset_deg") ? r["offset_deg"].Number() : 0.0) * kPi / 180.0;
+      if (auto t = r.Find("type")) table[i].type = JointTypeField(*t);
     }
-    return kind == "standard" ? RobotModel::FromStandardDh(name, table) : RobotModel::FromModifiedDh(name, table);
+    if (kind == "standard") {
+      if (auto l = root.Find("last_from_wrist"))
+        l->Fail("a standard-DH table ends with its last row's Tz Tx Rx (no 'last_from_wrist')");
+      return RobotModel::FromStandardDh(name, table);
+    }
+    Rigid3 last;
+    if (auto l = root.Find("last_from_wrist")) last = TransformFromJson(*l);
+    return RobotModel::FromModifiedDh(name, table, last);
   }
+  RequireKeys(root, {"name", "joints", "last_from_wrist"});
   const JsonField joints = root["joints"];
-  joints.RequireArray();
-  if (joints.Size() != kNumJoints)
-    joints.Fail("expected " + std::to_string(kNumJoints) + " joints, got " + std::to_string(joints.Size()));
-  std::vector<RevoluteJoint> js(kNumJoints);
-  for (int i = 0; i < kNumJoints; ++i) {
+  CheckJointCount(joints, "joints");
+  const int n = static_cast<int>(joints.Size());
+  std::vector<Joint> js(n);
+  for (int i = 0; i < n; ++i) {
     const JsonField j = joints[i];
     j.RequireObject();
+    RequireKeys(j, {"name", "type", "translation", "rotation_vector_deg", "rotation_matrix", "matrix", "axis",
+                    "zero_deg", "zero"});
     js[i].name = j.Find("name") ? j["name"].NonEmptyString() : "q" + std::to_string(i + 1);
+    if (auto t = j.Find("type")) js[i].type = JointTypeField(*t);
     js[i].prev_from_joint_rest = TransformFromJson(j);
     const Eigen::Vector3d axis = j["axis"].Vector<3>();
     if (axis.norm() < 1e-9) j["axis"].Fail("axis must be non-zero");
     js[i].axis = axis.normalized();
-    js[i].zero = (j.Find("zero_deg") ? j["zero_deg"].Number() : 0.0) * kPi / 180.0;
+    // A revolute joint's zero is an angle ("zero_deg"), a prismatic joint's a length ("zero").
+    const bool prismatic = js[i].type == JointType::kPrismatic;
+    if (auto z = j.Find(prismatic ? "zero_deg" : "zero"))
+      z->Fail(prismatic ? "a prismatic joint's zero is a length: use 'zero'" : "a revolute joint's zero is an angle: use 'zero_deg'");
+    if (prismatic) js[i].zero = j.Find("zero") ? j["zero"].Number() : 0.0;
+    else js[i].zero = (j.Find("zero_deg") ? j["zero_deg"].Number() : 0.0) * kPi / 180.0;
   }
   Rigid3 last;
   if (auto l = root.Find("last_from_wrist")) last = TransformFromJson(*l);
@@ -114,7 +160,13 @@ nlohmann::json RobotToJson(const RobotModel& robot) {
     o["translation"] = JsonArray(jt.prev_from_joint_rest.translation);
     o["rotation_matrix"] = JsonMatrix(jt.prev_from_joint_rest.rotation);
     o["axis"] = JsonArray(jt.axis);
-    o["zero_deg"] = JsonNumber(jt.zero * 180.0 / kPi);
+    if (jt.type == JointType::kPrismatic) {
+      o["type"] = "prismatic";
+      o["zero"] = JsonNumber(jt.zero);
+    } else {
+      o["type"] = "revolute";
+      o["zero_deg"] = JsonNumber(jt.zero * 180.0 / kPi);
+    }
     j["joints"].push_back(o);
   }
   j["last_from_wrist"] = TransformToJson(robot.last_from_wrist());
@@ -148,10 +200,14 @@ IdentifyData ReadIdentifyData(const std::string& path) {
     c.RequireObject();
     IdentificationConfiguration cfg;
     const JsonField jd = c["joints_deg"];
+    const int n = p.robot.num_joints();
     jd.RequireArray();
-    if (jd.Size() != kNumJoints)
-      jd.Fail("expected " + std::to_string(kNumJoints) + " joint values, got " + std::to_string(jd.Size()));
-    cfg.q = jd.Vector<kNumJoints>() * (kPi / 180.0);
+    if (static_cast<int>(jd.Size()) != n)
+      jd.Fail("expected " + std::to_string(n) + " joint values, got " + std::to_string(jd.Size()));
+    const std::vector<double> qd = jd.Numbers();
+    cfg.q.resize(n);
+    for (int k = 0; k < n; ++k)  // prismatic joints in length units
+      cfg.q[k] = p.robot.joint(k).type == JointType::kPrismatic ? qd[k] : qd[k] * (kPi / 180.0);
     if (auto ip = c.Find("image_points")) {
       ip->RequireArray();
       if (ip->Size() != p.object_points.size())
@@ -192,7 +248,10 @@ nlohmann::json IdentifyDataToJson(const IdentificationProblem& p, double pixel_s
   j["configurations"] = nlohmann::json::array();
   for (const auto& c : p.configurations) {
     nlohmann::json o;
-    o["joints_deg"] = JsonArray(c.q * (180.0 / kPi));
+    Eigen::VectorXd qd = c.q;
+    for (int k = 0; k < qd.size(); ++k)
+      if (p.robot.joint(k).type == JointType::kRevolute) qd[k] *= 180.0 / kPi;
+    o["joints_deg"] = JsonArray(qd);
     if (!c.image_points.empty() && std::any_of(c.image_points.begin(), c.image_points.end(), [](auto& u) { return u.has_value(); })) {
       o["image_points"] = nlohmann::json::array();
       for (const auto& u : c.image_points) o["image_points"].push_back(u ? JsonArray(*u) : nlohmann::json(nullptr));

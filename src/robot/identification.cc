@@ -32,14 +32,14 @@ enum class Kind { kBaseRot, kBaseTrans, kCamRot, kCamTrans, kZero, kLength };
 
 struct Candidate {
   Kind kind;
-  int index = 0;  // component (0..2) for frames; joint for zeros/lengths (6 = last_from_wrist)
+  int index = 0;  // component (0..2) for frames; joint for zeros/lengths (n = last_from_wrist)
   int axis = 0;   // translation component for lengths
   std::string name;
 };
 
 struct State {
-  JointVector zeros;
-  std::array<Eigen::Vector3d, kNumJoints + 1> translations;  // joints' fixed translations, last
+  JointValues zeros;
+  std::vector<Eigen::Vector3d> translations;  // joints' fixed translations, then last_from_wrist's
   Rigid3 wrist_from_cam, base_from_object;
 };
 
@@ -48,13 +48,14 @@ const Eigen::Vector3d kVirtual[4] = {{0, 0, 0}, {100, 0, 0}, {0, 100, 0}, {0, 0,
 RobotModel ModelOf(const RobotModel& nominal, const State& s) {
   RobotModel m = nominal;
   m.SetZeros(s.zeros);
-  for (int j = 0; j < kNumJoints; ++j) {
+  const int n = m.num_joints();
+  for (int j = 0; j < n; ++j) {
     Rigid3 t = m.joint(j).prev_from_joint_rest;
     t.translation = s.translations[j];
     m.SetPrevFromJointRest(j, t);
   }
   Rigid3 last = m.last_from_wrist();
-  last.translation = s.translations[kNumJoints];
+  last.translation = s.translations[n];
   m.SetLastFromWrist(last);
   return m;
 }
@@ -94,7 +95,7 @@ struct Evaluator {
     JointFrames frames;
     for (const auto& cfg : p.configurations) {
       model.Frames(cfg.q, &frames);
-      const Rigid3 F = frames[kNumJoints] * model.last_from_wrist();
+      const Rigid3 F = frames.back() * model.last_from_wrist();
       const Rigid3 C = F * W;
       const Eigen::Matrix3d RcT = C.rotation.transpose();
       // d x_cam / d candidate for a point with base coordinates x_b and object coordinates X.
@@ -111,8 +112,12 @@ struct Evaluator {
             case Kind::kCamRot: D->col(c) = (W.rotation.transpose() * Skew(y)).col(a); break;
             case Kind::kCamTrans: D->col(c) = -W.rotation.transpose().col(a); break;
             case Kind::kZero: {
+              // A larger zero moves the distal chain by -dx: the point turns (revolute) or
+              // shifts (prismatic) by +dx about / along the joint's axis w in the camera.
               const Eigen::Vector3d w = frames[a + 1].rotation * model.joint(a).axis;
-              D->col(c) = RcT * w.cross(x_b - frames[a + 1].translation);
+              D->col(c) = model.joint(a).type == JointType::kPrismatic
+                              ? Eigen::Vector3d(RcT * w)
+                              : Eigen::Vector3d(RcT * w.cross(x_b - frames[a + 1].translation));
               break;
             }
             case Kind::kLength: D->col(c) = -(RcT * frames[a].rotation.col(k.axis)); break;
@@ -185,9 +190,16 @@ IdentificationResult IdentifyKinematics(const IdentificationProblem& problem, co
   EYEINHAND_CHECK(problem.camera.IsValid(&why), "camera: " << why);
   IdentificationResult result;
   result.robot = problem.robot;
-  for (const auto& c : problem.configurations)
+  const int num_joints = problem.robot.num_joints();
+  for (const auto& c : problem.configurations) {
     EYEINHAND_CHECK(c.image_points.empty() || c.image_points.size() == problem.object_points.size(),
                     "image_points must match object_points");
+    EYEINHAND_CHECK(c.q.size() == num_joints,
+                    "a configuration has " << c.q.size() << " joint values for a robot of " << num_joints);
+  }
+  EYEINHAND_CHECK(options.estimate_zero.empty() || static_cast<int>(options.estimate_zero.size()) == num_joints,
+                  "estimate_zero has " << options.estimate_zero.size() << " entries for " << num_joints << " joints");
+  auto estimate_zero = [&](int i) { return options.estimate_zero.empty() || options.estimate_zero[i]; };
 
   // Candidates in priority order (header comment).
   std::vector<Candidate> cands;
@@ -201,25 +213,27 @@ IdentificationResult IdentifyKinematics(const IdentificationProblem& problem, co
     for (int a = 0; a < 3; ++a) cands.push_back({Kind::kCamTrans, a, 0, std::string("wrist_from_cam.t.") + xyz[a]});
   }
   const int frame_columns = static_cast<int>(cands.size());
-  for (int i : {1, 2, 3, 4})
-    if (options.estimate_zero[i]) cands.push_back({Kind::kZero, i, 0, "q0_" + std::to_string(i + 1)});
+  // Inner joints first, then the lengths, then the first and last joints (their zeros are the ones
+  // a base or flange frame can absorb).
+  for (int i = 1; i + 1 < num_joints; ++i)
+    if (estimate_zero(i)) cands.push_back({Kind::kZero, i, 0, "q0_" + std::to_string(i + 1)});
   State s0;
   s0.zeros = problem.robot.Zeros();
-  for (int j = 0; j < kNumJoints; ++j) s0.translations[j] = problem.robot.joint(j).prev_from_joint_rest.translation;
-  s0.translations[kNumJoints] = problem.robot.last_from_wrist().translation;
+  for (int j = 0; j < num_joints; ++j) s0.translations.push_back(problem.robot.joint(j).prev_from_joint_rest.translation);
+  s0.translations.push_back(problem.robot.last_from_wrist().translation);
   s0.wrist_from_cam = problem.wrist_from_cam;
   s0.base_from_object = problem.base_from_object;
   std::vector<IdentifiedParameter> lengths;
   if (options.estimate_link_lengths) {
-    for (int j = 0; j <= kNumJoints; ++j)
+    for (int j = 0; j <= num_joints; ++j)
       for (int a = 0; a < 3; ++a)
         if (std::abs(s0.translations[j][a]) > 1e-9) {
-          const std::string name = std::string("L.") + (j < kNumJoints ? problem.robot.joint(j).name : "flange") + "." + xyz[a];
+          const std::string name = std::string("L.") + (j < num_joints ? problem.robot.joint(j).name : "flange") + "." + xyz[a];
           cands.push_back({Kind::kLength, j, a, name});
         }
   }
-  for (int i : {0, 5})
-    if (options.estimate_zero[i]) cands.push_back({Kind::kZero, i, 0, "q0_" + std::to_string(i + 1)});
+  for (int i : {0, num_joints - 1})
+    if ((i == 0 || num_joints > 1) && estimate_zero(i)) cands.push_back({Kind::kZero, i, 0, "q0_" + std::to_string(i + 1)});
   result.num_candidates = static_cast<int>(cands.size());
 
   Evaluator ev(problem, options, cands);
@@ -385,12 +399,12 @@ IdentificationResult IdentifyKinematics(const IdentificationProblem& problem, co
   }
   for (int f : free) result.free_names.push_back(cands[f].name);
   // Outputs.
-  for (int i = 0; i < kNumJoints; ++i) {
+  for (int i = 0; i < num_joints; ++i) {
     IdentifiedParameter q;
     q.name = "q0_" + std::to_string(i + 1);
     q.nominal = problem.robot.joint(i).zero;
     q.value = s.zeros[i];
-    q.reason = options.estimate_zero[i] ? "" : "fixed by request";
+    q.reason = estimate_zero(i) ? "" : "fixed by request";
     result.zeros.push_back(q);
   }
   for (size_t c = 0; c < cands.size(); ++c) {

@@ -114,6 +114,12 @@ inline double Wrap(double a) {
 }  // namespace
 
 InverseKinematics::InverseKinematics(const RobotModel& model, double tolerance) : model_(model) {
+  if (!model_.Is6R()) {
+    why_ = "closed-form inverse kinematics is for six revolute joints; this arm has " +
+           std::to_string(model_.num_joints()) + " joints" +
+           (model_.num_joints() == kNumJoints ? " (not all revolute)" : "");
+    return;
+  }
   JointFrames frames;
   model_.Frames(model_.Zeros(), &frames);
   for (int i = 0; i < kNumJoints; ++i) {

@@ -65,21 +65,49 @@ TEST(RobotModel, AidV5StandsStraightUpAtZero) {
   EXPECT_LT((m.translation - Eigen::Vector3d(0, 0, 1350)).norm(), 1e-12);
 }
 
+// n readings: revolute ones uniform in +-range (rad), prismatic ones in +-500 length units.
+JointValues RandomReadings(const RobotModel& robot, std::mt19937& rng, double range = kPi) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  JointValues q(robot.num_joints());
+  for (int i = 0; i < q.size(); ++i) q[i] = u(rng) * (robot.joint(i).type == JointType::kPrismatic ? 500.0 : range);
+  return q;
+}
+
+// The presets and an 8-joint arm with a prismatic first joint along a general axis and a general
+// revolute axis (no coordinate-axis fast path).
+std::vector<RobotModel> TestArms() {
+  std::vector<RobotModel> arms;
+  for (const std::string& name : RobotModel::PresetNames()) arms.push_back(*RobotModel::Preset(name));
+  std::vector<Joint> j = RobotModel::FrankaPanda().joints();
+  Joint rail;
+  rail.name = "rail";
+  rail.type = JointType::kPrismatic;
+  rail.axis = Eigen::Vector3d(1, 0.5, -0.2).normalized();
+  rail.prev_from_joint_rest = Rigid3::FromRotationVector(Eigen::Vector3d(0.1, -0.2, 0.3), Eigen::Vector3d(10, 20, 30));
+  rail.zero = 12.0;
+  j.insert(j.begin(), rail);
+  j[4].axis = Eigen::Vector3d(0.2, -0.3, 1.0).normalized();
+  arms.emplace_back("panda-on-rail", j, Rigid3::FromRotationVector(Eigen::Vector3d(0, 0, -kPi / 4), Eigen::Vector3d(0, 0, 210.4)));
+  return arms;
+}
+
 TEST(RobotModel, FramesAndJacobianAgreeWithFiniteDifferences) {
-  for (const std::string& name : RobotModel::PresetNames()) {
-    const RobotModel robot = *RobotModel::Preset(name);
+  for (const RobotModel& robot : TestArms()) {
+    const std::string name = robot.name();
+    const int n = robot.num_joints();
     std::mt19937 rng(2);
     for (int trial = 0; trial < 20; ++trial) {
-      const JointVector q = RandomJoints(rng);
+      const JointValues q = RandomReadings(robot, rng);
       JointFrames frames;
       robot.Frames(q, &frames);
-      EXPECT_LT((( frames[6] * robot.last_from_wrist()).ToMatrix() - robot.BaseFromWrist(q).ToMatrix()).norm(),
+      ASSERT_EQ(static_cast<int>(frames.size()), n + 1);
+      EXPECT_LT(((frames[n] * robot.last_from_wrist()).ToMatrix() - robot.BaseFromWrist(q).ToMatrix()).norm(),
                 1e-10);
-      const Jacobian6 J = robot.GeometricJacobian(q);
-      const Rigid3 m = robot.BaseFromWrist(q);
+      const JacobianN J = robot.GeometricJacobian(q);
+      ASSERT_EQ(J.cols(), n);
       const double h = 1e-6;
-      for (int i = 0; i < kNumJoints; ++i) {
-        JointVector qp = q, qm = q;
+      for (int i = 0; i < n; ++i) {
+        JointValues qp = q, qm = q;
         qp[i] += h;
         qm[i] -= h;
         const Rigid3 mp = robot.BaseFromWrist(qp), mm = robot.BaseFromWrist(qm);
@@ -96,9 +124,9 @@ TEST(RobotModel, FramesAndJacobianAgreeWithFiniteDifferences) {
 TEST(RobotModel, StandardAndModifiedDhDescribeTheSameArm) {
   // PUMA-like arm in both conventions (Craig's modified table of the same geometry).
   const double h = kPi / 2;
-  std::array<DhRow, kNumJoints> standard = {{{0, h, 0, 0}, {431.8, 0, 0, 0}, {20.3, -h, 150.05, 0},
+  std::vector<DhRow> standard = {{{0, h, 0, 0}, {431.8, 0, 0, 0}, {20.3, -h, 150.05, 0},
                                              {0, h, 431.8, 0}, {0, -h, 0, 0}, {0, 0, 0, 0}}};
-  std::array<DhRow, kNumJoints> modified = {{{0, 0, 0, 0}, {0, h, 0, 0}, {431.8, 0, 150.05, 0},
+  std::vector<DhRow> modified = {{{0, 0, 0, 0}, {0, h, 0, 0}, {431.8, 0, 150.05, 0},
                                              {20.3, -h, 431.8, 0}, {0, h, 0, 0}, {0, -h, 0, 0}}};
   const RobotModel a = RobotModel::FromStandardDh("s", standard);
   const RobotModel b = RobotModel::FromModifiedDh("m", modified);
@@ -114,12 +142,79 @@ TEST(RobotModel, StandardAndModifiedDhDescribeTheSameArm) {
 }
 
 TEST(RobotModel, RejectsWrongJointCountAndZeroAxis) {
-  std::vector<RevoluteJoint> five(5);
-  EXPECT_THROW(RobotModel("x", five), InvalidArgument);
-  std::vector<RevoluteJoint> six(6);
+  EXPECT_THROW(RobotModel("x", std::vector<Joint>{}), InvalidArgument);
+  EXPECT_THROW(RobotModel("x", std::vector<Joint>(kMaxJoints + 1)), InvalidArgument);
+  EXPECT_NO_THROW(RobotModel("x", std::vector<Joint>(5)));
+  std::vector<Joint> six(6);
   six[2].axis = Eigen::Vector3d::Zero();
   EXPECT_THROW(RobotModel("x", six), InvalidArgument);
   EXPECT_FALSE(RobotModel::Preset("puma").has_value());
+  // Joint vectors of the wrong size are caller bugs, refused before any access.
+  const RobotModel panda = RobotModel::FrankaPanda();
+  EXPECT_THROW(panda.BaseFromWrist(JointVector::Zero()), InvalidArgument);
+}
+
+// Franka's published modified-DH table at two configurations whose flange pose follows from the
+// table by hand: at q = 0 the arm stands up with joint 4's offsets cancelling in x (0.0825 out,
+// 0.0825 back) and the last link reaching 0.088 forward; the flange is 0.107 below joint 7's
+// frame, its z axis pointing down. With q4 = -pi/2 the forearm (0.384 up, -0.0825 offset) turns
+// horizontal.
+TEST(RobotModel, FrankaPandaPresetAtKnownPoses) {
+  const RobotModel panda = RobotModel::FrankaPanda();
+  ASSERT_EQ(panda.num_joints(), 7);
+  EXPECT_FALSE(panda.Is6R());
+  const Rigid3 zero = panda.BaseFromWrist(JointValues::Zero(7));
+  EXPECT_LT((zero.translation - Eigen::Vector3d(88.0, 0.0, 333.0 + 316.0 + 384.0 - 107.0)).norm(), 1e-9);
+  EXPECT_LT((zero.rotation - Eigen::Vector3d(1, -1, -1).asDiagonal().toDenseMatrix()).norm(), 1e-12);
+  // q4 = -90 deg: joint 4 sits at (82.5, 0, 649) with its axis along base -y; the turn lays the
+  // forearm along +x. Joint 5's -82.5 (along joint 4's turned x, base -z) lifts it to z = 731.5
+  // and its 384 runs along +x; joint 7's 88 runs down (-z) and the flange's 107 back along -x.
+  // Flange axes: x = -z_base, y = -y_base, z = -x_base.
+  JointValues q = JointValues::Zero(7);
+  q[3] = -kPi / 2;
+  const Rigid3 bent = panda.BaseFromWrist(q);
+  EXPECT_LT((bent.translation - Eigen::Vector3d(82.5 + 384.0 - 107.0, 0.0, 649.0 + 82.5 - 88.0)).norm(), 1e-9)
+      << bent.translation.transpose();
+  Eigen::Matrix3d axes;
+  axes << 0, 0, -1, 0, -1, 0, -1, 0, 0;
+  EXPECT_LT((bent.rotation - axes).norm(), 1e-12);
+}
+
+TEST(RobotModel, PrismaticJointTranslatesAlongItsAxis) {
+  // A three-axis gantry (standard DH with prismatic rows) plus a revolute wrist.
+  const double h = kPi / 2;
+  std::vector<DhRow> rows = {{0, -h, 0, -h, JointType::kPrismatic}, {0, -h, 0, -h, JointType::kPrismatic},
+                             {0, 0, 0, 0, JointType::kPrismatic}, {0, 0, 50.0, 0, JointType::kRevolute}};
+  const RobotModel gantry = RobotModel::FromStandardDh("gantry", rows);
+  JointValues a(4), b(4);
+  a << 100, 200, 300, 0.3;
+  b << 130, 200, 300, 0.3;
+  const Rigid3 ma = gantry.BaseFromWrist(a), mb = gantry.BaseFromWrist(b);
+  // Joint 1 moves along base z by its reading; the rotation does not change.
+  EXPECT_LT(((mb.translation - ma.translation) - Eigen::Vector3d(0, 0, 30)).norm(), 1e-12);
+  EXPECT_LT((mb.rotation - ma.rotation).norm(), 1e-15);
+  // Prismatic Jacobian columns are (axis; 0) in the base frame.
+  const JacobianN J = gantry.GeometricJacobian(a);
+  EXPECT_LT((J.col(0) - (Eigen::Matrix<double, 6, 1>() << 0, 0, 1, 0, 0, 0).finished()).norm(), 1e-15);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(J.col(i).head<3>().norm(), 1.0, 1e-15);
+  EXPECT_LT((J.block<3, 3>(3, 0).norm()), 1e-15);
+  // The zero of a prismatic joint shifts its reading.
+  RobotModel shifted = gantry;
+  JointValues z = JointValues::Zero(4);
+  z[0] = 30;
+  shifted.SetZeros(z);
+  EXPECT_LT((shifted.BaseFromWrist(b).ToMatrix() - ma.ToMatrix()).norm(), 1e-12);
+}
+
+TEST(InverseKinematics, RefusesArmsThatAreNotSixRevolute) {
+  const InverseKinematics panda(RobotModel::FrankaPanda());
+  EXPECT_FALSE(panda.ok());
+  EXPECT_NE(panda.why().find("7 joints"), std::string::npos) << panda.why();
+  std::vector<Joint> j = RobotModel::KukaKr6R900().joints();
+  j[0].type = JointType::kPrismatic;
+  const InverseKinematics prismatic(RobotModel("p", j));
+  EXPECT_FALSE(prismatic.ok());
+  EXPECT_NE(prismatic.why().find("not all revolute"), std::string::npos);
 }
 
 // fk(ik(M)) = M for all returned solutions; the solution that produced M is among them.
@@ -153,6 +248,7 @@ void CheckRoundTrip(const RobotModel& robot, const JointVector& q, double tol_mm
 TEST(InverseKinematics, RoundTripOnRandomPoses) {
   for (const std::string& name : RobotModel::PresetNames()) {
     RobotModel robot = *RobotModel::Preset(name);
+    if (!robot.Is6R()) continue;  // closed-form inverse for 6R arms only
     JointVector q0;
     q0 << 0.01, -0.02, 0.03, -0.04, 0.05, -0.06;
     robot.SetZeros(q0);

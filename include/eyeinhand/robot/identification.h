@@ -1,7 +1,7 @@
 // General kinematic identification from camera observations (the methodology RR-0994 sec. 2.5
 // announces): nonlinear least squares over the joint zeros (optionally link lengths, wrist_from_cam
 // and base_from_object) from image points of known target points, or from camera poses, at N
-// arbitrary configurations.
+// arbitrary configurations, for a serial arm of any number of revolute and prismatic joints.
 //
 // Model of an image point k at configuration j (RR-0994 (1.8) and (3.4)):
 //   u_jk = Project(cam_from_object_j * X_k),
@@ -9,13 +9,14 @@
 // A camera-pose observation (cam_from_object measured, e.g. by EstimatePose) is used through four
 // virtual points (object origin and 100 units along each axis) compared in the camera frame.
 // Residuals are weighted by 1/pixel_sigma and 1/pose_sigma; the Jacobian is analytic (joint axes of
-// the chain: d x_cam / d q0_i = R_cam^T (w_i x (x_base - p_i))).
+// the chain: d x_cam / d q0_i = R_cam^T (w_i x (x_base - p_i)) for a revolute joint, R_cam^T w_i
+// for a prismatic one).
 //
 // Observability: the Jacobian's columns (scaled to unit norm) are admitted greedily in the order
-// base_from_object, wrist_from_cam, q0_2..q0_5, link lengths, q0_1, q0_6; a column within
+// base_from_object, wrist_from_cam, q0_2..q0_{n-1}, link lengths, q0_1, q0_n; a column within
 // rank_tolerance of the span of the admitted ones is not identifiable and is fixed at its nominal
-// value and reported (q0_1 merges with base_from_object's rotation about axis 1, q0_6 with
-// wrist_from_cam's rotation about axis 6, exactly). If a parameter listed in `required` is not
+// value and reported (q0_1 merges with base_from_object's rotation about axis 1, q0_n with
+// wrist_from_cam's rotation about axis n, exactly, for revolute first and last joints). If a parameter listed in `required` is not
 // identifiable the result is Status::kDegenerate, naming it and the rank.
 #pragma once
 
@@ -32,7 +33,7 @@
 namespace eyeinhand {
 
 struct IdentificationConfiguration {
-  JointVector q = JointVector::Zero();
+  JointValues q;  // one reading per joint of the robot (radians / length units)
   // Image points of the target points (same order as object_points); nullopt = not seen.
   std::vector<std::optional<Eigen::Vector2d>> image_points;
   std::optional<Rigid3> cam_from_object;  // alternatively / additionally, a measured camera pose
@@ -48,7 +49,8 @@ struct IdentificationProblem {
 };
 
 struct IdentificationOptions {
-  std::array<bool, kNumJoints> estimate_zero = {true, true, true, true, true, true};
+  // Per joint (size = the robot's joints); empty: every joint's zero is a candidate.
+  std::vector<bool> estimate_zero;
   bool estimate_link_lengths = false;  // the non-zero translation components of the joints' fixed transforms
   bool estimate_wrist_from_cam = true;
   bool estimate_base_from_object = true;

@@ -70,8 +70,9 @@ struct IkResult {
 // Geometry of the chain at the zero configuration, precomputed once per model and zeros.
 class InverseKinematics {
  public:
-  // Fails (ok() false, reason in why()) when the model does not have parallel axes 2-3 and a
-  // concurrent wrist within `tolerance` (length units / radians).
+  // Fails (ok() false, reason in why()) when the model is not six revolute joints (arms of other
+  // joint counts or with prismatic joints have forward kinematics only), or does not have parallel
+  // axes 2-3 and a concurrent wrist within `tolerance` (length units / radians).
   explicit InverseKinematics(const RobotModel& model, double tolerance = 1e-9);
   bool ok() const { return ok_; }
   const std::string& why() const { return why_; }
