@@ -44,6 +44,7 @@
 #include <string>
 #include <vector>
 
+#include "eyeinhand/robot/response_surface.h"
 #include "eyeinhand/robot/robot_model.h"
 #include "eyeinhand/util/status.h"
 
@@ -65,16 +66,6 @@ class CameraRobot {
   // as an image, not a move. Default: MoveAndObserve(q) (a controller asked for the pose it holds
   // does not move).
   virtual CameraObservation ObserveAgain(const JointVector& q) { return MoveAndObserve(q); }
-};
-
-struct SearchOptions {
-  double half_range = 0.0872664626;  // initial bracket around the nominal zero: +-5 deg
-  int coarse_samples = 11;           // samples of the initial scan
-  int samples_per_window = 7;        // configurations of each 1-D design (>= 4: quadratic fit + residual)
-  double tolerance = 1e-9;           // radians: converged when a step is below (noise-free case)
-  int max_refinements = 8;           // designs (fits) per search, including recentring ones
-  int max_shifts = 4;                // bracket moves when the minimum sits at its edge
-  bool IsValid(std::string* why = nullptr) const;
 };
 
 struct JointZeroOptions {
@@ -187,11 +178,7 @@ PairDiscrepancy MeasurePair(CameraRobot& robot, const JointVector& qa, const Joi
 
 // Signed discrepancy of a pair: r = (u_k(a) - u_k(b)) stacked (2 per point, pixels), each image the
 // mean of `images` images taken at one move (2 moves, 2 * images images).
-struct PairVector {
-  bool ok = false;
-  std::string message;
-  Eigen::VectorXd r;
-};
+using PairVector = Response;
 PairVector MeasurePairVector(CameraRobot& robot, const JointVector& qa, const JointVector& qb, int images = 1);
 
 }  // namespace eyeinhand
