@@ -10,6 +10,7 @@
 #include "eyeinhand/handeye/handeye.h"
 #include "eyeinhand/io/handeye_json.h"
 #include "eyeinhand/io/json_util.h"
+#include "pose_input_cli.h"
 
 namespace eyeinhand::cli {
 namespace {
@@ -24,6 +25,7 @@ struct HandEyeArgs {
   bool refine_intrinsics = false;
   double min_pair_rotation_deg = 2.0;
   std::vector<double> robot_noise, camera_noise;
+  PoseInputOptions pose_input;  // --poses-format instead of DATA.json
 };
 
 void PrintResult(const HandEyeResult& r) {
@@ -44,8 +46,9 @@ void PrintResult(const HandEyeResult& r) {
 }
 
 int RunHandEye(const HandEyeArgs& a) {
-  if (!a.out.empty() && IsSameFile(a.out, a.data_path))
-    throw CommandError{kExitBadInput, "--out " + a.out + ": is the input file (refusing to overwrite it)"};
+  for (const std::string* in : {&a.data_path, &a.pose_input.robot_poses, &a.pose_input.camera_poses, &a.pose_input.poses})
+    if (!a.out.empty() && IsSameFile(a.out, *in))
+      throw CommandError{kExitBadInput, "--out " + a.out + ": is the input file (refusing to overwrite it)"};
   if (!a.out.empty()) RemoveStaleOutputFile(a.out);
   HandEyeOptions options;
   const bool all = a.method == "all";
@@ -69,7 +72,9 @@ int RunHandEye(const HandEyeArgs& a) {
   if (options.refine_intrinsics && options.method != HandEyeMethod::kRefine && !all)
     throw CommandError{kExitBadInput, "--refine-intrinsics needs --method refine (or all)"};
 
-  const HandEyeData data = ReadHandEyeData(a.data_path);
+  if (a.data_path.empty() == a.pose_input.format.empty())
+    throw CommandError{kExitBadInput, "give DATA.json or --poses-format (one of them)"};
+  const HandEyeData data = a.data_path.empty() ? ReadPoseInput(a.pose_input) : ReadHandEyeData(a.data_path);
   const Camera* camera = data.camera ? &*data.camera : nullptr;
   if (options.refine_intrinsics && (!camera || data.poses.front().points.empty()))
     throw CommandError{kExitBadInput, a.data_path + ": --refine-intrinsics needs 'points' and a 'camera'"};
@@ -147,8 +152,8 @@ int RunHandEye(const HandEyeArgs& a) {
 }
 
 CLI::App* Setup(CLI::App& sub, HandEyeArgs* a) {
-  sub.add_option("DATA.json", a->data_path, "poses: base_from_wrist (or joints) and cam_from_object (or points)")
-      ->required();
+  sub.add_option("DATA.json", a->data_path, "poses: base_from_wrist (or joints) and cam_from_object (or points)");
+  AddPoseInputOptions(sub, &a->pose_input);
   sub.add_option("--method", a->method, "solver")
       ->check(CLI::IsMember({"tsai", "translations", "park", "daniilidis", "shah", "refine", "all"}))
       ->capture_default_str();

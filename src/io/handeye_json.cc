@@ -1,4 +1,5 @@
 #include "eyeinhand/io/handeye_json.h"
+#include "eyeinhand/io/pose_formats.h"
 
 #include <cmath>
 #include <fstream>
@@ -39,6 +40,7 @@ std::vector<PointObservation> PointsFromJson(const JsonField& f) {
 }  // namespace
 
 Rigid3 RigidFromJson(const JsonField& field) {
+  if (field.IsObject()) return PoseObjectFromJson(field);  // rotation named explicitly (pose_formats.h)
   const Eigen::MatrixXd m = field.Matrix(4, 4);
   if (std::abs(m(3, 0)) > 1e-9 || std::abs(m(3, 1)) > 1e-9 || std::abs(m(3, 2)) > 1e-9 ||
       std::abs(m(3, 3) - 1.0) > 1e-9)
@@ -97,9 +99,11 @@ HandEyeData HandEyeDataFromJson(const JsonField& root) {
       const JsonField qf = has_q ? pf["joints"] : pf["joints_deg"];
       if (!robot) qf.Fail("joint values need a top-level 'robot' (a preset name, a ROBOT.json file or an inline description)");
       const std::vector<double> q = qf.Numbers();
-      if (q.size() != kNumJoints) qf.Fail("expected 6 finite numbers");
-      JointVector jv;
-      for (int k = 0; k < kNumJoints; ++k) jv(k) = has_q ? q[k] : RadFromDeg(q[k]);
+      const int n = robot->num_joints();
+      if (static_cast<int>(q.size()) != n) qf.Fail("expected " + std::to_string(n) + " finite numbers (one per joint)");
+      JointValues jv(n);
+      for (int k = 0; k < n; ++k)  // prismatic joints: length units in both forms
+        jv(k) = has_q || robot->joint(k).type == JointType::kPrismatic ? q[k] : RadFromDeg(q[k]);
       p.base_from_wrist = robot->BaseFromWrist(jv);
     }
     if (auto c = pf.Find("cam_from_object")) p.cam_from_object = RigidFromJson(*c);

@@ -49,7 +49,8 @@ HandEyeData HandEyeDataFromJson(const JsonField& root);
 // DATA.json of poses (base_from_wrist, cam_from_object when present, points when present).
 nlohmann::json HandEyeDataToJson(const std::vector<HandEyePose>& poses, const Camera* camera = nullptr);
 
-// A rigid 4x4 row-major matrix field (checks as for DATA.json).
+// A rigid 4x4 row-major matrix field (checks as for DATA.json), or a pose object with its rotation
+// named explicitly (io/pose_formats.h: rotation vector, quaternion_xyzw / quaternion_wxyz, ...).
 Rigid3 RigidFromJson(const JsonField& field);
 
 nlohmann::json HandEyeResultToJson(const HandEyeResult& result);
