@@ -75,9 +75,10 @@ int RunHandEye(const HandEyeArgs& a) {
   if (a.data_path.empty() == a.pose_input.format.empty())
     throw CommandError{kExitBadInput, "give DATA.json or --poses-format (one of them)"};
   const HandEyeData data = a.data_path.empty() ? ReadPoseInput(a.pose_input) : ReadHandEyeData(a.data_path);
+  const std::string source = a.data_path.empty() ? a.pose_input.format + " poses" : a.data_path;
   const Camera* camera = data.camera ? &*data.camera : nullptr;
   if (options.refine_intrinsics && (!camera || data.poses.front().points.empty()))
-    throw CommandError{kExitBadInput, a.data_path + ": --refine-intrinsics needs 'points' and a 'camera'"};
+    throw CommandError{kExitBadInput, source + ": --refine-intrinsics needs 'points' and a 'camera'"};
 
   std::vector<HandEyeResult> results;
   if (all) {
@@ -94,12 +95,12 @@ int RunHandEye(const HandEyeArgs& a) {
   // On failure: one line on stderr, nothing on stdout, no output file.
   if (!primary.IsUsable()) {
     const int code = primary.status == Status::kInvalidInput ? kExitBadInput : kExitFailed;
-    throw CommandError{code, a.data_path + ": " + std::string(HandEyeMethodName(primary.method)) + ": " +
+    throw CommandError{code, source + ": " + std::string(HandEyeMethodName(primary.method)) + ": " +
                                  std::string(StatusName(primary.status)) + ": " + OneLine(primary.message)};
   }
 
   nlohmann::json j = HandEyeResultToJson(primary);
-  j["data"] = a.data_path;
+  j["data"] = source;
   if (data.num_from_points > 0) {
     j["poses_from_points"] = data.num_from_points;
     j["max_pose_rms_px"] = JsonNumber(data.max_pose_rms_px);
@@ -117,7 +118,7 @@ int RunHandEye(const HandEyeArgs& a) {
   if (a.format == "json") {
     PrintJson(j);
   } else {
-    std::cout << "hand-eye calibration of " << a.data_path << ": " << data.poses.size() << " poses";
+    std::cout << "hand-eye calibration of " << source << ": " << data.poses.size() << " poses";
     if (data.num_from_points > 0) std::cout << " (" << data.num_from_points << " poses estimated from points)";
     std::cout << "\n";
     for (const HandEyeResult& r : results) {

@@ -36,6 +36,27 @@ TEST(RobotE2e, IkReturnsEightSolutionsThatMatch) {
   }
 }
 
+// The Panda preset and the same arm as URDF (tests/data, written from Franka's DH table) at the
+// zero configuration: the flange at (88, 0, 926) mm (hand-derived, docs/robot.md).
+TEST(RobotE2e, PandaPresetAndUrdfAgree) {
+  const CliResult p = RunCli("robot fk --robot franka-panda --joints-deg 0,0,0,0,0,0,0 --format json");
+  ASSERT_EQ(p.exit_code, 0) << p.err;
+  const std::string urdf = std::string(EYEINHAND_TEST_DATA_DIR) + "/panda_on_rail.urdf";
+  const CliResult u = RunCli("robot fk --robot " + urdf +
+                             " --base-link panda_link0 --tip-link panda_link8 --urdf-scale 1000 --format json "
+                             "--joints-deg 10,-20,30,-90,40,100,-60 --jacobian");
+  ASSERT_EQ(u.exit_code, 0) << u.err;
+  const CliResult p2 = RunCli("robot fk --robot franka-panda --format json --joints-deg 10,-20,30,-90,40,100,-60");
+  ASSERT_EQ(p2.exit_code, 0) << p2.err;
+  const auto t0 = nlohmann::json::parse(p.out)["base_from_wrist"]["translation"];
+  EXPECT_NEAR(t0[0].get<double>(), 88.0, 1e-9);
+  EXPECT_NEAR(t0[2].get<double>(), 926.0, 1e-9);
+  const auto tu = nlohmann::json::parse(u.out)["base_from_wrist"]["translation"];
+  const auto tp = nlohmann::json::parse(p2.out)["base_from_wrist"]["translation"];
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(tu[i].get<double>(), tp[i].get<double>(), 1e-6);
+  EXPECT_EQ(nlohmann::json::parse(u.out)["jacobian"][0].size(), 7u);
+}
+
 TEST(RobotE2e, BadInputs) {
   auto expect = [](const std::string& args, int code, const std::string& needle) {
     const CliResult r = RunCli(args);
@@ -50,7 +71,14 @@ TEST(RobotE2e, BadInputs) {
   const auto dir = TempDir("robot");
   const std::string five = (dir / "five.json").string();
   WriteFile(five, R"({"name": "x", "joints": [{"axis": [0,0,1]}, {"axis": [0,0,1]}, {"axis": [0,0,1]}, {"axis": [0,0,1]}, {"axis": [0,0,1]}]})");
-  expect("robot fk --robot " + five + " --joints-deg 0,0,0,0,0,0", 2, "expected 6 joints, got 5");
+  // A 5-joint arm is an arm: 5 readings are expected for it.
+  expect("robot fk --robot " + five + " --joints-deg 0,0,0,0,0,0", 2, "expected 5 comma-separated numbers, got 6");
+  expect("robot ik --robot franka-panda --pose 300,0,500,180,0,0", 2, "this arm has 7 joints");
+  expect("robot fk --robot aid-v5 --base-link a --tip-link b --joints-deg 0,0,0,0,0,0", 2, ".urdf --robot only");
+  const std::string urdf = std::string(EYEINHAND_TEST_DATA_DIR) + "/panda_on_rail.urdf";
+  expect("robot fk --robot " + urdf + " --joints-deg 0,0,0,0,0,0,0", 2, "--base-link and --tip-link");
+  expect("robot fk --robot " + urdf + " --base-link panda_link0 --tip-link nowhere --joints-deg 0,0,0,0,0,0,0", 2,
+         "no link 'nowhere' (--tip-link)");
   const std::string broken = (dir / "broken.json").string();
   WriteFile(broken, R"({"name": "x", "joints": [)");
   expect("robot fk --robot " + broken + " --joints-deg 0,0,0,0,0,0", 2, "malformed JSON");
