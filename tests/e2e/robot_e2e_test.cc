@@ -87,7 +87,7 @@ TEST(RobotE2e, BadInputs) {
   expect("robot fk --robot " + zero_axis + " --joints-deg 0,0,0,0,0,0", 2, "'dh'");
   expect("zeros --simulate --defects axis9=1", 2, "unknown key 'axis9'");
   expect("zeros --simulate --true-offsets-deg 1,2", 2, "expected 6");
-  expect("zeros --simulate --robot " + five, 2, "expected 6 joints");
+  expect("zeros --simulate --robot " + five, 2, "this arm has 5 joints");
   expect("identify " + (dir / "missing.json").string(), 2, "cannot open");
   std::filesystem::remove_all(dir);
 }
