@@ -27,6 +27,7 @@ find_package(nlohmann_json 3.2 REQUIRED)
 find_package(PNG REQUIRED)
 find_package(yaml-cpp REQUIRED)   # io: OpenCV/ROS/Kalibr YAML camera files
 find_package(tinyxml2 REQUIRED)   # io: OpenCV/ViSP XML camera files
+find_package(urdfdom REQUIRED)     # io: URDF robot descriptions
 
 include(GNUInstallDirs)
 include(cmake/EyeinhandModule.cmake)

@@ -20,6 +20,7 @@
 #include "eyeinhand/image/render.h"
 #include "eyeinhand/io/json_util.h"
 #include "eyeinhand/target/aprilgrid.h"
+#include "eyeinhand/target/circles_asymmetric.h"
 #include "eyeinhand/target/disk_grid.h"
 
 namespace eyeinhand {
