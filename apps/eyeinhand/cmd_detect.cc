@@ -10,7 +10,9 @@
 #include "cli_util.h"
 #include "command.h"
 #include "eyeinhand/calib/centroid_bias.h"
+#include "eyeinhand/image/chessboard_detector.h"
 #include "eyeinhand/image/disk_projection.h"
+#include "eyeinhand/image/draw.h"
 #include "eyeinhand/image/image_io.h"
 #include "eyeinhand/io/image_json.h"
 #include "eyeinhand/io/json_util.h"
@@ -27,11 +29,118 @@ struct DetectArgs {
   bool correct_bias = false;
   bool bright = false;
   int window_margin = 3;
+  bool allow_partial = false;
+  std::string draw_dir;
 };
+
+// Chessboard targets: one view per image where the board was found; images without it are
+// reported (with the reason) and skipped; no view at all is exit 3.
+int RunChessboardDetect(const DetectArgs& a, const TargetSpec& spec) {
+  const ChessboardTarget& target = spec.chessboard;
+  if (!a.stages.empty() || !a.merge.empty() || a.correct_bias || !a.pose_path.empty() || !a.hint.empty() || a.bright)
+    throw CommandError{kExitBadInput,
+                       "--stages, --merge, --correct-bias, --pose, --x-axis-hint and --bright-disks are for disk targets"};
+  ChessboardDetectorOptions o;
+  o.allow_partial = a.allow_partial;
+  if (!a.draw_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(a.draw_dir, ec);
+    if (ec || !std::filesystem::is_directory(a.draw_dir))
+      throw CommandError{kExitBadInput, "--draw: cannot create directory " + a.draw_dir};
+  }
+  Observations obs;
+  nlohmann::json per_image = nlohmann::json::array();
+  std::vector<std::pair<std::string, std::string>> drawings;  // path, PNG bytes
+  for (size_t i = 0; i < a.images.size(); ++i) {
+    const std::string& path = a.images[i];
+    const ImageReadResult img = ReadImage(path);
+    if (!img.IsUsable()) throw CommandError{kExitBadInput, img.message};
+    if (i == 0) {
+      obs.width = img.image.width;
+      obs.height = img.image.height;
+    } else if (img.image.width != obs.width || img.image.height != obs.height) {
+      throw CommandError{kExitBadInput, path + ": image size " + std::to_string(img.image.width) + "x" +
+                                            std::to_string(img.image.height) + " differs from the first image's"};
+    }
+    const ChessboardDetection d = DetectChessboard(img.image, target, o);
+    nlohmann::json summary = ChessboardDetectionToJson(d, target);
+    summary["image"] = path;
+    std::string name = std::filesystem::path(path).stem().string();
+    for (const View& v : obs.views)
+      if (v.name == name) name += "_" + std::to_string(i);
+    if (d.IsUsable() && static_cast<int>(d.corners.size()) < kMinPointsPerView) {
+      summary["status"] = "degenerate";
+      summary["reason"] = "only " + std::to_string(d.corners.size()) + " corners (need " + std::to_string(kMinPointsPerView) + ")";
+    } else if (d.IsUsable()) {
+      View v;
+      v.name = name;
+      for (const ChessboardCorner& c : d.corners) {
+        PointObservation p;
+        p.object = target.Corner(c.row, c.col);
+        p.image = c.px;
+        if (c.refined) p.image_cov = c.covariance;
+        v.points.push_back(p);
+      }
+      summary["view"] = name;
+      obs.views.push_back(std::move(v));
+    }
+    per_image.push_back(summary);
+    if (!a.draw_dir.empty()) {
+      RgbImage canvas = ToRgb(img.image);
+      if (d.IsUsable()) DrawChessboard(&canvas, d);
+      const RgbEncodeResult png = EncodeRgbPng(canvas);
+      if (!png.IsUsable()) throw CommandError{kExitFailed, path + ": drawing: " + png.message};
+      std::string out = (std::filesystem::path(a.draw_dir) / (name + "_detect.png")).string();
+      for (const std::string& in : a.images) {
+        std::error_code ec;
+        if (std::filesystem::exists(out) && std::filesystem::equivalent(in, out, ec))
+          throw CommandError{kExitBadInput, "--draw: " + out + " is an input image; choose another directory"};
+      }
+      drawings.emplace_back(out, png.bytes);
+    }
+  }
+  if (obs.views.empty()) {
+    std::string why;
+    for (const auto& s : per_image) why += "\n  " + s["image"].get<std::string>() + ": " + s["reason"].get<std::string>();
+    throw CommandError{kExitFailed, "no chessboard found in any image:" + why};
+  }
+  const nlohmann::json obs_json = ObservationsToJson(obs);
+  if (!a.out.empty()) WriteFileAtomically(a.out, obs_json.dump(2) + "\n");
+  for (const auto& [out, bytes] : drawings) WriteFileAtomically(out, bytes);
+  if (a.format == "json") {
+    nlohmann::json j = {{"images", per_image}, {"observations", obs_json}};
+    if (!a.out.empty()) j["out"] = a.out;
+    if (!drawings.empty()) j["drawn"] = a.draw_dir;
+    PrintJson(j);
+  } else {
+    for (const auto& s : per_image) {
+      std::cout << s["image"].get<std::string>() << ": ";
+      if (s.contains("view")) {
+        std::cout << s["found"].get<int>() << " of " << s["expected"].get<int>() << " corners"
+                  << (s["partial"].get<bool>() ? " (partial)" : "") << ", median sd "
+                  << s["quality"]["median_sd_px"].get<double>() << " px (max " << s["quality"]["max_sd_px"].get<double>()
+                  << "), contrast " << s["quality"]["median_contrast"].get<double>() << ", edge width "
+                  << s["quality"]["median_edge_width_px"].get<double>() << " px";
+        if (s["ambiguous"].get<bool>()) std::cout << "; ambiguous: " << s["ambiguity"].get<std::string>();
+        std::cout << "\n";
+      } else {
+        std::cout << "no board: " << s["reason"].get<std::string>() << "\n";
+      }
+    }
+    if (!a.out.empty())
+      std::cout << "wrote " << a.out << " (" << obs.views.size() << " of " << a.images.size() << " images)\n";
+    if (!drawings.empty()) std::cout << "drew " << drawings.size() << " images in " << a.draw_dir << "\n";
+  }
+  return kExitOk;
+}
 
 int RunDetect(const DetectArgs& a) {
   try {
-    const DiskGridTarget target = a.target_path.empty() ? DefaultDiskTarget() : ReadTarget(a.target_path);
+    const TargetSpec spec = a.target_path.empty() ? TargetSpec{} : ReadTargetSpec(a.target_path);
+    if (spec.type == TargetSpec::Type::kChessboard) return RunChessboardDetect(a, spec);
+    if (a.allow_partial || !a.draw_dir.empty())
+      throw CommandError{kExitBadInput, "--allow-partial and --draw are for chessboard targets"};
+    const DiskGridTarget target = a.target_path.empty() ? DefaultDiskTarget() : spec.disks;
     if (!a.stages.empty() && a.stages.size() != a.images.size())
       throw CommandError{kExitBadInput, "--stages: " + std::to_string(a.stages.size()) + " values for " +
                                             std::to_string(a.images.size()) + " images"};
@@ -149,7 +258,7 @@ int RunDetect(const DetectArgs& a) {
 }
 
 Command MakeDetectCommand() {
-  return {"detect", "Detect and identify the target's disks in images; write OBS.json",
+  return {"detect", "Detect and identify the target's disks or chessboard corners in images; write OBS.json",
           [](CLI::App& sub) -> std::function<int()> {
             auto a = std::make_shared<DetectArgs>();
             sub.add_option("IMG", a->images, "Images (.png or .pgm, 8/16-bit, colour converted to gray)")->required();
@@ -166,6 +275,9 @@ Command MakeDetectCommand() {
                 ->delimiter(',');
             sub.add_option("--window-margin", a->window_margin, "Centroid window margin in px (default 3; raise for blur)");
             sub.add_flag("--bright-disks", a->bright, "Bright disks on a dark background");
+            sub.add_flag("--allow-partial", a->allow_partial,
+                         "Chessboard: accept part of the board when its visible borders fix the labels");
+            sub.add_option("--draw", a->draw_dir, "Chessboard: write IMAGE_detect.png with the corners and labels into DIR");
             AddFormatOption(sub, &a->format);
             return [a] { return RunDetect(*a); };
           }};

@@ -6,9 +6,6 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
-#include <cstdio>
-#include <cstdlib>
-#define DBG(...) if (std::getenv("CBDBG")) std::fprintf(stderr, __VA_ARGS__)
 
 namespace eyeinhand {
 namespace {
@@ -346,7 +343,7 @@ class GridGrower {
       best = q;
       best_d = d;
     });
-    if (best < 0) { DBG("fill %d %d: no cand near %.1f %.1f (sp %.1f)\n", i, j, pred.x(), pred.y(), spacing); return false; }
+    if (best < 0) { return false; }
     if (!LooksLikeXJunction(s_, c_[best].p, std::max(2.0, 0.25 * spacing))) return false;
     Claim(g, i, j, best, tag);
     return true;
@@ -512,9 +509,7 @@ bool RefineChessboardCorner(const GrayImage& image, const Eigen::Vector2d& initi
   };
   Vec9 grad;
   chi2 = evaluate(p, t1, t2, m, gx, gy, A, w, &JtWJ, &grad, nullptr, &wsum, &n_px);
-  int n_iter_dbg = 0;
   for (int it = 0; it < max_iterations; ++it) {
-    ++n_iter_dbg;
     Mat9 Hd = JtWJ;
     Hd.diagonal() *= (1.0 + lambda);
     Hd.diagonal().array() += 1e-9;
@@ -562,10 +557,10 @@ bool RefineChessboardCorner(const GrayImage& image, const Eigen::Vector2d& initi
       }
     }
   }
-  DBG("iters %d\n", n_iter_dbg);
+ 
   // Edges must stay distinct.
   const double sin12 = std::abs(std::sin(t1 - t2));
-  if (!converged || sin12 < 0.2 || n_px <= 12) { DBG("refine fail conv %d sin %.2f lambda %g w %.2f\n", converged, sin12, lambda, w); return false; }
+  if (!converged || sin12 < 0.2 || n_px <= 12) { return false; }
   Mat9 H2;
   evaluate(p, t1, t2, m, gx, gy, A, w, &JtWJ, &grad, &H2, &wsum, &n_px);
   Eigen::LDLT<Mat9> ldlt(JtWJ);

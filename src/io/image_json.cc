@@ -1,5 +1,6 @@
 #include "eyeinhand/io/image_json.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "eyeinhand/io/observations_json.h"
@@ -21,6 +22,10 @@ DiskGridTarget DefaultDiskTarget() {
 
 DiskGridTarget TargetFromJson(const JsonField& root) {
   root.RequireObject();
+  if (auto type = root.Find("type")) {
+    const std::string name = type->String();
+    if (name != "disks") type->Fail("this command needs a \"disks\" target, not \"" + name + "\"");
+  }
   DiskGridTarget t;
   t.rows = root["rows"].Int();
   if (t.rows < 1 || t.rows > 1000) root["rows"].Fail("expected an integer in [1, 1000]");
@@ -37,6 +42,76 @@ DiskGridTarget TargetFromJson(const JsonField& root) {
   }
   if (auto u = root.Find("units")) u->NonEmptyString();
   return t;
+}
+
+TargetSpec TargetSpecFromJson(const JsonField& root) {
+  root.RequireObject();
+  TargetSpec spec;
+  std::string type = "disks";
+  if (auto f = root.Find("type")) type = f->String();
+  if (type == "disks") {
+    spec.disks = TargetFromJson(root);
+    if (auto u = root.Find("units")) spec.units = u->NonEmptyString();
+    return spec;
+  }
+  if (type != "chessboard") root["type"].Fail("expected \"disks\" or \"chessboard\", got \"" + type + "\"");
+  for (const std::string& k : root.Keys())
+    if (k != "type" && k != "rows" && k != "cols" && k != "square" && k != "units")
+      root[k].Fail("unknown member of a chessboard target (expected type, rows, cols, square, units)");
+  spec.type = TargetSpec::Type::kChessboard;
+  ChessboardTarget& t = spec.chessboard;
+  t.rows = root["rows"].Int();
+  if (t.rows < 2 || t.rows > 1000) root["rows"].Fail("expected an integer in [2, 1000] (inner corners)");
+  t.cols = root["cols"].Int();
+  if (t.cols < 2 || t.cols > 1000) root["cols"].Fail("expected an integer in [2, 1000] (inner corners)");
+  t.square = root["square"].Number();
+  if (!(t.square > 0.0)) root["square"].Fail("expected a positive number");
+  if (auto u = root.Find("units")) spec.units = u->NonEmptyString();
+  return spec;
+}
+
+TargetSpec ReadTargetSpec(const std::string& path) {
+  const JsonDocument doc = ReadJsonFile(path);
+  return TargetSpecFromJson(JsonField(doc.json, doc.file));
+}
+
+json ChessboardTargetToJson(const ChessboardTarget& t, const std::string& units) {
+  return {{"type", "chessboard"}, {"rows", t.rows}, {"cols", t.cols}, {"square", t.square}, {"units", units}};
+}
+
+json ChessboardDetectionToJson(const ChessboardDetection& d, const ChessboardTarget& t) {
+  json j = {{"type", "chessboard"},
+            {"status", std::string(StatusName(d.status))},
+            {"found", static_cast<int>(d.corners.size())},
+            {"expected", t.NumCorners()},
+            {"candidates", d.candidates}};
+  if (!d.IsUsable()) {
+    j["reason"] = d.message;
+    return j;
+  }
+  std::vector<double> contrast, width;
+  for (const auto& c : d.corners) {
+    contrast.push_back(c.contrast);
+    width.push_back(c.edge_width);
+  }
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0.0 : v[v.size() / 2];
+  };
+  int unrefined = 0;
+  for (const auto& c : d.corners) unrefined += !c.refined;
+  j["partial"] = d.partial;
+  j["grid"] = {{"rows", d.grid_rows}, {"cols", d.grid_cols}};
+  j["ambiguous"] = d.ambiguous;
+  if (d.ambiguous)
+    j["ambiguity"] = "the board looks the same after a " + std::string(t.AmbiguousLabellings() == 4 ? "quarter" : "half") +
+                     " turn: corner (0, 0) was put nearest the image's top-left; use a board with rows + cols odd";
+  j["quality"] = {{"median_sd_px", d.median_sd_px},
+                  {"max_sd_px", d.max_sd_px},
+                  {"median_contrast", median(contrast)},
+                  {"median_edge_width_px", median(width)},
+                  {"unrefined", unrefined}};
+  return j;
 }
 
 DiskGridTarget ReadTarget(const std::string& path) {

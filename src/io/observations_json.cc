@@ -88,6 +88,12 @@ Observations ObservationsFromJson(const JsonField& root) {
                    "x" + std::to_string(obs.height) + " image (accepted: -1 <= u <= " +
                    std::to_string(obs.width) + ", -1 <= v <= " + std::to_string(obs.height) + ")");
       }
+      if (auto cov = p.Find("image_cov")) {
+        const Eigen::Vector3d c = cov->Vector<3>();  // [sxx, sxy, syy]
+        if (!(c[0] > 0.0 && c[2] > 0.0 && c[0] * c[2] > c[1] * c[1]))
+          cov->Fail("expected [sxx, sxy, syy] of a positive definite covariance (px^2)");
+        obs_point.image_cov << c[0], c[1], c[1], c[2];
+      }
       view.points.push_back(obs_point);
     }
     obs.views.push_back(std::move(view));
@@ -105,7 +111,10 @@ json ObservationsToJson(const Observations& observations) {
   for (const View& v : observations.views) {
     json points = json::array();
     for (const PointObservation& p : v.points) {
-      points.push_back({{"object", JsonArray(p.object)}, {"image", JsonArray(p.image)}});
+      json e = {{"object", JsonArray(p.object)}, {"image", JsonArray(p.image)}};
+      if (!p.image_cov.isZero())
+        e["image_cov"] = {p.image_cov(0, 0), p.image_cov(0, 1), p.image_cov(1, 1)};
+      points.push_back(std::move(e));
     }
     views.push_back({{"name", v.name}, {"points", std::move(points)}});
   }

@@ -14,6 +14,8 @@ namespace eyeinhand {
 struct PointObservation {
   Eigen::Vector3d object = Eigen::Vector3d::Zero();  // in the object frame
   Eigen::Vector2d image = Eigen::Vector2d::Zero();   // pixel
+  // Optional covariance of `image` (px^2) from the detector's local fit; zero = not given.
+  Eigen::Matrix2d image_cov = Eigen::Matrix2d::Zero();
 };
 
 struct View {

@@ -9,6 +9,11 @@
 // z_o of each stage position, at least one, default [0]; units: a label (default "mm"), all lengths
 // in it. Disk (row, col) at stage s is centred at (origin.x + col pitch, origin.y + row pitch,
 // stage_z[s]) (geometry/disk_target.h).
+//
+// A "type" member chooses the target: "disks" (the grid above, the default when "type" is
+// absent) or "chessboard": {"type": "chessboard", "rows": R, "cols": C, "square": S, "units": U}
+// with R x C inner corners (geometry/chessboard_target.h: corner (r, c) at (c S, r S, 0), the square
+// diagonally outside corner (0, 0) black). Unknown members are errors for a chessboard.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -17,6 +22,8 @@
 #include "eyeinhand/camera/camera.h"
 #include "eyeinhand/geometry/disk_target.h"
 #include "eyeinhand/geometry/rigid3.h"
+#include "eyeinhand/geometry/chessboard_target.h"
+#include "eyeinhand/image/chessboard_detector.h"
 #include "eyeinhand/image/disk_detector.h"
 #include "eyeinhand/image/render.h"
 #include "eyeinhand/io/json_util.h"
@@ -26,9 +33,25 @@ namespace eyeinhand {
 // The report's target: 6 x 8 disks, pitch 32 mm, radius 8 mm, origin (0, 0), stages 0..200 mm.
 DiskGridTarget DefaultDiskTarget();
 
+// Disk targets only: a TARGET.json of another type fails naming the type.
 DiskGridTarget TargetFromJson(const JsonField& root);
 DiskGridTarget ReadTarget(const std::string& path);
 nlohmann::json TargetToJson(const DiskGridTarget& target, const std::string& units = "mm");
+
+// Any target type.
+struct TargetSpec {
+  enum class Type { kDisks, kChessboard };
+  Type type = Type::kDisks;
+  DiskGridTarget disks;
+  ChessboardTarget chessboard;
+  std::string units = "mm";
+};
+TargetSpec TargetSpecFromJson(const JsonField& root);
+TargetSpec ReadTargetSpec(const std::string& path);
+nlohmann::json ChessboardTargetToJson(const ChessboardTarget& target, const std::string& units = "mm");
+
+// Per-image chessboard detection report for `eyeinhand detect` (docs/cli.md).
+nlohmann::json ChessboardDetectionToJson(const ChessboardDetection& detection, const ChessboardTarget& target);
 
 // Render truth: {"image": IMG, "image_size": [w, h], "stage": s, "camera": {...}, "pose": {...},
 //  "target": {...}, "options": {...}, "disks": [{"row", "col", "object": [x, y, z],
