@@ -120,7 +120,7 @@ TEST(ChessboardDetector, PartialViewsNeedTheOption) {
   s.tilt_deg = 10;
   const Camera cam = SceneCamera(s);
   Rigid3 pose = ScenePose(s);
-  pose.translation.x() += 120;
+  pose.translation.x() += 90;  // 7 or 8 of the 9 columns of corners stay in the image
   RenderOptions o;
   o.background = 0.85;
   o.disk = 0.1;

@@ -8,7 +8,7 @@
 
 #include "cli_runner.h"
 #include "eyeinhand/image/image_io.h"
-#include "eyeinhand/geometry/circles_asymmetric_target.h"
+#include "eyeinhand/target/circles_asymmetric.h"
 #include "eyeinhand/image/render_aprilgrid.h"
 
 namespace eyeinhand {

@@ -167,12 +167,11 @@ std::string RunOnTerminal(const std::string& args, const fs::path& dir) {
 TEST(InteropProgress, LineOnATerminalOnlyAndNotWithQuiet) {
   if (std::system("command -v script >/dev/null 2>&1") != 0) GTEST_SKIP() << "no `script` (util-linux)";
   const fs::path dir = TempDir("interop_progress");
-  // Long enough (> 1 s) for the line to appear.
-  const std::string args = "simulate --table 3.2 --trials 1500";
+  const std::string args = "simulate --table 3.2 --trials 12000";  // several seconds: the line appears after ~1 s
   const std::string tty = RunOnTerminal(args, dir);
   const std::size_t line = tty.find("\r\033[Ksimulate: Table 3.2");
   ASSERT_NE(line, std::string::npos) << tty.substr(0, 300);
-  EXPECT_NE(tty.find("/6000 ("), std::string::npos);
+  EXPECT_NE(tty.find("/48000 ("), std::string::npos);
   // Erased before the table is printed: what follows the last erase is the output, not progress.
   const std::size_t last_erase = tty.rfind("\033[K") + 3;
   EXPECT_NE(tty.compare(last_erase, 9, "simulate:"), 0) << tty.substr(last_erase, 80);

@@ -61,21 +61,6 @@ nlohmann::json ChessboardTargetToJson(const ChessboardTarget& target, const std:
 // Per-image chessboard detection report for `eyeinhand detect` (docs/cli.md).
 nlohmann::json ChessboardDetectionToJson(const ChessboardDetection& detection, const ChessboardTarget& target);
 
-// Any target type.
-struct TargetSpec {
-  enum class Type { kDisks, kChessboard };
-  Type type = Type::kDisks;
-  DiskGridTarget disks;
-  ChessboardTarget chessboard;
-  std::string units = "mm";
-};
-TargetSpec TargetSpecFromJson(const JsonField& root);
-TargetSpec ReadTargetSpec(const std::string& path);
-nlohmann::json ChessboardTargetToJson(const ChessboardTarget& target, const std::string& units = "mm");
-
-// Per-image chessboard detection report for `eyeinhand detect` (docs/cli.md).
-nlohmann::json ChessboardDetectionToJson(const ChessboardDetection& detection, const ChessboardTarget& target);
-
 // Render truth: {"image": IMG, "image_size": [w, h], "stage": s, "camera": {...}, "pose": {...},
 //  "target": {...}, "options": {...}, "disks": [{"row", "col", "object": [x, y, z],
 //  "centre": [u, v], "area_centroid": [u, v], "area_px", "inside"}]}
