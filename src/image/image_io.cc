@@ -29,8 +29,8 @@ std::string CheckDeclaredSize(int64_t width, int64_t height, int64_t raw_bytes, 
                               bool compressed, const ImageReadOptions& o) {
   if (width < 1 || height < 1)
     return "invalid image size " + std::to_string(width) + "x" + std::to_string(height);
-  // width, height < 2^32 in every format, so the product fits in 64 bits.
-  if (width * height > o.max_pixels)
+  // width * height can exceed 2^63 (both < 2^32): compared by division.
+  if (width > o.max_pixels / height)
     return "image size " + std::to_string(width) + "x" + std::to_string(height) + " exceeds the limit of " +
            std::to_string(o.max_pixels) + " pixels";
   const int64_t room = compressed ? kMaxExpansion * file_bytes + kExpansionSlack : file_bytes;

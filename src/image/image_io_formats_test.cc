@@ -487,6 +487,17 @@ std::string PngHeaderOnly(uint32_t w, uint32_t h) {
   return out;
 }
 
+// Signature + an IHDR chunk written byte by byte (libpng refuses to write sizes past 2^31 - 1);
+// the CRC is not checked before the size.
+std::string PngIhdrOnly(uint32_t w, uint32_t h, int bits, int colour) {
+  std::string s("\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR", 16);
+  for (uint32_t v : {w, h})
+    for (int k = 3; k >= 0; --k) s.push_back(static_cast<char>((v >> (8 * k)) & 0xff));
+  s += std::string{static_cast<char>(bits), static_cast<char>(colour), 0, 0, 0};
+  s += std::string(4, '\0');  // CRC
+  return s;
+}
+
 TEST(ImageFormats, BombsAndHugeHeadersAreRefusedBeforeAllocation) {
   const std::string jpeg16 = JpegBytes(16, 16, 1, std::vector<uint16_t>(256, 50), false, 90);
   struct Case {
@@ -494,6 +505,8 @@ TEST(ImageFormats, BombsAndHugeHeadersAreRefusedBeforeAllocation) {
   };
   const std::vector<Case> cases = {
       {"bomb.png", PngHeaderOnly(32768, 32768), "image size 32768x32768 exceeds the limit of 67108864 pixels"},
+      // The largest IHDR a PNG can declare, 16-bit RGBA: the data size overflows 64 bits.
+      {"max.png", PngIhdrOnly(0xffffffffu, 0xffffffffu, 16, 6), "image size 4294967295x4294967295 exceeds the limit"},
       {"bomb.jpg", PatchJpegSize(jpeg16, 32768, 32768), "image size 32768x32768 exceeds the limit"},
       {"bomb.tif", TiffHeader(32768, 32768, 1, "abcd"), "image size 32768x32768 exceeds the limit"},
       {"bomb.pgm", "P5\n32768 32768\n255\n" + std::string(100, 'x'), "image size 32768x32768 exceeds the limit"},
