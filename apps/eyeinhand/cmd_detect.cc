@@ -40,6 +40,28 @@ struct DetectArgs {
   std::string draw_dir;
 };
 
+// Reads image `i` of the command; the first one sets the observations' size, the others must match it.
+GrayImage ReadSameSizeImage(const std::string& path, size_t i, Observations* obs) {
+  ImageReadResult img = ReadImage(path);
+  if (!img.IsUsable()) throw CommandError{kExitBadInput, img.message};
+  if (i == 0) {
+    obs->width = img.image.width;
+    obs->height = img.image.height;
+  } else if (img.image.width != obs->width || img.image.height != obs->height) {
+    throw CommandError{kExitBadInput, path + ": image size " + std::to_string(img.image.width) + "x" +
+                                          std::to_string(img.image.height) + " differs from the first image's"};
+  }
+  return std::move(img.image);
+}
+
+// The view name of image `i`: the file's stem, made unique among the views so far.
+std::string UniqueViewName(const std::string& path, size_t i, const Observations& obs) {
+  std::string name = std::filesystem::path(path).stem().string();
+  for (const View& v : obs.views)
+    if (v.name == name) name += "_" + std::to_string(i);
+  return name;
+}
+
 // An AprilGrid (TARGET.json "type": "aprilgrid"): one view per image with the corners seen, labelled
 // by the grid; views with fewer than kMinPointsPerView corners are left out and reported.
 int RunDetectAprilGrid(const DetectArgs& a, const AprilGridTarget& target) {
@@ -50,16 +72,8 @@ int RunDetectAprilGrid(const DetectArgs& a, const AprilGridTarget& target) {
   nlohmann::json per_image = nlohmann::json::array();
   for (size_t i = 0; i < a.images.size(); ++i) {
     const std::string& path = a.images[i];
-    const ImageReadResult img = ReadImage(path);
-    if (!img.IsUsable()) throw CommandError{kExitBadInput, img.message};
-    if (i == 0) {
-      obs.width = img.image.width;
-      obs.height = img.image.height;
-    } else if (img.image.width != obs.width || img.image.height != obs.height) {
-      throw CommandError{kExitBadInput, path + ": image size " + std::to_string(img.image.width) + "x" +
-                                            std::to_string(img.image.height) + " differs from the first image's"};
-    }
-    const AprilGridDetection d = DetectAprilGrid(img.image, target);
+    const GrayImage image = ReadSameSizeImage(path, i, &obs);
+    const AprilGridDetection d = DetectAprilGrid(image, target);
     if (d.status == Status::kInvalidInput) throw CommandError{kExitBadInput, path + ": " + d.message};
     nlohmann::json corners = nlohmann::json::array();
     for (const AprilGridCorner& c : d.corners)
@@ -73,9 +87,7 @@ int RunDetectAprilGrid(const DetectArgs& a, const AprilGridTarget& target) {
     per_image.push_back(s);
     if (!d.IsUsable() || static_cast<int>(d.corners.size()) < kMinPointsPerView) continue;
     View v;
-    v.name = std::filesystem::path(path).stem().string();
-    for (const View& u : obs.views)
-      if (u.name == v.name) v.name += "_" + std::to_string(i);
+    v.name = UniqueViewName(path, i, obs);
     for (const AprilGridCorner& c : d.corners) v.points.push_back({c.object, c.pixel});
     obs.views.push_back(v);
   }
@@ -117,23 +129,14 @@ int RunDetectCirclesAsymmetric(const DetectArgs& a, const AsymmetricCircleGridTa
   nlohmann::json per_image = nlohmann::json::array();
   for (size_t i = 0; i < a.images.size(); ++i) {
     const std::string& path = a.images[i];
-    const ImageReadResult img = ReadImage(path);
-    if (!img.IsUsable()) throw CommandError{kExitBadInput, img.message};
-    if (i == 0) {
-      obs.width = img.image.width;
-      obs.height = img.image.height;
-    } else if (img.image.width != obs.width || img.image.height != obs.height) {
-      throw CommandError{kExitBadInput, path + ": image size differs from the first image's"};
-    }
-    const CirclesAsymmetricDetection d = DetectCirclesAsymmetric(img.image, target, o);
+    const GrayImage image = ReadSameSizeImage(path, i, &obs);
+    const CirclesAsymmetricDetection d = DetectCirclesAsymmetric(image, target, o);
     if (!d.IsUsable())
       throw CommandError{d.status == Status::kInvalidInput ? kExitBadInput : kExitFailed,
                          path + ": detection failed (" + std::string(StatusName(d.status)) + "): " + d.message};
     per_image.push_back({{"image", path}, {"found", d.centres.size()}, {"symmetric_ambiguity", d.symmetric_ambiguity}});
     View v;
-    v.name = std::filesystem::path(path).stem().string();
-    for (const View& u : obs.views)
-      if (u.name == v.name) v.name += "_" + std::to_string(i);
+    v.name = UniqueViewName(path, i, obs);
     for (int k = 0; k < target.NumDisks(); ++k) v.points.push_back({target.Centre(k), d.centres[k]});
     obs.views.push_back(v);
   }
@@ -173,21 +176,11 @@ int RunChessboardDetect(const DetectArgs& a, const TargetSpec& spec) {
   std::vector<std::pair<std::string, std::string>> drawings;  // path, PNG bytes
   for (size_t i = 0; i < a.images.size(); ++i) {
     const std::string& path = a.images[i];
-    const ImageReadResult img = ReadImage(path);
-    if (!img.IsUsable()) throw CommandError{kExitBadInput, img.message};
-    if (i == 0) {
-      obs.width = img.image.width;
-      obs.height = img.image.height;
-    } else if (img.image.width != obs.width || img.image.height != obs.height) {
-      throw CommandError{kExitBadInput, path + ": image size " + std::to_string(img.image.width) + "x" +
-                                            std::to_string(img.image.height) + " differs from the first image's"};
-    }
-    const ChessboardDetection d = DetectChessboard(img.image, target, o);
+    const GrayImage image = ReadSameSizeImage(path, i, &obs);
+    const ChessboardDetection d = DetectChessboard(image, target, o);
     nlohmann::json summary = ChessboardDetectionToJson(d, target);
     summary["image"] = path;
-    std::string name = std::filesystem::path(path).stem().string();
-    for (const View& v : obs.views)
-      if (v.name == name) name += "_" + std::to_string(i);
+    const std::string name = UniqueViewName(path, i, obs);
     if (d.IsUsable() && static_cast<int>(d.corners.size()) < kMinPointsPerView) {
       summary["status"] = "degenerate";
       summary["reason"] = "only " + std::to_string(d.corners.size()) + " corners (need " + std::to_string(kMinPointsPerView) + ")";
@@ -206,7 +199,7 @@ int RunChessboardDetect(const DetectArgs& a, const TargetSpec& spec) {
     }
     per_image.push_back(summary);
     if (!a.draw_dir.empty()) {
-      RgbImage canvas = ToRgb(img.image);
+      RgbImage canvas = ToRgb(image);
       if (d.IsUsable()) DrawChessboard(&canvas, d);
       const RgbEncodeResult png = EncodeRgbPng(canvas);
       if (!png.IsUsable()) throw CommandError{kExitFailed, path + ": drawing: " + png.message};
@@ -300,22 +293,14 @@ int RunDetect(const DetectArgs& a) {
     for (size_t i = 0; i < a.images.size(); ++i) {
       progress.Update(static_cast<long>(i), static_cast<long>(a.images.size()));
       const std::string& path = a.images[i];
-      const ImageReadResult img = ReadImage(path);
-      if (!img.IsUsable()) throw CommandError{kExitBadInput, img.message};
-      if (i == 0) {
-        obs.width = img.image.width;
-        obs.height = img.image.height;
-      } else if (img.image.width != obs.width || img.image.height != obs.height) {
-        throw CommandError{kExitBadInput, path + ": image size " + std::to_string(img.image.width) + "x" +
-                                              std::to_string(img.image.height) + " differs from the first image's"};
-      }
+      const GrayImage image = ReadSameSizeImage(path, i, &obs);
       if (camera && (camera->width() != obs.width || camera->height() != obs.height))
         throw CommandError{kExitBadInput, path + ": image size differs from the camera's (" + a.camera_path + ")"};
       const int stage = a.stages.empty() ? 0 : a.stages[i];
       DiskDetectorOptions oi = o;
       if (camera && pose) oi.predicted_px = PredictedGridPixels(*camera, *pose, target, stage);
       const std::string name = std::filesystem::path(path).stem().string();
-      const ViewDetection d = DetectTargetView(img.image, target, stage, name, oi);
+      const ViewDetection d = DetectTargetView(image, target, stage, name, oi);
       nlohmann::json summary = DetectionToJson(d.detection);
       summary["image"] = path;
       summary["stage"] = stage;
