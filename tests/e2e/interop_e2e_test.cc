@@ -166,6 +166,8 @@ std::string RunOnTerminal(const std::string& args, const fs::path& dir) {
 
 TEST(InteropProgress, LineOnATerminalOnlyAndNotWithQuiet) {
   if (std::system("command -v script >/dev/null 2>&1") != 0) GTEST_SKIP() << "no `script` (util-linux)";
+  if (std::system("script -qec true /dev/null >/dev/null 2>&1 </dev/null") != 0)
+    GTEST_SKIP() << "`script` cannot open a pseudo-terminal here (no /dev/pts)";
   const fs::path dir = TempDir("interop_progress");
   const std::string args = "simulate --table 3.2 --trials 12000";  // several seconds: the line appears after ~1 s
   const std::string tty = RunOnTerminal(args, dir);
