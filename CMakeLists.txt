@@ -2,8 +2,8 @@ cmake_minimum_required(VERSION 3.20)
 project(eyeinhand VERSION 0.1.0 LANGUAGES CXX)
 
 # eyeinhand: calibrate a camera carried by a robot arm, end to end (INRIA RR-0994 and beyond).
-# Modules are layered (never include upward):
-#   util -> geometry -> camera -> image -> calib -> robot, handeye -> sim -> io -> apps
+# Modules are layered (never include or link upward; docs/architecture.md):
+#   util -> geometry -> camera -> target -> image -> calib -> detect | robot | handeye -> sim -> io -> apps
 # Each module is a static library eyeinhand_<module>; `eyeinhand` (alias eyeinhand::eyeinhand) is the
 # whole library.
 
@@ -17,6 +17,7 @@ endif()
 
 option(EYEINHAND_BUILD_TESTS "Build the unit and end-to-end tests" ON)
 option(EYEINHAND_BUILD_BENCHMARKS "Build the benchmarks (peers side by side when installed)" ON)
+option(EYEINHAND_BUILD_PYTHON "Build the Python module (pybind11; skipped when not found)" ON)
 option(EYEINHAND_BUILD_APPS "Build the eyeinhand command-line tool" ON)
 set(EYEINHAND_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Public image and pose sets read by the tests (skipped when absent)")
@@ -37,6 +38,9 @@ endif()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.2 REQUIRED)
 find_package(PNG REQUIRED)
+find_package(yaml-cpp REQUIRED)   # io: OpenCV/ROS/Kalibr YAML camera files
+find_package(tinyxml2 REQUIRED)   # io: OpenCV/ViSP XML camera files
+find_package(urdfdom REQUIRED)     # io: URDF robot descriptions
 
 include(GNUInstallDirs)
 include(cmake/EyeinhandModule.cmake)
@@ -52,6 +56,22 @@ add_subdirectory(src)
 if(EYEINHAND_BUILD_APPS)
   find_package(CLI11 REQUIRED)
   add_subdirectory(apps/eyeinhand)
+endif()
+
+if(EYEINHAND_BUILD_PYTHON)
+  # Debian's interpreter (with python3-numpy and python3-pytest) unless -DPython_EXECUTABLE=... is
+  # given: a python3 earlier on PATH (pyenv, venv) may lack numpy.
+  if(NOT Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python for the eyeinhand module and its tests")
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(Python COMPONENTS Interpreter Development.Module QUIET)
+  find_package(pybind11 CONFIG QUIET)
+  if(pybind11_FOUND AND Python_FOUND)
+    add_subdirectory(python)
+  else()
+    message(STATUS "pybind11 not found: the Python module is not built")
+  endif()
 endif()
 
 if(EYEINHAND_BUILD_TESTS)

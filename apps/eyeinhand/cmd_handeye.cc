@@ -8,8 +8,10 @@
 #include "command.h"
 #include "eyeinhand/geometry/rotation.h"
 #include "eyeinhand/handeye/handeye.h"
+#include "eyeinhand/io/handeye_formats.h"
 #include "eyeinhand/io/handeye_json.h"
 #include "eyeinhand/io/json_util.h"
+#include "pose_input_cli.h"
 
 namespace eyeinhand::cli {
 namespace {
@@ -24,7 +26,21 @@ struct HandEyeArgs {
   bool refine_intrinsics = false;
   double min_pair_rotation_deg = 2.0;
   std::vector<double> robot_noise, camera_noise;
+  std::string write_format = "json";
+  std::string units = "mm";
+  std::string parent_frame = "tool0", child_frame = "camera_optical_frame";
+  PoseInputOptions pose_input;  // --poses-format instead of DATA.json
 };
+
+// The file --out receives: X.json, or wrist_from_cam for ROS (static transform + URDF joint) or
+// ViSP (vpPoseVector YAML), in metres (docs/formats.md).
+std::string OutText(const HandEyeArgs& a, const nlohmann::json& j, const Rigid3& wrist_from_cam) {
+  const HandEyeFormat f = *HandEyeFormatFromName(a.write_format);
+  const double metres = *MetresPerUnit(a.units);
+  if (f == HandEyeFormat::kRos) return RosStaticTransformText(wrist_from_cam, metres, a.parent_frame, a.child_frame);
+  if (f == HandEyeFormat::kVisp) return VispPoseVectorYaml(wrist_from_cam, metres);
+  return j.dump(2) + "\n";
+}
 
 void PrintResult(const HandEyeResult& r) {
   if (!r.IsUsable()) {
@@ -44,6 +60,8 @@ void PrintResult(const HandEyeResult& r) {
 }
 
 int RunHandEye(const HandEyeArgs& a) {
+  if (a.write_format != "json" && a.out.empty()) throw CommandError{kExitBadInput, "--write-format needs --out"};
+  RosStaticTransformText(Rigid3(), 1.0, a.parent_frame, a.child_frame);  // checks the frame names now
   HandEyeOptions options;
   const bool all = a.method == "all";
   if (!all) options.method = *HandEyeMethodFromName(a.method);
@@ -66,10 +84,13 @@ int RunHandEye(const HandEyeArgs& a) {
   if (options.refine_intrinsics && options.method != HandEyeMethod::kRefine && !all)
     throw CommandError{kExitBadInput, "--refine-intrinsics needs --method refine (or all)"};
 
-  const HandEyeData data = ReadHandEyeData(a.data_path);
+  if (a.data_path.empty() == a.pose_input.format.empty())
+    throw CommandError{kExitBadInput, "give DATA.json or --poses-format (one of them)"};
+  const HandEyeData data = a.data_path.empty() ? ReadPoseInput(a.pose_input) : ReadHandEyeData(a.data_path);
+  const std::string source = a.data_path.empty() ? a.pose_input.format + " poses" : a.data_path;
   const Camera* camera = data.camera ? &*data.camera : nullptr;
   if (options.refine_intrinsics && (!camera || data.poses.front().points.empty()))
-    throw CommandError{kExitBadInput, a.data_path + ": --refine-intrinsics needs 'points' and a 'camera'"};
+    throw CommandError{kExitBadInput, source + ": --refine-intrinsics needs 'points' and a 'camera'"};
 
   std::vector<HandEyeResult> results;
   if (all) {
@@ -86,12 +107,12 @@ int RunHandEye(const HandEyeArgs& a) {
   // On failure: one line on stderr, nothing on stdout, no output file.
   if (!primary.IsUsable()) {
     const int code = primary.status == Status::kInvalidInput ? kExitBadInput : kExitFailed;
-    throw CommandError{code, a.data_path + ": " + std::string(HandEyeMethodName(primary.method)) + ": " +
+    throw CommandError{code, source + ": " + std::string(HandEyeMethodName(primary.method)) + ": " +
                                  std::string(StatusName(primary.status)) + ": " + OneLine(primary.message)};
   }
 
   nlohmann::json j = HandEyeResultToJson(primary);
-  j["data"] = a.data_path;
+  j["data"] = source;
   if (data.num_from_points > 0) {
     j["poses_from_points"] = data.num_from_points;
     j["max_pose_rms_px"] = JsonNumber(data.max_pose_rms_px);
@@ -109,7 +130,7 @@ int RunHandEye(const HandEyeArgs& a) {
   if (a.format == "json") {
     PrintJson(j);
   } else {
-    std::cout << "hand-eye calibration of " << a.data_path << ": " << data.poses.size() << " poses";
+    std::cout << "hand-eye calibration of " << source << ": " << data.poses.size() << " poses";
     if (data.num_from_points > 0) std::cout << " (" << data.num_from_points << " poses estimated from points)";
     std::cout << "\n";
     for (const HandEyeResult& r : results) {
@@ -139,17 +160,28 @@ int RunHandEye(const HandEyeArgs& a) {
                   << (a.reject_outliers ? "; removed" : "; rerun with --reject-outliers to remove them") << "\n";
     }
   }
-  if (!a.out.empty()) WriteFileAtomically(a.out, j.dump(2) + "\n");
+  if (!a.out.empty()) WriteFileAtomically(a.out, OutText(a, j, primary.wrist_from_cam));
   return kExitOk;
 }
 
 CLI::App* Setup(CLI::App& sub, HandEyeArgs* a) {
-  sub.add_option("DATA.json", a->data_path, "poses: base_from_wrist (or joints) and cam_from_object (or points)")
-      ->required();
+  sub.add_option("DATA.json", a->data_path, "poses: base_from_wrist (or joints) and cam_from_object (or points)");
+  AddPoseInputOptions(sub, &a->pose_input);
   sub.add_option("--method", a->method, "solver")
       ->check(CLI::IsMember({"tsai", "translations", "park", "daniilidis", "shah", "refine", "all"}))
       ->capture_default_str();
-  MarkOutput(sub.add_option("--out", a->out, "write X.json (the result) here"));
+  MarkOutput(sub.add_option("--out", a->out, "write X.json (the result) here, or wrist_from_cam in --write-format"));
+  sub.add_option("--write-format", a->write_format,
+                 "format of --out: json (X.json), ros (static_transform_publisher + URDF joint), "
+                 "visp (vpPoseVector YAML)")
+      ->check(CLI::IsMember({"json", "ros", "visp"}))
+      ->capture_default_str();
+  sub.add_option("--units", a->units, "length unit of the data, for the metres of --write-format ros/visp")
+      ->check(CLI::IsMember({"m", "cm", "mm", "um", "in"}))
+      ->capture_default_str();
+  sub.add_option("--parent-frame", a->parent_frame, "ROS parent frame (the wrist/flange)")->capture_default_str();
+  sub.add_option("--child-frame", a->child_frame, "ROS child frame (the camera, optical convention)")
+      ->capture_default_str();
   sub.add_flag("--reject-outliers", a->reject_outliers, "remove flagged outlier poses and solve again");
   sub.add_flag("--no-points", a->no_points, "refine on the poses even when points are given");
   sub.add_flag("--refine-intrinsics", a->refine_intrinsics, "refine the camera parameters too (points)");

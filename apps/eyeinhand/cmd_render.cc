@@ -10,9 +10,11 @@
 #include "command.h"
 #include "eyeinhand/image/image_io.h"
 #include "eyeinhand/image/render.h"
+#include "eyeinhand/io/camera_formats.h"
 #include "eyeinhand/io/image_json.h"
 #include "eyeinhand/io/json_util.h"
 #include "eyeinhand/io/observations_json.h"
+#include "eyeinhand/target/rr0994_setups.h"
 
 namespace eyeinhand::cli {
 namespace {
@@ -35,10 +37,10 @@ int RunRender(const RenderArgs& a) {
     ImageFormat format;
     if (!ImageFormatFromPath(a.out, &format))
       throw CommandError{kExitBadInput, "--out " + a.out + ": unknown image extension (use .png or .pgm)"};
-    const Camera camera = ReadCamera(a.camera_path);
+    const Camera camera = ReadCameraFile(a.camera_path);
     const JsonDocument pose_doc = ReadJsonFile(a.pose_path);
     const Rigid3 pose = PoseFromJson(JsonField(pose_doc.json, pose_doc.file));
-    const DiskGridTarget target = a.target_path.empty() ? DefaultDiskTarget() : ReadTarget(a.target_path);
+    const DiskGridTarget target = a.target_path.empty() ? DefaultDiskGridTarget() : ReadTarget(a.target_path);
     if (a.stage < 0 || a.stage >= static_cast<int>(target.stage_z.size()))
       throw CommandError{kExitBadInput, "--stage " + std::to_string(a.stage) + ": the target has " +
                                             std::to_string(target.stage_z.size()) + " stage positions"};
@@ -85,7 +87,7 @@ Command MakeRenderCommand() {
   return {"render", "Render a synthetic image of the disk target (and its ground truth)",
           [](CLI::App& sub) -> std::function<int()> {
             auto a = std::make_shared<RenderArgs>();
-            sub.add_option("--camera", a->camera_path, "CAMERA.json (docs/formats.md)")->required();
+            sub.add_option("--camera", a->camera_path, "Camera file: CAMERA.json, RESULT.json, OpenCV YAML/XML, ROS camera_info, ViSP XML or Kalibr camchain (docs/formats.md)")->required();
             sub.add_option("--pose", a->pose_path,
                            "POSE.json: {\"rotation_vector_deg\", \"translation\"} = cam_from_object")
                 ->required();

@@ -1,4 +1,5 @@
 #include "eyeinhand/io/handeye_json.h"
+#include "eyeinhand/io/pose_formats.h"
 
 #include <cmath>
 #include <fstream>
@@ -34,6 +35,13 @@ std::vector<PointObservation> PointsFromJson(const JsonField& f) {
     pts.push_back(o);
   }
   return pts;
+}
+
+// A DATA.json pose: a rigid 4x4 row-major matrix (io/json_util.h), or a pose object with its
+// rotation named explicitly (io/pose_formats.h: rotation vector, quaternion_xyzw / quaternion_wxyz, ...).
+Rigid3 DataPoseFromJson(const JsonField& field) {
+  if (field.IsObject()) return PoseObjectFromJson(field);
+  return RigidFromJson(field);
 }
 
 }  // namespace
@@ -83,17 +91,19 @@ HandEyeData HandEyeDataFromJson(const JsonField& root) {
     if (int(has_m) + int(has_q) + int(has_qd) != 1)
       pf.Fail("expected exactly one of 'base_from_wrist', 'joints', 'joints_deg'");
     if (has_m) {
-      p.base_from_wrist = RigidFromJson(pf["base_from_wrist"]);
+      p.base_from_wrist = DataPoseFromJson(pf["base_from_wrist"]);
     } else {
       const JsonField qf = has_q ? pf["joints"] : pf["joints_deg"];
       if (!robot) qf.Fail("joint values need a top-level 'robot' (a preset name, a ROBOT.json file or an inline description)");
       const std::vector<double> q = qf.Numbers();
-      if (q.size() != kNumJoints) qf.Fail("expected 6 finite numbers");
-      JointVector jv;
-      for (int k = 0; k < kNumJoints; ++k) jv(k) = has_q ? q[k] : RadFromDeg(q[k]);
+      const int n = robot->num_joints();
+      if (static_cast<int>(q.size()) != n) qf.Fail("expected " + std::to_string(n) + " finite numbers (one per joint)");
+      JointValues jv(n);
+      for (int k = 0; k < n; ++k)  // prismatic joints: length units in both forms
+        jv(k) = has_q || robot->joint(k).type == JointType::kPrismatic ? q[k] : RadFromDeg(q[k]);
       p.base_from_wrist = robot->BaseFromWrist(jv);
     }
-    if (auto c = pf.Find("cam_from_object")) p.cam_from_object = RigidFromJson(*c);
+    if (auto c = pf.Find("cam_from_object")) p.cam_from_object = DataPoseFromJson(*c);
     if (auto pts = pf.Find("points")) {
       p.points = PointsFromJson(*pts);
       if (!data.camera) pts->Fail("image points need a top-level 'camera'");

@@ -19,14 +19,20 @@ Eigen::Matrix3d RotationField(const JsonField& f) {
   return Eigen::Matrix3d::Identity();
 }
 
-}  // namespace
-
-Rigid3 TransformFromJson(const JsonField& f) {
-  f.AllowOnly({"matrix", "rotation_vector_deg", "rotation_matrix", "translation"}, "a transform");
+// The transform fields of an object that may hold other keys (a joint): 'matrix', or 'translation'
+// with 'rotation_vector_deg' or 'rotation_matrix' (identity when absent).
+Rigid3 TransformFields(const JsonField& f) {
   if (auto m = f.Find("matrix")) return RigidFromJson(*m);
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
   if (auto tf = f.Find("translation")) t = tf->Vector<3>();
   return Rigid3(RotationField(f), t);
+}
+
+}  // namespace
+
+Rigid3 TransformFromJson(const JsonField& f) {
+  f.AllowOnly({"matrix", "rotation_vector_deg", "rotation_matrix", "translation"}, "a transform");
+  return TransformFields(f);
 }
 
 nlohmann::json TransformToJson(const Rigid3& t) {
@@ -37,9 +43,26 @@ nlohmann::json TransformToJson(const Rigid3& t) {
   return j;
 }
 
+namespace {
+
+JointType JointTypeField(const JsonField& f) {
+  const std::string t = f.String();
+  if (t == "revolute") return JointType::kRevolute;
+  if (t == "prismatic") return JointType::kPrismatic;
+  f.Fail("expected \"revolute\" or \"prismatic\"");
+}
+
+void CheckJointCount(const JsonField& list, const char* what) {
+  list.RequireArray();
+  if (list.Size() < 1 || list.Size() > static_cast<std::size_t>(kMaxJoints))
+    list.Fail("expected 1 to " + std::to_string(kMaxJoints) + " " + what + ", got " + std::to_string(list.Size()));
+}
+
+}  // namespace
+
 RobotModel RobotFromJson(const JsonField& root) {
   if (root.Has("dh"))
-    root.AllowOnly({"name", "dh", "rows"}, "a DH robot");
+    root.AllowOnly({"name", "dh", "rows", "last_from_wrist"}, "a DH robot");
   else
     root.AllowOnly({"name", "joints", "last_from_wrist"}, "a robot");
   std::string name = "robot";
@@ -48,35 +71,47 @@ RobotModel RobotFromJson(const JsonField& root) {
     const std::string kind = dh->String();
     if (kind != "standard" && kind != "modified") dh->Fail("expected \"standard\" or \"modified\"");
     const JsonField rows = root["rows"];
-    rows.RequireArray();
-    if (rows.Size() != kNumJoints)
-      rows.Fail("expected " + std::to_string(kNumJoints) + " rows, got " + std::to_string(rows.Size()));
-    std::array<DhRow, kNumJoints> table;
-    for (int i = 0; i < kNumJoints; ++i) {
+    CheckJointCount(rows, "rows");
+    std::vector<DhRow> table(rows.Size());
+    for (std::size_t i = 0; i < rows.Size(); ++i) {
       const JsonField r = rows[i];
-      r.AllowOnly({"a", "d", "alpha_deg", "offset_deg"}, "a DH row");
+      r.AllowOnly({"a", "d", "alpha_deg", "offset_deg", "type"}, "a DH row");
       table[i].a = r.Find("a") ? r["a"].Number() : 0.0;
       table[i].d = r.Find("d") ? r["d"].Number() : 0.0;
       table[i].alpha = (r.Find("alpha_deg") ? r["alpha_deg"].Number() : 0.0) * kPi / 180.0;
       table[i].theta_offset = (r.Find("offset_deg") ? r["offset_deg"].Number() : 0.0) * kPi / 180.0;
+      if (auto t = r.Find("type")) table[i].type = JointTypeField(*t);
     }
-    return kind == "standard" ? RobotModel::FromStandardDh(name, table) : RobotModel::FromModifiedDh(name, table);
+    if (kind == "standard") {
+      if (auto l = root.Find("last_from_wrist"))
+        l->Fail("a standard-DH table ends with its last row's Tz Tx Rx (no 'last_from_wrist')");
+      return RobotModel::FromStandardDh(name, table);
+    }
+    Rigid3 last;
+    if (auto l = root.Find("last_from_wrist")) last = TransformFromJson(*l);
+    return RobotModel::FromModifiedDh(name, table, last);
   }
   const JsonField joints = root["joints"];
-  joints.RequireArray();
-  if (joints.Size() != kNumJoints)
-    joints.Fail("expected " + std::to_string(kNumJoints) + " joints, got " + std::to_string(joints.Size()));
-  std::vector<RevoluteJoint> js(kNumJoints);
-  for (int i = 0; i < kNumJoints; ++i) {
+  CheckJointCount(joints, "joints");
+  const int n = static_cast<int>(joints.Size());
+  std::vector<Joint> js(n);
+  for (int i = 0; i < n; ++i) {
     const JsonField j = joints[i];
-    j.AllowOnly({"name", "translation", "rotation_vector_deg", "rotation_matrix", "axis", "zero_deg"}, "a joint");
+    j.AllowOnly({"name", "type", "translation", "rotation_vector_deg", "rotation_matrix", "matrix", "axis",
+                 "zero_deg", "zero"},
+                "a joint");
     js[i].name = j.Find("name") ? j["name"].NonEmptyString() : "q" + std::to_string(i + 1);
-    js[i].prev_from_joint_rest = Rigid3(RotationField(j), j.Find("translation") ? j["translation"].Vector<3>()
-                                                                                 : Eigen::Vector3d::Zero());
+    if (auto t = j.Find("type")) js[i].type = JointTypeField(*t);
+    js[i].prev_from_joint_rest = TransformFields(j);
     const Eigen::Vector3d axis = j["axis"].Vector<3>();
     if (axis.norm() < 1e-9) j["axis"].Fail("axis must be non-zero");
     js[i].axis = axis.normalized();
-    js[i].zero = (j.Find("zero_deg") ? j["zero_deg"].Number() : 0.0) * kPi / 180.0;
+    // A revolute joint's zero is an angle ("zero_deg"), a prismatic joint's a length ("zero").
+    const bool prismatic = js[i].type == JointType::kPrismatic;
+    if (auto z = j.Find(prismatic ? "zero_deg" : "zero"))
+      z->Fail(prismatic ? "a prismatic joint's zero is a length: use 'zero'" : "a revolute joint's zero is an angle: use 'zero_deg'");
+    if (prismatic) js[i].zero = j.Find("zero") ? j["zero"].Number() : 0.0;
+    else js[i].zero = (j.Find("zero_deg") ? j["zero_deg"].Number() : 0.0) * kPi / 180.0;
   }
   Rigid3 last;
   if (auto l = root.Find("last_from_wrist")) last = TransformFromJson(*l);
@@ -107,7 +142,13 @@ nlohmann::json RobotToJson(const RobotModel& robot) {
     o["translation"] = JsonArray(jt.prev_from_joint_rest.translation);
     o["rotation_matrix"] = JsonMatrix(jt.prev_from_joint_rest.rotation);
     o["axis"] = JsonArray(jt.axis);
-    o["zero_deg"] = JsonNumber(jt.zero * 180.0 / kPi);
+    if (jt.type == JointType::kPrismatic) {
+      o["type"] = "prismatic";
+      o["zero"] = JsonNumber(jt.zero);
+    } else {
+      o["type"] = "revolute";
+      o["zero_deg"] = JsonNumber(jt.zero * 180.0 / kPi);
+    }
     j["joints"].push_back(o);
   }
   j["last_from_wrist"] = TransformToJson(robot.last_from_wrist());
@@ -143,10 +184,14 @@ IdentifyData ReadIdentifyData(const std::string& path) {
     c.AllowOnly({"joints_deg", "image_points", "cam_from_object"}, "a configuration");
     IdentificationConfiguration cfg;
     const JsonField jd = c["joints_deg"];
+    const int n = p.robot.num_joints();
     jd.RequireArray();
-    if (jd.Size() != kNumJoints)
-      jd.Fail("expected " + std::to_string(kNumJoints) + " joint values, got " + std::to_string(jd.Size()));
-    cfg.q = jd.Vector<kNumJoints>() * (kPi / 180.0);
+    if (static_cast<int>(jd.Size()) != n)
+      jd.Fail("expected " + std::to_string(n) + " joint values, got " + std::to_string(jd.Size()));
+    const std::vector<double> qd = jd.Numbers();
+    cfg.q.resize(n);
+    for (int k = 0; k < n; ++k)  // prismatic joints in length units
+      cfg.q[k] = p.robot.joint(k).type == JointType::kPrismatic ? qd[k] : qd[k] * (kPi / 180.0);
     if (auto ip = c.Find("image_points")) {
       ip->RequireArray();
       if (ip->Size() != p.object_points.size())
@@ -188,7 +233,10 @@ nlohmann::json IdentifyDataToJson(const IdentificationProblem& p, double pixel_s
   j["configurations"] = nlohmann::json::array();
   for (const auto& c : p.configurations) {
     nlohmann::json o;
-    o["joints_deg"] = JsonArray(c.q * (180.0 / kPi));
+    Eigen::VectorXd qd = c.q;
+    for (int k = 0; k < qd.size(); ++k)
+      if (p.robot.joint(k).type == JointType::kRevolute) qd[k] *= 180.0 / kPi;
+    o["joints_deg"] = JsonArray(qd);
     if (!c.image_points.empty() && std::any_of(c.image_points.begin(), c.image_points.end(), [](auto& u) { return u.has_value(); })) {
       o["image_points"] = nlohmann::json::array();
       for (const auto& u : c.image_points) o["image_points"].push_back(u ? JsonArray(*u) : nlohmann::json(nullptr));

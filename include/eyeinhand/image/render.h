@@ -1,4 +1,4 @@
-// Synthetic images of the disk target (geometry/disk_target.h) through the full camera model.
+// Synthetic images of the disk target (target/disk_grid.h) through the full camera model.
 //
 // Each disk's projected boundary (image/disk_projection.h: every vertex through Camera::Project,
 // distortion included, chord error <= 1e-4 px) is rasterised with EXACT area coverage: a pixel's
@@ -25,10 +25,10 @@
 #include <vector>
 
 #include "eyeinhand/camera/camera.h"
-#include "eyeinhand/geometry/chessboard_target.h"
-#include "eyeinhand/geometry/disk_target.h"
 #include "eyeinhand/geometry/rigid3.h"
 #include "eyeinhand/image/gray_image.h"
+#include "eyeinhand/target/chessboard.h"
+#include "eyeinhand/target/disk_grid.h"
 #include "eyeinhand/util/status.h"
 
 namespace eyeinhand {
@@ -123,7 +123,7 @@ struct ChessboardRenderResult {
   bool IsUsable() const { return status == Status::kOk; }
 };
 
-// A chessboard (geometry/chessboard_target.h): black squares at options.disk, white squares and the
+// A chessboard (target/chessboard.h): black squares at options.disk, white squares and the
 // paper around the board at options.background. Truth: every inner corner projected.
 ChessboardRenderResult RenderChessboard(const Camera& camera, const Rigid3& cam_from_object,
                                         const ChessboardTarget& target, const RenderOptions& options = {});

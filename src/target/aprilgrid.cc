@@ -1,4 +1,4 @@
-#include "eyeinhand/geometry/aprilgrid_target.h"
+#include "eyeinhand/target/aprilgrid.h"
 
 #include <cmath>
 
