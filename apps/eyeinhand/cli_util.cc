@@ -17,11 +17,4 @@ void WriteFileAtomically(const std::string& path, const std::string& content) {
 
 void PrintJson(const nlohmann::json& j) { std::cout << j.dump(2) << "\n"; }
 
-std::string OneLine(std::string message) {
-  for (char& c : message) {
-    if (c == '\n' || c == '\r') c = ' ';
-  }
-  return message;
-}
-
 }  // namespace eyeinhand::cli

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "command.h"
+#include "eyeinhand/util/error.h"
 #include "output_guard.h"
 
 namespace eyeinhand::cli {
@@ -20,8 +21,5 @@ void WriteFileAtomically(const std::string& path, const std::string& content);
 
 // Prints JSON to stdout (2-space indent, trailing newline).
 void PrintJson(const nlohmann::json& j);
-
-// `message` with line breaks replaced by spaces (CLI errors are one line).
-std::string OneLine(std::string message);
 
 }  // namespace eyeinhand::cli

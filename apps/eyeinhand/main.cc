@@ -24,6 +24,7 @@ bool RegisterCommand(Command command) {
 
 int main(int argc, char** argv) {
   using namespace eyeinhand::cli;
+  using eyeinhand::OneLine;
   CLI::App app{"eyeinhand: calibrate a camera carried by a robot arm (joint zeros, intrinsics, "
                "hand-eye, validation), after INRIA report RR-0994",
                "eyeinhand"};

@@ -14,8 +14,8 @@
 namespace eyeinhand {
 namespace {
 
-using testing::ReportPose;
-using testing::ReportTarget;
+const auto ReportPose = CalibrationStudyCamFromObject;
+const auto ReportTarget = DefaultDiskGridTarget;
 
 // Total darkness of a noise-free render (sum over pixels of 1 - level), in pixels.
 double DarkArea(const RenderResult& r) {
@@ -46,7 +46,7 @@ TEST(RenderLimits, ManyTinyDisksCoverTheirArea) {
   const Rigid3 pose = Rigid3::FromRotationVector(Eigen::Vector3d(0.1, -0.05, 0.02), Eigen::Vector3d(0, 0, 800));
   RenderOptions o;
   o.bit_depth = 16;
-  const RenderResult r = RenderTarget(testing::ReportCamera(), pose, t, 0, o);
+  const RenderResult r = RenderTarget(Rr0994SimulationCamera(), pose, t, 0, o);
   ASSERT_TRUE(r.IsUsable()) << r.message;
   double area = 0.0;
   int inside = 0;
@@ -78,7 +78,7 @@ TEST(RenderLimits, ImageAbovePixelLimitIsRefusedBeforeAllocating) {
   std::string why;
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("limit"), std::string::npos) << why;
-  EXPECT_EQ(RenderTarget(testing::ReportCamera(), ReportPose(), ReportTarget(), 0, o).status, Status::kInvalidInput);
+  EXPECT_EQ(RenderTarget(Rr0994SimulationCamera(), ReportPose(), ReportTarget(), 0, o).status, Status::kInvalidInput);
   // The camera's own size above the limit (no width/height options).
   const Camera big = Camera::Rr0994(400.0, 500.0, 121.0, 141.0, 0.0, 20000, 20000);
   const RenderResult r = RenderTarget(big, ReportPose(), ReportTarget(), 0);

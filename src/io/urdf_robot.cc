@@ -49,13 +49,6 @@ std::mutex& ParseMutex() {
   return m;
 }
 
-std::string OneLineText(std::string s) {
-  for (char& c : s)
-    if (c == '\n' || c == '\r') c = ' ';
-  while (!s.empty() && s.back() == ' ') s.pop_back();
-  return s;
-}
-
 Rigid3 FromUrdfPose(const urdf::Pose& p, double scale) {
   const Eigen::Quaterniond q(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z);
   return Rigid3(q.normalized().toRotationMatrix(),
@@ -75,7 +68,7 @@ RobotModel RobotFromUrdfString(const std::string& xml, const std::string& file, 
     model = urdf::parseURDF(xml);
     console_bridge::restorePreviousOutputHandler();
     if (!model)
-      throw InputError(file + ": not a valid URDF" + (handler.last().empty() ? "" : ": " + OneLineText(handler.last())));
+      throw InputError(file + ": not a valid URDF" + (handler.last().empty() ? "" : ": " + OneLine(handler.last())));
   }
   const urdf::LinkConstSharedPtr tip = model->getLink(options.tip_link);
   if (!tip) throw InputError(file + ": no link '" + options.tip_link + "' (--tip-link)");

@@ -15,6 +15,13 @@ std::string_view StatusName(Status status) {
   return "unknown";
 }
 
+std::string OneLine(std::string message) {
+  for (char& c : message)
+    if (c == '\n' || c == '\r') c = ' ';
+  while (!message.empty() && message.back() == ' ') message.pop_back();
+  return message;
+}
+
 namespace internal {
 void ThrowCheckFailure(const char* file, int line, const char* condition,
                        const std::string& message) {

@@ -55,7 +55,7 @@ TEST(AprilGridE2e, RenderedGridToObservations) {
   const CliResult bad = RunCli("detect " + (dir / "grid.png").string() + " --target " + (dir / "bad.json").string() +
                                " --out " + (dir / "obs2.json").string());
   EXPECT_EQ(bad.exit_code, 2);
-  EXPECT_NE(bad.err.find("field 'spacing': unknown key for an aprilgrid target"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("unknown key 'spacing' in an aprilgrid target"), std::string::npos) << bad.err;
   EXPECT_FALSE(fs::exists(dir / "obs2.json"));
   // A blank image: no tag, exit 3.
   ASSERT_TRUE(WriteImage((dir / "blank.png").string(), GrayImage(64, 64, 255, 200)).IsUsable());
@@ -98,7 +98,7 @@ TEST(CirclesAsymmetricE2e, RenderedGridToObservations) {
   WriteFile((dir / "bad.json").string(), R"({"type": "circles-asymmetric", "rows": 5, "cols": 4, "spacing": 15, "radius": 5, "x": 1})");
   const CliResult bad = RunCli("detect " + (dir / "grid.png").string() + " --target " + (dir / "bad.json").string());
   EXPECT_EQ(bad.exit_code, 2);
-  EXPECT_NE(bad.err.find("field 'x': unknown key for a circles-asymmetric target"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("unknown key 'x' in a circles-asymmetric target"), std::string::npos) << bad.err;
   fs::remove_all(dir);
 }
 

@@ -102,7 +102,7 @@ class CalibrateE2e : public ::testing::Test {
   }
 
   // Runs a command that must fail: exit `code`, nothing on stdout, exactly one line on stderr that
-  // contains every `needle`, and no output file left at --out (a previous one is removed).
+  // contains every `needle`, and the previous file at --out left byte-identical.
   void ExpectFailure(const std::string& args, int code, const std::vector<std::string>& needles) {
     const std::string out = Path("stale_out.json");
     WriteFile(out, "{\"stale\": true}\n");
@@ -111,7 +111,7 @@ class CalibrateE2e : public ::testing::Test {
     EXPECT_EQ(r.out, "") << args;
     EXPECT_EQ(LineCount(r.err), 1) << args << "\nstderr: " << r.err;
     for (const std::string& n : needles) EXPECT_NE(r.err.find(n), std::string::npos) << "'" << n << "' not in: " << r.err;
-    EXPECT_FALSE(fs::exists(out)) << args << ": stale output left";
+    EXPECT_EQ(ReadFile(out), "{\"stale\": true}\n") << args << ": previous output changed";
     // Same with --format json: still nothing on stdout.
     const CliResult rj = RunCli(args + " --format json");
     EXPECT_EQ(rj.exit_code, code) << args;
@@ -479,7 +479,8 @@ TEST_F(CalibrateE2e, UnwritableOutput) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(r.out, "");
   EXPECT_EQ(LineCount(r.err), 1) << r.err;
-  EXPECT_NE(r.err.find(missing_dir + ": cannot write"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(missing_dir + ": folder '" + Path("no/such/dir") + "' does not exist"), std::string::npos)
+      << r.err;
   // --out naming an (empty) folder: an error, and the folder is not deleted.
   const fs::path folder = dir_ / "folder";
   fs::create_directories(folder);

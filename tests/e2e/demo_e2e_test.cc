@@ -117,7 +117,7 @@ TEST(DemoE2e, BadOptionsExit2) {
 }
 
 // A broken stage fails loudly: the target too near for the wrist rotations leaves the image in the
-// hand-eye stage; exit 3 naming the stage, and no (stale) output left in the folder.
+// hand-eye stage; exit 3 naming the stage, the previous output file untouched and no new one.
 TEST(DemoE2e, BrokenStageExit3NamesTheStageAndLeavesNoOutput) {
   Dir d;
   const std::string out = (d.dir / "out").string();
@@ -126,7 +126,7 @@ TEST(DemoE2e, BrokenStageExit3NamesTheStageAndLeavesNoOutput) {
   const CliResult r = RunCli("demo --quiet --no-defect-run --target-distance-mm 400 --rotation-deg 8 --out " + out);
   EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
   EXPECT_NE(r.err.find("stage 'handeye'"), std::string::npos) << r.err;
-  EXPECT_FALSE(fs::exists(fs::path(out) / "X.json"));
+  EXPECT_EQ(ReadFile((fs::path(out) / "X.json").string()), "stale");
   EXPECT_FALSE(fs::exists(fs::path(out) / "stage0.png"));
 }
 

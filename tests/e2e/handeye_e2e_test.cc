@@ -103,7 +103,7 @@ TEST(HandEyeCli, DegenerateExitsThree) {
   EXPECT_EQ(r.exit_code, 3);
   EXPECT_EQ(LineCount(r.err), 1);
   EXPECT_NE(r.err.find("at least 3 poses"), std::string::npos) << r.err;
-  EXPECT_FALSE(fs::exists(out));
+  EXPECT_EQ(ReadFile(out), "stale");  // the previous output is kept
   EXPECT_TRUE(r.out.empty()) << r.out;
   fs::remove_all(dir);
 }

@@ -98,14 +98,15 @@ TEST(ImageE2e, TextOutputAndMissingDisks) {
 TEST(ImageE2e, BadInputs) {
   Files f;
   WriteReportInputs(f);
-  // Not an image, truncated PNG, missing file: exit 2, one line naming the file; no stale output.
+  // Not an image, truncated PNG, missing file: exit 2, one line naming the file; the previous
+  // output is kept byte-identical.
   WriteFile(f.Path("obs.json"), "stale");
   WriteFile(f.Path("bad.png"), "hello");
   CliResult r = RunCli("detect " + f.Path("bad.png") + " --out " + f.Path("obs.json"));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(LineCount(r.err), 1);
   EXPECT_NE(r.err.find("bad.png: not a JPEG, TIFF, PNG, BMP, PGM or PPM file"), std::string::npos) << r.err;
-  EXPECT_FALSE(fs::exists(f.Path("obs.json")));
+  EXPECT_EQ(ReadFile(f.Path("obs.json")), "stale");
   ASSERT_EQ(RunCli("render --camera " + f.Path("cam.json") + " --pose " + f.Path("pose.json") + " --stage 3 --out " +
                    f.Path("ok.png"))
                 .exit_code,

@@ -147,10 +147,11 @@ TEST(InteropHandEyeCli, RosAndVispOutputsCarryTheSameTransformInMetres) {
   ASSERT_EQ(RunCli("handeye " + data + " --write-format visp --units mm --out " + visp).exit_code, 0);
   EXPECT_NE(ReadFile(visp).find("rows: 6\ncols: 1\ndata:\n  - ["), std::string::npos);
 
+  const std::string previous = ReadFile(ros);
   const CliResult bad = RunCli("handeye " + data + " --write-format ros --child-frame 'a b' --out " + ros);
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("child frame 'a b'"), std::string::npos) << bad.err;
-  EXPECT_FALSE(fs::exists(ros));  // the stale output is gone and no new one written
+  EXPECT_EQ(ReadFile(ros), previous);  // a failed run leaves the previous output byte-identical
   fs::remove_all(dir);
 }
 

@@ -154,6 +154,7 @@ TEST_F(OutputGuard, OutputsMustDifferAndNotBeEmpty) {
   r = RunCli("demo --out \"\"");
   EXPECT_EQ(r.exit_code, 2) << r.err;
   // An output that is a folder, or in a folder that does not exist.
+  fs::create_directories(P("sub"));
   r = RunCli("calibrate " + P("obs.json") + " --out " + P("sub"));
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("is a folder"), std::string::npos) << r.err;
@@ -181,7 +182,7 @@ TEST_F(OutputGuard, FailedRunKeepsThePreviousOutput) {
        "zeros --simulate --configurations 10 --robot " + P("bad.json") + " --write-identify-data {OUT}"},
   };
   for (const auto& [good, bad] : runs) {
-    const std::string out = P("prev.out") + (good.rfind("render", 0) == 0 ? ".png" : "");
+    const std::string out = P("prev") + (good.rfind("render", 0) == 0 ? ".png" : ".json");
     SCOPED_TRACE(bad);
     ASSERT_EQ(RunCli(With(good, out)).exit_code, 0);
     const std::string before = ReadFile(out);

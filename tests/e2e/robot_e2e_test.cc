@@ -129,14 +129,14 @@ TEST(RobotE2e, IdentifyOnSimulatedData) {
   EXPECT_FALSE(j["zeros"][0]["identified"].get<bool>());
   EXPECT_FALSE(j["zeros"][5]["identified"].get<bool>());
   EXPECT_EQ(j["observability"]["not_identifiable"].size(), 2u);
-  // Requiring q0_1 cannot be met: exit 3 naming it and the rank; no stale --out file.
+  // Requiring q0_1 cannot be met: exit 3 naming it and the rank; the previous --out file is kept.
   const std::string out = (dir / "out.json").string();
   WriteFile(out, "stale");
   const CliResult bad = RunCli("identify " + data + " --require q0_1 --out " + out);
   EXPECT_EQ(bad.exit_code, 3);
   EXPECT_NE(bad.err.find("q0_1"), std::string::npos);
   EXPECT_NE(bad.err.find("rank"), std::string::npos);
-  EXPECT_FALSE(std::filesystem::exists(out));
+  EXPECT_EQ(ReadFile(out), "stale");
   std::filesystem::remove_all(dir);
 }
 

@@ -22,6 +22,10 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// `message` with line breaks replaced by spaces and trailing spaces removed: errors are one line
+// (the CLI prints them so, the Python module raises them so).
+std::string OneLine(std::string message);
+
 namespace internal {
 [[noreturn]] void ThrowCheckFailure(const char* file, int line, const char* condition,
                                     const std::string& message);
