@@ -1,13 +1,19 @@
 #!/usr/bin/env bash
 # The sanitizer build: clang, AddressSanitizer + UndefinedBehaviorSanitizer (any report fatal),
 # libFuzzer coverage, into ./build-asan (the library, the CLI, the tests and the fuzz/ harnesses; no
-# benchmarks). Then runs the unit and end-to-end tests (not the `slow` label) under the sanitizers.
+# benchmarks, no Python module: an instrumented extension cannot load into an uninstrumented
+# interpreter). Then runs the unit and end-to-end tests (not the `slow` label) under the sanitizers.
 #   scripts/sanitize.sh            build + tests
 #   scripts/sanitize.sh --build    build only
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
-  -DEYEINHAND_BUILD_FUZZERS=ON -DEYEINHAND_BUILD_BENCHMARKS=OFF ${CMAKE_ARGS:-} >/dev/null
+launcher=()
+if command -v ccache >/dev/null 2>&1; then
+  export CCACHE_BASEDIR="$PWD"
+  launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+fi
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+  -DEYEINHAND_BUILD_FUZZERS=ON -DEYEINHAND_BUILD_BENCHMARKS=OFF -DEYEINHAND_BUILD_PYTHON=OFF "${launcher[@]}" ${CMAKE_ARGS:-} >/dev/null
 cmake --build build-asan -j2
 [[ "${1:-}" == "--build" ]] && exit 0
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
