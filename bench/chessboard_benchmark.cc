@@ -3,7 +3,7 @@
 // thread.
 //
 //   build/bench/chessboard_benchmark                      timed benchmarks (640x480, 1280x1024)
-//   build/bench/chessboard_benchmark --study              accuracy sweep on rendered boards
+//   build/bench/chessboard_benchmark --study [--ours-only] accuracy sweep on rendered boards
 //   build/bench/chessboard_benchmark --real DIR PATTERN ROWS COLS SQUARE
 //                                                         boards found on a real image set and the
 //                                                         calibration RMS from each method's corners
@@ -145,7 +145,7 @@ double NearestRms(const std::vector<cv::Point2f>& c, const ChessboardRenderResul
 }
 #endif
 
-int Study() {
+int Study(bool ours_only) {
 #ifdef EYEINHAND_HAVE_OPENCV
   cv::setNumThreads(1);
 #endif
@@ -184,6 +184,7 @@ int Study() {
     ours.ms.push_back(t_ours);
     double t_cl = NAN, t_sb = NAN;
 #ifdef EYEINHAND_HAVE_OPENCV
+    if (!ours_only) {
     const cv::Mat m = ToMat(r.image);
     std::vector<cv::Point2f> c1, c2;
     bool f1 = false, f2 = false;
@@ -201,6 +202,7 @@ int Study() {
     }
     classic.ms.push_back(t_cl);
     sb.ms.push_back(t_sb);
+    }
 #endif
     std::printf("%5.2f %5.1f %5.0f %6.2f | %8.4f %8.4f %8.4f | %6.2f %6.2f %6.1f%s\n", s.blur, s.noise, s.tilt, s.k1, e_ours,
                 e_cl, e_sb, t_ours, t_cl, t_sb, d.IsUsable() ? "" : ("  ours: " + d.message).c_str());
@@ -333,7 +335,8 @@ BENCHMARK(BM_OpenCvSBAccuracy)->Arg(640)->Arg(1280)->Unit(benchmark::kMillisecon
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc > 1 && std::strcmp(argv[1], "--study") == 0) return Study();
+  if (argc > 1 && std::strcmp(argv[1], "--study") == 0)
+    return Study(argc > 2 && std::strcmp(argv[2], "--ours-only") == 0);
 #ifdef EYEINHAND_HAVE_OPENCV
   if (argc > 1 && std::strcmp(argv[1], "--real") == 0) return Real(argc, argv);
 #endif

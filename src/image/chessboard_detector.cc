@@ -216,6 +216,18 @@ struct GrownGrid {
   int imin = 0, imax = -1, jmin = 0, jmax = -1;
 };
 
+// Bounds of the nodes.
+void UpdateExtent(GrownGrid* g) {
+  g->imin = g->jmin = std::numeric_limits<int>::max();
+  g->imax = g->jmax = std::numeric_limits<int>::min();
+  for (const auto& n : g->nodes) {
+    g->imin = std::min(g->imin, n[0]);
+    g->imax = std::max(g->imax, n[0]);
+    g->jmin = std::min(g->jmin, n[1]);
+    g->jmax = std::max(g->jmax, n[1]);
+  }
+}
+
 class GridGrower {
  public:
   GridGrower(const Smoothed& s, std::vector<Candidate>& c, const Buckets& b, int max_extent)
@@ -270,14 +282,7 @@ class GridGrower {
     }
     out.nodes = nodes_;
     nodes_.clear();
-    out.imin = out.jmin = std::numeric_limits<int>::max();
-    out.imax = out.jmax = std::numeric_limits<int>::min();
-    for (const auto& n : out.nodes) {
-      out.imin = std::min(out.imin, n[0]);
-      out.imax = std::max(out.imax, n[0]);
-      out.jmin = std::min(out.jmin, n[1]);
-      out.jmax = std::max(out.jmax, n[1]);
-    }
+    UpdateExtent(&out);
     return out;
   }
 
@@ -593,6 +598,53 @@ struct Labelling {
   }
 };
 
+void TrimToBoard(const std::vector<Candidate>& cand, const ChessboardTarget& target, GrownGrid* g) {
+  const int ni = g->imax - g->imin + 1, nj = g->jmax - g->jmin + 1;
+  if ((ni <= target.cols && nj <= target.rows) || (ni <= target.rows && nj <= target.cols)) return;
+  // Summed-area tables of the node count and response over the grid's extent.
+  const size_t stride = static_cast<size_t>(ni) + 1;
+  std::vector<double> count(stride * (nj + 1), 0.0), resp(stride * (nj + 1), 0.0);
+  for (const auto& n : g->nodes) {
+    const size_t at = static_cast<size_t>(n[1] - g->jmin + 1) * stride + (n[0] - g->imin + 1);
+    count[at] += 1.0;
+    resp[at] += cand[n[2]].response;
+  }
+  for (int j = 1; j <= nj; ++j)
+    for (int i = 1; i <= ni; ++i) {
+      const size_t at = static_cast<size_t>(j) * stride + i;
+      count[at] += count[at - 1] + count[at - stride] - count[at - stride - 1];
+      resp[at] += resp[at - 1] + resp[at - stride] - resp[at - stride - 1];
+    }
+  auto box = [&](const std::vector<double>& t, int i0, int j0, int wi, int wj) {
+    const size_t a = static_cast<size_t>(j0) * stride + i0, b = static_cast<size_t>(j0 + wj) * stride + i0;
+    return t[b + wi] - t[b] - t[a + wi] + t[a];
+  };
+  double best_count = -1.0, best_resp = -1.0;
+  int bi = 0, bj = 0, bwi = 0, bwj = 0;
+  for (const auto& dims : {std::array<int, 2>{target.cols, target.rows}, {target.rows, target.cols}}) {
+    const int wi = std::min(ni, dims[0]), wj = std::min(nj, dims[1]);
+    for (int j0 = 0; j0 + wj <= nj; ++j0)
+      for (int i0 = 0; i0 + wi <= ni; ++i0) {
+        const double c = box(count, i0, j0, wi, wj), r = box(resp, i0, j0, wi, wj);
+        if (c > best_count || (c == best_count && r > best_resp)) {
+          best_count = c;
+          best_resp = r;
+          bi = i0;
+          bj = j0;
+          bwi = wi;
+          bwj = wj;
+        }
+      }
+  }
+  std::vector<std::array<int, 3>> kept;
+  for (const auto& n : g->nodes) {
+    const int i = n[0] - g->imin, j = n[1] - g->jmin;
+    if (i >= bi && i < bi + bwi && j >= bj && j < bj + bwj) kept.push_back(n);
+  }
+  g->nodes = std::move(kept);
+  UpdateExtent(g);
+}
+
 }  // namespace
 
 ChessboardDetection DetectChessboard(const GrayImage& image, const ChessboardTarget& target,
@@ -633,45 +685,10 @@ ChessboardDetection DetectChessboard(const GrayImage& image, const ChessboardTar
     if (g.nodes.size() > best.nodes.size()) best = std::move(g);
     if (static_cast<int>(best.nodes.size()) >= full) break;
   }
-  // A grid larger than the board has grown onto outer (L-shaped) corners or clutter: drop the
-  // outer line of weakest mean response until it fits.
-  auto fits_board = [&](const GrownGrid& g) {
-    const int a = g.imax - g.imin + 1, b = g.jmax - g.jmin + 1;
-    return (a <= target.cols && b <= target.rows) || (a <= target.rows && b <= target.cols);
-  };
-  while (best.nodes.size() > 4 && !fits_board(best)) {
-    double mean[4] = {0, 0, 0, 0};
-    int cnt[4] = {0, 0, 0, 0};
-    for (const auto& n : best.nodes) {
-      const bool on[4] = {n[0] == best.imin, n[0] == best.imax, n[1] == best.jmin, n[1] == best.jmax};
-      for (int k = 0; k < 4; ++k)
-        if (on[k]) {
-          mean[k] += cand[n[2]].response;
-          ++cnt[k];
-        }
-    }
-    const bool i_long = best.imax - best.imin >= best.jmax - best.jmin;
-    int worst = -1;
-    for (int k = 0; k < 4; ++k) {
-      if ((k < 2) != i_long) continue;  // shorten the longer axis
-      if (worst < 0 || mean[k] / cnt[k] < mean[worst] / cnt[worst]) worst = k;
-    }
-    std::vector<std::array<int, 3>> kept;
-    for (const auto& n : best.nodes) {
-      const bool drop = (worst == 0 && n[0] == best.imin) || (worst == 1 && n[0] == best.imax) ||
-                        (worst == 2 && n[1] == best.jmin) || (worst == 3 && n[1] == best.jmax);
-      if (!drop) kept.push_back(n);
-    }
-    best.nodes = kept;
-    best.imin = best.jmin = std::numeric_limits<int>::max();
-    best.imax = best.jmax = std::numeric_limits<int>::min();
-    for (const auto& n : best.nodes) {
-      best.imin = std::min(best.imin, n[0]);
-      best.imax = std::max(best.imax, n[0]);
-      best.jmin = std::min(best.jmin, n[1]);
-      best.jmax = std::max(best.jmax, n[1]);
-    }
-  }
+  // A grid larger than the board has grown onto outer (L-shaped) corners or clutter: keep the
+  // board-sized window (either orientation) that holds the most corners, ties broken by the summed
+  // saddle response.
+  if (!best.nodes.empty()) TrimToBoard(cand, target, &best);
   if (best.nodes.size() < 4) {
     det.message = "no chessboard: no grid of saddle points grows from the " + std::to_string(cand.size()) + " candidates";
     return det;

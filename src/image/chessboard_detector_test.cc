@@ -143,5 +143,61 @@ TEST(ChessboardDetector, PartialViewsNeedTheOption) {
   EXPECT_EQ(bad, 0);
 }
 
+// Position noise of a corner from its two edges (a bound the tests scale, not a fit to the code):
+// an edge of contrast C blurred to a Gaussian profile of sd w gives, per unit length, Fisher
+// information C^2 / (2 sqrt(pi) w sigma^2) on its normal offset (sigma: pixel noise). The window's
+// Gaussian weight (sd ~ 4 px here) leaves an effective length of about 2 sqrt(pi) 4 px per line;
+// two roughly perpendicular lines give the corner's 2-D RMS sqrt(2) times one line's sd. The pixel
+// box adds 1/12 px^2 to the blur variance.
+double CornerNoiseRms(double noise, double contrast, double blur) {
+  const double w = std::sqrt(blur * blur + 1.0 / 12.0);
+  const double length = 2.0 * std::sqrt(std::numbers::pi) * 4.0;
+  const double var = noise * noise * 2.0 * std::sqrt(std::numbers::pi) * w / (contrast * contrast * length);
+  return std::sqrt(2.0 * var);
+}
+
+// Image-space orientation of the labelling: x_o (along the columns) turned to y_o (along the rows)
+// must turn like the image's x to y (z_o away from the viewer), i.e. a positive cross product.
+double LabelOrientation(const ChessboardDetection& d) {
+  const ChessboardCorner *o = nullptr, *x = nullptr, *y = nullptr;
+  for (const auto& c : d.corners) {
+    if (c.row == d.corners.front().row && c.col == d.corners.front().col) o = &c;
+  }
+  for (const auto& c : d.corners) {
+    if (c.row == o->row && c.col == o->col + 1) x = &c;
+    if (c.row == o->row + 1 && c.col == o->col) y = &c;
+  }
+  if (!x || !y) return 0.0;
+  const Eigen::Vector2d a = x->px - o->px, b = y->px - o->px;
+  return a.x() * b.y() - a.y() * b.x();
+}
+
+GrayImage MirrorX(const GrayImage& g) {
+  GrayImage m(g.width, g.height, g.max_value);
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x) m(x, y) = g(g.width - 1 - x, y);
+  return m;
+}
+
+// A board filling 60 % of a 640 x 480 image, sharp and frontal: the grid also grows onto the
+// L-shaped outer corners along one side, and the board-sized window that holds the most corners
+// must be kept (trimming the other axis loses rows of true corners).
+TEST(ChessboardDetector, KeepsTheBoardWindowOfAnOvergrownGrid) {
+  for (uint64_t seed : {111u, 125u, 177u}) {
+    Scene s;
+    s.roll_deg = 10;
+    s.noise = 2;
+    s.k1 = -0.15;
+    s.distance = 0.95 * 640 * 10 * 25.0 / (0.6 * 640);
+    const auto r = RenderScene(s, seed);
+    ASSERT_TRUE(r.IsUsable());
+    const auto d = DetectChessboard(r.image, s.target);
+    ASSERT_TRUE(d.IsUsable()) << "seed " << seed << ": " << d.message;
+    int bad = 0;
+    RmsError(d, r, s.target.cols, &bad);
+    EXPECT_EQ(bad, 0);
+  }
+}
+
 }  // namespace
 }  // namespace eyeinhand

@@ -12,7 +12,9 @@
 //    predicting each unassigned position from assigned ones (linear extrapolation along a line or
 //    the parallelogram rule) and taking the nearest candidate within 0.3 local spacings with the
 //    polarity its parity demands and the point symmetry of an X-junction (an L-shaped outer
-//    corner of the board is rejected). Several seeds are tried; the largest grid wins.
+//    corner of the board is rejected). Several seeds are tried; the largest grid wins. A grid
+//    larger than the board (grown onto outer L-corners or clutter) keeps the board-sized window,
+//    in either orientation, that holds the most corners (ties: the larger summed response).
 // 3. Labelling (docs/formats.md, "chessboard"): every proper labelling (rotation of the grid
 //    indices, never a mirror: x_o along the columns and y_o along the rows must turn like the
 //    image's x and y, i.e. z_o points away from the viewer) whose extents fit the board and whose
