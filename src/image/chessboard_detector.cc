@@ -1,6 +1,7 @@
 #include "eyeinhand/image/chessboard_detector.h"
 
 #include <Eigen/Dense>
+#include <unsupported/Eigen/SpecialFunctions>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -362,13 +363,59 @@ class GridGrower {
 };
 
 // ---------------------------------------------------------------------------------------------
-// Subpixel saddle model (header, step 4).
+// Subpixel saddle model (header, step 4), evaluated in float over arrays of the window's pixels
+// (Eigen vectorises the element-wise maths and the normal-equation products).
 
-inline double Sig(double t, double* ds) {
-  const double q = 1.0 / std::sqrt(1.0 + t * t);
-  *ds = q * q * q;
-  return t * q;
+using ArrayF = Eigen::Array<float, Eigen::Dynamic, 1>;
+using MatJ = Eigen::Matrix<float, Eigen::Dynamic, 9>;
+
+struct RefineWork {
+  ArrayF I, ex, ey;  // samples (0..255) and offsets from the window centre c
+  ArrayF wt, res, s1, s2, d1, d2, dBd1, dBw1, dBd2, dBw2, ta, tb, ea, eb;
+  MatJ J, WJ;
+  std::vector<ArrayF*> All() {
+    return {&I, &ex, &ey, &wt, &res, &s1, &s2, &d1, &d2, &dBd1, &dBw1, &dBd2, &dBw2, &ta, &tb, &ea, &eb};
+  }
+  void Resize(Eigen::Index n) {
+    for (ArrayF* a : All()) a->resize(n);
+    J.resize(n, 9);
+    WJ.resize(n, 9);
+  }
+};
+
+// Edge profile: a step blurred by a Gaussian (sd sigma = w / sqrt 2) and averaged over a pixel width
+// along the normal, B(d) = int_{d-1/2}^{d+1/2} erf(t / w) dt = w [F((d + 1/2)/w) - F((d - 1/2)/w)],
+// F(x) = x erf(x) + exp(-x^2) / sqrt(pi). It tends to the area-sampled ramp as w -> 0, and for
+// perpendicular edges the product of two of them is the blurred, pixel-averaged X-junction exactly.
+// Writes B, dB/dd = erf(a) - erf(b) and dB/dw = (exp(-a^2) - exp(-b^2)) / sqrt(pi).
+void PixelStep(const ArrayF& d, float w, ArrayF* B, ArrayF* dBd, ArrayF* dBw, RefineWork* wk) {
+  const float iw = 1.0f / w, isqpi = static_cast<float>(1.0 / std::sqrt(std::numbers::pi));
+  ArrayF &a = wk->ta, &b = wk->tb, &ea = wk->ea, &eb = wk->eb;
+  a = (d + 0.5f) * iw;
+  b = (d - 0.5f) * iw;
+  ea = (-a.square()).exp();
+  eb = (-b.square()).exp();
+  *dBw = isqpi * (ea - eb);
+  a = a.erf();  // a, b now hold erf(a), erf(b); B = w [a erf(a) - b erf(b)] + w dB/dw
+  b = b.erf();
+  *dBd = a - b;
+  *B = (d + 0.5f) * a - (d - 0.5f) * b + w * *dBw;
 }
+
+struct SaddleParams {
+  Eigen::Vector2d p;
+  double t1, t2, m, gx, gy, A, w;
+  void Add(const Eigen::Matrix<double, 9, 1>& s) {
+    p += s.head<2>();
+    t1 += s[2];
+    t2 += s[3];
+    m += s[4];
+    gx += s[5];
+    gy += s[6];
+    A += s[7];
+    w += s[8];
+  }
+};
 
 }  // namespace
 
@@ -385,23 +432,51 @@ bool ChessboardDetectorOptions::IsValid(std::string* why) const {
   return true;
 }
 
-bool RefineChessboardCorner(const GrayImage& image, const Eigen::Vector2d& initial, int radius_px,
-                            ChessboardCorner* corner, int max_iterations) {
+namespace {
+
+bool RefineCorner(const GrayImage& image, const Eigen::Vector2d& initial, int radius_px, ChessboardCorner* corner,
+                  int max_iterations, RefineWork* work) {
   const int R = std::clamp(radius_px, 2, kMaxRefineRadius);
-  const double sw = 0.5 * R + 0.5;  // Gaussian weight sd
+  // Weights (1 - r^2 / taper^2)^2 about the current estimate: they fall smoothly to zero, so the sums
+  // over the pixel grid stay close to the point-symmetric integrals whatever the subpixel phase.
+  const double taper = R + 1.0;
+  const float inv_rho2 = static_cast<float>(1.0 / (taper * taper));
+  const int G = R + 2;  // gathered radius: the taper plus the drift allowed before the window moves
   const double scale = 255.0 / image.max_value;
+  constexpr double kMinWidth = 0.05;  // px; the pixel average keeps the profile smooth below it
   using Vec9 = Eigen::Matrix<double, 9, 1>;
   using Mat9 = Eigen::Matrix<double, 9, 9>;
-  // Parameters: p (2), t1, t2, m, gx, gy, A, w.
-  Eigen::Vector2d p = initial;
   auto inside = [&](const Eigen::Vector2d& q) {
-    return q.x() >= R + 1 && q.y() >= R + 1 && q.x() <= image.width - R - 2 && q.y() <= image.height - R - 2;
+    return q.x() >= G + 1 && q.y() >= G + 1 && q.x() <= image.width - G - 2 && q.y() <= image.height - G - 2;
   };
-  if (!inside(p)) return false;
-  // Initial edge directions from the structure of the window: the Hessian of a smoothed window.
+  if (!inside(initial)) return false;
+  RefineWork& wk = *work;
+  // The window: pixels within R + 1/2 of its centre c (the rounded estimate), gathered once.
+  Eigen::Vector2i c(static_cast<int>(std::lround(initial.x())), static_cast<int>(std::lround(initial.y())));
+  auto gather = [&] {
+    Eigen::Index n = 0;
+    wk.Resize((2 * G + 1) * (2 * G + 1));
+    const int r2max = G * G + G;  // (G + 1/2)^2 rounded down for integer offsets
+    for (int y = -G; y <= G; ++y) {
+      const uint16_t* row = image.Row(c.y() + y);
+      for (int x = -G; x <= G; ++x) {
+        if (x * x + y * y > r2max) continue;
+        wk.I[n] = static_cast<float>(row[c.x() + x] * scale);
+        wk.ex[n] = static_cast<float>(x);
+        wk.ey[n] = static_cast<float>(y);
+        ++n;
+      }
+    }
+    for (ArrayF* a : {&wk.I, &wk.ex, &wk.ey}) a->conservativeResize(n);
+    for (ArrayF* a : wk.All()) a->resize(n);
+    wk.J.resize(n, 9);
+    wk.WJ.resize(n, 9);
+  };
+  gather();
+  const Eigen::Index n = wk.I.size();
+  // Initial edge normals from the Hessian of a 3 x 3 box-smoothed window (header, step 1).
   double hxx = 0, hxy = 0, hyy = 0;
   {
-    const int cx = static_cast<int>(std::lround(p.x())), cy = static_cast<int>(std::lround(p.y()));
     auto I = [&](int x, int y) {
       double s = 0;
       for (int dy = -1; dy <= 1; ++dy)
@@ -409,178 +484,179 @@ bool RefineChessboardCorner(const GrayImage& image, const Eigen::Vector2d& initi
       return s * scale / 9.0;
     };
     const int d = std::clamp(R / 2, 1, R - 1);
-    hxx = I(cx + d, cy) + I(cx - d, cy) - 2 * I(cx, cy);
-    hyy = I(cx, cy + d) + I(cx, cy - d) - 2 * I(cx, cy);
-    hxy = 0.25 * (I(cx + d, cy + d) + I(cx - d, cy - d) - I(cx + d, cy - d) - I(cx - d, cy + d));
+    hxx = I(c.x() + d, c.y()) + I(c.x() - d, c.y()) - 2 * I(c.x(), c.y());
+    hyy = I(c.x(), c.y() + d) + I(c.x(), c.y() - d) - 2 * I(c.x(), c.y());
+    hxy = 0.25 * (I(c.x() + d, c.y() + d) + I(c.x() - d, c.y() - d) - I(c.x() + d, c.y() - d) - I(c.x() - d, c.y() + d));
   }
   const double a = 0.5 * (hxx + hyy), b = 0.5 * (hxx - hyy), rho = std::hypot(b, hxy), psi = std::atan2(hxy, b);
   if (!(rho > std::abs(a))) return false;
   const double half = std::acos(-a / rho);
-  // Edge directions f1, f2; the normals are at +90 degrees.
-  double t1 = 0.5 * (psi + half) + 0.5 * std::numbers::pi, t2 = 0.5 * (psi - half) + 0.5 * std::numbers::pi;
-  double m = 0, gx = 0, gy = 0, A = 0, w = 1.0;
+  SaddleParams P;
+  P.p = initial;
+  // Edge directions at 0.5 (psi +- half); the normals are at +90 degrees.
+  P.t1 = 0.5 * (psi + half) + 0.5 * std::numbers::pi;
+  P.t2 = 0.5 * (psi - half) + 0.5 * std::numbers::pi;
+  P.gx = P.gy = 0.0;
+  P.w = 0.7;
   {
-    std::vector<double> v;
-    const int cx = static_cast<int>(std::lround(p.x())), cy = static_cast<int>(std::lround(p.y()));
-    for (int y = cy - R; y <= cy + R; ++y)
-      for (int x = cx - R; x <= cx + R; ++x) v.push_back(image(x, y) * scale);
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    m = v[v.size() / 2];
-    std::nth_element(v.begin(), v.begin() + v.size() * 9 / 10, v.end());
-    const double hi = v[v.size() * 9 / 10];
-    std::nth_element(v.begin(), v.begin() + v.size() / 10, v.end());
-    A = 0.5 * (hi - v[v.size() / 10]);
-    const Eigen::Vector2d n1(std::cos(t1), std::sin(t1)), n2(std::cos(t2), std::sin(t2));
-    const double h12 = n1.x() * (hxx * n2.x() + hxy * n2.y()) + n1.y() * (hxy * n2.x() + hyy * n2.y());
-    if (h12 < 0) A = -A;
-  }
-  if (!(std::abs(A) > 2.0)) return false;
-  Eigen::Vector2d centre = p;  // the gradient term is about this point
-  Mat9 JtWJ, JtW2J;
-  double chi2 = 0, wsum = 0;
-  int n_px = 0;
-  bool converged = false;
-  double lambda = 1e-3;
-  auto evaluate = [&](const Eigen::Vector2d& pp, double tt1, double tt2, double mm, double ggx, double ggy, double AA,
-                      double ww, Mat9* H, Vec9* g, Mat9* H2, double* wsum_out, int* n_out) {
-    const Eigen::Vector2d n1(std::cos(tt1), std::sin(tt1)), n2(std::cos(tt2), std::sin(tt2));
-    const Eigen::Vector2d q1(-n1.y(), n1.x()), q2(-n2.y(), n2.x());
-    const int cx = static_cast<int>(std::lround(pp.x())), cy = static_cast<int>(std::lround(pp.y()));
-    double hu[45] = {}, gu[9] = {}, h2u[45] = {};
-    double c2 = 0, ws = 0;
-    int n = 0;
-    const double inv2s2 = 0.5 / (sw * sw);
-    // Separable Gaussian weights about pp.
-    double wx[2 * kMaxRefineRadius + 1], wy[2 * kMaxRefineRadius + 1];
-    for (int k = -R; k <= R; ++k) {
-      wx[k + R] = std::exp(-(cx + k - pp.x()) * (cx + k - pp.x()) * inv2s2);
-      wy[k + R] = std::exp(-(cy + k - pp.y()) * (cy + k - pp.y()) * inv2s2);
-    }
-    for (int y = cy - R; y <= cy + R; ++y) {
-      const uint16_t* row = image.Row(y);
-      for (int x = cx - R; x <= cx + R; ++x) {
-        const double dx = x - pp.x(), dy = y - pp.y();
-        const double r2 = dx * dx + dy * dy;
-        if (r2 > (R + 0.5) * (R + 0.5)) continue;
-        const double wt = wx[x - cx + R] * wy[y - cy + R];
-        const double d1 = n1.x() * dx + n1.y() * dy, d2 = n2.x() * dx + n2.y() * dy;
-        double ds1, ds2;
-        const double s1 = Sig(d1 / ww, &ds1), s2 = Sig(d2 / ww, &ds2);
-        const double ex = x - centre.x(), ey = y - centre.y();
-        const double model = mm + ggx * ex + ggy * ey + AA * s1 * s2;
-        const double res = row[x] * scale - model;
-        c2 += wt * res * res;
-        ws += wt;
-        ++n;
-        if (!H) continue;
-        double J[9];
-        const double a1 = AA * ds1 * s2 / ww, a2 = AA * s1 * ds2 / ww;
-        J[0] = -(a1 * n1.x() + a2 * n2.x());
-        J[1] = -(a1 * n1.y() + a2 * n2.y());
-        J[2] = a1 * (q1.x() * dx + q1.y() * dy);
-        J[3] = a2 * (q2.x() * dx + q2.y() * dy);
-        J[4] = 1.0;
-        J[5] = ex;
-        J[6] = ey;
-        J[7] = s1 * s2;
-        J[8] = -(a1 * d1 + a2 * d2) / ww;
-        double wJ[9];
-        for (int u = 0; u < 9; ++u) wJ[u] = wt * J[u];
-        int idx = 0;
-        for (int u = 0; u < 9; ++u)
-          for (int v = u; v < 9; ++v) hu[idx++] += wJ[u] * J[v];
-        for (int u = 0; u < 9; ++u) gu[u] += res * wJ[u];
-        if (H2) {
-          idx = 0;
-          for (int u = 0; u < 9; ++u)
-            for (int v = u; v < 9; ++v) h2u[idx++] += wt * wJ[u] * J[v];
-        }
+    // Level and contrast: the means of the samples below and above the overall mean.
+    const double mean = wk.I.mean();
+    double lo = 0, hi = 0;
+    int nlo = 0, nhi = 0;
+    for (Eigen::Index k = 0; k < n; ++k) {
+      if (wk.I[k] < mean) {
+        lo += wk.I[k];
+        ++nlo;
+      } else {
+        hi += wk.I[k];
+        ++nhi;
       }
     }
-    if (H) {
-      int idx = 0;
+    if (nlo == 0 || nhi == 0) return false;
+    P.m = mean;
+    P.A = 0.5 * (hi / nhi - lo / nlo);
+    const Eigen::Vector2d n1(std::cos(P.t1), std::sin(P.t1)), n2(std::cos(P.t2), std::sin(P.t2));
+    const double h12 = n1.x() * (hxx * n2.x() + hxy * n2.y()) + n1.y() * (hxy * n2.x() + hyy * n2.y());
+    if (h12 < 0) P.A = -P.A;
+  }
+  if (!(std::abs(P.A) > 2.0)) return false;
+
+  // Weighted cost of the parameters with the weights centred at `wc`; with H, the normal equations.
+  auto evaluate = [&](const SaddleParams& q, const Eigen::Vector2d& wc, Mat9* H, Vec9* g, Mat9* H2, double* wsum) {
+    const float px = static_cast<float>(q.p.x() - c.x()), py = static_cast<float>(q.p.y() - c.y());
+    const float cx = static_cast<float>(wc.x() - c.x()), cy = static_cast<float>(wc.y() - c.y());
+    wk.wt = (1.0f - ((wk.ex - cx).square() + (wk.ey - cy).square()) * inv_rho2).max(0.0f).square();
+    const float n1x = static_cast<float>(std::cos(q.t1)), n1y = static_cast<float>(std::sin(q.t1));
+    const float n2x = static_cast<float>(std::cos(q.t2)), n2y = static_cast<float>(std::sin(q.t2));
+    // d_k = n_k . (x - p)
+    wk.d1 = n1x * (wk.ex - px) + n1y * (wk.ey - py);
+    wk.d2 = n2x * (wk.ex - px) + n2y * (wk.ey - py);
+    const float w = static_cast<float>(q.w);
+    ArrayF &dBd1 = wk.dBd1, &dBw1 = wk.dBw1, &dBd2 = wk.dBd2, &dBw2 = wk.dBw2;
+    PixelStep(wk.d1, w, &wk.s1, &dBd1, &dBw1, &wk);
+    PixelStep(wk.d2, w, &wk.s2, &dBd2, &dBw2, &wk);
+    const float A = static_cast<float>(q.A);
+    wk.res = wk.I - (static_cast<float>(q.m) + static_cast<float>(q.gx) * wk.ex + static_cast<float>(q.gy) * wk.ey +
+                     A * wk.s1 * wk.s2);
+    if (wsum) *wsum = wk.wt.sum();
+    const double cost = (wk.wt * wk.res.square()).sum();
+    if (!H) return cost;
+    ArrayF &a1 = wk.ta, &a2 = wk.tb;
+    a1 = A * dBd1 * wk.s2;
+    a2 = A * wk.s1 * dBd2;
+    wk.J.col(0) = (-(a1 * n1x + a2 * n2x)).matrix();
+    wk.J.col(1) = (-(a1 * n1y + a2 * n2y)).matrix();
+    // d d_k / d t_k = (-sin t_k, cos t_k) . (x - p)
+    wk.J.col(2) = (a1 * (n1x * (wk.ey - py) - n1y * (wk.ex - px))).matrix();
+    wk.J.col(3) = (a2 * (n2x * (wk.ey - py) - n2y * (wk.ex - px))).matrix();
+    wk.J.col(4).setOnes();
+    wk.J.col(5) = wk.ex.matrix();
+    wk.J.col(6) = wk.ey.matrix();
+    wk.J.col(7) = (wk.s1 * wk.s2).matrix();
+    wk.J.col(8) = (A * (dBw1 * wk.s2 + wk.s1 * dBw2)).matrix();
+    wk.WJ = wk.J.array().colwise() * wk.wt;
+    auto normal = [&](Mat9* M) {
       for (int u = 0; u < 9; ++u)
-        for (int v = u; v < 9; ++v) (*H)(u, v) = (*H)(v, u) = hu[idx++];
-      for (int u = 0; u < 9; ++u) (*g)[u] = gu[u];
-    }
+        for (int v = u; v < 9; ++v) (*M)(u, v) = (*M)(v, u) = wk.WJ.col(u).dot(wk.J.col(v));
+    };
+    normal(H);
+    for (int u = 0; u < 9; ++u) (*g)[u] = wk.WJ.col(u).dot(wk.res.matrix());
     if (H2) {
-      int idx = 0;
-      for (int u = 0; u < 9; ++u)
-        for (int v = u; v < 9; ++v) (*H2)(u, v) = (*H2)(v, u) = h2u[idx++];
+      wk.WJ = wk.WJ.array().colwise() * wk.wt;
+      normal(H2);
     }
-    if (wsum_out) *wsum_out = ws;
-    if (n_out) *n_out = n;
-    return c2;
+    return cost;
   };
-  Vec9 grad;
-  chi2 = evaluate(p, t1, t2, m, gx, gy, A, w, &JtWJ, &grad, nullptr, &wsum, &n_px);
+
+  // Levenberg-Marquardt with the weights centred on the current estimate at every evaluation (so
+  // the converged window is point-symmetric about the corner); the pixel set is fixed until the
+  // estimate leaves the central pixel's neighbourhood. Costs are compared per unit weight.
+  Mat9 H;
+  Vec9 g;
+  double cost = 0, wsum = 0;
+  bool converged = false;
+  cost = evaluate(P, P.p, &H, &g, nullptr, &wsum);
+  double lambda = 1e-3;
+  double last_move = 1e30;  // position change of the last accepted step
   for (int it = 0; it < max_iterations; ++it) {
-    Mat9 Hd = JtWJ;
+    Mat9 Hd = H;
     Hd.diagonal() *= (1.0 + lambda);
     Hd.diagonal().array() += 1e-9;
-    const Vec9 step = Hd.ldlt().solve(grad);
+    const Vec9 step = Hd.ldlt().solve(g);
     if (!step.allFinite()) return false;
-    const Eigen::Vector2d np = p + step.head<2>();
-    const double nw = w + step[8];
-    if (!(nw > 0.2 && nw < 2.0 * R) || (np - initial).norm() > 0.5 * R + 1.0 || !inside(np)) {
+    SaddleParams Q = P;
+    Q.Add(step);
+    Q.w = std::max(Q.w, kMinWidth);
+    if (!(Q.w < 2.0 * R) || (Q.p - initial).norm() > 0.5 * R + 1.0 || !inside(Q.p)) {
       lambda *= 10.0;
       if (lambda > 1e6) return false;
       continue;
     }
+    if ((Q.p - c.cast<double>()).cwiseAbs().maxCoeff() > 1.0) {
+      // Move the window's pixels with the estimate; the costs are then re-based.
+      c = Eigen::Vector2i(static_cast<int>(std::lround(Q.p.x())), static_cast<int>(std::lround(Q.p.y())));
+      gather();
+      P = Q;
+      cost = evaluate(P, P.p, &H, &g, nullptr, &wsum);
+      continue;
+    }
     Mat9 nH;
     Vec9 ng;
-    double nws;
-    int nn;
-    const double nchi2 = evaluate(np, t1 + step[2], t2 + step[3], m + step[4], gx + step[5], gy + step[6], A + step[7], nw,
-                                  &nH, &ng, nullptr, &nws, &nn);
-    // Pixel sets move with p; compare costs per unit weight.
-    if (nchi2 / nws <= chi2 / wsum * (1.0 + 1e-12)) {
-      p = np;
-      t1 += step[2];
-      t2 += step[3];
-      m += step[4];
-      gx += step[5];
-      gy += step[6];
-      A += step[7];
-      w = nw;
-      JtWJ = nH;
-      grad = ng;
-      chi2 = nchi2;
-      wsum = nws;
-      n_px = nn;
-      lambda = std::max(1e-6, lambda * 0.3);
-      if (step.head<2>().norm() < 1e-3) {
+    double nwsum = 0;
+    const double ncost = evaluate(Q, Q.p, &nH, &ng, nullptr, &nwsum);
+    const double small = step.head<2>().norm();
+    if (ncost / nwsum <= cost / wsum) {
+      const bool flat = cost / wsum - ncost / nwsum <= 1e-7 * cost / wsum;
+      P = Q;
+      H = nH;
+      g = ng;
+      cost = ncost;
+      wsum = nwsum;
+      lambda = std::max(1e-7, lambda * 0.2);
+      last_move = small;
+      if (small < 1e-3 || (flat && small < 1e-2)) {
         converged = true;
         break;
       }
     } else {
       lambda *= 10.0;
-      if (lambda > 1e6) break;
-      if (step.head<2>().norm() < 1e-3) {
-        converged = true;
+      if (lambda > 1e6 || small < 1e-4) {
+        converged = small < 1e-2;
         break;
       }
     }
   }
- 
+  // Out of iterations while p and w trade small steps (a misfitting window): p is settled when its
+  // last accepted step is far below any position uncertainty the fit can report.
+  if (!converged && last_move < 1e-2) converged = true;
+  const Eigen::Vector2d wc = P.p;
   // Edges must stay distinct.
-  const double sin12 = std::abs(std::sin(t1 - t2));
-  if (!converged || sin12 < 0.2 || n_px <= 12) { return false; }
+  const double sin12 = std::abs(std::sin(P.t1 - P.t2));
+  if (!converged || sin12 < 0.2 || wk.I.size() <= 12) return false;
   Mat9 H2;
-  evaluate(p, t1, t2, m, gx, gy, A, w, &JtWJ, &grad, &H2, &wsum, &n_px);
-  Eigen::LDLT<Mat9> ldlt(JtWJ);
+  cost = evaluate(P, wc, &H, &g, &H2, &wsum);
+  Eigen::LDLT<Mat9> ldlt(H);
   if (ldlt.info() != Eigen::Success) return false;
   const Mat9 Hi = ldlt.solve(Mat9::Identity());
   // Residual variance per pixel; the sandwich accounts for the weights not being 1 / variance.
+  const double n_px = static_cast<double>(wk.I.size());
   const double dof = std::max(1.0, n_px - 9.0);
-  const double sigma2 = chi2 / wsum * n_px / dof;
+  const double sigma2 = cost / wsum * n_px / dof;
   const Mat9 cov = sigma2 * Hi * H2 * Hi;
-  corner->px = p;
+  corner->px = P.p;
   corner->covariance = cov.topLeftCorner<2, 2>();
-  corner->contrast = 2.0 * std::abs(A) / scale;
-  corner->edge_width = w;
+  corner->contrast = 2.0 * std::abs(P.A) / scale;
+  corner->edge_width = P.w / std::sqrt(2.0);  // the Gaussian blur sd
   corner->refined = true;
   return corner->covariance.allFinite();
+}
+
+}  // namespace
+
+bool RefineChessboardCorner(const GrayImage& image, const Eigen::Vector2d& initial, int radius_px,
+                            ChessboardCorner* corner, int max_iterations) {
+  RefineWork work;
+  return RefineCorner(image, initial, radius_px, corner, max_iterations, &work);
 }
 
 namespace {
@@ -842,6 +918,7 @@ ChessboardDetection DetectChessboard(const GrayImage& image, const ChessboardTar
   }
   const Labelling& L = ok[pick];
   // Refine and label.
+  RefineWork work;
   for (int j = 0; j < nj; ++j)
     for (int i = 0; i < ni; ++i) {
       const int a = node(i, j);
@@ -858,7 +935,7 @@ ChessboardDetection DetectChessboard(const GrayImage& image, const ChessboardTar
       L.Map(i, j, ni, nj, &c.row, &c.col);
       c.px = cand[a].p;
       c.covariance = Eigen::Matrix2d::Identity() * 0.25;
-      if (!RefineChessboardCorner(image, cand[a].p, radius, &c, options.max_refine_iterations)) c.refined = false;
+      if (!RefineCorner(image, cand[a].p, radius, &c, options.max_refine_iterations, &work)) c.refined = false;
       det.corners.push_back(c);
     }
   std::sort(det.corners.begin(), det.corners.end(),

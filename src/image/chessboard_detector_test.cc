@@ -179,6 +179,50 @@ GrayImage MirrorX(const GrayImage& g) {
   return m;
 }
 
+// Every roll of the board in the image plane, frontal and steep views, with and without barrel
+// distortion: all corners found, each with its own label (within 0.5 px of its true projection),
+// the labelling proper, the error within three times the noise bound plus the model's floor
+// (0.045 px: for a sharp edge at 45 degrees the pixel's footprint across the edge is a triangle,
+// which the model's unit box along the normal only matches in its variance; the residual is then
+// not smooth at the pixel scale and the grid sums do not cancel exactly; this floor is measured on
+// noiseless sharp renders, not derived). The mirrored image (no real view of the board gives it)
+// still gets a proper labelling.
+TEST(ChessboardDetector, LabelsAndHandednessOverRollsTiltsAndDistortion) {
+  struct Cond {
+    double tilt, yaw, k1, blur, noise, distance;
+  };
+  const Cond conds[] = {{0, 0, -0.15, 0.3, 2, 450}, {50, 15, -0.3, 1.2, 3, 520}};
+  for (const auto& cd : conds)
+    for (double roll = 0; roll < 360; roll += 45) {
+      Scene s;
+      s.roll_deg = roll;
+      s.tilt_deg = cd.tilt;
+      s.yaw_deg = cd.yaw;
+      s.k1 = cd.k1;
+      s.blur = cd.blur;
+      s.noise = cd.noise;
+      s.distance = cd.distance;
+      const auto r = RenderScene(s, 7 + static_cast<uint64_t>(roll));
+      ASSERT_TRUE(r.IsUsable());
+      bool all_inside = true;
+      for (const auto& c : r.corners) all_inside = all_inside && c.inside;
+      ASSERT_TRUE(all_inside) << "roll " << roll;
+      const auto d = DetectChessboard(r.image, s.target);
+      ASSERT_TRUE(d.IsUsable()) << "roll " << roll << " tilt " << cd.tilt << ": " << d.message;
+      ASSERT_EQ(d.corners.size(), 54u);
+      EXPECT_FALSE(d.ambiguous);
+      int bad = 0;
+      const double rms = RmsError(d, r, s.target.cols, &bad);
+      EXPECT_EQ(bad, 0) << "roll " << roll << " tilt " << cd.tilt;
+      const double bound = 3.0 * CornerNoiseRms(cd.noise, 0.75 * 255, cd.blur) + 0.045;
+      EXPECT_LT(rms, bound) << "roll " << roll << " tilt " << cd.tilt;
+      EXPECT_GT(LabelOrientation(d), 0.0) << "roll " << roll;
+      const auto m = DetectChessboard(MirrorX(r.image), s.target);
+      ASSERT_TRUE(m.IsUsable()) << "mirrored, roll " << roll << ": " << m.message;
+      EXPECT_GT(LabelOrientation(m), 0.0) << "mirrored, roll " << roll;
+    }
+}
+
 // A board filling 60 % of a 640 x 480 image, sharp and frontal: the grid also grows onto the
 // L-shaped outer corners along one side, and the board-sized window that holds the most corners
 // must be kept (trimming the other axis loses rows of true corners).

@@ -23,15 +23,23 @@
 //    from the borders. When several labellings remain for a full view (the board's symmetry,
 //    ChessboardTarget::AmbiguousLabellings) the one whose corner (0, 0) is nearest the image's
 //    top-left is returned and `ambiguous` is set; a partial view with several is refused.
-// 4. Subpixel refinement by a saddle model fitted to the raw pixels in a Gaussian-weighted window
-//    centred on the current estimate (radius ~0.4 of the local spacing, 3-9 px):
-//       I(x) = m + g.(x - p) + A s(n1.(x - p) / w) s(n2.(x - p) / w),  s(t) = t / sqrt(1 + t^2),
+// 4. Subpixel refinement by a saddle model fitted to the raw pixels in a window centred on the
+//    current estimate (radius R ~0.3 of the local spacing, 3-7 px; weights (1 - r^2/(R+1)^2)^2,
+//    which fall smoothly to zero so that the sums over the pixel grid keep the symmetry of the
+//    integrals whatever the subpixel phase; re-centred at every step):
+//       I(x) = m + g.(x - c) + A B(n1.(x - p)) B(n2.(x - p)),
+//       B(d) = int_{d-1/2}^{d+1/2} erf(t / w) dt   (an edge blurred by a Gaussian of sd w / sqrt 2,
+//                                                   averaged over the pixel along its normal),
 //    with p the corner, n_k = (cos t_k, sin t_k) the normals of the two edge lines, A the half
-//    contrast, w the edge width (blur) and g an illumination gradient: 9 parameters, Gauss-Newton.
-//    The image of a chessboard corner and the model are both symmetric under the point reflection
-//    through p (the linear term aside, which is modelled), so p is not biased by the edge profile
-//    or by the angle between the edges. Covariance of p: sigma^2 [(J^T W J)^-1]_pp with sigma^2
-//    the weighted residual variance, so it grows with noise, blur and model misfit.
+//    contrast, w the edge width and g an illumination gradient about the window centre c:
+//    9 parameters, Levenberg-Marquardt in float over arrays of the window's pixels. For
+//    perpendicular edges the product is the blurred, pixel-averaged junction exactly, and it tends
+//    to the area-sampled ramp as w -> 0, so sharp edges aligned with the pixel rows are not
+//    biased by a profile that cannot represent them. The junction and the model are both symmetric
+//    under the point reflection through p (the linear term aside, which is modelled), so p is not
+//    biased by the angle between the edges. Covariance of p: sigma^2 [(J^T W J)^-1 J^T W^2 J
+//    (J^T W J)^-1]_pp with sigma^2 the weighted residual variance, so it grows with noise, blur and
+//    model misfit.
 #pragma once
 
 #include <Eigen/Core>
@@ -61,7 +69,7 @@ struct ChessboardCorner {
   Eigen::Vector2d px = Eigen::Vector2d::Zero();
   Eigen::Matrix2d covariance = Eigen::Matrix2d::Identity();  // px^2, from the local fit
   double contrast = 0.0;     // |2 A|, grey levels of the image
-  double edge_width = 0.0;   // w of the model, px
+  double edge_width = 0.0;   // Gaussian blur sd of the edges (w / sqrt 2 of the model), px
   bool refined = false;      // the fit converged (else px is the saddle-response estimate)
 };
 
