@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <numbers>
 
+#include "eyeinhand/image/image_io.h"
 #include "eyeinhand/image/render.h"
 
 namespace eyeinhand {
@@ -240,6 +242,39 @@ TEST(ChessboardDetector, KeepsTheBoardWindowOfAnOvergrownGrid) {
     int bad = 0;
     RmsError(d, r, s.target.cols, &bad);
     EXPECT_EQ(bad, 0);
+  }
+}
+
+// The public real sets (../shared/data; skipped when absent): every board that either OpenCV
+// method finds is found whole (ViSP/OpenCV left 13, Bouguet 20, Franka 8), with a proper labelling
+// and corner uncertainties of a small fraction of a pixel.
+TEST(ChessboardDetector, RealSetsAreFoundWhole) {
+  struct Set {
+    const char* dir;
+    const char* prefix;
+    const char* ext;
+    int count;
+    ChessboardTarget target;
+  };
+  const Set sets[] = {{"visp_intrinsic_chessboard", "chessboard-", ".jpg", 13, {6, 9, 0.025}},
+                      {"bouguet_calib_example", "Image", ".tif", 20, {12, 13, 0.030}},
+                      {"visp_handeye_eye_in_hand_franka", "franka_image-", ".png", 8, {6, 9, 0.0236}}};
+  for (const Set& set : sets) {
+    const std::filesystem::path dir = std::filesystem::path(EYEINHAND_SHARED_DATA_DIR) / set.dir;
+    if (!std::filesystem::exists(dir)) GTEST_SKIP() << "no " << dir;
+    for (int i = 1; i <= set.count; ++i) {
+      std::string name = std::to_string(i);
+      if (set.count == 13 && i < 10) name = "0" + name;
+      const std::filesystem::path file = dir / (set.prefix + name + set.ext);
+      const ImageReadResult img = ReadImage(file.string());
+      ASSERT_TRUE(img.IsUsable()) << img.message;
+      const ChessboardDetection d = DetectChessboard(img.image, set.target);
+      ASSERT_TRUE(d.IsUsable()) << file << ": " << d.message;
+      EXPECT_EQ(static_cast<int>(d.corners.size()), set.target.NumCorners()) << file;
+      EXPECT_FALSE(d.ambiguous) << file;
+      EXPECT_GT(LabelOrientation(d), 0.0) << file;
+      EXPECT_LT(d.median_sd_px, 0.2) << file;
+    }
   }
 }
 
