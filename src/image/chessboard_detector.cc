@@ -1,11 +1,11 @@
 #include "eyeinhand/image/chessboard_detector.h"
 
 #include <Eigen/Dense>
-#include <unsupported/Eigen/SpecialFunctions>
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numbers>
 
 namespace eyeinhand {
@@ -35,14 +35,15 @@ double AbsCos(const Eigen::Vector2d& u, const Eigen::Vector2d& v) { return std::
 // Smoothed image (binomial 1 4 6 4 1 / 16 in x and y), scaled to 0..255 whatever the bit depth.
 struct Smoothed {
   int w = 0, h = 0;
-  std::vector<float> v;
-  float at(int x, int y) const { return v[static_cast<size_t>(y) * w + x]; }
+  std::unique_ptr<float[]> buffer;  // w * h samples, left uninitialised until written
+  const float* v_data() const { return buffer.get(); }
+  float at(int x, int y) const { return buffer[static_cast<size_t>(y) * w + x]; }
   double Bilinear(double x, double y) const {
     x = std::clamp(x, 0.0, w - 1.001);
     y = std::clamp(y, 0.0, h - 1.001);
     const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
     const double fx = x - x0, fy = y - y0;
-    const float* r0 = v.data() + static_cast<size_t>(y0) * w + x0;
+    const float* r0 = buffer.get() + static_cast<size_t>(y0) * w + x0;
     const float* r1 = r0 + w;
     return (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
   }
@@ -54,21 +55,22 @@ Smoothed Smooth(const GrayImage& img) {
   s.h = img.height;
   const int w = s.w, h = s.h;
   const float scale = 255.0f / img.max_value / 256.0f;
-  std::vector<float> tmp(static_cast<size_t>(w) * h);
+  std::unique_ptr<float[]> tmp_buffer(new float[static_cast<size_t>(w) * h]);
+  float* const tmp_data = tmp_buffer.get();
   for (int y = 0; y < h; ++y) {
     const uint16_t* in = img.Row(y);
-    float* out = tmp.data() + static_cast<size_t>(y) * w;
+    float* out = tmp_data + static_cast<size_t>(y) * w;
     auto px = [&](int x) { return static_cast<float>(in[std::clamp(x, 0, w - 1)]); };
     for (int x = 0; x < std::min(2, w); ++x) out[x] = px(x - 2) + 4 * px(x - 1) + 6 * px(x) + 4 * px(x + 1) + px(x + 2);
     for (int x = 2; x < w - 2; ++x)
       out[x] = static_cast<float>(in[x - 2]) + 4.0f * in[x - 1] + 6.0f * in[x] + 4.0f * in[x + 1] + in[x + 2];
     for (int x = std::max(2, w - 2); x < w; ++x) out[x] = px(x - 2) + 4 * px(x - 1) + 6 * px(x) + 4 * px(x + 1) + px(x + 2);
   }
-  s.v.resize(tmp.size());
+  s.buffer.reset(new float[static_cast<size_t>(w) * h]);
   for (int y = 0; y < h; ++y) {
     const float* r[5];
-    for (int k = 0; k < 5; ++k) r[k] = tmp.data() + static_cast<size_t>(std::clamp(y + k - 2, 0, h - 1)) * w;
-    float* out = s.v.data() + static_cast<size_t>(y) * w;
+    for (int k = 0; k < 5; ++k) r[k] = tmp_data + static_cast<size_t>(std::clamp(y + k - 2, 0, h - 1)) * w;
+    float* out = s.buffer.get() + static_cast<size_t>(y) * w;
     for (int x = 0; x < w; ++x) out[x] = scale * (r[0][x] + 4.0f * r[1][x] + 6.0f * r[2][x] + 4.0f * r[3][x] + r[4][x]);
   }
   return s;
@@ -79,29 +81,29 @@ std::vector<Candidate> FindCandidates(const Smoothed& s, double min_fraction) {
   const int w = s.w, h = s.h;
   std::vector<Candidate> out;
   if (w < 2 * kBorder + 3 || h < 2 * kBorder + 3) return out;
-  std::vector<float> R(static_cast<size_t>(w) * h, 0.0f);
+  // Only the interior [kBorder, w - kBorder) x [kBorder, h - kBorder) is written and read.
+  std::unique_ptr<float[]> R(new float[static_cast<size_t>(w) * h]);
   float rmax = 0.0f;
   for (int y = kBorder; y < h - kBorder; ++y) {
-    const float* m2 = s.v.data() + static_cast<size_t>(y - 2) * w;
+    const float* m2 = s.v_data() + static_cast<size_t>(y - 2) * w;
     const float* m1 = m2 + w;
     const float* c0 = m1 + w;
     const float* p1 = c0 + w;
     const float* p2 = p1 + w;
-    float* r = R.data() + static_cast<size_t>(y) * w;
-    for (int x = kBorder; x < w - kBorder; ++x) {
-      const float ixx = c0[x + 2] + c0[x - 2] - 2.0f * c0[x];
-      const float iyy = p2[x] + m2[x] - 2.0f * c0[x];
-      const float ixy = p1[x + 1] + m1[x - 1] - p1[x - 1] - m1[x + 1];
-      const float v = ixy * ixy - ixx * iyy;
-      r[x] = v;
-      rmax = std::max(rmax, v);
-    }
+    // The row's interior as arrays (Eigen vectorises the element-wise expression).
+    const int x0 = kBorder, nx = w - 2 * kBorder;
+    using Row = Eigen::Map<const Eigen::ArrayXf>;
+    auto at = [&](const float* row, int dx) { return Row(row + x0 + dx, nx); };
+    Eigen::Map<Eigen::ArrayXf> r(R.get() + static_cast<size_t>(y) * w + x0, nx);
+    r = (at(p1, 1) + at(m1, -1) - at(p1, -1) - at(m1, 1)).square() -
+        (at(c0, 2) + at(c0, -2) - 2.0f * at(c0, 0)) * (at(p2, 0) + at(m2, 0) - 2.0f * at(c0, 0));
+    rmax = std::max(rmax, r.maxCoeff());
   }
   if (!(rmax > 0.0f)) return out;
   // Absolute floor: a saddle of 8 grey levels of contrast at the smoothing scale.
   const float thr = std::max(static_cast<float>(min_fraction) * rmax, 4.0f);
   for (int y = kBorder + 1; y < h - kBorder - 1; ++y) {
-    const float* r = R.data() + static_cast<size_t>(y) * w;
+    const float* r = R.get() + static_cast<size_t>(y) * w;
     for (int x = kBorder + 1; x < w - kBorder - 1; ++x) {
       const float v = r[x];
       if (v < thr) continue;
@@ -116,7 +118,7 @@ std::vector<Candidate> FindCandidates(const Smoothed& s, double min_fraction) {
       const double oy = dyy < 0.0 ? std::clamp(-0.5 * (rd[x] - ru[x]) / dyy, -0.5, 0.5) : 0.0;
       c.p = Eigen::Vector2d(x + ox, y + oy);
       c.response = v;
-      const float* m2 = s.v.data() + static_cast<size_t>(y - 2) * w;
+      const float* m2 = s.v_data() + static_cast<size_t>(y - 2) * w;
       const float* m1 = m2 + w;
       const float* c0 = m1 + w;
       const float* p1 = c0 + w;
@@ -372,14 +374,20 @@ using MatJ = Eigen::Matrix<float, Eigen::Dynamic, 9>;
 struct RefineWork {
   ArrayF I, ex, ey;  // samples (0..255) and offsets from the window centre c
   ArrayF wt, res, s1, s2, d1, d2, dBd1, dBw1, dBd2, dBw2, ta, tb, ea, eb;
-  MatJ J, WJ;
+  ArrayF wt_kept;   // weights and Jacobian of the last accepted evaluation (swapped in, O(1))
+  MatJ J, WJ, J_kept;
   std::vector<ArrayF*> All() {
-    return {&I, &ex, &ey, &wt, &res, &s1, &s2, &d1, &d2, &dBd1, &dBw1, &dBd2, &dBw2, &ta, &tb, &ea, &eb};
+    return {&I, &ex, &ey, &wt, &res, &s1, &s2, &d1, &d2, &dBd1, &dBw1, &dBd2, &dBw2, &ta, &tb, &ea, &eb, &wt_kept};
   }
   void Resize(Eigen::Index n) {
     for (ArrayF* a : All()) a->resize(n);
     J.resize(n, 9);
     WJ.resize(n, 9);
+    J_kept.resize(n, 9);
+  }
+  void Keep() {
+    wt.swap(wt_kept);
+    J.swap(J_kept);
   }
 };
 
@@ -396,8 +404,15 @@ void PixelStep(const ArrayF& d, float w, ArrayF* B, ArrayF* dBd, ArrayF* dBw, Re
   ea = (-a.square()).exp();
   eb = (-b.square()).exp();
   *dBw = isqpi * (ea - eb);
-  a = a.erf();  // a, b now hold erf(a), erf(b); B = w [a erf(a) - b erf(b)] + w dB/dw
-  b = b.erf();
+  // erf by Abramowitz & Stegun 7.1.26 (|error| <= 1.5e-7), reusing exp(-x^2): a, b now hold erf(a),
+  // erf(b), and B = w [a erf(a) - b erf(b)] + w dB/dw.
+  auto erf_from_exp = [](ArrayF* x, const ArrayF& e) {
+    const ArrayF t = 1.0f / (1.0f + 0.3275911f * x->abs());
+    const ArrayF poly = t * (0.254829592f + t * (-0.284496736f + t * (1.421413741f + t * (-1.453152027f + t * 1.061405429f))));
+    *x = x->sign() * (1.0f - poly * e);
+  };
+  erf_from_exp(&a, ea);
+  erf_from_exp(&b, eb);
   *dBd = a - b;
   *B = (d + 0.5f) * a - (d - 0.5f) * b + w * *dBw;
 }
@@ -471,6 +486,7 @@ bool RefineCorner(const GrayImage& image, const Eigen::Vector2d& initial, int ra
     for (ArrayF* a : wk.All()) a->resize(n);
     wk.J.resize(n, 9);
     wk.WJ.resize(n, 9);
+    wk.J_kept.resize(n, 9);
   };
   gather();
   const Eigen::Index n = wk.I.size();
@@ -522,7 +538,7 @@ bool RefineCorner(const GrayImage& image, const Eigen::Vector2d& initial, int ra
   if (!(std::abs(P.A) > 2.0)) return false;
 
   // Weighted cost of the parameters with the weights centred at `wc`; with H, the normal equations.
-  auto evaluate = [&](const SaddleParams& q, const Eigen::Vector2d& wc, Mat9* H, Vec9* g, Mat9* H2, double* wsum) {
+  auto evaluate = [&](const SaddleParams& q, const Eigen::Vector2d& wc, Mat9* H, Vec9* g, double* wsum) {
     const float px = static_cast<float>(q.p.x() - c.x()), py = static_cast<float>(q.p.y() - c.y());
     const float cx = static_cast<float>(wc.x() - c.x()), cy = static_cast<float>(wc.y() - c.y());
     wk.wt = (1.0f - ((wk.ex - cx).square() + (wk.ey - cy).square()) * inv_rho2).max(0.0f).square();
@@ -561,10 +577,6 @@ bool RefineCorner(const GrayImage& image, const Eigen::Vector2d& initial, int ra
     };
     normal(H);
     for (int u = 0; u < 9; ++u) (*g)[u] = wk.WJ.col(u).dot(wk.res.matrix());
-    if (H2) {
-      wk.WJ = wk.WJ.array().colwise() * wk.wt;
-      normal(H2);
-    }
     return cost;
   };
 
@@ -575,7 +587,8 @@ bool RefineCorner(const GrayImage& image, const Eigen::Vector2d& initial, int ra
   Vec9 g;
   double cost = 0, wsum = 0;
   bool converged = false;
-  cost = evaluate(P, P.p, &H, &g, nullptr, &wsum);
+  cost = evaluate(P, P.p, &H, &g, &wsum);
+  wk.Keep();
   double lambda = 1e-3;
   double last_move = 1e30;  // position change of the last accepted step
   for (int it = 0; it < max_iterations; ++it) {
@@ -597,13 +610,14 @@ bool RefineCorner(const GrayImage& image, const Eigen::Vector2d& initial, int ra
       c = Eigen::Vector2i(static_cast<int>(std::lround(Q.p.x())), static_cast<int>(std::lround(Q.p.y())));
       gather();
       P = Q;
-      cost = evaluate(P, P.p, &H, &g, nullptr, &wsum);
+      cost = evaluate(P, P.p, &H, &g, &wsum);
+      wk.Keep();
       continue;
     }
     Mat9 nH;
     Vec9 ng;
     double nwsum = 0;
-    const double ncost = evaluate(Q, Q.p, &nH, &ng, nullptr, &nwsum);
+    const double ncost = evaluate(Q, Q.p, &nH, &ng, &nwsum);
     const double small = step.head<2>().norm();
     if (ncost / nwsum <= cost / wsum) {
       const bool flat = cost / wsum - ncost / nwsum <= 1e-7 * cost / wsum;
@@ -612,6 +626,7 @@ bool RefineCorner(const GrayImage& image, const Eigen::Vector2d& initial, int ra
       g = ng;
       cost = ncost;
       wsum = nwsum;
+      wk.Keep();
       lambda = std::max(1e-7, lambda * 0.2);
       last_move = small;
       if (small < 1e-3 || (flat && small < 1e-2)) {
@@ -629,12 +644,14 @@ bool RefineCorner(const GrayImage& image, const Eigen::Vector2d& initial, int ra
   // Out of iterations while p and w trade small steps (a misfitting window): p is settled when its
   // last accepted step is far below any position uncertainty the fit can report.
   if (!converged && last_move < 1e-2) converged = true;
-  const Eigen::Vector2d wc = P.p;
   // Edges must stay distinct.
   const double sin12 = std::abs(std::sin(P.t1 - P.t2));
   if (!converged || sin12 < 0.2 || wk.I.size() <= 12) return false;
+  // H, cost and the kept Jacobian and weights are those of P.
   Mat9 H2;
-  cost = evaluate(P, wc, &H, &g, &H2, &wsum);
+  wk.WJ = wk.J_kept.array().colwise() * wk.wt_kept.square();
+  for (int u = 0; u < 9; ++u)
+    for (int v = u; v < 9; ++v) H2(u, v) = H2(v, u) = wk.WJ.col(u).dot(wk.J_kept.col(v));
   Eigen::LDLT<Mat9> ldlt(H);
   if (ldlt.info() != Eigen::Success) return false;
   const Mat9 Hi = ldlt.solve(Mat9::Identity());
