@@ -1,6 +1,7 @@
 #include "eyeinhand/image/chessboard_detector.h"
 
 #include <Eigen/Dense>
+#include <unsupported/Eigen/SpecialFunctions>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -373,11 +374,11 @@ using MatJ = Eigen::Matrix<float, Eigen::Dynamic, 9>;
 
 struct RefineWork {
   ArrayF I, ex, ey;  // samples (0..255) and offsets from the window centre c
-  ArrayF wt, res, s1, s2, d1, d2, dBd1, dBw1, dBd2, dBw2, ta, tb, ea, eb;
+  ArrayF wt, res, s1, s2, d1, d2, dBd1, dBw1, dBd2, dBw2, ta, tb, ea, eb, tt, dx, dy;
   ArrayF wt_kept;   // weights and Jacobian of the last accepted evaluation (swapped in, O(1))
   MatJ J, WJ, J_kept;
   std::vector<ArrayF*> All() {
-    return {&I, &ex, &ey, &wt, &res, &s1, &s2, &d1, &d2, &dBd1, &dBw1, &dBd2, &dBw2, &ta, &tb, &ea, &eb, &wt_kept};
+    return {&I, &ex, &ey, &wt, &res, &s1, &s2, &d1, &d2, &dBd1, &dBw1, &dBd2, &dBw2, &ta, &tb, &ea, &eb, &tt, &dx, &dy, &wt_kept};
   }
   void Resize(Eigen::Index n) {
     for (ArrayF* a : All()) a->resize(n);
@@ -404,15 +405,8 @@ void PixelStep(const ArrayF& d, float w, ArrayF* B, ArrayF* dBd, ArrayF* dBw, Re
   ea = (-a.square()).exp();
   eb = (-b.square()).exp();
   *dBw = isqpi * (ea - eb);
-  // erf by Abramowitz & Stegun 7.1.26 (|error| <= 1.5e-7), reusing exp(-x^2): a, b now hold erf(a),
-  // erf(b), and B = w [a erf(a) - b erf(b)] + w dB/dw.
-  auto erf_from_exp = [](ArrayF* x, const ArrayF& e) {
-    const ArrayF t = 1.0f / (1.0f + 0.3275911f * x->abs());
-    const ArrayF poly = t * (0.254829592f + t * (-0.284496736f + t * (1.421413741f + t * (-1.453152027f + t * 1.061405429f))));
-    *x = x->sign() * (1.0f - poly * e);
-  };
-  erf_from_exp(&a, ea);
-  erf_from_exp(&b, eb);
+  a = a.erf();  // a, b now hold erf(a), erf(b); B = w [a erf(a) - b erf(b)] + w dB/dw
+  b = b.erf();
   *dBd = a - b;
   *B = (d + 0.5f) * a - (d - 0.5f) * b + w * *dBw;
 }
@@ -545,8 +539,10 @@ bool RefineCorner(const GrayImage& image, const Eigen::Vector2d& initial, int ra
     const float n1x = static_cast<float>(std::cos(q.t1)), n1y = static_cast<float>(std::sin(q.t1));
     const float n2x = static_cast<float>(std::cos(q.t2)), n2y = static_cast<float>(std::sin(q.t2));
     // d_k = n_k . (x - p)
-    wk.d1 = n1x * (wk.ex - px) + n1y * (wk.ey - py);
-    wk.d2 = n2x * (wk.ex - px) + n2y * (wk.ey - py);
+    wk.dx = wk.ex - px;
+    wk.dy = wk.ey - py;
+    wk.d1 = n1x * wk.dx + n1y * wk.dy;
+    wk.d2 = n2x * wk.dx + n2y * wk.dy;
     const float w = static_cast<float>(q.w);
     ArrayF &dBd1 = wk.dBd1, &dBw1 = wk.dBw1, &dBd2 = wk.dBd2, &dBw2 = wk.dBw2;
     PixelStep(wk.d1, w, &wk.s1, &dBd1, &dBw1, &wk);
@@ -563,8 +559,8 @@ bool RefineCorner(const GrayImage& image, const Eigen::Vector2d& initial, int ra
     wk.J.col(0) = (-(a1 * n1x + a2 * n2x)).matrix();
     wk.J.col(1) = (-(a1 * n1y + a2 * n2y)).matrix();
     // d d_k / d t_k = (-sin t_k, cos t_k) . (x - p)
-    wk.J.col(2) = (a1 * (n1x * (wk.ey - py) - n1y * (wk.ex - px))).matrix();
-    wk.J.col(3) = (a2 * (n2x * (wk.ey - py) - n2y * (wk.ex - px))).matrix();
+    wk.J.col(2) = (a1 * (n1x * wk.dy - n1y * wk.dx)).matrix();
+    wk.J.col(3) = (a2 * (n2x * wk.dy - n2y * wk.dx)).matrix();
     wk.J.col(4).setOnes();
     wk.J.col(5) = wk.ex.matrix();
     wk.J.col(6) = wk.ey.matrix();
