@@ -450,7 +450,9 @@ bool RefineCorner(const GrayImage& image, const Eigen::Vector2d& initial, int ra
   // over the pixel grid stay close to the point-symmetric integrals whatever the subpixel phase.
   const double taper = R + 1.0;
   const float inv_rho2 = static_cast<float>(1.0 / (taper * taper));
-  const int G = R + 2;  // gathered radius: the taper plus the drift allowed before the window moves
+  // Gathered: every pixel within the taper of any p less than 1/2 px (per axis) from the centre c.
+  const int G = R + 2;
+  const int r2max = static_cast<int>(std::floor((taper + std::sqrt(0.5)) * (taper + std::sqrt(0.5))));
   const double scale = 255.0 / image.max_value;
   constexpr double kMinWidth = 0.05;  // px; the pixel average keeps the profile smooth below it
   using Vec9 = Eigen::Matrix<double, 9, 1>;
@@ -465,7 +467,6 @@ bool RefineCorner(const GrayImage& image, const Eigen::Vector2d& initial, int ra
   auto gather = [&] {
     Eigen::Index n = 0;
     wk.Resize((2 * G + 1) * (2 * G + 1));
-    const int r2max = G * G + G;  // (G + 1/2)^2 rounded down for integer offsets
     for (int y = -G; y <= G; ++y) {
       const uint16_t* row = image.Row(c.y() + y);
       for (int x = -G; x <= G; ++x) {
@@ -601,7 +602,7 @@ bool RefineCorner(const GrayImage& image, const Eigen::Vector2d& initial, int ra
       if (lambda > 1e6) return false;
       continue;
     }
-    if ((Q.p - c.cast<double>()).cwiseAbs().maxCoeff() > 1.0) {
+    if ((Q.p - c.cast<double>()).cwiseAbs().maxCoeff() > 0.5) {
       // Move the window's pixels with the estimate; the costs are then re-based.
       c = Eigen::Vector2i(static_cast<int>(std::lround(Q.p.x())), static_cast<int>(std::lround(Q.p.y())));
       gather();
