@@ -778,7 +778,10 @@ ChessboardDetection DetectChessboard(const GrayImage& image, const ChessboardTar
   // A grid larger than the board has grown onto outer (L-shaped) corners or clutter: keep the
   // board-sized window (either orientation) that holds the most corners, ties broken by the summed
   // saddle response.
+  const int grown_i = best.nodes.empty() ? 0 : best.imax - best.imin + 1;
+  const int grown_j = best.nodes.empty() ? 0 : best.jmax - best.jmin + 1;
   if (!best.nodes.empty()) TrimToBoard(cand, target, &best);
+  const bool trimmed = grown_i != best.imax - best.imin + 1 || grown_j != best.jmax - best.jmin + 1;
   if (best.nodes.size() < 4) {
     det.message = "no chessboard: no grid of saddle points grows from the " + std::to_string(cand.size()) + " candidates";
     return det;
@@ -905,6 +908,9 @@ ChessboardDetection DetectChessboard(const GrayImage& image, const ChessboardTar
   det.labellings = static_cast<int>(ok.size());
   if (ok.empty()) {
     det.message = "no labelling fits: " + extent() + " and its dark squares";
+    if (trimmed)
+      det.message += " (the grid of corners seen was " + std::to_string(grown_i) + " x " + std::to_string(grown_j) +
+                     ": wrong rows/cols in TARGET.json?)";
     return det;
   }
   if (ok.size() > 1 && !complete) {
