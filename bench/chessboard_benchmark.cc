@@ -185,23 +185,23 @@ int Study(bool ours_only) {
     double t_cl = NAN, t_sb = NAN;
 #ifdef EYEINHAND_HAVE_OPENCV
     if (!ours_only) {
-    const cv::Mat m = ToMat(r.image);
-    std::vector<cv::Point2f> c1, c2;
-    bool f1 = false, f2 = false;
-    t_cl = MedianMs(3, [&] { f1 = OpenCvClassic(m, &c1); });
-    t_sb = MedianMs(1, [&] { f2 = OpenCvSB(m, &c2); });
-    if (f1 && c1.size() == r.corners.size()) {
-      e_cl = NearestRms(c1, r);
-      ++classic.found;
-      classic.rms.push_back(e_cl);
-    }
-    if (f2 && c2.size() == r.corners.size()) {
-      e_sb = NearestRms(c2, r);
-      ++sb.found;
-      sb.rms.push_back(e_sb);
-    }
-    classic.ms.push_back(t_cl);
-    sb.ms.push_back(t_sb);
+      const cv::Mat m = ToMat(r.image);
+      std::vector<cv::Point2f> c1, c2;
+      bool f1 = false, f2 = false;
+      t_cl = MedianMs(3, [&] { f1 = OpenCvClassic(m, &c1); });
+      t_sb = MedianMs(1, [&] { f2 = OpenCvSB(m, &c2); });
+      if (f1 && c1.size() == r.corners.size()) {
+        e_cl = NearestRms(c1, r);
+        ++classic.found;
+        classic.rms.push_back(e_cl);
+      }
+      if (f2 && c2.size() == r.corners.size()) {
+        e_sb = NearestRms(c2, r);
+        ++sb.found;
+        sb.rms.push_back(e_sb);
+      }
+      classic.ms.push_back(t_cl);
+      sb.ms.push_back(t_sb);
     }
 #endif
     std::printf("%5.2f %5.1f %5.0f %6.2f | %8.4f %8.4f %8.4f | %6.2f %6.2f %6.1f%s\n", s.blur, s.noise, s.tilt, s.k1, e_ours,
