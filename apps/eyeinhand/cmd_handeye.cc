@@ -60,10 +60,6 @@ void PrintResult(const HandEyeResult& r) {
 }
 
 int RunHandEye(const HandEyeArgs& a) {
-  for (const std::string* in : {&a.data_path, &a.pose_input.robot_poses, &a.pose_input.camera_poses, &a.pose_input.poses})
-    if (!a.out.empty() && IsSameFile(a.out, *in))
-      throw CommandError{kExitBadInput, "--out " + a.out + ": is the input file (refusing to overwrite it)"};
-  if (!a.out.empty()) RemoveStaleOutputFile(a.out);
   if (a.write_format != "json" && a.out.empty()) throw CommandError{kExitBadInput, "--write-format needs --out"};
   RosStaticTransformText(Rigid3(), 1.0, a.parent_frame, a.child_frame);  // checks the frame names now
   HandEyeOptions options;
@@ -174,7 +170,7 @@ CLI::App* Setup(CLI::App& sub, HandEyeArgs* a) {
   sub.add_option("--method", a->method, "solver")
       ->check(CLI::IsMember({"tsai", "translations", "park", "daniilidis", "shah", "refine", "all"}))
       ->capture_default_str();
-  sub.add_option("--out", a->out, "write X.json (the result) here, or wrist_from_cam in --write-format");
+  MarkOutput(sub.add_option("--out", a->out, "write X.json (the result) here, or wrist_from_cam in --write-format"));
   sub.add_option("--write-format", a->write_format,
                  "format of --out: json (X.json), ros (static_transform_publisher + URDF joint), "
                  "visp (vpPoseVector YAML)")

@@ -44,6 +44,9 @@ AprilGridTarget AprilGridTargetFromJson(const JsonField& root);
 bool TargetIsCirclesAsymmetric(const JsonField& root);
 AsymmetricCircleGridTarget CirclesAsymmetricTargetFromJson(const JsonField& root);
 DiskGridTarget ReadTarget(const std::string& path);
+// Limits of TARGET.json (docs/formats.md): detection and rendering time grow with the disk count.
+constexpr int kMaxTargetDisks = 10000;
+constexpr std::size_t kMaxTargetStages = 1000;
 nlohmann::json TargetToJson(const DiskGridTarget& target, const std::string& units = "mm");
 
 // Disk or chessboard target ("type" absent or "disks", or "chessboard").
