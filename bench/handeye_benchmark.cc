@@ -1,11 +1,17 @@
-// Hand-eye benchmark: eyeinhand's solvers side by side with OpenCV 4.6 cv::calibrateHandEye (all 5
-// methods) and cv::calibrateRobotWorldHandEye (both methods) on identical synthetic data.
+// Hand-eye benchmark: eyeinhand side by side with OpenCV 4.6 cv::calibrateHandEye (its 5 methods)
+// in one run.
 //
-// Data (eyeinhand::SimulateHandEye, kGeneral): 10 poses, each rotated from the previous one by a
-// uniform angle in [10, 40] (resp. [60, 90]) degrees about a random axis; wrist positions in a 400 mm
-// box; noise robot 0.05 deg / 0.1 mm (base frame), camera 0.1 deg / 0.5 mm (camera frame), Gaussian
-// sd per component. 200 trials per setting. Printed: median rotation / translation error of
-// wrist_from_cam, failures (rotation error > 1 degree), median time per call, and the ratios.
+// Part 1, accuracy: random problems (src/handeye/handeye_test_util.h scenes: 10 stations, target
+// 500-900 mm from the camera, view rotations up to 40 degrees) under each noise convention:
+//   about-camera  robot 0.05 deg / 0.1 mm (flange frame), camera Exp(n) * cam_from_object 0.1 deg / 0.5 mm
+//   about-target  the same with the camera rotation about the target origin
+//   robot-dom     robot 0.2 deg / 1 mm, camera 0.02 deg / 0.05 mm (about the target)
+//   points        robot 0.1 deg / 0.5 mm, 0.3 px on 35 points per image (camera poses from the points)
+// eye-in-hand and eye-to-hand (OpenCV gets inverted robot poses for eye-to-hand, its documented
+// use). Printed: median rotation / translation error of X over the trials, per method, and the
+// ratio best OpenCV / eyeinhand default ("refine", every noise level estimated).
+// Part 2, time (median of repeated calls, wall clock) for 10, 100, 1,000, 10,000 poses, pose-only,
+// about-camera noise; and the points refinement of 10 poses x 54 corners.
 //
 // Run: handeye_benchmark [trials]   (a plain main(); Google Benchmark is linked but not needed)
 #include <algorithm>
@@ -13,13 +19,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
-#include <map>
 #include <string>
 #include <vector>
 
+#include "../src/handeye/handeye_test_util.h"
+#include "eyeinhand/calib/calibrate.h"
 #include "eyeinhand/geometry/rotation.h"
 #include "eyeinhand/handeye/handeye.h"
-#include "eyeinhand/sim/handeye_sim.h"
 
 #ifdef EYEINHAND_HAVE_OPENCV
 #include <opencv2/calib3d.hpp>
@@ -27,17 +33,11 @@
 #endif
 
 using namespace eyeinhand;
+using namespace eyeinhand::handeye_test;
 
 namespace {
 
-constexpr double kRobotRotDeg = 0.05, kRobotTrans = 0.1, kCamRotDeg = 0.1, kCamTrans = 0.5;
-
-using Solver = std::function<bool(const std::vector<HandEyePose>&, Rigid3*)>;
-
-struct Stats {
-  std::vector<double> rot, trans, time_us;
-  int failures = 0;
-};
+using Solver = std::function<bool(const Scene&, HandEyeMount, Rigid3*)>;
 
 double Median(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -46,11 +46,9 @@ double Median(std::vector<double> v) {
 }
 
 template <typename F>
-double TimeUs(F&& f) {
-  // Median of 5 batches of repeated calls.
+double TimeUs(F&& f, int reps) {
   std::vector<double> t;
   for (int b = 0; b < 5; ++b) {
-    const int reps = 20;
     const auto t0 = std::chrono::steady_clock::now();
     for (int r = 0; r < reps; ++r) f();
     const auto t1 = std::chrono::steady_clock::now();
@@ -60,22 +58,13 @@ double TimeUs(F&& f) {
 }
 
 Solver Ours(HandEyeMethod m) {
-  return [m](const std::vector<HandEyePose>& poses, Rigid3* x) {
+  return [m](const Scene& s, HandEyeMount mount, Rigid3* x) {
     HandEyeOptions o;
     o.method = m;
+    o.mount = mount;
     o.detect_outliers = false;
-    o.robot_rotation_sd_deg = kRobotRotDeg;
-    o.robot_translation_sd = kRobotTrans;
-    o.camera_rotation_sd_deg = kCamRotDeg;
-    o.camera_translation_sd = kCamTrans;
-    HandEyeResult r;
-    switch (m) {
-      case HandEyeMethod::kTsai: r = SolveTsaiLenz(poses, o); break;
-      case HandEyeMethod::kParkMartin: r = SolveParkMartin(poses, o); break;
-      case HandEyeMethod::kDaniilidis: r = SolveDaniilidis(poses, o); break;
-      case HandEyeMethod::kShah: r = SolveShah(poses, o); break;
-      default: r = CalibrateHandEye(poses, o); break;
-    }
+    const bool points = m == HandEyeMethod::kRefine && !s.poses.front().points.empty();
+    const HandEyeResult r = CalibrateHandEye(s.poses, o, points ? &s.camera : nullptr);
     *x = r.wrist_from_cam;
     return r.IsUsable();
   };
@@ -92,20 +81,15 @@ cv::Mat ToCv(const Eigen::Vector3d& t) {
   cv::eigen2cv(t, m);
   return m;
 }
-Rigid3 FromCv(const cv::Mat& r, const cv::Mat& t) {
-  Eigen::Matrix3d rr;
-  Eigen::Vector3d tt;
-  cv::cv2eigen(r, rr);
-  cv::cv2eigen(t, tt);
-  return Rigid3(rr, tt);
-}
 
-Solver OpenCvHandEye(cv::HandEyeCalibrationMethod method) {
-  return [method](const std::vector<HandEyePose>& poses, Rigid3* x) {
+Solver OpenCv(cv::HandEyeCalibrationMethod method) {
+  return [method](const Scene& s, HandEyeMount mount, Rigid3* x) {
     std::vector<cv::Mat> rg, tg, rc, tc;
-    for (const HandEyePose& p : poses) {
-      rg.push_back(ToCv(p.base_from_wrist.rotation));  // gripper2base
-      tg.push_back(ToCv(p.base_from_wrist.translation));
+    for (const HandEyePose& p : s.poses) {
+      // gripper2base; eye-to-hand: base2gripper (OpenCV's documented eye-to-hand use) -> cam2base.
+      const Rigid3 a = mount == HandEyeMount::kEyeToHand ? p.base_from_wrist.Inverse() : p.base_from_wrist;
+      rg.push_back(ToCv(a.rotation));
+      tg.push_back(ToCv(a.translation));
       rc.push_back(ToCv(p.cam_from_object->rotation));  // target2cam
       tc.push_back(ToCv(p.cam_from_object->translation));
     }
@@ -115,28 +99,11 @@ Solver OpenCvHandEye(cv::HandEyeCalibrationMethod method) {
     } catch (const cv::Exception&) {
       return false;
     }
-    *x = FromCv(r, t);  // cam2gripper = wrist_from_cam
-    return IsRigid(x->rotation, 1e-6) && x->translation.allFinite();
-  };
-}
-
-Solver OpenCvRobotWorld(cv::RobotWorldHandEyeCalibrationMethod method) {
-  return [method](const std::vector<HandEyePose>& poses, Rigid3* x) {
-    std::vector<cv::Mat> rw, tw, rb, tb;
-    for (const HandEyePose& p : poses) {
-      rw.push_back(ToCv(p.cam_from_object->rotation));  // world2cam, world = target
-      tw.push_back(ToCv(p.cam_from_object->translation));
-      const Rigid3 wrist_from_base = p.base_from_wrist.Inverse();  // base2gripper
-      rb.push_back(ToCv(wrist_from_base.rotation));
-      tb.push_back(ToCv(wrist_from_base.translation));
-    }
-    cv::Mat r_bw, t_bw, r_gc, t_gc;
-    try {
-      cv::calibrateRobotWorldHandEye(rw, tw, rb, tb, r_bw, t_bw, r_gc, t_gc, method);
-    } catch (const cv::Exception&) {
-      return false;
-    }
-    *x = FromCv(r_gc, t_gc).Inverse();  // gripper2cam = cam_from_wrist
+    Eigen::Matrix3d rr;
+    Eigen::Vector3d tt;
+    cv::cv2eigen(r, rr);
+    cv::cv2eigen(t, tt);
+    *x = Rigid3(rr, tt);
     return IsRigid(x->rotation, 1e-6) && x->translation.allFinite();
   };
 }
@@ -145,74 +112,137 @@ Solver OpenCvRobotWorld(cv::RobotWorldHandEyeCalibrationMethod method) {
 struct Entry {
   std::string name;
   Solver solve;
+  bool opencv = false;
 };
+
+std::vector<Entry> Entries() {
+  std::vector<Entry> e = {{"eyeinhand refine", Ours(HandEyeMethod::kRefine)},
+                          {"eyeinhand tsai", Ours(HandEyeMethod::kTsai)},
+                          {"eyeinhand park", Ours(HandEyeMethod::kParkMartin)},
+                          {"eyeinhand daniilidis", Ours(HandEyeMethod::kDaniilidis)},
+                          {"eyeinhand shah", Ours(HandEyeMethod::kShah)}};
+#ifdef EYEINHAND_HAVE_OPENCV
+  e.push_back({"opencv TSAI", OpenCv(cv::CALIB_HAND_EYE_TSAI), true});
+  e.push_back({"opencv PARK", OpenCv(cv::CALIB_HAND_EYE_PARK), true});
+  e.push_back({"opencv HORAUD", OpenCv(cv::CALIB_HAND_EYE_HORAUD), true});
+  e.push_back({"opencv ANDREFF", OpenCv(cv::CALIB_HAND_EYE_ANDREFF), true});
+  e.push_back({"opencv DANIILIDIS", OpenCv(cv::CALIB_HAND_EYE_DANIILIDIS), true});
+#endif
+  return e;
+}
+
+struct Setting {
+  const char* name;
+  NoiseSpec noise;
+  bool points;
+};
+
+Scene MakeScene(std::mt19937& rng, HandEyeMount mount, int n, bool points) {
+  return mount == HandEyeMount::kEyeToHand ? MakeEyeToHandScene(rng, n, 40.0, points)
+                                           : MakeViewingScene(rng, n, 40.0, points);
+}
+
+void Accuracy(int trials) {
+  const Setting settings[] = {
+      {"about-camera", {0.05, 0.1, 0.1, 0.5, CameraNoise::kAboutCamera}, false},
+      {"about-target", {0.05, 0.1, 0.1, 0.5, CameraNoise::kAboutTarget}, false},
+      {"robot-dom", {0.2, 1.0, 0.02, 0.05, CameraNoise::kAboutTarget}, false},
+      {"points", {0.1, 0.5, 0.0, 0.0, CameraNoise::kAboutTarget}, true},
+  };
+  const std::vector<Entry> entries = Entries();
+  std::printf("part 1: median errors of X over %d trials (deg / mm); ratio = best OpenCV / eyeinhand refine\n",
+              trials);
+  std::printf("%-12s %-12s", "mount", "noise");
+  for (const Entry& e : entries) std::printf(" %20s", e.name.c_str());
+  std::printf(" %14s\n", "ratio rot/tr");
+  for (HandEyeMount mount : {HandEyeMount::kEyeInHand, HandEyeMount::kEyeToHand}) {
+    for (const Setting& st : settings) {
+      std::vector<std::vector<double>> rot(entries.size()), tr(entries.size());
+      std::mt19937 rng(2024);
+      for (int t = 0; t < trials; ++t) {
+        Scene s = MakeScene(rng, mount, 10, st.points);
+        AddNoise(&s.poses, st.noise, rng);
+        if (st.points) {
+          AddPixelNoise(&s, 0.3, rng);
+          for (HandEyePose& p : s.poses) p.cam_from_object = EstimatePose(s.camera, p.points).cam_from_object;
+        }
+        for (size_t e = 0; e < entries.size(); ++e) {
+          Rigid3 x;
+          const bool ok = entries[e].solve(s, mount, &x);
+          rot[e].push_back(ok ? RotErrDeg(x, s.wrist_from_cam) : 180.0);
+          tr[e].push_back(ok ? TransErr(x, s.wrist_from_cam) : 1e9);
+        }
+      }
+      std::printf("%-12s %-12s", std::string(HandEyeMountName(mount)).c_str(), st.name);
+      double best_rot = 1e9, best_tr = 1e9;
+      for (size_t e = 0; e < entries.size(); ++e) {
+        std::printf(" %11.4f / %6.3f", Median(rot[e]), Median(tr[e]));
+        if (entries[e].opencv) {
+          best_rot = std::min(best_rot, Median(rot[e]));
+          best_tr = std::min(best_tr, Median(tr[e]));
+        }
+      }
+      if (best_rot < 1e9)
+        std::printf(" %6.2f / %5.2f", best_rot / Median(rot[0]), best_tr / Median(tr[0]));
+      std::printf("\n");
+    }
+  }
+}
+
+void Timing() {
+  std::printf("\npart 2: time per call (us), pose-only, about-camera noise\n");
+  std::printf("%8s %14s %14s %14s %14s %14s %14s\n", "poses", "refine", "tsai", "park", "shah", "opencv TSAI",
+              "opencv PARK");
+  const NoiseSpec noise{0.05, 0.1, 0.1, 0.5, CameraNoise::kAboutCamera};
+  for (int n : {10, 100, 1000, 10000}) {
+    std::mt19937 rng(7);
+    Scene s = MakeViewingScene(rng, n, 40.0, false);
+    AddNoise(&s.poses, noise, rng);
+    const int reps = n <= 10 ? 200 : n <= 100 ? 20 : n <= 1000 ? 3 : 1;
+    Rigid3 x;
+    std::printf("%8d", n);
+    for (HandEyeMethod m : {HandEyeMethod::kRefine, HandEyeMethod::kTsai, HandEyeMethod::kParkMartin,
+                            HandEyeMethod::kShah}) {
+      const Solver f = Ours(m);
+      std::printf(" %14.1f", TimeUs([&] { f(s, HandEyeMount::kEyeInHand, &x); }, reps));
+    }
+#ifdef EYEINHAND_HAVE_OPENCV
+    for (cv::HandEyeCalibrationMethod m : {cv::CALIB_HAND_EYE_TSAI, cv::CALIB_HAND_EYE_PARK}) {
+      const Solver f = OpenCv(m);
+      std::printf(" %14.1f", TimeUs([&] { f(s, HandEyeMount::kEyeInHand, &x); }, reps));
+    }
+#endif
+    std::printf("\n");
+  }
+  // Points: 10 poses x 54 corners (a 9 x 6 grid, pitch 25).
+  std::mt19937 rng(8);
+  Scene s = MakeViewingScene(rng, 10, 35.0, false);
+  for (HandEyePose& p : s.poses) {
+    for (int i = 0; i < 9; ++i)
+      for (int j = 0; j < 6; ++j) {
+        const Eigen::Vector3d xo(25.0 * (i - 4), 25.0 * (j - 2.5), 0.0);
+        Eigen::Vector2d px;
+        s.camera.Project(*p.cam_from_object * xo, &px);
+        p.points.push_back({xo, px});
+      }
+  }
+  AddNoise(&s.poses, {0.1, 0.5, 0.0, 0.0, CameraNoise::kAboutTarget}, rng);
+  AddPixelNoise(&s, 0.3, rng);
+  for (HandEyePose& p : s.poses) p.cam_from_object = EstimatePose(s.camera, p.points).cam_from_object;
+  Rigid3 x;
+  const Solver f = Ours(HandEyeMethod::kRefine);
+  std::printf("points refinement, 10 poses x 54 corners (errors in variables, variances estimated): %.1f us\n",
+              TimeUs([&] { f(s, HandEyeMount::kEyeInHand, &x); }, 20));
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  const int trials = argc > 1 ? std::atoi(argv[1]) : 200;
-  std::vector<Entry> entries = {
-      {"eyeinhand tsai", Ours(HandEyeMethod::kTsai)},
-      {"eyeinhand park", Ours(HandEyeMethod::kParkMartin)},
-      {"eyeinhand daniilidis", Ours(HandEyeMethod::kDaniilidis)},
-      {"eyeinhand shah", Ours(HandEyeMethod::kShah)},
-      {"eyeinhand refine", Ours(HandEyeMethod::kRefine)},
-  };
-#ifdef EYEINHAND_HAVE_OPENCV
-  entries.push_back({"opencv TSAI", OpenCvHandEye(cv::CALIB_HAND_EYE_TSAI)});
-  entries.push_back({"opencv PARK", OpenCvHandEye(cv::CALIB_HAND_EYE_PARK)});
-  entries.push_back({"opencv HORAUD", OpenCvHandEye(cv::CALIB_HAND_EYE_HORAUD)});
-  entries.push_back({"opencv ANDREFF", OpenCvHandEye(cv::CALIB_HAND_EYE_ANDREFF)});
-  entries.push_back({"opencv DANIILIDIS", OpenCvHandEye(cv::CALIB_HAND_EYE_DANIILIDIS)});
-  entries.push_back({"opencv RW SHAH", OpenCvRobotWorld(cv::CALIB_ROBOT_WORLD_HAND_EYE_SHAH)});
-  entries.push_back({"opencv RW LI", OpenCvRobotWorld(cv::CALIB_ROBOT_WORLD_HAND_EYE_LI)});
-#else
+  const int trials = argc > 1 ? std::atoi(argv[1]) : 100;
+#ifndef EYEINHAND_HAVE_OPENCV
   std::printf("(OpenCV not found: eyeinhand only)\n");
 #endif
-  const std::pair<double, double> settings[] = {{10.0, 40.0}, {60.0, 90.0}};
-  for (const auto& [lo, hi] : settings) {
-    std::vector<Stats> stats(entries.size());
-    for (int t = 0; t < trials; ++t) {
-      HandEyeSimOptions o;
-      o.num_poses = 10;
-      o.min_rotation_deg = lo;
-      o.max_rotation_deg = hi;
-      o.robot_rotation_sd_deg = kRobotRotDeg;
-      o.robot_translation_sd = kRobotTrans;
-      o.camera_rotation_sd_deg = kCamRotDeg;
-      o.camera_translation_sd = kCamTrans;
-      o.seed = 1000 + t;
-      // A random wrist_from_cam per trial (the report's one is nearly the identity).
-      o.wrist_from_cam = Rigid3(RotationFromVector(Eigen::Vector3d(0.3 * t - 25.0, 1.0, 0.5).normalized() *
-                                                   RadFromDeg(20.0 + (t * 37) % 150)),
-                                Eigen::Vector3d(10.0, -50.0, 120.0));
-      const HandEyeSimScene s = SimulateHandEye(o);
-      for (size_t e = 0; e < entries.size(); ++e) {
-        Rigid3 x;
-        const bool ok = entries[e].solve(s.poses, &x);
-        const double rot = ok ? DegFromRad(RotationDistance(x, s.wrist_from_cam)) : 180.0;
-        const double trans = ok ? TranslationDistance(x, s.wrist_from_cam) : 1e9;
-        stats[e].rot.push_back(rot);
-        stats[e].trans.push_back(trans);
-        if (!(rot <= 1.0)) ++stats[e].failures;
-        if (t < 20) stats[e].time_us.push_back(TimeUs([&] { entries[e].solve(s.poses, &x); }));
-      }
-    }
-    std::printf("\nrelative rotations %.0f-%.0f deg, 10 poses, %d trials; noise robot %.2f deg / %.1f mm, camera %.1f deg / %.1f mm\n",
-                lo, hi, trials, kRobotRotDeg, kRobotTrans, kCamRotDeg, kCamTrans);
-    std::printf("%-22s %14s %14s %9s %12s\n", "method", "median rot deg", "median tr mm", "failures", "time us");
-    for (size_t e = 0; e < entries.size(); ++e)
-      std::printf("%-22s %14.4f %14.3f %5d/%-3d %12.1f\n", entries[e].name.c_str(), Median(stats[e].rot),
-                  Median(stats[e].trans), stats[e].failures, trials, Median(stats[e].time_us));
-    const size_t refine = 4;
-    std::printf("ratios (opencv / eyeinhand refine, median errors):");
-    for (size_t e = 5; e < entries.size(); ++e)
-      std::printf(" %s rot %.2fx tr %.2fx;", entries[e].name.c_str() + 7,
-                  Median(stats[e].rot) / Median(stats[refine].rot), Median(stats[e].trans) / Median(stats[refine].trans));
-    std::printf("\n");
-    if (entries.size() > 5)
-      std::printf("speed: opencv TSAI %.1f us / eyeinhand tsai %.1f us = %.1fx\n", Median(stats[5].time_us),
-                  Median(stats[0].time_us), Median(stats[5].time_us) / Median(stats[0].time_us));
-  }
+  Accuracy(trials);
+  Timing();
   return 0;
 }

@@ -218,18 +218,18 @@ void PrintText(const DemoResult& r, const std::vector<std::string>& files) {
   const DemoHandEyeStage& h = r.handeye;
   std::printf("== 3. hand-eye (ch. 4): %zu poses (wrist rotations); refined %.3g px RMS, %d pairs used; sd = refinement "
               "(camera exact: %.3g %.3g %.3g mm) + calibrated camera propagated -> %.3g %.3g %.3g mm\n",
-              h.handeye_poses.size(), h.refined.rms_px, h.refined.num_pairs_used, h.refined.translation_sd.x(),
+              h.handeye_poses.size(), h.refined.rms_px.value_or(0.0), h.refined.num_pairs_used, h.refined.translation_sd.x(),
               h.refined.translation_sd.y(), h.refined.translation_sd.z(), h.translation_sd.x(), h.translation_sd.y(),
               h.translation_sd.z());
   const DemoValidationStage& v = r.validation;
   std::printf("== 4. validation (ch. 5): distance of each pose's M_r^o to the mean (report: 1-3 mm, 0.2 deg on the real cell)\n");
   std::printf("   %-8s %10s %10s %10s\n", "pose", "deg", "mm", "px");
   for (const ChainPoseValidation& p : v.chain.poses)
-    std::printf("   %-8s %10.4f %10.4f %10.4f\n", p.name.c_str(), p.rotation_deg, p.translation, p.rms_px);
+    std::printf("   %-8s %10.4f %10.4f %10.4f\n", p.name.c_str(), p.rotation_deg, p.translation, p.rms_px.value_or(0.0));
   std::printf("   RMS %.4f deg, %.4f mm (predicted from the pose covariances %.4f deg, %.4f mm); cross-validation %.4f px, "
               "%.4f deg, %.4f mm RMS\n",
               v.chain.rms_rotation_deg, v.chain.rms_translation, v.predicted_rms_rotation_deg,
-              v.predicted_rms_translation_mm, v.cross.rms_px, v.cross.rms_rotation_deg, v.cross.rms_translation);
+              v.predicted_rms_translation_mm, v.cross.rms_px.value_or(0.0), v.cross.rms_rotation_deg, v.cross.rms_translation);
   std::printf("\n%-10s %-26s %14s %14s %10s %10s %7s %-4s %s\n", "stage", "quantity", "estimate", "truth", "error", "sd",
               "err/sd", "ok", "report");
   for (const DemoEstimate& e : r.estimates) {

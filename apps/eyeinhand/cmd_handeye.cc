@@ -1,6 +1,8 @@
 // eyeinhand handeye DATA.json: the wrist-to-camera transform M_p^c, RR-0994 ch. 4 (docs/cli.md).
+#include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,7 +25,11 @@ struct HandEyeArgs {
   bool no_points = false;
   bool refine_intrinsics = false;
   double min_pair_rotation_deg = 2.0;
+  std::string mount = "eye-in-hand";
   std::vector<double> robot_noise, camera_noise;
+  std::optional<double> target_noise_deg;
+  HandEyeInputFix fix;
+  bool no_convention_check = false;
 };
 
 void PrintResult(const HandEyeResult& r) {
@@ -34,9 +40,10 @@ void PrintResult(const HandEyeResult& r) {
   }
   const Eigen::Vector3d rv = r.wrist_from_cam.RotationVector() * DegFromRad(1.0);
   const Eigen::Vector3d& t = r.wrist_from_cam.translation;
-  std::printf("%-12s %-8s rotation_vector_deg (%.5f %.5f %.5f) |%.4f| translation (%.4f %.4f %.4f)",
+  std::printf("%-12s %-8s %s rotation_vector_deg (%.5f %.5f %.5f) |%.4f| translation (%.4f %.4f %.4f)",
               std::string(HandEyeMethodName(r.method)).c_str(), std::string(StatusName(r.status)).c_str(),
-              rv.x(), rv.y(), rv.z(), rv.norm(), t.x(), t.y(), t.z());
+              r.mount == HandEyeMount::kEyeToHand ? "base_from_cam" : "wrist_from_cam", rv.x(), rv.y(), rv.z(),
+              rv.norm(), t.x(), t.y(), t.z());
   if (r.has_covariance)
     std::printf("  sd (%.3g %.3g %.3g) deg, (%.3g %.3g %.3g)", r.rotation_sd_deg.x(), r.rotation_sd_deg.y(),
                 r.rotation_sd_deg.z(), r.translation_sd.x(), r.translation_sd.y(), r.translation_sd.z());
@@ -53,23 +60,34 @@ int RunHandEye(const HandEyeArgs& a) {
   options.reject_outliers = a.reject_outliers;
   options.use_points = !a.no_points;
   options.refine_intrinsics = a.refine_intrinsics;
-  options.min_pair_rotation_deg = a.min_pair_rotation_deg;
+  options.min_pair_rotation = RadFromDeg(a.min_pair_rotation_deg);
+  options.mount = *HandEyeMountFromName(a.mount);
   if (!a.robot_noise.empty()) {
     if (a.robot_noise.size() != 2) throw CommandError{kExitBadInput, "--robot-noise: expected DEG,LENGTH"};
-    options.robot_rotation_sd_deg = a.robot_noise[0];
-    options.robot_translation_sd = a.robot_noise[1];
+    options.noise.robot_rotation = RadFromDeg(a.robot_noise[0]);
+    options.noise.robot_translation = a.robot_noise[1];
   }
   if (!a.camera_noise.empty()) {
     if (a.camera_noise.size() != 2) throw CommandError{kExitBadInput, "--camera-noise: expected DEG,LENGTH"};
-    options.camera_rotation_sd_deg = a.camera_noise[0];
-    options.camera_translation_sd = a.camera_noise[1];
+    options.noise.camera_rotation = RadFromDeg(a.camera_noise[0]);
+    options.noise.camera_translation = a.camera_noise[1];
+    // Given camera noise without a target rotation: that source is taken as absent.
+    if (!a.target_noise_deg) options.noise.target_rotation = 0.0;
   }
+  if (a.target_noise_deg) options.noise.target_rotation = RadFromDeg(*a.target_noise_deg);
   std::string why;
   if (!options.IsValid(&why)) throw CommandError{kExitBadInput, why};
   if (options.refine_intrinsics && options.method != HandEyeMethod::kRefine && !all)
     throw CommandError{kExitBadInput, "--refine-intrinsics needs --method refine (or all)"};
 
-  const HandEyeData data = ReadHandEyeData(a.data_path);
+  HandEyeData data = ReadHandEyeData(a.data_path);
+  if (!(a.fix.robot_scale > 0.0) || !std::isfinite(a.fix.robot_scale))
+    throw CommandError{kExitBadInput, "--robot-scale: expected a finite number > 0"};
+  data.poses = ApplyInputFix(data.poses, a.fix);
+  if (!a.no_convention_check) {
+    const ConventionCheck c = CheckConventions(data.poses, options);
+    if (c.likely_fix) throw CommandError{kExitFailed, a.data_path + ": " + c.message};
+  }
   const Camera* camera = data.camera ? &*data.camera : nullptr;
   if (options.refine_intrinsics && (!camera || data.poses.front().points.empty()))
     throw CommandError{kExitBadInput, a.data_path + ": --refine-intrinsics needs 'points' and a 'camera'"};
@@ -121,15 +139,25 @@ int RunHandEye(const HandEyeArgs& a) {
     }
     if (primary.IsUsable()) {
       std::cout << "status: " << OneLine(primary.message) << "\n";
+      if (primary.method == HandEyeMethod::kRefine) {
+        const HandEyeNoiseEstimate& n = primary.noise;
+        std::printf("noise (%s): robot %.3g deg, %.3g", n.estimated ? "estimated" : "given",
+                    DegFromRad(n.robot_rotation), n.robot_translation);
+        if (n.pixel) std::printf("; pixel %.3g px", *n.pixel);
+        else
+          std::printf("; camera about its centre %.3g deg, target about its origin %.3g deg; translation %.3g",
+                      DegFromRad(n.camera_rotation), DegFromRad(n.target_rotation), n.translation);
+        std::printf("\n");
+      }
       std::printf("rotation condition %.3g, translation condition %.3g, pairs used %d, dropped %d\n",
                   primary.rotation_condition, primary.translation_condition, primary.num_pairs_used,
                   primary.num_pairs_dropped);
       std::printf("\n%-16s %12s %12s %10s %12s %12s %s\n", "pose", "rot_deg", "trans", "rms_px", "loo_rot_deg",
                   "loo_trans", "");
-      auto opt = [](double v) {
+      auto opt = [](const std::optional<double>& v) {
         char buf[32];
-        if (v < 0.0) return std::string("-");
-        std::snprintf(buf, sizeof buf, "%.4g", v);
+        if (!v) return std::string("-");
+        std::snprintf(buf, sizeof buf, "%.4g", *v);
         return std::string(buf);
       };
       for (const HandEyePoseResidual& p : primary.residuals)
@@ -159,10 +187,24 @@ CLI::App* Setup(CLI::App& sub, HandEyeArgs* a) {
   sub.add_option("--min-pair-rotation-deg", a->min_pair_rotation_deg,
                  "drop pose pairs rotating less than this")
       ->capture_default_str();
-  sub.add_option("--robot-noise", a->robot_noise, "robot pose noise sd: DEG,LENGTH (pose refinement)")
+  sub.add_option("--mount", a->mount, "camera on the wrist (eye-in-hand) or fixed in the base frame (eye-to-hand)")
+      ->check(CLI::IsMember({"eye-in-hand", "eye-to-hand"}))
+      ->capture_default_str();
+  sub.add_option("--robot-noise", a->robot_noise,
+                 "robot pose noise sd, fixed: DEG,LENGTH (rotation about the flange; else estimated)")
       ->delimiter(',');
-  sub.add_option("--camera-noise", a->camera_noise, "camera pose noise sd: DEG,LENGTH (pose refinement)")
+  sub.add_option("--camera-noise", a->camera_noise,
+                 "camera pose noise sd, fixed: DEG,LENGTH (rotation about the camera centre; else estimated)")
       ->delimiter(',');
+  sub.add_option("--target-noise", a->target_noise_deg,
+                 "camera pose noise sd, fixed: DEG of rotation about the target origin (else estimated)");
+  sub.add_flag("--invert-robot-poses", a->fix.invert_robot, "the robot poses are wrist_from_base: invert them");
+  sub.add_flag("--invert-camera-poses", a->fix.invert_camera, "the camera poses are object_from_cam: invert them");
+  sub.add_flag("--transpose-robot-rotations", a->fix.transpose_robot, "transpose the robot rotation blocks");
+  sub.add_flag("--transpose-camera-rotations", a->fix.transpose_camera, "transpose the camera rotation blocks");
+  sub.add_option("--robot-scale", a->fix.robot_scale, "multiply the robot translations (e.g. 1000: m to mm)");
+  sub.add_flag("--no-convention-check", a->no_convention_check,
+               "do not try the usual convention mistakes on an inconsistent chain");
   AddFormatOption(sub, &a->format);
   return &sub;
 }

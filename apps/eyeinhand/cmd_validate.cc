@@ -31,11 +31,12 @@ int RunValidate(const ValidateArgs& a) {
   const HandEyeData data = ReadHandEyeData(a.data_path);
   const Camera* camera = data.camera ? &*data.camera : nullptr;
 
-  const ChainValidation v = ValidateChain(data.poses, x.wrist_from_cam, camera);
+  const ChainValidation v = ValidateChain(data.poses, x.wrist_from_cam, camera, x.mount);
   if (!v.IsUsable()) throw CommandError{kExitFailed, a.data_path + ": " + OneLine(v.message)};
   nlohmann::json j;
   j["data"] = a.data_path;
   j["handeye"] = a.handeye_path;
+  j["mount"] = std::string(HandEyeMountName(x.mount));
   j["chain"] = ChainValidationToJson(v);
   if (x.base_from_object) {
     j["distance_to_calibrated_base_from_object"] = {
@@ -47,6 +48,7 @@ int RunValidate(const ValidateArgs& a) {
   if (run_cv) {
     HandEyeOptions o;
     o.method = *HandEyeMethodFromName(a.method);
+    o.mount = x.mount;
     cv = CrossValidateHandEye(data.poses, o, camera);
     j["cross_validation"] = CrossValidationToJson(cv);
     if (run_cv && !cv.IsUsable())
@@ -68,7 +70,7 @@ int RunValidate(const ValidateArgs& a) {
     for (const ChainPoseValidation& p : v.poses) {
       const Eigen::Vector3d& t = p.base_from_object.translation;
       char px[32] = "-";
-      if (p.rms_px >= 0.0) std::snprintf(px, sizeof px, "%.4g", p.rms_px);
+      if (p.rms_px) std::snprintf(px, sizeof px, "%.4g", *p.rms_px);
       std::printf("%-16s %12.4g %12.4g %10s  %.4f %.4f %.4f\n", p.name.c_str(), p.rotation_deg, p.translation, px,
                   t.x(), t.y(), t.z());
     }

@@ -13,19 +13,22 @@ namespace eyeinhand {
 
 namespace {
 
+using namespace handeye_internal;
+
+// `poses` in the chain form.
 HandEyeResult RunSolver(std::span<const HandEyePose> poses, const HandEyeOptions& options,
                         const Camera* camera) {
   switch (options.method) {
-    case HandEyeMethod::kTsai: return SolveTsaiLenz(poses, options);
-    case HandEyeMethod::kTranslations: return SolveFromTranslations(poses, options);
-    case HandEyeMethod::kParkMartin: return SolveParkMartin(poses, options);
-    case HandEyeMethod::kDaniilidis: return SolveDaniilidis(poses, options);
-    case HandEyeMethod::kShah: return SolveShah(poses, options);
+    case HandEyeMethod::kTsai: return SolveTsaiLenzChain(poses, options);
+    case HandEyeMethod::kTranslations: return SolveFromTranslationsChain(poses, options);
+    case HandEyeMethod::kParkMartin: return SolveParkMartinChain(poses, options);
+    case HandEyeMethod::kDaniilidis: return SolveDaniilidisChain(poses, options);
+    case HandEyeMethod::kShah: return SolveShahChain(poses, options);
     case HandEyeMethod::kRefine: break;
   }
-  HandEyeResult start = SolveShah(poses, options);
+  HandEyeResult start = SolveShahChain(poses, options);
   if (!start.IsUsable()) return start;
-  HandEyeResult refined = RefineHandEye(poses, start, options, camera);
+  HandEyeResult refined = RefineHandEyeChain(poses, start, options, camera);
   refined.rotation_condition = start.rotation_condition;
   refined.num_pairs_used = start.num_pairs_used;
   refined.num_pairs_dropped = start.num_pairs_dropped;
@@ -38,18 +41,19 @@ double Median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-double ReprojectionRms(const HandEyePose& p, const Rigid3& wrist_from_cam, const Rigid3& base_from_object,
+std::optional<double> ReprojectionRms(const HandEyePose& p, const Rigid3& wrist_from_cam, const Rigid3& base_from_object,
                        const Camera& camera) {
   const Rigid3 cam_from_object = (p.base_from_wrist * wrist_from_cam).Inverse() * base_from_object;
   double s = 0.0;
   int n = 0;
   for (const PointObservation& o : p.points) {
     Eigen::Vector2d px;
-    if (!camera.Project(cam_from_object * o.object, &px)) return -1.0;
+    if (!camera.Project(cam_from_object * o.object, &px)) return std::nullopt;
     s += (px - o.image).squaredNorm();
     ++n;
   }
-  return n > 0 ? std::sqrt(s / n) : -1.0;
+  if (n == 0) return std::nullopt;
+  return std::sqrt(s / n);
 }
 
 void FillResiduals(std::span<const HandEyePose> poses, const std::vector<bool>& used, const Camera* camera,
@@ -77,22 +81,21 @@ void FillResiduals(std::span<const HandEyePose> poses, const std::vector<bool>& 
   r->rms_translation = n ? std::sqrt(st / n) : 0.0;
 }
 
-// Leave-one-out with the sign-free linear solver (Shah): each pose predicted from the others.
+// Leave-one-out with the sign-free linear solver (Shah): each pose predicted from the others, the
+// others' solution from the full sums minus that pose's terms (O(n) in all).
 std::vector<std::string> DetectOutliers(std::span<const HandEyePose> poses, const HandEyeOptions& options,
                                         HandEyeResult* r) {
   std::vector<std::string> flagged;
   const size_t n = poses.size();
   if (n < 5) return flagged;
-  HandEyeOptions lin = options;
-  lin.method = HandEyeMethod::kShah;
   std::vector<double> lr(n, -1.0), lt(n, -1.0);
-  std::vector<HandEyePose> rest;
+  ShahSums all;
+  for (const HandEyePose& p : poses) all.Add(p, 1.0);
   for (size_t i = 0; i < n; ++i) {
-    rest.clear();
-    for (size_t j = 0; j < n; ++j)
-      if (j != i) rest.push_back(poses[j]);
-    const HandEyeResult s = SolveShah(rest, lin);
-    if (!s.IsUsable()) continue;
+    ShahSums rest = all;
+    rest.Add(poses[i], -1.0);
+    HandEyeResult s;
+    if (!SolveShahSums(rest, options, &s)) continue;
     const Rigid3 chain = poses[i].base_from_wrist * s.wrist_from_cam * *poses[i].cam_from_object;
     lr[i] = DegFromRad(RotationDistance(chain, s.base_from_object));
     lt[i] = TranslationDistance(chain, s.base_from_object);
@@ -123,12 +126,45 @@ std::vector<std::string> DetectOutliers(std::span<const HandEyePose> poses, cons
   return flagged;
 }
 
+HandEyeResult CalibrateChain(std::span<const HandEyePose> poses, const HandEyeOptions& options,
+                             const Camera* camera);
+
 }  // namespace
 
-HandEyeResult CalibrateHandEye(std::span<const HandEyePose> poses, const HandEyeOptions& options,
+HandEyeResult CalibrateHandEye(std::span<const HandEyePose> user_poses, const HandEyeOptions& options,
                                const Camera* camera) {
   std::string why;
   EYEINHAND_CHECK(options.IsValid(&why), why);
+  std::vector<HandEyePose> chain_storage;
+  std::span<const HandEyePose> poses = user_poses;
+  if (options.mount != HandEyeMount::kEyeInHand) {
+    chain_storage = ChainFormPoses(user_poses, options.mount);
+    poses = chain_storage;
+  }
+  HandEyeResult result = CalibrateChain(poses, options, camera);
+  result.mount = options.mount;
+  return result;
+}
+
+HandEyeResult RefineHandEye(std::span<const HandEyePose> user_poses, const HandEyeResult& initial,
+                            const HandEyeOptions& options, const Camera* camera) {
+  std::string why;
+  EYEINHAND_CHECK(options.IsValid(&why), why);
+  HandEyeResult result;
+  if (options.mount == HandEyeMount::kEyeInHand) {
+    result = RefineHandEyeChain(user_poses, initial, options, camera);
+  } else {
+    const std::vector<HandEyePose> chain = ChainFormPoses(user_poses, options.mount);
+    result = RefineHandEyeChain(chain, initial, options, camera);
+  }
+  result.mount = options.mount;
+  return result;
+}
+
+namespace {
+
+HandEyeResult CalibrateChain(std::span<const HandEyePose> poses, const HandEyeOptions& options,
+                             const Camera* camera) {
   HandEyeResult result = RunSolver(poses, options, camera);
   result.method = options.method;
   if (!result.IsUsable()) return result;
@@ -161,5 +197,7 @@ HandEyeResult CalibrateHandEye(std::span<const HandEyePose> poses, const HandEye
   again.message += "; " + std::to_string(result.outliers.size()) + " outlier poses removed";
   return again;
 }
+
+}  // namespace
 
 }  // namespace eyeinhand

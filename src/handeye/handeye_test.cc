@@ -245,7 +245,7 @@ TEST(HandEyeRefine, PointsExact) {
   EXPECT_TRUE(r.refined_on_points);
   EXPECT_LT(RotErrDeg(r.wrist_from_cam, s.wrist_from_cam), 1e-8);
   EXPECT_LT(TransErr(r.wrist_from_cam, s.wrist_from_cam), 1e-6);
-  EXPECT_LT(r.rms_px, 1e-6);
+  EXPECT_LT(*r.rms_px, 1e-6);
   o.refine_intrinsics = true;
   Camera off = cam;
   off.params()[0] += 10.0;
@@ -253,7 +253,7 @@ TEST(HandEyeRefine, PointsExact) {
   const HandEyeResult ri = RefineHandEye(s.poses, start, o, &off);
   ASSERT_TRUE(ri.IsUsable()) << ri.message;
   ASSERT_TRUE(ri.camera.has_value()) << ri.message;
-  EXPECT_LT(ri.rms_px, 1e-6) << ri.message;
+  EXPECT_LT(*ri.rms_px, 1e-6) << ri.message;
   EXPECT_NEAR(ri.camera->fx(), 800.0, 1e-6);
   EXPECT_NEAR(ri.camera->cx(), 320.0, 1e-6);
   EXPECT_LT(TransErr(ri.wrist_from_cam, s.wrist_from_cam), 1e-5);
@@ -266,10 +266,11 @@ TEST(HandEyeRefine, PoseNoiseErrorsWithinPredictedSd) {
   HandEyeOptions o;
   o.method = HandEyeMethod::kRefine;
   o.detect_outliers = false;
-  o.robot_rotation_sd_deg = 0.05;
-  o.robot_translation_sd = 0.1;
-  o.camera_rotation_sd_deg = 0.1;
-  o.camera_translation_sd = 0.5;
+  o.noise.robot_rotation = RadFromDeg(0.05);
+  o.noise.robot_translation = 0.1;
+  o.noise.camera_rotation = 0.0;
+  o.noise.target_rotation = RadFromDeg(0.1);
+  o.noise.camera_translation = 0.5;
   Scene base = MakeViewingScene(rng, 10, 40.0, false);
   double chi2 = 0.0;
   for (int t = 0; t < trials; ++t) {
@@ -307,7 +308,7 @@ TEST(HandEyeRefine, PixelNoiseErrorsWithinPredictedSd) {
     e.head<3>() = VectorFromRotation(r.wrist_from_cam.rotation * s.wrist_from_cam.rotation.transpose());
     e.tail<3>() = r.wrist_from_cam.translation - s.wrist_from_cam.translation;
     chi2 += e.dot(r.covariance.ldlt().solve(e));
-    EXPECT_NEAR(r.rms_px, 0.5 * std::sqrt(2.0), 0.15);
+    EXPECT_NEAR(*r.rms_px, 0.5 * std::sqrt(2.0), 0.15);
   }
   const double mean = chi2 / trials;
   EXPECT_GT(mean, 6.0 - 4.0 * std::sqrt(12.0 / trials));
@@ -331,7 +332,7 @@ TEST(HandEyeOptions, Validation) {
   HandEyeOptions o;
   std::string why;
   EXPECT_TRUE(o.IsValid(&why));
-  o.min_pair_rotation_deg = -1;
+  o.min_pair_rotation = -1;
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_FALSE(why.empty());
   EXPECT_EQ(HandEyeMethodFromName("daniilidis"), HandEyeMethod::kDaniilidis);

@@ -105,6 +105,74 @@ inline void AddPoseNoise(Scene* s, double robot_rot_deg, double robot_trans, dou
   }
 }
 
+// Noise conventions of measured poses (robot noise always in the flange frame: A <- A Exp(d)).
+enum class CameraNoise {
+  kAboutTarget,  // R_B <- Exp(n) R_B, T_B <- T_B + d (the target rotates about its origin)
+  kAboutCamera,  // B <- Exp(n) B: rotation about the camera centre, then T_B <- T_B + d
+};
+
+struct NoiseSpec {
+  double robot_rot_deg = 0.0, robot_trans = 0.0, cam_rot_deg = 0.0, cam_trans = 0.0;
+  CameraNoise camera = CameraNoise::kAboutTarget;
+};
+
+inline Rigid3 PerturbRight(const Rigid3& t, double rot_sd_rad, double trans_sd, std::mt19937& rng) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  const Eigen::Vector3d w(n(rng), n(rng), n(rng)), d(n(rng), n(rng), n(rng));
+  return t * Rigid3(RotationFromVector(rot_sd_rad * w), trans_sd * d);
+}
+
+// `robot` is the measured robot pose (base_from_wrist as the user gives it) of each pose.
+inline void AddNoise(std::vector<HandEyePose>* poses, const NoiseSpec& n, std::mt19937& rng) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (HandEyePose& p : *poses) {
+    p.base_from_wrist = PerturbRight(p.base_from_wrist, RadFromDeg(n.robot_rot_deg), n.robot_trans, rng);
+    const Eigen::Vector3d w(g(rng), g(rng), g(rng)), d(g(rng), g(rng), g(rng));
+    const Eigen::Matrix3d e = RotationFromVector(RadFromDeg(n.cam_rot_deg) * w);
+    Rigid3& b = *p.cam_from_object;
+    const Eigen::Vector3d t = n.camera == CameraNoise::kAboutCamera ? Eigen::Vector3d(e * b.translation)
+                                                                      : b.translation;
+    b = Rigid3(e * b.rotation, t + n.cam_trans * d);
+  }
+}
+
+// Eye-to-hand: camera fixed at base_from_cam, target on the gripper at wrist_from_object; target
+// poses in the camera as in MakeViewingScene. wrist_from_cam / base_from_object of the Scene hold
+// base_from_cam / wrist_from_object (the chain form's X and Z).
+inline Scene MakeEyeToHandScene(std::mt19937& rng, int n, double max_view_deg = 35.0, bool with_points = true) {
+  Scene s;
+  s.camera = TestCamera();
+  s.wrist_from_cam = Rigid3(RandomRotation(rng), Eigen::Vector3d(900.0, 100.0, 700.0));  // base_from_cam
+  s.base_from_object = Rigid3(RandomRotation(rng), Eigen::Vector3d(10.0, -20.0, 90.0));  // wrist_from_object
+  std::uniform_real_distribution<double> d(600.0, 900.0), off(-40.0, 40.0);
+  const auto target = TargetPoints();
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Matrix3d r = RotationFromVector(RandomUnit(rng) * RadFromDeg(max_view_deg) *
+                                                 std::uniform_real_distribution<double>(0.3, 1.0)(rng));
+    const Rigid3 cam_from_object(r, Eigen::Vector3d(off(rng), off(rng), d(rng)));
+    HandEyePose p;
+    p.name = "p" + std::to_string(i);
+    p.cam_from_object = cam_from_object;
+    p.base_from_wrist = s.wrist_from_cam * cam_from_object * s.base_from_object.Inverse();
+    if (with_points)
+      for (const auto& x : target) {
+        Eigen::Vector2d px;
+        s.camera.Project(cam_from_object * x, &px);
+        p.points.push_back({x, px});
+      }
+    s.poses.push_back(p);
+  }
+  return s;
+}
+
+// Error of an estimate of X against the truth in (rotation left perturbation, translation).
+inline Eigen::Matrix<double, 6, 1> PoseError(const Rigid3& estimate, const Rigid3& truth) {
+  Eigen::Matrix<double, 6, 1> e;
+  e.head<3>() = VectorFromRotation(estimate.rotation * truth.rotation.transpose());
+  e.tail<3>() = estimate.translation - truth.translation;
+  return e;
+}
+
 inline void AddPixelNoise(Scene* s, double sd_px, std::mt19937& rng) {
   std::normal_distribution<double> n(0.0, sd_px);
   for (HandEyePose& p : s->poses)

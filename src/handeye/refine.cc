@@ -1,16 +1,43 @@
-// Nonlinear refinement of wrist_from_cam and base_from_object (see handeye.h, kRefine).
+// Maximum-likelihood refinement of X and Z with a noise model estimated from the data (handeye.h,
+// kRefine). Poses are in the eye-in-hand chain form: Z = A'_i X B_i, A'_i = base_from_wrist (eye-in-
+// hand) or its inverse (eye-to-hand); B_i = cam_from_object.
 //
-// Parameters x = (w_X, T_X, w_Z, T_Z [, camera]) with X = wrist_from_cam, Z = base_from_object,
-// rotations as rotation vectors updated by left perturbation: R <- Exp(dw) R.
+// Updates: rotations by left perturbation R <- Exp(dw) R, translations additively, for X, Z and the
+// robot pose A = base_from_wrist (R_A <- Exp(phi) R_A, T_A <- T_A + rho: rotation about the flange
+// origin).
 //
-// On points: r = Project(x_cam) - measured pixel, with
-//   x_cam = R_X^T (R_A^T (Z p - T_A) - T_X)                                    (chain 1.8 inverted)
-//   dx/dw_X = R_X^T As(v), dx/dT_X = -R_X^T, dx/dw_Z = -R_X^T R_A^T As(R_Z p), dx/dT_Z = R_X^T R_A^T,
-//   v = R_A^T (Z p - T_A) - T_X.
-// On poses: e_i = [Log(R_W R_Z^T); T_W - T_Z], W = A_i X B_i, whitened by the covariance propagated
-// from the pose noise (robot left-perturbation in the base frame, camera in the camera frame):
-//   cov(rot) = (s_Ar^2 + s_Br^2) I,  cov(trans) = (s_At^2 + s_Bt^2) I + s_Ar^2 As(v) As(v)^T,
-//   cov(rot, trans) = s_Ar^2 As(v),  v = T_W - T_A.
+// --- On the poses -------------------------------------------------------------------------------
+// Residual e_i = [Log(R_W R_Z^T); T_W - T_Z], W = A' X B, Jacobian in (dw_X, dT_X, dw_Z, dT_Z):
+//   de/dw_X = [Jl^-1 R_A'; -R_A' As(R_X T_B)], de/dT_X = [0; R_A'], de/dw_Z = [-Jl^-1 E; 0],
+//   de/dT_Z = [0; -I].
+// Its covariance C_i = sum_k theta_k G_k G_k^T over the noise sources (first order):
+//   robot rotation   G = [I; -As(v)],  v = T_W - T_A (eye-in-hand), v = R_A^T (T_{XB} - T_A)
+//                                        (eye-to-hand, T_{XB} the translation of X B),
+//   camera rotation about the camera centre (B <- Exp(n) B)       G = [R_A'X; -As(u)R_A'X], u = R_A'X T_B,
+//   target rotation about its origin (R_B <- Exp(n) R_B)          G = [R_A'X; 0],
+//   translation (robot and camera: the same G = [0; R], not separable)  G = [0; I].
+// theta_k not given are estimated by iterated variance-component estimation: at the weighted
+// least-squares solution e, with W_i = C_i^-1, N = sum J^T W J and P = W - W J N^-1 J^T W, the REML
+// estimating equations e^T W Q_k W e = tr(P Q_k) (Q_k = G_k G_k^T) are solved by the fixed-point
+// iteration theta_k <- theta_k e^T W Q_k W e / tr(P Q_k) (Foerstner), one Gauss-Newton step of
+// (X, Z) per iteration. N^-1 at the solution is the covariance, inflated by 1 + 2 sum_k s_k^2 / r_k
+// for the error of the estimated variances (s_k: share of component k in the covariance of X,
+// r_k = theta_k tr(P Q_k): the dof of its estimate; the first-order inflation of E[e^T C^-1 e]).
+//
+// --- On the points ------------------------------------------------------------------------------
+// Errors in variables: parameters X, Z (and the camera with refine_intrinsics) and per station the
+// robot correction delta_i = (phi_i, rho_i) with prior N(0, diag(theta_r I, theta_t I)). Residuals:
+// pixels Project(C_i p) - measured, C_i = cam_from_object = (A'_i X)^-1 Z, weight 1 / sigma_px^2,
+// and the prior delta_i. The Jacobian goes through the camera-frame twist xi of C_i (C <- Exp(xi) C,
+// x_c <- x_c + w x x_c + t): d x_c / d xi = [-As(x_c), I], and d xi / d(X, Z, delta_i) = D_i:
+//   X:  w = -R_X^T dw_X,  t = -R_X^T dT_X
+//   Z:  w = R_M dw_Z,     t = As(c_0) R_M dw_Z + R_M dT_Z      (M = cam_from_base, c_0 = T_C)
+//   A (eye-in-hand): w = -R_{AX}^T phi, t = As(c) R_{AX}^T phi - R_{AX}^T rho,  c = R_X^T T_X
+//   A (eye-to-hand): w = R_X^T phi,     t = -As(c') R_X^T phi + R_X^T rho,      c' = R_X^T (T_X - T_A)
+// so each point costs a 2 x 6 Jacobian; each station's 6 x 6 sums are mapped by D_i. The normal
+// equations are an arrow (global block + one 6 x 6 block per station): the station blocks are
+// eliminated by a Schur complement, O(n). Pixel and robot variances by the same iteration, in the
+// group form sigma_k^2 <- |e_k|^2_W / r_k with r_k = n_k - tr(N^-1 N_k) (redundancy of group k).
 #include <Eigen/Cholesky>
 #include <cmath>
 #include <sstream>
@@ -18,7 +45,6 @@
 #include "eyeinhand/geometry/rotation.h"
 #include "eyeinhand/handeye/handeye.h"
 #include "eyeinhand/util/error.h"
-#include "eyeinhand/util/least_squares.h"
 #include "handeye_internal.h"
 
 namespace eyeinhand {
@@ -27,54 +53,18 @@ namespace {
 
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
 using Vector6d = Eigen::Matrix<double, 6, 1>;
+using Matrix12d = Eigen::Matrix<double, 12, 12>;
+using Vector12d = Eigen::Matrix<double, 12, 1>;
+using Matrix63d = Eigen::Matrix<double, 6, 3>;
 
-void LeftPlus(const Eigen::VectorXd& dx, Eigen::VectorXd* x) {
-  for (int block : {0, 6}) {
-    const Eigen::Matrix3d r =
-        RotationFromVector(dx.segment<3>(block)) * RotationFromVector(x->segment<3>(block));
-    x->segment<3>(block) = VectorFromRotation(r);
-  }
-  for (int k = 3; k < 6; ++k) (*x)(k) += dx(k);
-  for (int k = 9; k < x->size(); ++k) (*x)(k) += dx(k);
+void LeftUpdate(const Eigen::Vector3d& dw, const Eigen::Vector3d& dt, Rigid3* t) {
+  t->rotation = RotationFromVector(dw) * t->rotation;
+  t->translation += dt;
 }
 
-Rigid3 TransformAt(const Eigen::VectorXd& x, int block) {
-  return Rigid3::FromRotationVector(x.segment<3>(block), x.segment<3>(block + 3));
-}
-
-struct NoiseModel {
-  double robot_rot = 0.0, robot_trans = 0.0, cam_rot = 0.0, cam_trans = 0.0;  // sd (rad, length)
-};
-
-// Whitening matrices L^-1 of each pose's residual covariance.
-std::vector<Matrix6d> Whiteners(std::span<const HandEyePose> poses, const std::vector<int>& used,
-                                const Rigid3& x, const NoiseModel& noise) {
-  std::vector<Matrix6d> out;
-  for (int i : used) {
-    const HandEyePose& p = poses[i];
-    const Eigen::Vector3d v = p.base_from_wrist.rotation * (x * p.cam_from_object->translation);
-    const Eigen::Matrix3d sv = Skew(v);
-    const double ar2 = noise.robot_rot * noise.robot_rot;
-    Matrix6d cov = Matrix6d::Zero();
-    cov.topLeftCorner<3, 3>() = (ar2 + noise.cam_rot * noise.cam_rot) * Eigen::Matrix3d::Identity();
-    cov.bottomRightCorner<3, 3>() =
-        (noise.robot_trans * noise.robot_trans + noise.cam_trans * noise.cam_trans) *
-            Eigen::Matrix3d::Identity() +
-        ar2 * sv * sv.transpose();
-    cov.topRightCorner<3, 3>() = ar2 * sv;
-    cov.bottomLeftCorner<3, 3>() = ar2 * sv.transpose();
-    Eigen::LLT<Matrix6d> llt(cov);
-    const Matrix6d l = llt.matrixL();
-    out.push_back(l.inverse());
-  }
-  return out;
-}
-
-// Raw pose residual [Log(R_W R_Z^T); T_W - T_Z] and its Jacobian in (dw_X, dT_X, dw_Z, dT_Z).
-Vector6d PoseResidual(const HandEyePose& p, const Rigid3& x, const Rigid3& z,
+// Raw pose residual and its Jacobian in (dw_X, dT_X, dw_Z, dT_Z).
+Vector6d PoseResidual(const Rigid3& a, const Rigid3& b, const Rigid3& x, const Rigid3& z,
                       Eigen::Matrix<double, 6, 12>* jac) {
-  const Rigid3& a = p.base_from_wrist;
-  const Rigid3& b = *p.cam_from_object;
   const Rigid3 w = a * x * b;
   const Eigen::Matrix3d e = w.rotation * z.rotation.transpose();
   Vector6d r;
@@ -92,11 +82,33 @@ Vector6d PoseResidual(const HandEyePose& p, const Rigid3& x, const Rigid3& z,
   return r;
 }
 
-void FillCovariance(const LeastSquaresSummary& s, double scale, HandEyeResult* result) {
-  result->variance_factor =
-      s.num_residuals > s.num_parameters ? s.final_c2 / (s.num_residuals - s.num_parameters) : 0.0;
-  if (s.inverse_normal_matrix.size() == 0) return;
-  result->covariance = scale * s.inverse_normal_matrix.topLeftCorner<6, 6>();
+// Variance components of the pose refinement.
+enum PoseComponent { kRobotRot, kCamRot, kTargetRot, kTrans, kNumPoseComponents };
+
+// G_k of each component (the translation one is [0; I]) for a pose in chain form.
+struct PoseNoiseGeometry {
+  Matrix63d g[kNumPoseComponents];
+};
+
+PoseNoiseGeometry NoiseGeometry(const Rigid3& a_chain, const Rigid3& b, const Rigid3& x, bool eye_to_hand) {
+  PoseNoiseGeometry n;
+  const Eigen::Matrix3d rax = a_chain.rotation * x.rotation;
+  Eigen::Vector3d v;
+  if (!eye_to_hand) {
+    v = a_chain.rotation * (x.rotation * b.translation + x.translation);  // T_W - T_A
+  } else {
+    const Rigid3 a = a_chain.Inverse();  // base_from_wrist
+    v = a.rotation.transpose() * ((x * b).translation - a.translation);
+  }
+  const Eigen::Vector3d u = rax * b.translation;
+  n.g[kRobotRot] << Eigen::Matrix3d::Identity(), -Skew(v);
+  n.g[kCamRot] << rax, -Skew(u) * rax;
+  n.g[kTargetRot] << rax, Eigen::Matrix3d::Zero();
+  n.g[kTrans] << Eigen::Matrix3d::Zero(), Eigen::Matrix3d::Identity();
+  return n;
+}
+
+void FillSd(HandEyeResult* result) {
   result->has_covariance = true;
   for (int k = 0; k < 3; ++k) {
     result->rotation_sd_deg(k) = DegFromRad(std::sqrt(std::max(result->covariance(k, k), 0.0)));
@@ -104,182 +116,539 @@ void FillCovariance(const LeastSquaresSummary& s, double scale, HandEyeResult* r
   }
 }
 
-}  // namespace
+// Scale of the translations (for floors): mean |T_W|.
+double LengthScale(std::span<const HandEyePose> poses) {
+  double s = 0.0;
+  for (const HandEyePose& p : poses) s += p.base_from_wrist.translation.norm() + p.cam_from_object->translation.norm();
+  return std::max(s / (2.0 * poses.size()), 1e-12);
+}
 
-HandEyeResult RefineHandEye(std::span<const HandEyePose> poses, const HandEyeResult& initial,
-                            const HandEyeOptions& options, const Camera* camera) {
-  std::string why;
-  EYEINHAND_CHECK(options.IsValid(&why), why);
+// ---- pose-only ---------------------------------------------------------------------------------
+
+HandEyeResult RefineOnPoses(std::span<const HandEyePose> poses, const HandEyeResult& initial,
+                            const HandEyeOptions& options) {
   HandEyeResult result = initial;
-  result.method = HandEyeMethod::kRefine;
-  result.has_covariance = false;
-  if (!handeye_internal::CheckPoses(poses, &result)) return result;
+  const bool eth = options.mount == HandEyeMount::kEyeToHand;
+  const int n = static_cast<int>(poses.size());
+  Rigid3 x = initial.wrist_from_cam, z = initial.base_from_object;
+  const HandEyeNoise& given = options.noise;
 
-  std::vector<int> used;
-  for (size_t i = 0; i < poses.size(); ++i) used.push_back(static_cast<int>(i));
+  // Fixed and free components. Translation: fixed part from the given sds, free when either is not
+  // given.
+  double theta[kNumPoseComponents];
+  bool free[kNumPoseComponents];
+  auto sq = [](double v) { return v * v; };
+  const std::optional<double> rot_given[3] = {given.robot_rotation, given.camera_rotation, given.target_rotation};
+  for (int k = 0; k < 3; ++k) {
+    free[k] = !rot_given[k].has_value();
+    theta[k] = free[k] ? 0.0 : sq(*rot_given[k]);
+  }
+  const bool trans_free = !given.robot_translation || !given.camera_translation;
+  const double trans_fixed = sq(given.robot_translation.value_or(0.0)) + sq(given.camera_translation.value_or(0.0));
+  free[kTrans] = trans_free;
+  theta[kTrans] = trans_free ? 0.0 : trans_fixed;
+  bool any_free = false;
+  for (bool f : free) any_free |= f;
 
-  bool all_points = camera != nullptr && options.use_points;
-  for (const HandEyePose& p : poses)
-    if (p.points.empty()) all_points = false;
+  // Start of the free components from the raw residuals.
+  const double length = LengthScale(poses);
+  if (any_free) {
+    double sr = 0.0, st = 0.0;
+    for (const HandEyePose& p : poses) {
+      const Vector6d e = PoseResidual(p.base_from_wrist, *p.cam_from_object, x, z, nullptr);
+      sr += e.head<3>().squaredNorm();
+      st += e.tail<3>().squaredNorm();
+    }
+    sr = std::max(sr / (3.0 * n), 1e-20);
+    st = std::max(st / (3.0 * n), 1e-20 * length * length);
+    int nfree_rot = 0;
+    for (int k = 0; k < 3; ++k) nfree_rot += free[k];
+    for (int k = 0; k < 3; ++k)
+      if (free[k]) theta[k] = sr / nfree_rot;
+    if (free[kTrans]) theta[kTrans] = st;
+  }
+  // Floors keep C_i positive definite when a source is absent.
+  const double floor_rot = 1e-24, floor_trans = 1e-24 * length * length;
 
-  LeastSquaresOptions lso;
-  lso.max_iterations = options.max_iterations;
-  lso.compute_covariance = options.compute_covariance;
-
-  Eigen::VectorXd x0(12);
-  x0 << initial.wrist_from_cam.RotationVector(), initial.wrist_from_cam.translation,
-      initial.base_from_object.RotationVector(), initial.base_from_object.translation;
-
-  if (all_points) {
-    const bool intr = options.refine_intrinsics;
-    const int nc = intr ? camera->NumParams() : 0;
-    // Camera parameters enter the solver scaled (x = param * scale) so that their Jacobian columns
-    // have the norm of the pose columns: SolveLeastSquares damps with a multiple of the mean
-    // diagonal of J^T J, which would otherwise freeze the intrinsics (Kd's column is ~1e7 larger).
-    std::vector<double> scale(nc, 1.0);
-    Eigen::VectorXd x(12 + nc);
-    x.head<12>() = x0;
-    for (int k = 0; k < nc; ++k) x(12 + k) = camera->params()[k];
-    int m = 0;
-    for (const HandEyePose& p : poses) m += 2 * static_cast<int>(p.points.size());
-    Camera cam = *camera;
-    auto f = [&](const Eigen::VectorXd& xv, Eigen::VectorXd* r, Eigen::MatrixXd* jac) -> bool {
-      const Rigid3 xx = TransformAt(xv, 0), zz = TransformAt(xv, 6);
-      for (int k = 0; k < nc; ++k) cam.params()[k] = xv(12 + k) / scale[k];
-      r->resize(m);
-      if (jac) jac->setZero(m, 12 + nc);
-      const Eigen::Matrix3d rxt = xx.rotation.transpose();
-      int row = 0;
-      Eigen::Vector2d px;
-      Eigen::Matrix<double, 2, 3> jp;
-      Eigen::Matrix<double, 2, Eigen::Dynamic> jc;
-      for (const HandEyePose& p : poses) {
-        const Rigid3& a = p.base_from_wrist;
-        const Eigen::Matrix3d rat = a.rotation.transpose();
-        for (const PointObservation& o : p.points) {
-          const Eigen::Vector3d zp = zz.rotation * o.object;
-          const Eigen::Vector3d v = rat * (zp + zz.translation - a.translation) - xx.translation;
-          const Eigen::Vector3d xc = rxt * v;
-          if (!cam.Project(xc, &px, jac ? &jp : nullptr, (jac && intr) ? &jc : nullptr)) return false;
-          r->segment<2>(row) = px - o.image;
-          if (jac) {
-            jac->block<2, 3>(row, 0) = jp * rxt * Skew(v);
-            jac->block<2, 3>(row, 3) = -jp * rxt;
-            jac->block<2, 3>(row, 6) = -jp * rxt * rat * Skew(zp);
-            jac->block<2, 3>(row, 9) = jp * rxt * rat;
-            if (intr)
-              for (int k = 0; k < nc; ++k) jac->block<2, 1>(row, 12 + k) = jc.col(k) / scale[k];
-          }
-          row += 2;
+  std::vector<PoseNoiseGeometry> geo(n);
+  std::vector<Matrix6d> weight(n);
+  std::vector<Vector6d> res(n);
+  std::vector<Eigen::Matrix<double, 6, 12>> jac(n);
+  Matrix12d nm;
+  Vector12d g;
+  Eigen::LDLT<Matrix12d> ldlt;
+  int iterations = 0;
+  bool converged = false;
+  double c2 = 0.0, last_step_sd2 = 1e300;
+  const int max_iter = std::max(options.max_iterations, 1);
+  for (int it = 0; it < max_iter; ++it) {
+    ++iterations;
+    nm.setZero();
+    g.setZero();
+    c2 = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const HandEyePose& p = poses[i];
+      geo[i] = NoiseGeometry(p.base_from_wrist, *p.cam_from_object, x, eth);
+      Matrix6d c = Matrix6d::Zero();
+      for (int k = 0; k < 3; ++k) c += theta[k] * geo[i].g[k] * geo[i].g[k].transpose();
+      const double t = theta[kTrans] + (trans_free ? trans_fixed : 0.0);
+      c.diagonal() += Vector6d(floor_rot, floor_rot, floor_rot, t + floor_trans, t + floor_trans, t + floor_trans);
+      weight[i] = c.llt().solve(Matrix6d::Identity());
+      res[i] = PoseResidual(p.base_from_wrist, *p.cam_from_object, x, z, &jac[i]);
+      const Eigen::Matrix<double, 12, 6> jtw = jac[i].transpose() * weight[i];
+      nm.noalias() += jtw * jac[i];
+      g.noalias() += jtw * res[i];
+      c2 += res[i].dot(weight[i] * res[i]);
+    }
+    ldlt.compute(nm);
+    if (ldlt.info() != Eigen::Success) break;
+    const Vector12d dx = -ldlt.solve(g);
+    // Variance components at this linearisation.
+    double max_change = 0.0;
+    if (any_free) {
+      const Matrix12d ninv = ldlt.solve(Matrix12d::Identity());
+      double num[kNumPoseComponents] = {}, den[kNumPoseComponents] = {}, share[kNumPoseComponents] = {};
+      for (int i = 0; i < n; ++i) {
+        const Vector6d we = weight[i] * res[i];
+        const Eigen::Matrix<double, 6, 12> wj = weight[i] * jac[i];
+        const Matrix6d p = weight[i] - wj * ninv * wj.transpose();
+        for (int k = 0; k < kNumPoseComponents; ++k) {
+          if (!free[k]) continue;
+          const Matrix63d& gk = geo[i].g[k];
+          num[k] += (gk.transpose() * we).squaredNorm();
+          den[k] += (gk.transpose() * p * gk).trace();
+          share[k] += (gk.transpose() * weight[i] * gk).trace();
         }
       }
-      return true;
-    };
-    if (intr) {
-      Eigen::VectorXd r0;
-      Eigen::MatrixXd j0;
-      if (f(x, &r0, &j0)) {
-        const double ref = j0.leftCols<12>().colwise().norm().mean();
-        for (int k = 0; k < nc; ++k) {
-          const double c = j0.col(12 + k).norm();
-          if (c > 0.0 && ref > 0.0) scale[k] = c / ref;
-          x(12 + k) *= scale[k];
+      for (int k = 0; k < kNumPoseComponents; ++k) {
+        if (!free[k] || !(den[k] > 0.0)) continue;
+        const double updated = std::max(theta[k] * num[k] / den[k], k == kTrans ? floor_trans : floor_rot);
+        // Change measured by its share of the whitened covariance (tr(W Q_k) / 6n per unit theta).
+        max_change = std::max(max_change, std::abs(updated - theta[k]) * share[k] / (6.0 * n));
+        theta[k] = updated;
+      }
+    }
+    LeftUpdate(dx.segment<3>(0), dx.segment<3>(3), &x);
+    LeftUpdate(dx.segment<3>(6), dx.segment<3>(9), &z);
+    // Stop when the step is far below its sd and the variances are stable (a component that has
+    // collapsed to its floor counts as stable).
+    const double step_sd2 = -dx.dot(g);  // dx^T N dx
+    // Exact data: the step is at rounding level of the parameters.
+    const double tiny = 1e-13;
+    const bool rounding = dx.segment<3>(0).norm() + dx.segment<3>(6).norm() < tiny &&
+                          dx.segment<3>(3).norm() + dx.segment<3>(9).norm() < tiny * length;
+    last_step_sd2 = rounding ? 0.0 : step_sd2;
+    if ((step_sd2 < 1e-10 && max_change < 1e-4) || rounding || (it >= 20 && step_sd2 < 1e-8)) {
+      converged = true;
+      break;
+    }
+  }
+  // The estimate has converged when its last step is far below its sd (0.01 sd) even if the
+  // variance iteration has not settled.
+  const bool estimate_converged = converged || last_step_sd2 < 1e-4;
+  result.wrist_from_cam = x;
+  result.base_from_object = z;
+  result.iterations = iterations;
+  result.refined_on_points = false;
+  if (options.compute_covariance && ldlt.info() == Eigen::Success) {
+    // N at the final estimate (the last step is negligible at convergence).
+    const Matrix12d ninv = ldlt.solve(Matrix12d::Identity());
+    result.covariance = ninv.topLeftCorner<6, 6>();
+    if (any_free) {
+      // Estimated variances carry their own error: E[e^T C^-1 e] ~ 6 (1 + 2 sum_k s_k^2 / r_k) with
+      // s_k the share of component k in the covariance of X and r_k its redundancy (dof of its
+      // estimate). The covariance is inflated by that factor.
+      const Eigen::Matrix<double, 6, 6> cinv = result.covariance.inverse();
+      double inflation = 0.0;
+      for (int k = 0; k < kNumPoseComponents; ++k) {
+        if (!free[k]) continue;
+        Matrix12d nk = Matrix12d::Zero();
+        double red = 0.0;
+        for (int i = 0; i < n; ++i) {
+          const Eigen::Matrix<double, 12, 3> jwg = jac[i].transpose() * weight[i] * geo[i].g[k];
+          nk.noalias() += theta[k] * jwg * jwg.transpose();
+          const Eigen::Matrix<double, 6, 12> wj = weight[i] * jac[i];
+          const Matrix6d p = weight[i] - wj * ninv * wj.transpose();
+          red += theta[k] * (geo[i].g[k].transpose() * p * geo[i].g[k]).trace();
         }
+        const double share = (cinv * (ninv * nk * ninv).topLeftCorner<6, 6>()).trace() / 6.0;
+        if (red > 1e-9) inflation += share * share / red;
       }
+      result.covariance *= 1.0 + 2.0 * inflation;
     }
-    const LeastSquaresSummary s = SolveLeastSquares(f, &x, lso, LeftPlus);
-    result.iterations = s.iterations;
-    if (s.status == Status::kInvalidInput) {
-      result.status = Status::kNoConvergence;
-      result.message = "refine: a target point falls behind the camera at the initial estimate";
-      return result;
-    }
-    result.wrist_from_cam = TransformAt(x, 0);
-    result.base_from_object = TransformAt(x, 6);
-    if (intr) {
-      for (int k = 0; k < nc; ++k) cam.params()[k] = x(12 + k) / scale[k];
-      result.camera = cam;
-    }
-    result.refined_on_points = true;
-    const int dof = s.num_residuals - s.num_parameters;
-    const double sigma2 = dof > 0 ? s.final_c2 / dof : 0.0;
-    FillCovariance(s, sigma2, &result);
-    result.rms_px = std::sqrt(s.final_c2 / std::max(1, m / 2));
-    result.status = s.status;
-    std::ostringstream msg;
-    msg.precision(4);
-    msg << "refine on " << m / 2 << " target points of " << poses.size() << " poses: " << s.message
-        << "; RMS " << result.rms_px << " px";
-    result.message = msg.str();
-    return result;
+    FillSd(&result);
   }
-
-  // Pose-based refinement.
-  NoiseModel noise;
-  noise.robot_rot = RadFromDeg(options.robot_rotation_sd_deg);
-  noise.robot_trans = options.robot_translation_sd;
-  noise.cam_rot = RadFromDeg(options.camera_rotation_sd_deg);
-  noise.cam_trans = options.camera_translation_sd;
-  const bool estimate_noise = noise.robot_rot == 0.0 && noise.robot_trans == 0.0 && noise.cam_rot == 0.0 &&
-                              noise.cam_trans == 0.0;
-  if (estimate_noise) {
-    noise.cam_rot = RadFromDeg(0.1);
-    noise.cam_trans = 1.0;
+  const int dof = 6 * n - 12;
+  result.variance_factor = dof > 0 ? c2 / dof : 0.0;
+  HandEyeNoiseEstimate& ne = result.noise;
+  ne.estimated = any_free;
+  ne.robot_rotation = std::sqrt(theta[kRobotRot]);
+  ne.camera_rotation = std::sqrt(theta[kCamRot]);
+  ne.target_rotation = std::sqrt(theta[kTargetRot]);
+  ne.translation = std::sqrt(theta[kTrans] + (trans_free ? trans_fixed : 0.0));
+  ne.robot_translation = given.robot_translation.value_or(0.0);
+  ne.camera_translation = given.camera_translation.value_or(0.0);
+  if (trans_free) {
+    if (!given.robot_translation && given.camera_translation)
+      ne.robot_translation = std::sqrt(theta[kTrans]);
+    else if (given.robot_translation && !given.camera_translation)
+      ne.camera_translation = std::sqrt(theta[kTrans]);
   }
-  // Avoid a singular covariance when one component is exactly zero.
-  const double floor_rot = 1e-9, floor_trans = 1e-9;
-  if (noise.robot_rot + noise.cam_rot < floor_rot) noise.cam_rot = floor_rot;
-  if (noise.robot_trans + noise.cam_trans + noise.robot_rot < floor_trans) noise.cam_trans = floor_trans;
-
-  Eigen::VectorXd x = x0;
-  LeastSquaresSummary s;
-  const int passes = estimate_noise ? 3 : 2;
-  for (int pass = 0; pass < passes; ++pass) {
-    const std::vector<Matrix6d> whiten = Whiteners(poses, used, TransformAt(x, 0), noise);
-    auto f = [&](const Eigen::VectorXd& xv, Eigen::VectorXd* r, Eigen::MatrixXd* jac) -> bool {
-      const Rigid3 xx = TransformAt(xv, 0), zz = TransformAt(xv, 6);
-      r->resize(6 * used.size());
-      if (jac) jac->resize(6 * used.size(), 12);
-      Eigen::Matrix<double, 6, 12> jp;
-      for (size_t k = 0; k < used.size(); ++k) {
-        const Vector6d e = PoseResidual(poses[used[k]], xx, zz, jac ? &jp : nullptr);
-        r->segment<6>(6 * k) = whiten[k] * e;
-        if (jac) jac->block<6, 12>(6 * k, 0) = whiten[k] * jp;
-      }
-      return true;
-    };
-    s = SolveLeastSquares(f, &x, lso, LeftPlus);
-    if (estimate_noise && pass + 1 < passes) {
-      // Camera noise from the raw residuals (robot assumed exact), dof-corrected.
-      double sr = 0.0, st = 0.0;
-      const Rigid3 xx = TransformAt(x, 0), zz = TransformAt(x, 6);
-      for (int i : used) {
-        const Vector6d e = PoseResidual(poses[i], xx, zz, nullptr);
-        sr += e.head<3>().squaredNorm();
-        st += e.tail<3>().squaredNorm();
-      }
-      const double n = static_cast<double>(used.size());
-      const double corr = 6.0 * n / std::max(6.0 * n - 12.0, 1.0);
-      noise.cam_rot = std::max(std::sqrt(sr * corr / (3.0 * n)), floor_rot);
-      noise.cam_trans = std::max(std::sqrt(st * corr / (3.0 * n)), floor_trans);
-    }
-  }
-  result.iterations = s.iterations;
-  result.wrist_from_cam = TransformAt(x, 0);
-  result.base_from_object = TransformAt(x, 6);
-  const int dof = s.num_residuals - s.num_parameters;
-  FillCovariance(s, estimate_noise && dof > 0 ? s.final_c2 / dof : 1.0, &result);
-  result.status = s.status;
+  result.status = estimate_converged ? Status::kOk : Status::kNoConvergence;
   std::ostringstream msg;
-  msg.precision(4);
-  msg << "refine on " << used.size() << " poses (";
-  if (estimate_noise)
-    msg << "noise estimated: camera " << DegFromRad(noise.cam_rot) << " deg, " << noise.cam_trans;
-  else
-    msg << "noise given";
-  msg << "): " << s.message;
+  msg.precision(3);
+  msg << "refine on " << n << " poses (" << (any_free ? "noise estimated" : "noise given") << ": robot "
+      << DegFromRad(ne.robot_rotation) << " deg, camera about its centre " << DegFromRad(ne.camera_rotation)
+      << " deg, target about its origin " << DegFromRad(ne.target_rotation) << " deg, translation "
+      << ne.translation << "): "
+      << (converged ? "converged" : estimate_converged ? "converged (variances to > 1e-4)" : "no convergence")
+      << " in " << iterations << " iterations";
   result.message = msg.str();
   return result;
 }
+
+// ---- points: errors in variables ---------------------------------------------------------------
+
+struct Station {
+  Rigid3 robot0;                           // measured base_from_wrist
+  Eigen::Vector3d phi = Eigen::Vector3d::Zero(), rho = Eigen::Vector3d::Zero();  // correction
+  Rigid3 Robot() const { return Rigid3(RotationFromVector(phi) * robot0.rotation, robot0.translation + rho); }
+};
+
+struct PointSystem {
+  Eigen::MatrixXd s;  // Schur complement of the global block
+  Eigen::VectorXd b;
+  std::vector<Eigen::LDLT<Matrix6d>> nll;
+  std::vector<Eigen::Matrix<double, Eigen::Dynamic, 6>> ngl;
+  std::vector<Vector6d> gl;
+  double c2_px = 0.0, c2_rot = 0.0, c2_trans = 0.0;  // unweighted sums of squares
+  int num_px = 0;
+  bool ok = true;
+};
+
+HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeResult& initial,
+                             const HandEyeOptions& options, const Camera& camera_in) {
+  HandEyeResult result = initial;
+  const bool eth = options.mount == HandEyeMount::kEyeToHand;
+  const bool intr = options.refine_intrinsics;
+  const int nc = intr ? camera_in.NumParams() : 0;
+  const int ng = 12 + nc;
+  const int n = static_cast<int>(poses.size());
+  Camera cam = camera_in;
+  Rigid3 x = initial.wrist_from_cam, z = initial.base_from_object;
+  std::vector<Station> st(n);
+  for (int i = 0; i < n; ++i)
+    st[i].robot0 = eth ? poses[i].base_from_wrist.Inverse() : poses[i].base_from_wrist;
+
+  // Variances: pixel, robot rotation, robot translation.
+  const double length = LengthScale(poses);
+  double s2_px = 1.0;
+  double s2_r = options.noise.robot_rotation ? std::pow(*options.noise.robot_rotation, 2) : 1e-6;
+  double s2_t = options.noise.robot_translation ? std::pow(*options.noise.robot_translation, 2)
+                                                : std::pow(1e-3 * length, 2);
+  const bool free_r = !options.noise.robot_rotation, free_t = !options.noise.robot_translation;
+  const double floor_r = 1e-24, floor_t = 1e-24 * length * length;
+  s2_r = std::max(s2_r, floor_r);
+  s2_t = std::max(s2_t, floor_t);
+
+  // Camera parameters scaled so that their columns weigh like the pose columns (see the start).
+  std::vector<double> pscale(nc, 1.0);
+
+  auto build = [&](bool with_jac, PointSystem* sys) {
+    sys->ok = true;
+    sys->c2_px = sys->c2_rot = sys->c2_trans = 0.0;
+    sys->num_px = 0;
+    if (with_jac) {
+      sys->s.setZero(ng, ng);
+      sys->b.setZero(ng);
+      sys->nll.resize(n);
+      sys->ngl.assign(n, Eigen::Matrix<double, Eigen::Dynamic, 6>::Zero(ng, 6));
+      sys->gl.assign(n, Vector6d::Zero());
+    }
+    const double w_px = 1.0 / s2_px;
+    Eigen::Matrix<double, 2, 3> jp;
+    Eigen::Matrix<double, 2, Eigen::Dynamic> jc;
+    Eigen::Vector2d px;
+    Eigen::MatrixXd hcc = Eigen::MatrixXd::Zero(nc, nc);
+    Eigen::VectorXd gc = Eigen::VectorXd::Zero(nc);
+    Eigen::Matrix<double, Eigen::Dynamic, 6> hcx(nc, 6);
+    for (int i = 0; i < n; ++i) {
+      const Rigid3 a = st[i].Robot();  // base_from_wrist
+      const Rigid3 a_chain = eth ? a.Inverse() : a;
+      const Rigid3 m = (a_chain * x).Inverse();  // cam_from_base (eye-in-hand) / cam_from_wrist
+      const Rigid3 c = m * z;                      // cam_from_object
+      Matrix6d h = Matrix6d::Zero();
+      Vector6d gx = Vector6d::Zero();
+      hcx.setZero();
+      for (const PointObservation& o : poses[i].points) {
+        const Eigen::Vector3d xc = c * o.object;
+        if (!cam.Project(xc, &px, with_jac ? &jp : nullptr, (with_jac && intr) ? &jc : nullptr)) {
+          sys->ok = false;
+          return;
+        }
+        const Eigen::Vector2d r = px - o.image;
+        sys->c2_px += r.squaredNorm();
+        sys->num_px += 2;
+        if (!with_jac) continue;
+        Eigen::Matrix<double, 2, 6> jx;
+        jx.leftCols<3>() = -jp * Skew(xc);
+        jx.rightCols<3>() = jp;
+        h.noalias() += jx.transpose() * jx;
+        gx.noalias() += jx.transpose() * r;
+        if (intr) {
+          for (int k = 0; k < nc; ++k) jc.col(k) /= pscale[k];
+          hcc.noalias() += jc.transpose() * jc;
+          hcx.noalias() += jc.transpose() * jx;
+          gc.noalias() += jc.transpose() * r;
+        }
+      }
+      sys->c2_rot += st[i].phi.squaredNorm();
+      sys->c2_trans += st[i].rho.squaredNorm();
+      if (!with_jac) continue;
+      // D_i: twist of C from (X, Z) and from the robot correction.
+      Eigen::Matrix<double, 6, 12> dg = Eigen::Matrix<double, 6, 12>::Zero();
+      const Eigen::Matrix3d rxt = x.rotation.transpose();
+      dg.block<3, 3>(0, 0) = -rxt;
+      dg.block<3, 3>(3, 3) = -rxt;
+      dg.block<3, 3>(0, 6) = m.rotation;
+      dg.block<3, 3>(3, 6) = Skew(c.translation) * m.rotation;
+      dg.block<3, 3>(3, 9) = m.rotation;
+      Matrix6d da;
+      if (!eth) {
+        const Eigen::Matrix3d raxt = (a.rotation * x.rotation).transpose();
+        const Eigen::Vector3d cc = rxt * x.translation;
+        da << -raxt, Eigen::Matrix3d::Zero(), Skew(cc) * raxt, -raxt;
+      } else {
+        const Eigen::Vector3d cc = rxt * (x.translation - a.translation);
+        da << rxt, Eigen::Matrix3d::Zero(), -Skew(cc) * rxt, rxt;
+      }
+      const Eigen::Matrix<double, 12, 6> dgh = dg.transpose() * h;
+      Matrix6d nll = w_px * (da.transpose() * h * da);
+      nll.diagonal() += Vector6d(1 / s2_r, 1 / s2_r, 1 / s2_r, 1 / s2_t, 1 / s2_t, 1 / s2_t);
+      sys->s.topLeftCorner<12, 12>().noalias() += w_px * dgh * dg;
+      sys->b.head<12>().noalias() += w_px * (dg.transpose() * gx);
+      sys->ngl[i].topRows<12>() = w_px * dgh * da;
+      sys->gl[i] = w_px * (da.transpose() * gx);
+      sys->gl[i].head<3>() += st[i].phi / s2_r;
+      sys->gl[i].tail<3>() += st[i].rho / s2_t;
+      if (intr) {
+        sys->s.block(12, 0, nc, 12).noalias() += w_px * hcx * dg;
+        sys->ngl[i].bottomRows(nc) = w_px * hcx * da;
+      }
+      sys->nll[i].compute(nll);
+    }
+    if (!with_jac) return;
+    if (intr) {
+      sys->s.bottomRightCorner(nc, nc) += w_px * hcc;
+      sys->b.tail(nc) += w_px * gc;
+      sys->s.topRightCorner(12, nc) = sys->s.bottomLeftCorner(nc, 12).transpose();
+    }
+    // Schur complement: S = N_gg - sum N_gl N_ll^-1 N_lg, b = g_g - sum N_gl N_ll^-1 g_l.
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Matrix<double, 6, Eigen::Dynamic> nlinv_lg = sys->nll[i].solve(sys->ngl[i].transpose());
+      sys->s.noalias() -= sys->ngl[i] * nlinv_lg;
+      sys->b.noalias() -= nlinv_lg.transpose() * sys->gl[i];
+    }
+  };
+  auto cost = [&](const PointSystem& sys) {
+    return sys.c2_px / s2_px + sys.c2_rot / s2_r + sys.c2_trans / s2_t;
+  };
+
+  if (intr) {
+    // Column scale of the camera parameters from a first linearisation (unit weights).
+    PointSystem probe;
+    Eigen::Matrix<double, 2, 3> jp;
+    Eigen::Matrix<double, 2, Eigen::Dynamic> jc;
+    Eigen::Vector2d px;
+    Eigen::VectorXd cn = Eigen::VectorXd::Zero(nc);
+    double pose_norm = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const Rigid3 c = ((eth ? st[i].robot0.Inverse() : st[i].robot0) * x).Inverse() * z;
+      for (const PointObservation& o : poses[i].points) {
+        if (!cam.Project(c * o.object, &px, &jp, &jc)) continue;
+        for (int k = 0; k < nc; ++k) cn(k) += jc.col(k).squaredNorm();
+        pose_norm += jp.squaredNorm();
+      }
+    }
+    for (int k = 0; k < nc; ++k)
+      if (cn(k) > 0.0 && pose_norm > 0.0) pscale[k] = std::sqrt(cn(k) / pose_norm);
+  }
+
+  // Pixel variance start: the reprojection at the start with the robot as measured.
+  PointSystem sys;
+  build(false, &sys);
+  if (!sys.ok) {
+    result.status = Status::kNoConvergence;
+    result.message = "refine: a target point falls behind the camera at the initial estimate";
+    return result;
+  }
+  s2_px = std::max(sys.c2_px / std::max(sys.num_px, 1), 1e-12);
+
+  int iterations = 0;
+  bool converged = false;
+  double last_step_sd2 = 1e300;
+  const int max_iter = std::max(options.max_iterations, 1);
+  Eigen::LDLT<Eigen::MatrixXd> sldlt;
+  for (int it = 0; it < max_iter; ++it) {
+    ++iterations;
+    build(true, &sys);
+    if (!sys.ok) break;
+    const double c0 = cost(sys);
+    sldlt.compute(sys.s);
+    if (sldlt.info() != Eigen::Success) break;
+    const Eigen::VectorXd dgv = -sldlt.solve(sys.b);
+    std::vector<Vector6d> dl(n);
+    for (int i = 0; i < n; ++i) dl[i] = -sys.nll[i].solve(sys.gl[i] + sys.ngl[i].transpose() * dgv);
+
+    // Variance components from this linearisation: redundancies of the prior groups from the
+    // station blocks of N^-1: (N^-1)_ll = N_ll^-1 + N_ll^-1 N_lg S^-1 N_gl N_ll^-1.
+    double tr_r = 0.0, tr_t = 0.0;
+    const Eigen::MatrixXd sinv = sldlt.solve(Eigen::MatrixXd::Identity(ng, ng));
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Matrix<double, 6, Eigen::Dynamic> q = sys.nll[i].solve(sys.ngl[i].transpose());
+      const Matrix6d blk = sys.nll[i].solve(Matrix6d::Identity()) + q * sinv * q.transpose();
+      tr_r += blk.topLeftCorner<3, 3>().trace();
+      tr_t += blk.bottomRightCorner<3, 3>().trace();
+    }
+    const double num_params = ng + 6.0 * n;
+    const double red_r = 3.0 * n - tr_r / s2_r, red_t = 3.0 * n - tr_t / s2_t;
+    const double red_px = sys.num_px - (num_params - (3.0 * n - red_r) - (3.0 * n - red_t));
+
+    // Step with halving until the cost at the current variances decreases.
+    const Rigid3 x0 = x, z0 = z;
+    const std::vector<Station> st0 = st;
+    const std::vector<double> p0 = cam.params();
+    double step = 1.0;
+    bool accepted = false;
+    PointSystem trial;
+    for (int h = 0; h < 8; ++h) {
+      x = x0;
+      z = z0;
+      st = st0;
+      LeftUpdate(step * dgv.segment<3>(0), step * dgv.segment<3>(3), &x);
+      LeftUpdate(step * dgv.segment<3>(6), step * dgv.segment<3>(9), &z);
+      for (int k = 0; k < nc; ++k) cam.params()[k] = p0[k] + step * dgv(12 + k) / pscale[k];
+      for (int i = 0; i < n; ++i) {
+        st[i].phi = VectorFromRotation(RotationFromVector(step * dl[i].head<3>()) * RotationFromVector(st[i].phi));
+        st[i].rho += step * dl[i].tail<3>();
+      }
+      build(false, &trial);
+      if (trial.ok && cost(trial) <= c0 * (1.0 + 1e-12)) {
+        accepted = true;
+        break;
+      }
+      step *= 0.5;
+    }
+    if (!accepted) {
+      x = x0;
+      z = z0;
+      st = st0;
+      cam.params() = p0;
+    }
+    const double step_sd2 = -dgv.dot(sys.b);  // reduced quadratic form of the global step
+    double max_change = 0.0;
+    auto update = [&](bool is_free, double c2, double red, double fl, double* s2) {
+      if (!is_free || !(red > 1e-9)) return;
+      const double v = std::max(c2 / red, fl);
+      max_change = std::max(max_change, std::abs(v - *s2) / *s2);
+      *s2 = v;
+    };
+    const PointSystem& now = accepted ? trial : sys;
+    update(true, now.c2_px, red_px, 1e-12, &s2_px);
+    update(free_r, now.c2_rot, red_r, floor_r, &s2_r);
+    update(free_t, now.c2_trans, red_t, floor_t, &s2_t);
+    const bool rounding = dgv.head<3>().norm() + dgv.segment<3>(6).norm() < 1e-13 &&
+                          dgv.segment<3>(3).norm() + dgv.segment<3>(9).norm() < 1e-13 * length;
+    last_step_sd2 = rounding ? 0.0 : step_sd2;
+    if ((step_sd2 < 1e-10 && max_change < 1e-4) || rounding || (it >= 20 && step_sd2 < 1e-8)) {
+      converged = true;
+      break;
+    }
+    if (!accepted && max_change < 1e-4) break;
+  }
+  if (!converged && last_step_sd2 < 1e-4) converged = true;  // 0.01 sd: the estimate has settled
+  // Final system at the solution for the covariance.
+  build(true, &sys);
+  if (sys.ok) sldlt.compute(sys.s);
+  result.wrist_from_cam = x;
+  result.base_from_object = z;
+  result.iterations = iterations;
+  result.refined_on_points = true;
+  if (intr) result.camera = cam;
+  if (options.compute_covariance && sys.ok && sldlt.info() == Eigen::Success) {
+    const Eigen::MatrixXd sinv = sldlt.solve(Eigen::MatrixXd::Identity(ng, ng));
+    result.covariance = sinv.topLeftCorner<6, 6>();
+    // Error of the estimated variances (as in the pose path): shares of the pixel and the two
+    // prior groups in the covariance of X, (N^-1 N_k N^-1)_xx, with (N^-1)_{l_i g} = -q_i S^-1,
+    // q_i = N_ll^-1 N_lg; redundancies as in the iteration.
+    Eigen::Matrix<double, 6, 6> cr = Eigen::Matrix<double, 6, 6>::Zero(), ct = cr;
+    double tr_r = 0.0, tr_t = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Matrix<double, 6, Eigen::Dynamic> q = sys.nll[i].solve(sys.ngl[i].transpose());
+      const Eigen::Matrix<double, 6, 6> lg = (q * sinv.leftCols<6>());  // (N^-1)_{l_i, x} up to sign
+      cr.noalias() += lg.topRows<3>().transpose() * lg.topRows<3>() / s2_r;
+      ct.noalias() += lg.bottomRows<3>().transpose() * lg.bottomRows<3>() / s2_t;
+      const Matrix6d blk = sys.nll[i].solve(Matrix6d::Identity()) + q * sinv * q.transpose();
+      tr_r += blk.topLeftCorner<3, 3>().trace();
+      tr_t += blk.bottomRightCorner<3, 3>().trace();
+    }
+    const double red_r = 3.0 * n - tr_r / s2_r, red_t = 3.0 * n - tr_t / s2_t;
+    const double red_px = sys.num_px - (ng + 6.0 * n - (3.0 * n - red_r) - (3.0 * n - red_t));
+    const Eigen::Matrix<double, 6, 6> cinv = result.covariance.inverse();
+    const double share_r = (cinv * cr).trace() / 6.0, share_t = (cinv * ct).trace() / 6.0;
+    const double share_px = 1.0 - share_r - share_t;
+    double inflation = share_px * share_px / std::max(red_px, 1.0);
+    if (free_r && red_r > 1e-9) inflation += share_r * share_r / red_r;
+    if (free_t && red_t > 1e-9) inflation += share_t * share_t / red_t;
+    result.covariance *= 1.0 + 2.0 * inflation;
+    FillSd(&result);
+  }
+  const int num_points = sys.num_px / 2;
+  result.rms_px = std::sqrt(sys.c2_px / std::max(1, num_points));
+  // Residuals: pixels and the 6n prior rows; parameters: ng + 6n.
+  const double dof = sys.num_px - static_cast<double>(ng);
+  result.variance_factor = dof > 0 ? cost(sys) / dof : 0.0;
+  HandEyeNoiseEstimate& ne = result.noise;
+  ne.estimated = true;
+  ne.pixel = std::sqrt(s2_px);
+  ne.robot_rotation = std::sqrt(s2_r);
+  ne.robot_translation = std::sqrt(s2_t);
+  ne.translation = ne.robot_translation;
+  result.status = converged ? Status::kOk : Status::kNoConvergence;
+  std::ostringstream msg;
+  msg.precision(4);
+  msg << "refine on " << num_points << " target points of " << n << " poses, robot poses as nuisances"
+      << " (estimated: pixel " << *ne.pixel << " px, robot " << DegFromRad(ne.robot_rotation) << " deg, "
+      << ne.robot_translation << "): " << (converged ? "converged" : "no convergence") << " in " << iterations
+      << " iterations; RMS " << *result.rms_px << " px";
+  result.message = msg.str();
+  return result;
+}
+
+}  // namespace
+
+namespace handeye_internal {
+
+HandEyeResult RefineHandEyeChain(std::span<const HandEyePose> poses, const HandEyeResult& initial,
+                                 const HandEyeOptions& options, const Camera* camera) {
+  HandEyeResult result = initial;
+  result.method = HandEyeMethod::kRefine;
+  result.has_covariance = false;
+  if (!CheckPoses(poses, &result)) return result;
+  bool all_points = camera != nullptr && options.use_points;
+  for (const HandEyePose& p : poses)
+    if (p.points.empty()) all_points = false;
+  // The points refinement starts from the pose refinement (robust to a poor linear start).
+  HandEyeResult on_poses = RefineOnPoses(poses, initial, options);
+  if (!all_points) return on_poses;
+  HandEyeResult start = initial;
+  if (on_poses.status == Status::kOk) {
+    start.wrist_from_cam = on_poses.wrist_from_cam;
+    start.base_from_object = on_poses.base_from_object;
+  }
+  return RefineOnPoints(poses, start, options, *camera);
+}
+
+}  // namespace handeye_internal
 
 }  // namespace eyeinhand

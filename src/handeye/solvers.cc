@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -35,16 +36,34 @@ std::optional<HandEyeMethod> HandEyeMethodFromName(std::string_view name) {
   return std::nullopt;
 }
 
+std::string_view HandEyeMountName(HandEyeMount mount) {
+  return mount == HandEyeMount::kEyeToHand ? "eye-to-hand" : "eye-in-hand";
+}
+
+std::optional<HandEyeMount> HandEyeMountFromName(std::string_view name) {
+  if (name == "eye-in-hand") return HandEyeMount::kEyeInHand;
+  if (name == "eye-to-hand") return HandEyeMount::kEyeToHand;
+  return std::nullopt;
+}
+
+std::vector<HandEyePose> ChainFormPoses(std::span<const HandEyePose> poses, HandEyeMount mount) {
+  std::vector<HandEyePose> out(poses.begin(), poses.end());
+  if (mount == HandEyeMount::kEyeToHand)
+    for (HandEyePose& p : out) p.base_from_wrist = p.base_from_wrist.Inverse();
+  return out;
+}
+
 bool HandEyeOptions::IsValid(std::string* why) const {
   auto fail = [&](const char* reason) {
     if (why) *why = reason;
     return false;
   };
-  if (!(min_pair_rotation_deg >= 0.0 && min_pair_rotation_deg < 90.0))
-    return fail("min_pair_rotation_deg must be in [0, 90)");
+  if (!(min_pair_rotation >= 0.0 && min_pair_rotation < kPi / 2.0))
+    return fail("min_pair_rotation must be in [0, pi/2) radians");
   if (!(min_condition >= 0.0 && min_condition < 1.0)) return fail("min_condition must be in [0, 1)");
-  for (double s : {robot_rotation_sd_deg, robot_translation_sd, camera_rotation_sd_deg, camera_translation_sd})
-    if (!(s >= 0.0) || !std::isfinite(s)) return fail("noise standard deviations must be finite and >= 0");
+  for (const std::optional<double>& s : {noise.robot_rotation, noise.robot_translation, noise.camera_rotation,
+                                         noise.target_rotation, noise.camera_translation})
+    if (s && (!(*s >= 0.0) || !std::isfinite(*s))) return fail("noise standard deviations must be finite and >= 0");
   if (max_iterations < 0) return fail("max_iterations must be >= 0");
   if (!(outlier_threshold > 0.0)) return fail("outlier_threshold must be > 0");
   return true;
@@ -139,33 +158,70 @@ bool CheckPoses(std::span<const HandEyePose> poses, HandEyeResult* result) {
   return true;
 }
 
+namespace {
+
+void AddPair(std::span<const HandEyePose> poses, int i, int j, double min_angle, PairSet* set,
+             std::vector<Pair>* candidates) {
+  Pair p;
+  p.motion.i = i;
+  p.motion.j = j;
+  // RR-0994 eq. (4.4).
+  p.motion.wrist_j_from_wrist_i = poses[j].base_from_wrist.Inverse() * poses[i].base_from_wrist;
+  p.motion.cam_j_from_cam_i = *poses[j].cam_from_object * poses[i].cam_from_object->Inverse();
+  p.angle_a = AngleBetween(Eigen::Matrix3d::Identity(), p.motion.wrist_j_from_wrist_i.rotation);
+  p.angle_b = AngleBetween(Eigen::Matrix3d::Identity(), p.motion.cam_j_from_cam_i.rotation);
+  set->max_angle_deg = std::max(set->max_angle_deg, DegFromRad(p.angle_a));
+  ++set->num_considered;
+  if (p.angle_a >= min_angle && p.angle_b >= min_angle)
+    (candidates ? candidates : &set->rotating)->push_back(p);
+  else if (p.angle_a < min_angle && p.angle_b < min_angle)
+    set->translating.push_back(p);
+}
+
+}  // namespace
+
 PairSet MakePairs(std::span<const HandEyePose> poses, const HandEyeOptions& options) {
   PairSet set;
-  const double min_angle = RadFromDeg(options.min_pair_rotation_deg);
-  for (const RelativeMotion& m : RelativeMotions(poses)) {
-    Pair p;
-    p.motion = m;
-    p.angle_a = AngleBetween(Eigen::Matrix3d::Identity(), m.wrist_j_from_wrist_i.rotation);
-    p.angle_b = AngleBetween(Eigen::Matrix3d::Identity(), m.cam_j_from_cam_i.rotation);
-    set.max_angle_deg = std::max(set.max_angle_deg, DegFromRad(p.angle_a));
-    if (p.angle_a >= min_angle && p.angle_b >= min_angle)
-      set.rotating.push_back(p);
-    else if (p.angle_a < min_angle && p.angle_b < min_angle)
-      set.translating.push_back(p);
+  const double min_angle = options.min_pair_rotation;
+  const int n = static_cast<int>(poses.size());
+  if (n <= kAllPairsUpTo) {
+    for (int i = 0; i < n; ++i)
+      for (int j = i + 1; j < n; ++j) AddPair(poses, i, j, min_angle, &set, nullptr);
+    return set;
+  }
+  // Each pose against a fixed set of partner offsets (near and far in the sequence); of the rotating
+  // candidates the kKeep with the largest robot rotation (capped at 150 degrees, where the axis of
+  // a half turn is still sharp) are kept: O(n) pairs, each pose in at least kKeep of them.
+  constexpr int kKeep = 3;
+  const int offsets[] = {1, 2, 3, n / 7, n / 5, n / 3, n / 2 - 1, n / 2};
+  std::vector<Pair> candidates;
+  set.rotating.reserve(static_cast<size_t>(kKeep) * n);
+  for (int i = 0; i < n; ++i) {
+    candidates.clear();
+    int last = 0;
+    for (int o : offsets) {
+      if (o <= last) continue;  // offsets are increasing; duplicates for small n skipped
+      last = o;
+      AddPair(poses, i, (i + o) % n, min_angle, &set, &candidates);
+    }
+    auto score = [](const Pair& p) { return std::min(p.angle_a, RadFromDeg(150.0)); };
+    const size_t keep = std::min<size_t>(kKeep, candidates.size());
+    std::partial_sort(candidates.begin(), candidates.begin() + keep, candidates.end(),
+                      [&](const Pair& a, const Pair& b) { return score(a) > score(b); });
+    set.rotating.insert(set.rotating.end(), candidates.begin(), candidates.begin() + keep);
   }
   return set;
 }
 
 bool CheckRotationMotion(const PairSet& pairs, const HandEyeOptions& options, HandEyeResult* result) {
-  const int total = result->num_poses * (result->num_poses - 1) / 2;
   result->num_pairs_used = static_cast<int>(pairs.rotating.size());
-  result->num_pairs_dropped = total - result->num_pairs_used;
+  result->num_pairs_dropped = pairs.num_considered - result->num_pairs_used;
   std::ostringstream msg;
   if (pairs.rotating.empty()) {
     result->status = Status::kDegenerate;
     result->rotation_condition = 0.0;
     msg.precision(3);
-    msg << "no pair of poses rotates by more than " << options.min_pair_rotation_deg
+    msg << "no pair of poses rotates by more than " << DegFromRad(options.min_pair_rotation)
         << " degrees (largest relative wrist rotation " << pairs.max_angle_deg
         << " degrees; rotation condition 0): add poses with wrist rotations of 10-90 degrees about at "
            "least two non-parallel axes";
@@ -224,18 +280,27 @@ bool SolveTranslation(std::span<const Pair> pairs, const Eigen::Matrix3d& rotati
   return true;
 }
 
-void ShahRotations(std::span<const HandEyePose> poses, Eigen::Matrix3d* rotation_x,
-                   Eigen::Matrix3d* rotation_z) {
+void ShahSums::Add(const HandEyePose& p, double sign) {
   // R_A R_X = R_Z R_B' with B' = cam_from_object^-1:  vec(R_X) = (R_B (x) R_A^T) vec(R_Z), vec by
   // columns. K = sum R_B (x) R_A^T has vec(R_X)/|.| and vec(R_Z)/|.| as its top singular pair.
-  Eigen::Matrix<double, 9, 9> k = Eigen::Matrix<double, 9, 9>::Zero();
-  for (const HandEyePose& p : poses) {
-    const Eigen::Matrix3d& rb = p.cam_from_object->rotation;
-    const Eigen::Matrix3d rat = p.base_from_wrist.rotation.transpose();
-    for (int a = 0; a < 3; ++a)
-      for (int c = 0; c < 3; ++c) k.block<3, 3>(3 * a, 3 * c) += rb(a, c) * rat;
-  }
-  Eigen::JacobiSVD<Eigen::Matrix<double, 9, 9>> svd(k, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::Matrix3d& rb = p.cam_from_object->rotation;
+  const Eigen::Matrix3d rat = p.base_from_wrist.rotation.transpose();
+  for (int a = 0; a < 3; ++a)
+    for (int c = 0; c < 3; ++c) k.block<3, 3>(3 * a, 3 * c) += (sign * rb(a, c)) * rat;
+  // Translation sums of R_A T_X + T_A = R_Z T_B' + T_Z (T_B' = -R_B^T T_B), see SolveShahSums.
+  const Eigen::Vector3d t = -(rb.transpose() * p.cam_from_object->translation);
+  const Eigen::Vector3d& ta = p.base_from_wrist.translation;
+  num_poses += sign > 0.0 ? 1 : -1;
+  sum_ra += sign * p.base_from_wrist.rotation;
+  for (int b = 0; b < 3; ++b)
+    for (int c = 0; c < 3; ++c) g.col(b + 3 * c) += (sign * t(c)) * rat.col(b);
+  sum_rat_ta += sign * (rat * ta);
+  sum_t += sign * t;
+  sum_ta += sign * ta;
+}
+
+void ShahRotations(const ShahSums& sums, Eigen::Matrix3d* rotation_x, Eigen::Matrix3d* rotation_z) {
+  Eigen::JacobiSVD<Eigen::Matrix<double, 9, 9>> svd(sums.k, Eigen::ComputeFullU | Eigen::ComputeFullV);
   const Eigen::Matrix<double, 9, 1> u = svd.matrixU().col(0), v = svd.matrixV().col(0);
   Eigen::Matrix3d mx = Eigen::Map<const Eigen::Matrix3d>(u.data());
   Eigen::Matrix3d mz = Eigen::Map<const Eigen::Matrix3d>(v.data());
@@ -245,6 +310,47 @@ void ShahRotations(std::span<const HandEyePose> poses, Eigen::Matrix3d* rotation
   }
   *rotation_x = ProjectToSO3(mx);
   *rotation_z = ProjectToSO3(mz);
+}
+
+void ShahRotations(std::span<const HandEyePose> poses, Eigen::Matrix3d* rotation_x,
+                   Eigen::Matrix3d* rotation_z) {
+  ShahSums sums;
+  for (const HandEyePose& p : poses) sums.Add(p, 1.0);
+  ShahRotations(sums, rotation_x, rotation_z);
+}
+
+bool SolveShahSums(const ShahSums& sums, const HandEyeOptions& options, HandEyeResult* result) {
+  Eigen::Matrix3d rx, rz;
+  ShahRotations(sums, &rx, &rz);
+  // R_A T_X + T_A = R_Z T_B' + T_Z: least squares in (T_X, T_Z) with rows c = [R_A, -I],
+  // d = R_Z T_B' - T_A: N = sum c^T c, b = sum c^T d, both from the sums.
+  const double n_poses = static_cast<double>(sums.num_poses);
+  Eigen::Matrix<double, 6, 6> n;
+  n << n_poses * Eigen::Matrix3d::Identity(), -sums.sum_ra.transpose(), -sums.sum_ra,
+      n_poses * Eigen::Matrix3d::Identity();
+  Eigen::Vector3d rat_rz_t = -sums.sum_rat_ta;
+  for (int b = 0; b < 3; ++b)
+    for (int c = 0; c < 3; ++c) rat_rz_t += rz(b, c) * sums.g.col(b + 3 * c);
+  Eigen::Matrix<double, 6, 1> rhs;
+  rhs << rat_rz_t, sums.sum_ta - rz * sums.sum_t;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(n);
+  const double cond = es.eigenvalues()(5) > 0.0
+                          ? std::sqrt(std::max(es.eigenvalues()(0), 0.0) / es.eigenvalues()(5))
+                          : 0.0;
+  result->translation_condition = cond;
+  if (cond < options.min_condition * options.min_condition) {
+    std::ostringstream msg;
+    msg.precision(3);
+    msg << "shah: the translations are not determined (translation condition " << cond
+        << "): add poses with wrist rotations about at least two non-parallel axes";
+    result->status = Status::kDegenerate;
+    result->message = msg.str();
+    return false;
+  }
+  const Eigen::Matrix<double, 6, 1> t = n.ldlt().solve(rhs);
+  result->wrist_from_cam = Rigid3(rx, t.head<3>());
+  result->base_from_object = Rigid3(rz, t.tail<3>());
+  return true;
 }
 
 bool NearHalfTurn(double angle) { return angle > RadFromDeg(145.0); }
@@ -274,8 +380,6 @@ void FinishLinear(std::span<const HandEyePose> poses, HandEyeResult* result) {
       << result->num_pairs_dropped << " dropped (rotation below the threshold)";
   result->message = msg.str();
 }
-
-}  // namespace handeye_internal
 
 using namespace handeye_internal;
 
@@ -338,7 +442,7 @@ Eigen::Matrix3d TsaiRotation(std::span<const Pair> pairs, const Eigen::Matrix3d*
 
 }  // namespace
 
-HandEyeResult SolveTsaiLenz(std::span<const HandEyePose> poses, const HandEyeOptions& options) {
+HandEyeResult SolveTsaiLenzChain(std::span<const HandEyePose> poses, const HandEyeOptions& options) {
   HandEyeResult result;
   PairSet pairs;
   if (!StartLinear(poses, options, HandEyeMethod::kTsai, &result, &pairs)) return result;
@@ -360,7 +464,7 @@ HandEyeResult SolveTsaiLenz(std::span<const HandEyePose> poses, const HandEyeOpt
   return result;
 }
 
-HandEyeResult SolveFromTranslations(std::span<const HandEyePose> poses, const HandEyeOptions& options) {
+HandEyeResult SolveFromTranslationsChain(std::span<const HandEyePose> poses, const HandEyeOptions& options) {
   HandEyeResult result;
   PairSet pairs;
   if (!StartLinear(poses, options, HandEyeMethod::kTranslations, &result, &pairs)) return result;
@@ -403,7 +507,7 @@ HandEyeResult SolveFromTranslations(std::span<const HandEyePose> poses, const Ha
   return result;
 }
 
-HandEyeResult SolveParkMartin(std::span<const HandEyePose> poses, const HandEyeOptions& options) {
+HandEyeResult SolveParkMartinChain(std::span<const HandEyePose> poses, const HandEyeOptions& options) {
   HandEyeResult result;
   PairSet pairs;
   if (!StartLinear(poses, options, HandEyeMethod::kParkMartin, &result, &pairs)) return result;
@@ -427,7 +531,7 @@ HandEyeResult SolveParkMartin(std::span<const HandEyePose> poses, const HandEyeO
   return result;
 }
 
-HandEyeResult SolveDaniilidis(std::span<const HandEyePose> poses, const HandEyeOptions& options) {
+HandEyeResult SolveDaniilidisChain(std::span<const HandEyePose> poses, const HandEyeOptions& options) {
   HandEyeResult result;
   PairSet pairs;
   if (!StartLinear(poses, options, HandEyeMethod::kDaniilidis, &result, &pairs)) return result;
@@ -496,46 +600,56 @@ HandEyeResult SolveDaniilidis(std::span<const HandEyePose> poses, const HandEyeO
   return result;
 }
 
-HandEyeResult SolveShah(std::span<const HandEyePose> poses, const HandEyeOptions& options) {
+HandEyeResult SolveShahChain(std::span<const HandEyePose> poses, const HandEyeOptions& options) {
   HandEyeResult result;
   PairSet pairs;
   if (!StartLinear(poses, options, HandEyeMethod::kShah, &result, &pairs)) return result;
-  Eigen::Matrix3d rx, rz;
-  ShahRotations(poses, &rx, &rz);
-  // R_A T_X + T_A = R_Z T_B' + T_Z, T_B' = -R_B^T T_B: least squares in (T_X, T_Z).
-  Eigen::Matrix<double, 6, 6> n = Eigen::Matrix<double, 6, 6>::Zero();
-  Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
-  for (const HandEyePose& p : poses) {
-    Eigen::Matrix<double, 3, 6> c;
-    c.leftCols<3>() = p.base_from_wrist.rotation;
-    c.rightCols<3>() = -Eigen::Matrix3d::Identity();
-    const Rigid3 obj_from_cam = p.cam_from_object->Inverse();
-    const Eigen::Vector3d d = rz * obj_from_cam.translation - p.base_from_wrist.translation;
-    n += c.transpose() * c;
-    b += c.transpose() * d;
-  }
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(n);
-  const double cond = es.eigenvalues()(5) > 0.0
-                          ? std::sqrt(std::max(es.eigenvalues()(0), 0.0) / es.eigenvalues()(5))
-                          : 0.0;
-  result.translation_condition = cond;
-  if (cond < options.min_condition * options.min_condition) {
-    std::ostringstream msg;
-    msg.precision(3);
-    msg << "shah: the translations are not determined (translation condition " << cond
-        << "): add poses with wrist rotations about at least two non-parallel axes";
-    result.status = Status::kDegenerate;
-    result.message = msg.str();
-    return result;
-  }
-  const Eigen::Matrix<double, 6, 1> t = n.ldlt().solve(b);
-  result.wrist_from_cam = Rigid3(rx, t.head<3>());
-  result.base_from_object = Rigid3(rz, t.tail<3>());
+  ShahSums sums;
+  for (const HandEyePose& p : poses) sums.Add(p, 1.0);
+  if (!SolveShahSums(sums, options, &result)) return result;
   result.status = Status::kOk;
   std::ostringstream msg;
   msg << "shah: " << poses.size() << " poses (AX = ZB, Kronecker product)";
   result.message = msg.str();
   return result;
+}
+
+}  // namespace handeye_internal
+
+using namespace handeye_internal;
+
+namespace {
+
+template <typename Solve>
+HandEyeResult InMount(std::span<const HandEyePose> poses, const HandEyeOptions& options, Solve&& solve) {
+  HandEyeResult r;
+  if (options.mount == HandEyeMount::kEyeInHand) {
+    r = solve(poses);
+  } else {
+    const std::vector<HandEyePose> chain = ChainFormPoses(poses, options.mount);
+    r = solve(std::span<const HandEyePose>(chain));
+  }
+  r.mount = options.mount;
+  return r;
+}
+
+}  // namespace
+
+HandEyeResult SolveTsaiLenz(std::span<const HandEyePose> poses, const HandEyeOptions& options) {
+  return InMount(poses, options, [&](std::span<const HandEyePose> c) { return SolveTsaiLenzChain(c, options); });
+}
+HandEyeResult SolveFromTranslations(std::span<const HandEyePose> poses, const HandEyeOptions& options) {
+  return InMount(poses, options,
+                 [&](std::span<const HandEyePose> c) { return SolveFromTranslationsChain(c, options); });
+}
+HandEyeResult SolveParkMartin(std::span<const HandEyePose> poses, const HandEyeOptions& options) {
+  return InMount(poses, options, [&](std::span<const HandEyePose> c) { return SolveParkMartinChain(c, options); });
+}
+HandEyeResult SolveDaniilidis(std::span<const HandEyePose> poses, const HandEyeOptions& options) {
+  return InMount(poses, options, [&](std::span<const HandEyePose> c) { return SolveDaniilidisChain(c, options); });
+}
+HandEyeResult SolveShah(std::span<const HandEyePose> poses, const HandEyeOptions& options) {
+  return InMount(poses, options, [&](std::span<const HandEyePose> c) { return SolveShahChain(c, options); });
 }
 
 }  // namespace eyeinhand

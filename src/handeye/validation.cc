@@ -26,9 +26,15 @@ bool PredictPoints(const HandEyePose& p, const Rigid3& cam_from_object, const Ca
 
 }  // namespace
 
-ChainValidation ValidateChain(std::span<const HandEyePose> poses, const Rigid3& wrist_from_cam,
-                              const Camera* camera) {
+ChainValidation ValidateChain(std::span<const HandEyePose> user_poses, const Rigid3& wrist_from_cam,
+                              const Camera* camera, HandEyeMount mount) {
   ChainValidation v;
+  std::vector<HandEyePose> chain_storage;
+  std::span<const HandEyePose> poses = user_poses;
+  if (mount != HandEyeMount::kEyeInHand) {
+    chain_storage = ChainFormPoses(user_poses, mount);
+    poses = chain_storage;
+  }
   if (poses.empty()) {
     v.message = "no poses to validate";
     return v;
@@ -82,9 +88,12 @@ ChainValidation ValidateChain(std::span<const HandEyePose> poses, const Rigid3& 
   return v;
 }
 
-CrossValidation CrossValidateHandEye(std::span<const HandEyePose> poses, const HandEyeOptions& options,
+CrossValidation CrossValidateHandEye(std::span<const HandEyePose> user_poses, const HandEyeOptions& user_options,
                                      const Camera* camera) {
   CrossValidation cv;
+  // Trained on the poses as given (the solver maps the mount), predicted in the chain form.
+  const std::vector<HandEyePose> poses = ChainFormPoses(user_poses, user_options.mount);
+  const HandEyeOptions& options = user_options;
   if (poses.size() < 6) {
     cv.status = Status::kDegenerate;
     cv.message = "cross-validation needs at least 6 poses (3 per half), got " + std::to_string(poses.size());
@@ -99,7 +108,7 @@ CrossValidation CrossValidateHandEye(std::span<const HandEyePose> poses, const H
     std::vector<HandEyePose> train, test;
     for (size_t i = 0; i < poses.size(); ++i) {
       if (static_cast<int>(i % 2) == fold) {
-        train.push_back(poses[i]);
+        train.push_back(user_poses[i]);
         f.train.push_back(poses[i].name);
       } else {
         test.push_back(poses[i]);
@@ -148,7 +157,7 @@ CrossValidation CrossValidateHandEye(std::span<const HandEyePose> poses, const H
   msg.precision(4);
   msg << "2-fold cross-validation (even / odd poses): predicted poses RMS " << cv.rms_rotation_deg
       << " deg, " << cv.rms_translation;
-  if (np > 0) msg << ", predicted images RMS " << cv.rms_px << " px";
+  if (np > 0) msg << ", predicted images RMS " << *cv.rms_px << " px";
   cv.message = msg.str();
   return cv;
 }

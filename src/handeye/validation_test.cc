@@ -19,7 +19,7 @@ TEST(ValidateChain, ZeroSpreadOnExactData) {
   ASSERT_EQ(v.poses.size(), 7u);
   EXPECT_LT(v.max_rotation_deg, 1e-9);
   EXPECT_LT(v.max_translation, 1e-9);
-  EXPECT_LT(v.rms_px, 1e-8);
+  EXPECT_LT(*v.rms_px, 1e-8);
   EXPECT_LT(TransErr(v.mean_base_from_object, s.base_from_object), 1e-9);
   for (const auto& p : v.poses) EXPECT_LT(TransErr(p.base_from_object, s.base_from_object), 1e-9);
 }
@@ -34,7 +34,7 @@ TEST(ValidateChain, WrongHandEyeShowsSpread) {
   // A wrist offset error e gives base_from_object errors R_A e: spread of the order of |e|.
   EXPECT_GT(v.max_translation, 1.0);
   EXPECT_LT(v.max_translation, 10.0 + 1e-9);
-  EXPECT_GT(v.rms_px, 1.0);
+  EXPECT_GT(*v.rms_px, 1.0);
 }
 
 TEST(CrossValidate, ExactDataPredictsExactly) {
@@ -45,7 +45,7 @@ TEST(CrossValidate, ExactDataPredictsExactly) {
   ASSERT_TRUE(cv.IsUsable()) << cv.message;
   ASSERT_EQ(cv.folds.size(), 2u);
   EXPECT_EQ(cv.folds[0].train.size(), 4u);
-  EXPECT_LT(cv.rms_px, 1e-6);
+  EXPECT_LT(*cv.rms_px, 1e-6);
   EXPECT_LT(cv.rms_translation, 1e-6);
 }
 
@@ -58,8 +58,8 @@ TEST(CrossValidate, PixelNoisePredictionNearNoiseLevel) {
   ASSERT_TRUE(cv.IsUsable()) << cv.message;
   // The prediction error is the noise (0.5 sqrt 2 px per point) plus the calibration error of the
   // other half: above the noise floor, well below a pixel more.
-  EXPECT_GT(cv.rms_px, 0.5 * std::sqrt(2.0) * 0.9);
-  EXPECT_LT(cv.rms_px, 0.5 * std::sqrt(2.0) + 1.0);
+  EXPECT_GT(*cv.rms_px, 0.5 * std::sqrt(2.0) * 0.9);
+  EXPECT_LT(*cv.rms_px, 0.5 * std::sqrt(2.0) + 1.0);
 }
 
 TEST(CrossValidate, TooFewPoses) {

@@ -22,6 +22,10 @@ nlohmann::json Vec3(const Eigen::Vector3d& v) { return JsonArray(v); }
 
 nlohmann::json RigidJson(const Rigid3& t) { return JsonMatrix(t.ToMatrix()); }
 
+nlohmann::json OptionalNumber(const std::optional<double>& v) {
+  return v ? JsonNumber(*v) : nlohmann::json(nullptr);
+}
+
 std::vector<PointObservation> PointsFromJson(const JsonField& f) {
   f.RequireArray();
   std::vector<PointObservation> pts;
@@ -152,8 +156,10 @@ nlohmann::json HandEyeResultToJson(const HandEyeResult& r) {
   j["method"] = std::string(HandEyeMethodName(r.method));
   j["status"] = std::string(StatusName(r.status));
   j["message"] = r.message;
+  j["mount"] = std::string(HandEyeMountName(r.mount));
   if (!r.IsUsable()) return j;
-  j["wrist_from_cam"] = RigidJson(r.wrist_from_cam);
+  const bool eth = r.mount == HandEyeMount::kEyeToHand;
+  j[eth ? "base_from_cam" : "wrist_from_cam"] = RigidJson(r.wrist_from_cam);
   j["rotation_vector_deg"] = Vec3(r.wrist_from_cam.RotationVector() * DegFromRad(1.0));
   j["rotation_angle_deg"] = JsonNumber(DegFromRad(r.wrist_from_cam.RotationVector().norm()));
   j["translation"] = Vec3(r.wrist_from_cam.translation);
@@ -165,9 +171,24 @@ nlohmann::json HandEyeResultToJson(const HandEyeResult& r) {
     j["stddev"] = nullptr;
     j["covariance"] = nullptr;
   }
-  j["base_from_object"] = RigidJson(r.base_from_object);
-  j["base_from_object_rotation_vector_deg"] = Vec3(r.base_from_object.RotationVector() * DegFromRad(1.0));
-  j["base_from_object_translation"] = Vec3(r.base_from_object.translation);
+  const std::string z = eth ? "wrist_from_object" : "base_from_object";
+  j[z] = RigidJson(r.base_from_object);
+  j[z + "_rotation_vector_deg"] = Vec3(r.base_from_object.RotationVector() * DegFromRad(1.0));
+  j[z + "_translation"] = Vec3(r.base_from_object.translation);
+  if (r.method == HandEyeMethod::kRefine) {
+    const HandEyeNoiseEstimate& n = r.noise;
+    nlohmann::json nj = {{"estimated", n.estimated},
+                         {"robot_rotation_deg", JsonNumber(DegFromRad(n.robot_rotation))},
+                         {"robot_translation", JsonNumber(n.robot_translation)},
+                         {"translation", JsonNumber(n.translation)}};
+    if (!r.refined_on_points) {
+      nj["camera_rotation_deg"] = JsonNumber(DegFromRad(n.camera_rotation));
+      nj["target_rotation_deg"] = JsonNumber(DegFromRad(n.target_rotation));
+      nj["camera_translation"] = JsonNumber(n.camera_translation);
+    }
+    nj["pixel"] = OptionalNumber(n.pixel);
+    j["noise"] = nj;
+  }
   j["refined_on_points"] = r.refined_on_points;
   j["rotation_condition"] = JsonNumber(r.rotation_condition);
   j["translation_condition"] = JsonNumber(r.translation_condition);
@@ -176,7 +197,7 @@ nlohmann::json HandEyeResultToJson(const HandEyeResult& r) {
   j["pairs_dropped"] = r.num_pairs_dropped;
   j["rms_rotation_deg"] = JsonNumber(r.rms_rotation_deg);
   j["rms_translation"] = JsonNumber(r.rms_translation);
-  j["rms_px"] = r.rms_px >= 0.0 ? JsonNumber(r.rms_px) : nlohmann::json(nullptr);
+  j["rms_px"] = OptionalNumber(r.rms_px);
   j["iterations"] = r.iterations;
   j["outliers"] = r.outliers;
   nlohmann::json res = nlohmann::json::array();
@@ -186,9 +207,9 @@ nlohmann::json HandEyeResultToJson(const HandEyeResult& r) {
                          {"translation", JsonNumber(p.translation)},
                          {"outlier", p.outlier},
                          {"used", p.used}};
-    pj["rms_px"] = p.rms_px >= 0.0 ? JsonNumber(p.rms_px) : nlohmann::json(nullptr);
-    pj["loo_rotation_deg"] = p.loo_rotation_deg >= 0.0 ? JsonNumber(p.loo_rotation_deg) : nlohmann::json(nullptr);
-    pj["loo_translation"] = p.loo_translation >= 0.0 ? JsonNumber(p.loo_translation) : nlohmann::json(nullptr);
+    pj["rms_px"] = OptionalNumber(p.rms_px);
+    pj["loo_rotation_deg"] = OptionalNumber(p.loo_rotation_deg);
+    pj["loo_translation"] = OptionalNumber(p.loo_translation);
     res.push_back(pj);
   }
   j["residuals"] = res;
@@ -206,14 +227,14 @@ nlohmann::json ChainValidationToJson(const ChainValidation& v) {
   j["rms_rotation_deg"] = JsonNumber(v.rms_rotation_deg);
   j["max_translation"] = JsonNumber(v.max_translation);
   j["rms_translation"] = JsonNumber(v.rms_translation);
-  j["rms_px"] = v.rms_px >= 0.0 ? JsonNumber(v.rms_px) : nlohmann::json(nullptr);
+  j["rms_px"] = OptionalNumber(v.rms_px);
   nlohmann::json poses = nlohmann::json::array();
   for (const ChainPoseValidation& p : v.poses) {
     nlohmann::json pj = {{"name", p.name},
                          {"base_from_object", RigidJson(p.base_from_object)},
                          {"rotation_deg", JsonNumber(p.rotation_deg)},
                          {"translation", JsonNumber(p.translation)}};
-    pj["rms_px"] = p.rms_px >= 0.0 ? JsonNumber(p.rms_px) : nlohmann::json(nullptr);
+    pj["rms_px"] = OptionalNumber(p.rms_px);
     poses.push_back(pj);
   }
   j["poses"] = poses;
@@ -224,7 +245,7 @@ nlohmann::json CrossValidationToJson(const CrossValidation& cv) {
   nlohmann::json j;
   j["status"] = std::string(StatusName(cv.status));
   j["message"] = cv.message;
-  j["rms_px"] = cv.rms_px >= 0.0 ? JsonNumber(cv.rms_px) : nlohmann::json(nullptr);
+  j["rms_px"] = OptionalNumber(cv.rms_px);
   j["rms_rotation_deg"] = JsonNumber(cv.rms_rotation_deg);
   j["rms_translation"] = JsonNumber(cv.rms_translation);
   nlohmann::json folds = nlohmann::json::array();
@@ -235,8 +256,8 @@ nlohmann::json CrossValidationToJson(const CrossValidation& cv) {
                          {"rms_rotation_deg", JsonNumber(f.rms_rotation_deg)},
                          {"rms_translation", JsonNumber(f.rms_translation)}};
     fj["wrist_from_cam"] = RigidJson(f.wrist_from_cam);
-    fj["rms_px"] = f.rms_px >= 0.0 ? JsonNumber(f.rms_px) : nlohmann::json(nullptr);
-    fj["max_px"] = f.max_px >= 0.0 ? JsonNumber(f.max_px) : nlohmann::json(nullptr);
+    fj["rms_px"] = OptionalNumber(f.rms_px);
+    fj["max_px"] = OptionalNumber(f.max_px);
     folds.push_back(fj);
   }
   j["folds"] = folds;
@@ -248,7 +269,18 @@ HandEyeFile ReadHandEyeFile(const std::string& path) {
   const JsonField root(doc.json, doc.file);
   root.RequireObject();
   HandEyeFile f;
-  if (root.Has("wrist_from_cam")) {
+  if (auto m = root.Find("mount")) {
+    const auto mount = HandEyeMountFromName(m->String());
+    if (!mount) m->Fail("expected \"eye-in-hand\" or \"eye-to-hand\"");
+    f.mount = *mount;
+  } else if (root.Has("base_from_cam")) {
+    f.mount = HandEyeMount::kEyeToHand;
+  }
+  const bool eth = f.mount == HandEyeMount::kEyeToHand;
+  if (eth) {
+    f.wrist_from_cam = RigidFromJson(root["base_from_cam"]);
+    if (auto z = root.Find("wrist_from_object"); z && !z->IsNull()) f.base_from_object = RigidFromJson(*z);
+  } else if (root.Has("wrist_from_cam")) {
     f.wrist_from_cam = RigidFromJson(root["wrist_from_cam"]);
   } else if (root.Has("rotation_vector_deg")) {
     f.wrist_from_cam = Rigid3::FromRotationVector(root["rotation_vector_deg"].Vector<3>() * RadFromDeg(1.0),
@@ -256,7 +288,8 @@ HandEyeFile ReadHandEyeFile(const std::string& path) {
   } else {
     root.Fail("missing 'wrist_from_cam' (or 'rotation_vector_deg' + 'translation')");
   }
-  if (auto z = root.Find("base_from_object"); z && !z->IsNull()) f.base_from_object = RigidFromJson(*z);
+  if (!eth)
+    if (auto z = root.Find("base_from_object"); z && !z->IsNull()) f.base_from_object = RigidFromJson(*z);
   if (auto m = root.Find("method")) f.method = m->String();
   return f;
 }

@@ -361,7 +361,7 @@ DemoResult RunDemo(const DemoOptions& options) {
                     s.tsai.wrist_from_cam.translation.x(), s.tsai.wrist_from_cam.translation.y(),
                     s.tsai.wrist_from_cam.translation.z(), s.handeye_poses.size(),
                     s.handeye_poses[0].points.size(), DegFromRad(AxisAngleFromRotation(x.rotation).angle),
-                    x.translation.x(), x.translation.y(), x.translation.z(), s.refined.rms_px));
+                    x.translation.x(), x.translation.y(), x.translation.z(), s.refined.rms_px.value_or(0.0)));
     // Rotation: components of the rotation vector; the check uses the left perturbation
     // log(R_est R_true^T), the covariance's parameterisation.
     const Eigen::Vector3d v_est = VectorFromRotation(x.rotation), v_true = VectorFromRotation(xt.rotation);
@@ -409,13 +409,13 @@ DemoResult RunDemo(const DemoOptions& options) {
     s.predicted_rms_rotation_deg = DegFromRad(std::sqrt(var_r / n * (n - 1) / n));
     progress(Format("      chain: RMS %.3g mm / %.3g deg (max %.3g mm / %.3g deg); cross-validation: %.3g px RMS",
                     s.chain.rms_translation, s.chain.rms_rotation_deg, s.chain.max_translation,
-                    s.chain.max_rotation_deg, s.cross.rms_px));
+                    s.chain.max_rotation_deg, s.cross.rms_px.value_or(0.0)));
     // RMS distances against the predicted RMS (the row's "sd"): within 3x.
     result.estimates.push_back(Estimate("validation", "chain.rms_translation", "mm", s.chain.rms_translation, 0.0,
                                         s.predicted_rms_translation_mm, 0.0, "1-3 mm (real cell)"));
     result.estimates.push_back(Estimate("validation", "chain.rms_rotation", "deg", s.chain.rms_rotation_deg, 0.0,
                                         s.predicted_rms_rotation_deg, 0.0, "0.2 deg (real cell)"));
-    result.estimates.push_back(Estimate("validation", "cross.rms_px", "px", s.cross.rms_px,
+    result.estimates.push_back(Estimate("validation", "cross.rms_px", "px", s.cross.rms_px.value_or(0.0),
                                         result.camera.calibration.corrected.sigma_px, 0.0, 0.0,
                                         "truth column: calibration sigma", false));
     s.seconds = SecondsSince(t0);

@@ -26,11 +26,28 @@
 //  * kDaniilidis: Daniilidis 1999, dual quaternions, rotation and translation together (SVD).
 //  * kShah: Shah 2013 (Kronecker product), the robot-world / hand-eye form A_i X = Z B_i with
 //    A_i = base_from_wrist(i), Z = base_from_object, B_i = cam_from_object(i)^-1; returns Z directly.
-//  * kRefine: a linear start (Shah), then joint nonlinear least squares over wrist_from_cam and
-//    base_from_object: on the target points when every pose has points and a camera is given
-//    (reprojection error, RR-0994 (3.15) extended to the chain; optionally the intrinsics too), else
-//    on the poses, each pose residual whitened by the covariance propagated from the robot and
-//    camera noise (HandEyeOptions). Covariance of wrist_from_cam from (J^T J)^-1.
+//  * kRefine: a linear start (Shah), then maximum likelihood over wrist_from_cam and base_from_object
+//    whose noise model adapts to the data (refine.cc):
+//    - on the poses: each pose's chain residual has the covariance propagated from four sources, robot
+//      rotation (about the flange origin), camera rotation about the camera centre (Exp(n) *
+//      cam_from_object), rotation of the target about its origin, and translation (robot and camera;
+//      not separable from the poses); the variances not given in HandEyeNoise are estimated from the
+//      residuals by iterated variance-component estimation (REML estimating equations);
+//    - on the target points (every pose has points and a camera is given): errors in variables, the
+//      robot pose of each station a nuisance with its Gaussian prior, eliminated by a Schur
+//      complement; pixel and robot variances estimated jointly the same way.
+//    Covariance of the hand-eye transform from the inverse normal matrix at the estimated variances.
+//
+// Mounts (HandEyeMount): eye-in-hand (above) and eye-to-hand: the camera fixed in the base frame,
+// the target on the gripper: base_from_wrist(i) * wrist_from_object = base_from_cam *
+// cam_from_object(i). Writing A'(i) = base_from_wrist(i)^-1 this is the eye-in-hand chain
+// wrist_from_object = A'(i) * base_from_cam * cam_from_object(i) with X = base_from_cam and
+// Z = wrist_from_object: every solver runs on it; the noise model keeps the robot noise on
+// base_from_wrist itself.
+//
+// Scale: every solver is O(n) in time and memory. Up to kAllPairsUpTo poses every pair i < j is
+// used; beyond, each pose is paired with the partners of largest relative rotation among a fixed
+// set of candidate offsets (MakePairs), so the rotation systems stay well conditioned.
 //
 // Robustness: relative rotations up to 180 degrees (quaternion and log-vector signs are aligned with
 // a sign-free Kronecker estimate when a pair is within 35 degrees of a half turn, and Tsai is solved in
@@ -70,28 +87,38 @@ enum class HandEyeMethod { kTsai, kTranslations, kParkMartin, kDaniilidis, kShah
 std::string_view HandEyeMethodName(HandEyeMethod method);
 std::optional<HandEyeMethod> HandEyeMethodFromName(std::string_view name);
 
+enum class HandEyeMount { kEyeInHand, kEyeToHand };
+// "eye-in-hand", "eye-to-hand".
+std::string_view HandEyeMountName(HandEyeMount mount);
+std::optional<HandEyeMount> HandEyeMountFromName(std::string_view name);
+
+// Noise of the measured poses: standard deviations per component (radians, length units). A value
+// fixes that source (0: absent); nullopt lets the refinement estimate it from the residuals.
+struct HandEyeNoise {
+  // Robot (base_from_wrist): rotation about the flange origin, translation; isotropic, so the same
+  // in the flange and the base frame.
+  std::optional<double> robot_rotation, robot_translation;
+  // Camera (cam_from_object): rotation about the camera centre, cam_from_object <- Exp(n) *
+  // cam_from_object; rotation of the target about its own origin; translation.
+  std::optional<double> camera_rotation, target_rotation, camera_translation;
+};
+
 struct HandEyeOptions {
   HandEyeMethod method = HandEyeMethod::kRefine;
-  // Pairs whose robot or camera relative rotation is below this are dropped from the rotation-based
-  // solvers (their axis is noise); kTranslations uses exactly these pairs as pure translations.
-  double min_pair_rotation_deg = 2.0;
+  HandEyeMount mount = HandEyeMount::kEyeInHand;
+  // Pairs whose robot or camera relative rotation is below this (radians) are dropped from the
+  // rotation-based solvers (their axis is noise); kTranslations uses exactly these pairs.
+  double min_pair_rotation = 2.0 * 3.14159265358979323846 / 180.0;
   // Conditioning figure (smallest / largest singular value of the stacked rotation system, resp. of
   // the translation system) below which the motion set is reported as degenerate.
   double min_condition = 1e-2;
 
-  // Noise model of the measured poses, standard deviation per component (rotation left
-  // perturbation, translation additive): robot in the base frame, camera in the camera frame.
-  // Used by the pose-based refinement; when all four are 0 the camera noise is estimated from the
-  // residuals (robot assumed exact).
-  double robot_rotation_sd_deg = 0.0;
-  double robot_translation_sd = 0.0;
-  double camera_rotation_sd_deg = 0.0;
-  double camera_translation_sd = 0.0;
+  HandEyeNoise noise;  // pose-based refinement; robot_* also the prior of the points refinement
 
   // Refinement on target points (needs points in every pose and a camera).
   bool use_points = true;
   bool refine_intrinsics = false;  // also the camera parameters (the distortion too)
-  int max_iterations = 50;
+  int max_iterations = 100;
   bool compute_covariance = true;
 
   // Outliers: a pose whose leave-one-out rotation or translation residual exceeds
@@ -104,16 +131,29 @@ struct HandEyeOptions {
   bool IsValid(std::string* why = nullptr) const;
 };
 
+// Poses up to which every pair i < j enters the pair-based solvers.
+inline constexpr int kAllPairsUpTo = 16;
+
+// Noise levels used (given or estimated) by the refinement, standard deviations.
+struct HandEyeNoiseEstimate {
+  double robot_rotation = 0.0, robot_translation = 0.0;  // rad, length
+  double camera_rotation = 0.0, target_rotation = 0.0, camera_translation = 0.0;
+  // Pose refinement: robot and camera translation noise are not separable; this is their
+  // combined sd (sqrt(robot^2 + camera^2)) when either was estimated.
+  double translation = 0.0;
+  std::optional<double> pixel;  // points refinement: pixel sd
+  bool estimated = false;       // some component came from the residuals
+};
+
 struct HandEyePoseResidual {
   std::string name;
   // Distance of base_from_wrist * wrist_from_cam * cam_from_object of this pose to base_from_object.
   double rotation_deg = 0.0;
   double translation = 0.0;
-  double rms_px = -1.0;  // reprojection RMS of its points (-1 without points and camera)
-  // Same distances when the pose is predicted from a calibration without it (leave-one-out); -1 when
-  // not computed.
-  double loo_rotation_deg = -1.0;
-  double loo_translation = -1.0;
+  std::optional<double> rms_px;  // reprojection RMS of its points (with points and a camera)
+  // Same distances when the pose is predicted from a calibration without it (leave-one-out).
+  std::optional<double> loo_rotation_deg;
+  std::optional<double> loo_translation;
   bool outlier = false;
   bool used = true;  // false when rejected as an outlier
 };
@@ -122,18 +162,24 @@ struct HandEyeResult {
   Status status = Status::kInvalidInput;
   std::string message;
   HandEyeMethod method = HandEyeMethod::kRefine;
+  HandEyeMount mount = HandEyeMount::kEyeInHand;
   bool refined_on_points = false;
 
-  Rigid3 wrist_from_cam;    // M_p^c
-  Rigid3 base_from_object;  // M_r^o
+  // The two unknowns of the chain. Eye-in-hand: X = wrist_from_cam (M_p^c), Z = base_from_object
+  // (M_r^o). Eye-to-hand: X = base_from_cam, Z = wrist_from_object (see the mount note above).
+  Rigid3 wrist_from_cam;    // X
+  Rigid3 base_from_object;  // Z
+  const Rigid3& base_from_cam() const { return wrist_from_cam; }
+  const Rigid3& wrist_from_object() const { return base_from_object; }
 
-  // Covariance of wrist_from_cam in (rotation left perturbation [rad], translation), its standard
+  // Covariance of X in (rotation left perturbation [rad], translation), its standard
   // deviations in degrees and length units. has_covariance is false for the linear solvers.
   bool has_covariance = false;
   HandEyeMatrix6d covariance = HandEyeMatrix6d::Zero();
   Eigen::Vector3d rotation_sd_deg = Eigen::Vector3d::Zero();
   Eigen::Vector3d translation_sd = Eigen::Vector3d::Zero();
   double variance_factor = 0.0;  // C2 / (m - n) of the refinement (about 1 when the noise model fits)
+  HandEyeNoiseEstimate noise;    // noise levels of the refinement (given or estimated)
 
   // Conditioning figures (s_min / s_max) of the rotation and translation systems.
   double rotation_condition = 0.0;
@@ -149,19 +195,19 @@ struct HandEyeResult {
 
   // Refinement on points.
   std::optional<Camera> camera;  // refined intrinsics when refine_intrinsics
-  double rms_px = -1.0;
+  std::optional<double> rms_px;
   int iterations = 0;
 
   bool IsUsable() const { return status == Status::kOk; }
 };
 
-// Full calibration: the chosen solver, residuals, outliers. `camera` is needed for the refinement on
+// Full calibration: the chosen solver, residuals, outliers, for options.mount. `camera` is needed for the refinement on
 // points and the reprojection residuals. Every pose must have cam_from_object (fill it from the
 // points with calib's EstimatePose first); a pose without it gives kInvalidInput.
 HandEyeResult CalibrateHandEye(std::span<const HandEyePose> poses, const HandEyeOptions& options = {},
                                const Camera* camera = nullptr);
 
-// The individual solvers (no residuals, no outlier search). base_from_object is the mean of the
+// The individual solvers (no residuals, no outlier search), for options.mount. Z is the mean of the
 // chain over the poses (kShah and kRefine: their own estimate).
 HandEyeResult SolveTsaiLenz(std::span<const HandEyePose> poses, const HandEyeOptions& options = {});
 HandEyeResult SolveFromTranslations(std::span<const HandEyePose> poses,
@@ -173,6 +219,26 @@ HandEyeResult SolveShah(std::span<const HandEyePose> poses, const HandEyeOptions
 HandEyeResult RefineHandEye(std::span<const HandEyePose> poses, const HandEyeResult& initial,
                             const HandEyeOptions& options = {}, const Camera* camera = nullptr);
 
+// --- convention checks --------------------------------------------------------------------------
+// Usual input mistakes, applied in this order: rotation blocks transposed, robot translations
+// scaled, poses inverted.
+struct HandEyeInputFix {
+  bool invert_robot = false, invert_camera = false;
+  bool transpose_robot = false, transpose_camera = false;
+  double robot_scale = 1.0;
+};
+std::vector<HandEyePose> ApplyInputFix(std::span<const HandEyePose> poses, const HandEyeInputFix& fix);
+
+struct ConventionCheck {
+  bool inconsistent = false;  // chain spread above 2 degrees or 5% of the mean robot translation
+  double rotation_deg = 0.0, translation = 0.0;  // RMS chain spread as given (Shah)
+  std::optional<HandEyeInputFix> likely_fix;      // a mistake that fits (5x smaller spread)
+  std::string message;  // "base_from_wrist looks inverted ...: chain 0.2 / 0.01 deg if so, 33 / 28 deg
+                        // as given; pass --invert-robot-poses"
+};
+// O(n): Shah's chain spread as given and under each mistake of HandEyeInputFix.
+ConventionCheck CheckConventions(std::span<const HandEyePose> poses, const HandEyeOptions& options = {});
+
 // --- rotation representations of RR-0994 §4.2 -----------------------------------------------------
 // P = 2 sin(t/2) U (t in [0, pi]).
 Eigen::Vector3d HalfSineVectorFromRotation(const Eigen::Matrix3d& rotation);
@@ -180,6 +246,9 @@ Eigen::Matrix3d RotationFromHalfSineVector(const Eigen::Vector3d& p);  // |p| <=
 // P' = 2 tan(t/2) U (infinite at t = pi).
 Eigen::Vector3d HalfTangentVectorFromRotation(const Eigen::Matrix3d& rotation);
 Eigen::Matrix3d RotationFromHalfTangentVector(const Eigen::Vector3d& p_prime);
+
+// The poses in the eye-in-hand chain form of `mount` (eye-to-hand: base_from_wrist inverted).
+std::vector<HandEyePose> ChainFormPoses(std::span<const HandEyePose> poses, HandEyeMount mount);
 
 // Relative motion of RR-0994 (4.4): A = base_from_wrist(j)^-1 base_from_wrist(i),
 // B = cam_from_object(j) cam_from_object(i)^-1.

@@ -1,5 +1,6 @@
 // Validation of the whole chain, RR-0994 ch. 5.
 //
+// Eye-to-hand (mount kEyeToHand): the same with the chain form of handeye.h (X = base_from_cam).
 // With M_p^c known, M_r^c(i) = M_r^p(i) M_p^c and (5.1)
 //     M_r^o = M_r^c(i) M_c^o(i) = M_r^c(j) M_c^o(j) = ...
 // must be the same for every pose. ValidateChain computes base_from_object for each pose, their mean
@@ -9,6 +10,7 @@
 // prediction error in pixels (when points and a camera are given) and in degrees / length units.
 #pragma once
 
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -22,7 +24,7 @@ struct ChainPoseValidation {
   Rigid3 base_from_object;  // M_r^o of this pose, (5.1)
   double rotation_deg = 0.0;  // distance to the mean
   double translation = 0.0;
-  double rms_px = -1.0;  // reprojection of its points through the mean chain (-1 without)
+  std::optional<double> rms_px;  // reprojection of its points through the mean chain (with points)
 };
 
 struct ChainValidation {
@@ -32,17 +34,18 @@ struct ChainValidation {
   Rigid3 mean_base_from_object;
   double max_rotation_deg = 0.0, rms_rotation_deg = 0.0;
   double max_translation = 0.0, rms_translation = 0.0;
-  double rms_px = -1.0;
+  std::optional<double> rms_px;
   bool IsUsable() const { return status == Status::kOk; }
 };
 
 ChainValidation ValidateChain(std::span<const HandEyePose> poses, const Rigid3& wrist_from_cam,
-                              const Camera* camera = nullptr);
+                              const Camera* camera = nullptr,
+                              HandEyeMount mount = HandEyeMount::kEyeInHand);
 
 struct CrossValidationFold {
   std::vector<std::string> train, test;
   Rigid3 wrist_from_cam;
-  double rms_px = -1.0, max_px = -1.0;  // prediction of the test images (-1 without points)
+  std::optional<double> rms_px, max_px;  // prediction of the test images (with points)
   double rms_rotation_deg = 0.0, rms_translation = 0.0;  // predicted vs measured cam_from_object
   Status status = Status::kInvalidInput;
   std::string message;
@@ -52,7 +55,7 @@ struct CrossValidation {
   Status status = Status::kInvalidInput;
   std::string message;
   std::vector<CrossValidationFold> folds;  // train on even / test on odd, and the converse
-  double rms_px = -1.0;                    // over both folds
+  std::optional<double> rms_px;            // over both folds
   double rms_rotation_deg = 0.0, rms_translation = 0.0;
   bool IsUsable() const { return status == Status::kOk; }
 };

@@ -14,10 +14,12 @@
 // 0 0 0 1; rotation block orthonormal to 1e-4 (robot controllers print few digits), then projected
 // onto SO(3). Names default to "pose<i>" and must be unique.
 //
-// X.json (HandEyeResultToJson): "method", "status", "message", "wrist_from_cam" (4x4),
+// X.json (HandEyeResultToJson): "method", "mount", "status", "message", "wrist_from_cam" (4x4;
+// eye-to-hand: "base_from_cam"),
 // "rotation_vector_deg", "translation", "stddev": {"rotation_deg": [3], "translation": [3]} (null
 // for the linear solvers), "covariance" (6x6, rotation rad / translation units, or null),
-// "base_from_object" (4x4) with its "rotation_vector_deg" / "translation", conditioning figures,
+// "base_from_object" (4x4; eye-to-hand: "wrist_from_object") with its "rotation_vector_deg" /
+// "translation", "noise" (refine: the noise levels used or estimated), conditioning figures,
 // "residuals" (per pose), "outliers", RMS figures, refined "camera" when the intrinsics were freed.
 #pragma once
 
@@ -59,8 +61,9 @@ nlohmann::json CrossValidationToJson(const CrossValidation& cross_validation);
 // X.json as written by `eyeinhand handeye --out` (reads "wrist_from_cam", else
 // "rotation_vector_deg" + "translation"; "base_from_object" when present; "method").
 struct HandEyeFile {
-  Rigid3 wrist_from_cam;
-  std::optional<Rigid3> base_from_object;
+  HandEyeMount mount = HandEyeMount::kEyeInHand;  // "mount", else eye-to-hand when "base_from_cam"
+  Rigid3 wrist_from_cam;                          // X: wrist_from_cam, or base_from_cam (eye-to-hand)
+  std::optional<Rigid3> base_from_object;         // Z: base_from_object, or wrist_from_object
   std::string method;
 };
 HandEyeFile ReadHandEyeFile(const std::string& path);
