@@ -8,13 +8,21 @@
 #include <vector>
 
 #include "cli_util.h"
+#include "progress_line.h"
 #include "command.h"
-#include "eyeinhand/calib/centroid_bias.h"
+#include "eyeinhand/detect/centroid_bias.h"
+#include "eyeinhand/detect/target_view.h"
+#include "eyeinhand/image/aprilgrid_detector.h"
+#include "eyeinhand/image/circles_asymmetric_detector.h"
+#include "eyeinhand/image/chessboard_detector.h"
 #include "eyeinhand/image/disk_projection.h"
+#include "eyeinhand/image/draw.h"
 #include "eyeinhand/image/image_io.h"
+#include "eyeinhand/io/camera_formats.h"
 #include "eyeinhand/io/image_json.h"
 #include "eyeinhand/io/json_util.h"
 #include "eyeinhand/io/observations_json.h"
+#include "eyeinhand/target/rr0994_setups.h"
 
 namespace eyeinhand::cli {
 namespace {
@@ -26,12 +34,232 @@ struct DetectArgs {
   std::vector<double> hint;
   bool correct_bias = false;
   bool bright = false;
+  bool quiet = false;
   int window_margin = 3;
+  bool allow_partial = false;
+  std::string draw_dir;
 };
+
+// Reads image `i` of the command; the first one sets the observations' size, the others must match it.
+GrayImage ReadSameSizeImage(const std::string& path, size_t i, Observations* obs) {
+  ImageReadResult img = ReadImage(path);
+  if (!img.IsUsable()) throw CommandError{kExitBadInput, img.message};
+  if (i == 0) {
+    obs->width = img.image.width;
+    obs->height = img.image.height;
+  } else if (img.image.width != obs->width || img.image.height != obs->height) {
+    throw CommandError{kExitBadInput, path + ": image size " + std::to_string(img.image.width) + "x" +
+                                          std::to_string(img.image.height) + " differs from the first image's"};
+  }
+  return std::move(img.image);
+}
+
+// The view name of image `i`: the file's stem, made unique among the views so far.
+std::string UniqueViewName(const std::string& path, size_t i, const Observations& obs) {
+  std::string name = std::filesystem::path(path).stem().string();
+  for (const View& v : obs.views)
+    if (v.name == name) name += "_" + std::to_string(i);
+  return name;
+}
+
+// An AprilGrid (TARGET.json "type": "aprilgrid"): one view per image with the corners seen, labelled
+// by the grid; views with fewer than kMinPointsPerView corners are left out and reported.
+int RunDetectAprilGrid(const DetectArgs& a, const AprilGridTarget& target) {
+  if (!a.stages.empty() || !a.merge.empty() || !a.pose_path.empty() || a.correct_bias || !a.hint.empty() || a.bright)
+    throw CommandError{kExitBadInput, a.target_path + ": an aprilgrid target takes none of --stages, --merge, "
+                                                      "--pose, --correct-bias, --x-axis-hint, --bright-disks"};
+  Observations obs;
+  nlohmann::json per_image = nlohmann::json::array();
+  for (size_t i = 0; i < a.images.size(); ++i) {
+    const std::string& path = a.images[i];
+    const GrayImage image = ReadSameSizeImage(path, i, &obs);
+    const AprilGridDetection d = DetectAprilGrid(image, target);
+    if (d.status == Status::kInvalidInput) throw CommandError{kExitBadInput, path + ": " + d.message};
+    nlohmann::json corners = nlohmann::json::array();
+    for (const AprilGridCorner& c : d.corners)
+      corners.push_back({{"index", c.index}, {"tag", c.tag_id}, {"image", {c.pixel.x(), c.pixel.y()}},
+                         {"edge_sd_px", c.edge_sd_px}});
+    nlohmann::json s = {{"image", path}, {"tags", d.tag_ids}, {"rejected_tags", d.rejected_ids},
+                        {"found", d.corners.size()}, {"dropped", d.dropped_corners}, {"corners", corners}};
+    if (!d.IsUsable()) s["reason"] = d.message;
+    else if (static_cast<int>(d.corners.size()) < kMinPointsPerView)
+      s["reason"] = "fewer than " + std::to_string(kMinPointsPerView) + " corners: view left out";
+    per_image.push_back(s);
+    if (!d.IsUsable() || static_cast<int>(d.corners.size()) < kMinPointsPerView) continue;
+    View v;
+    v.name = UniqueViewName(path, i, obs);
+    for (const AprilGridCorner& c : d.corners) v.points.push_back({c.object, c.pixel});
+    obs.views.push_back(v);
+  }
+  if (obs.views.empty())
+    throw CommandError{kExitFailed, "no image shows at least " + std::to_string(kMinPointsPerView) +
+                                        " corners of the AprilGrid (" + per_image.back().value("reason", "") + ")"};
+  const nlohmann::json obs_json = ObservationsToJson(obs);
+  if (!a.out.empty()) WriteFileAtomically(a.out, obs_json.dump(2) + "\n");
+  if (a.format == "json") {
+    nlohmann::json j = {{"images", per_image}, {"observations", obs_json}};
+    if (!a.out.empty()) j["out"] = a.out;
+    PrintJson(j);
+  } else {
+    for (const auto& s : per_image) {
+      std::cout << s["image"].get<std::string>() << ": " << s["tags"].size() << " of " << target.NumTags()
+                << " tags, " << s["found"].get<size_t>() << " corners";
+      if (!s["rejected_tags"].empty()) std::cout << ", " << s["rejected_tags"].size() << " stray tags";
+      if (s.contains("reason")) std::cout << " (" << s["reason"].get<std::string>() << ")";
+      std::cout << "\n";
+    }
+    if (!a.out.empty()) std::cout << "wrote " << a.out << " (" << obs.views.size() << (obs.views.size() == 1 ? " view" : " views") << ")\n";
+  }
+  return kExitOk;
+}
+
+// OpenCV's asymmetric circle grid: one view per image, the whole grid required.
+int RunDetectCirclesAsymmetric(const DetectArgs& a, const AsymmetricCircleGridTarget& target) {
+  if (!a.stages.empty() || !a.merge.empty() || !a.pose_path.empty() || a.correct_bias)
+    throw CommandError{kExitBadInput, a.target_path + ": a circles-asymmetric target takes none of --stages, "
+                                                      "--merge, --pose, --correct-bias"};
+  DiskDetectorOptions o;
+  o.dark_disks = !a.bright;
+  o.window_margin_px = a.window_margin;
+  if (!a.hint.empty()) {
+    if (a.hint.size() != 2) throw CommandError{kExitBadInput, "--x-axis-hint: expected DX,DY"};
+    o.x_axis_hint = Eigen::Vector2d(a.hint[0], a.hint[1]);
+  }
+  Observations obs;
+  nlohmann::json per_image = nlohmann::json::array();
+  for (size_t i = 0; i < a.images.size(); ++i) {
+    const std::string& path = a.images[i];
+    const GrayImage image = ReadSameSizeImage(path, i, &obs);
+    const CirclesAsymmetricDetection d = DetectCirclesAsymmetric(image, target, o);
+    if (!d.IsUsable())
+      throw CommandError{d.status == Status::kInvalidInput ? kExitBadInput : kExitFailed,
+                         path + ": detection failed (" + std::string(StatusName(d.status)) + "): " + d.message};
+    per_image.push_back({{"image", path}, {"found", d.centres.size()}, {"symmetric_ambiguity", d.symmetric_ambiguity}});
+    View v;
+    v.name = UniqueViewName(path, i, obs);
+    for (int k = 0; k < target.NumDisks(); ++k) v.points.push_back({target.Centre(k), d.centres[k]});
+    obs.views.push_back(v);
+  }
+  const nlohmann::json obs_json = ObservationsToJson(obs);
+  if (!a.out.empty()) WriteFileAtomically(a.out, obs_json.dump(2) + "\n");
+  if (a.format == "json") {
+    nlohmann::json j = {{"images", per_image}, {"observations", obs_json}};
+    if (!a.out.empty()) j["out"] = a.out;
+    PrintJson(j);
+  } else {
+    for (const auto& s : per_image)
+      std::cout << s["image"].get<std::string>() << ": " << s["found"].get<size_t>() << " disks"
+                << (s["symmetric_ambiguity"].get<bool>() ? " (180-degree symmetric grid: labelled by --x-axis-hint)" : "")
+                << "\n";
+    if (!a.out.empty()) std::cout << "wrote " << a.out << " (" << obs.views.size() << " views)\n";
+  }
+  return kExitOk;
+}
+
+// Chessboard targets: one view per image where the board was found; images without it are
+// reported (with the reason) and skipped; no view at all is exit 3.
+int RunChessboardDetect(const DetectArgs& a, const TargetSpec& spec) {
+  const ChessboardTarget& target = spec.chessboard;
+  if (!a.stages.empty() || !a.merge.empty() || a.correct_bias || !a.pose_path.empty() || !a.hint.empty() || a.bright)
+    throw CommandError{kExitBadInput,
+                       "--stages, --merge, --correct-bias, --pose, --x-axis-hint and --bright-disks are for disk targets"};
+  ChessboardDetectorOptions o;
+  o.allow_partial = a.allow_partial;
+  if (!a.draw_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(a.draw_dir, ec);
+    if (ec || !std::filesystem::is_directory(a.draw_dir))
+      throw CommandError{kExitBadInput, "--draw: cannot create directory " + a.draw_dir};
+  }
+  Observations obs;
+  nlohmann::json per_image = nlohmann::json::array();
+  std::vector<std::pair<std::string, std::string>> drawings;  // path, PNG bytes
+  for (size_t i = 0; i < a.images.size(); ++i) {
+    const std::string& path = a.images[i];
+    const GrayImage image = ReadSameSizeImage(path, i, &obs);
+    const ChessboardDetection d = DetectChessboard(image, target, o);
+    nlohmann::json summary = ChessboardDetectionToJson(d, target);
+    summary["image"] = path;
+    const std::string name = UniqueViewName(path, i, obs);
+    if (d.IsUsable() && static_cast<int>(d.corners.size()) < kMinPointsPerView) {
+      summary["status"] = "degenerate";
+      summary["reason"] = "only " + std::to_string(d.corners.size()) + " corners (need " + std::to_string(kMinPointsPerView) + ")";
+    } else if (d.IsUsable()) {
+      View v;
+      v.name = name;
+      for (const ChessboardCorner& c : d.corners) {
+        PointObservation p;
+        p.object = target.Corner(c.row, c.col);
+        p.image = c.px;
+        if (c.refined) p.image_cov = c.covariance;
+        v.points.push_back(p);
+      }
+      summary["view"] = name;
+      obs.views.push_back(std::move(v));
+    }
+    per_image.push_back(summary);
+    if (!a.draw_dir.empty()) {
+      RgbImage canvas = ToRgb(image);
+      if (d.IsUsable()) DrawChessboard(&canvas, d);
+      const RgbEncodeResult png = EncodeRgbPng(canvas);
+      if (!png.IsUsable()) throw CommandError{kExitFailed, path + ": drawing: " + png.message};
+      std::string out = (std::filesystem::path(a.draw_dir) / (name + "_detect.png")).string();
+      for (const std::string& in : a.images) {
+        std::error_code ec;
+        if (std::filesystem::exists(out) && std::filesystem::equivalent(in, out, ec))
+          throw CommandError{kExitBadInput, "--draw: " + out + " is an input image; choose another directory"};
+      }
+      drawings.emplace_back(out, png.bytes);
+    }
+  }
+  if (obs.views.empty()) {
+    std::string why;
+    for (const auto& s : per_image) why += "\n  " + s["image"].get<std::string>() + ": " + s["reason"].get<std::string>();
+    throw CommandError{kExitFailed, "no chessboard found in any image:" + why};
+  }
+  const nlohmann::json obs_json = ObservationsToJson(obs);
+  if (!a.out.empty()) WriteFileAtomically(a.out, obs_json.dump(2) + "\n");
+  for (const auto& [out, bytes] : drawings) WriteFileAtomically(out, bytes);
+  if (a.format == "json") {
+    nlohmann::json j = {{"images", per_image}, {"observations", obs_json}};
+    if (!a.out.empty()) j["out"] = a.out;
+    if (!drawings.empty()) j["drawn"] = a.draw_dir;
+    PrintJson(j);
+  } else {
+    for (const auto& s : per_image) {
+      std::cout << s["image"].get<std::string>() << ": ";
+      if (s.contains("view")) {
+        std::cout << s["found"].get<int>() << " of " << s["expected"].get<int>() << " corners"
+                  << (s["partial"].get<bool>() ? " (partial)" : "") << ", median sd "
+                  << s["quality"]["median_sd_px"].get<double>() << " px (max " << s["quality"]["max_sd_px"].get<double>()
+                  << "), contrast " << s["quality"]["median_contrast"].get<double>() << ", edge width "
+                  << s["quality"]["median_edge_width_px"].get<double>() << " px";
+        if (s["ambiguous"].get<bool>()) std::cout << "; ambiguous: " << s["ambiguity"].get<std::string>();
+        std::cout << "\n";
+      } else {
+        std::cout << "no board: " << s["reason"].get<std::string>() << "\n";
+      }
+    }
+    if (!a.out.empty())
+      std::cout << "wrote " << a.out << " (" << obs.views.size() << " of " << a.images.size() << " images)\n";
+    if (!drawings.empty()) std::cout << "drew " << drawings.size() << " images in " << a.draw_dir << "\n";
+  }
+  return kExitOk;
+}
 
 int RunDetect(const DetectArgs& a) {
   try {
-    const DiskGridTarget target = a.target_path.empty() ? DefaultDiskTarget() : ReadTarget(a.target_path);
+    if (!a.target_path.empty()) {
+      const JsonDocument doc = ReadJsonFile(a.target_path);
+      const JsonField root(doc.json, doc.file);
+      if (TargetIsAprilGrid(root)) return RunDetectAprilGrid(a, AprilGridTargetFromJson(root));
+      if (TargetIsCirclesAsymmetric(root)) return RunDetectCirclesAsymmetric(a, CirclesAsymmetricTargetFromJson(root));
+      const TargetSpec spec = TargetSpecFromJson(root);
+      if (spec.type == TargetSpec::Type::kChessboard) return RunChessboardDetect(a, spec);
+    }
+    if (a.allow_partial || !a.draw_dir.empty())
+      throw CommandError{kExitBadInput, "--allow-partial and --draw are for chessboard targets"};
+    const DiskGridTarget target = a.target_path.empty() ? DefaultDiskGridTarget() : ReadTarget(a.target_path);
     if (!a.stages.empty() && a.stages.size() != a.images.size())
       throw CommandError{kExitBadInput, "--stages: " + std::to_string(a.stages.size()) + " values for " +
                                             std::to_string(a.images.size()) + " images"};
@@ -42,7 +270,7 @@ int RunDetect(const DetectArgs& a) {
     if ((a.correct_bias || !a.pose_path.empty()) && a.camera_path.empty())
       throw CommandError{kExitBadInput, "--correct-bias and --pose need --camera"};
     std::optional<Camera> camera;
-    if (!a.camera_path.empty()) camera = ReadCamera(a.camera_path);
+    if (!a.camera_path.empty()) camera = ReadCameraFile(a.camera_path);
     std::optional<Rigid3> pose;
     if (!a.pose_path.empty()) {
       const JsonDocument d = ReadJsonFile(a.pose_path);
@@ -61,24 +289,18 @@ int RunDetect(const DetectArgs& a) {
     Observations obs;
     nlohmann::json per_image = nlohmann::json::array();
     std::vector<View> views;
+    ProgressLine progress("detect", a.quiet);
     for (size_t i = 0; i < a.images.size(); ++i) {
+      progress.Update(static_cast<long>(i), static_cast<long>(a.images.size()));
       const std::string& path = a.images[i];
-      const ImageReadResult img = ReadImage(path);
-      if (!img.IsUsable()) throw CommandError{kExitBadInput, img.message};
-      if (i == 0) {
-        obs.width = img.image.width;
-        obs.height = img.image.height;
-      } else if (img.image.width != obs.width || img.image.height != obs.height) {
-        throw CommandError{kExitBadInput, path + ": image size " + std::to_string(img.image.width) + "x" +
-                                              std::to_string(img.image.height) + " differs from the first image's"};
-      }
+      const GrayImage image = ReadSameSizeImage(path, i, &obs);
       if (camera && (camera->width() != obs.width || camera->height() != obs.height))
         throw CommandError{kExitBadInput, path + ": image size differs from the camera's (" + a.camera_path + ")"};
       const int stage = a.stages.empty() ? 0 : a.stages[i];
       DiskDetectorOptions oi = o;
       if (camera && pose) oi.predicted_px = PredictedGridPixels(*camera, *pose, target, stage);
       const std::string name = std::filesystem::path(path).stem().string();
-      const ViewDetection d = DetectTargetView(img.image, target, stage, name, oi);
+      const ViewDetection d = DetectTargetView(image, target, stage, name, oi);
       nlohmann::json summary = DetectionToJson(d.detection);
       summary["image"] = path;
       summary["stage"] = stage;
@@ -92,6 +314,7 @@ int RunDetect(const DetectArgs& a) {
                                             " disks found (need " + std::to_string(kMinPointsPerView) + ")"};
       views.push_back(d.view);
     }
+    progress.Finish();
     if (!a.merge.empty()) {
       View merged;
       merged.name = a.merge;
@@ -149,16 +372,16 @@ int RunDetect(const DetectArgs& a) {
 }
 
 Command MakeDetectCommand() {
-  return {"detect", "Detect and identify the target's disks in images; write OBS.json",
+  return {"detect", "Detect a disk grid, chessboard, AprilGrid or asymmetric circle grid in images; write OBS.json",
           [](CLI::App& sub) -> std::function<int()> {
             auto a = std::make_shared<DetectArgs>();
-            sub.add_option("IMG", a->images, "Images (.png or .pgm, 8/16-bit, colour converted to gray)")->required();
+            sub.add_option("IMG", a->images, "Images (JPEG, TIFF, PNG, BMP, PGM/PPM; 8/16-bit; colour converted to gray)")->required();
             sub.add_option("--target", a->target_path, "TARGET.json (default: the report's 6x8 grid)");
             sub.add_option("--out", a->out, "OBS.json to write (atomically)");
             sub.add_option("--stages", a->stages, "Stage index of each image, comma-separated (default 0 for all)")
                 ->delimiter(',');
             sub.add_option("--merge", a->merge, "Put all images into one view of this name (the stage images of one pose)");
-            sub.add_option("--camera", a->camera_path, "CAMERA.json or RESULT.json, for --pose and --correct-bias");
+            sub.add_option("--camera", a->camera_path, "Camera file: CAMERA.json, RESULT.json, OpenCV YAML/XML, ROS camera_info, ViSP XML or Kalibr camchain (docs/formats.md), for --pose and --correct-bias");
             sub.add_option("--pose", a->pose_path, "Approximate POSE.json: predicts the disks (partial or rotated views)");
             sub.add_flag("--correct-bias", a->correct_bias,
                          "Remove the perspective/distortion centroid bias (pose per view estimated with --camera)");
@@ -166,7 +389,11 @@ Command MakeDetectCommand() {
                 ->delimiter(',');
             sub.add_option("--window-margin", a->window_margin, "Centroid window margin in px (default 3; raise for blur)");
             sub.add_flag("--bright-disks", a->bright, "Bright disks on a dark background");
+            sub.add_flag("--allow-partial", a->allow_partial,
+                         "Chessboard: accept part of the board when its visible borders fix the labels");
+            sub.add_option("--draw", a->draw_dir, "Chessboard: write IMAGE_detect.png with the corners and labels into DIR");
             AddFormatOption(sub, &a->format);
+            sub.add_flag("--quiet", a->quiet, "No progress line on stderr (shown only on a terminal)");
             return [a] { return RunDetect(*a); };
           }};
 }

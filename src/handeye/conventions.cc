@@ -54,7 +54,8 @@ ConventionCheck CheckConventions(std::span<const HandEyePose> poses, const HandE
   std::vector<Variant> variants = {
       {"base_from_wrist looks inverted (wrist_from_base given, or the other mount)", "--invert-robot-poses",
        {.invert_robot = true}},
-      {"cam_from_object looks inverted (object_from_cam given)", "--invert-camera-poses", {.invert_camera = true}},
+      {"cam_from_object looks inverted (object_from_cam given, or the other mount)", "--invert-camera-poses",
+       {.invert_camera = true}},
       {"both pose lists look inverted", "--invert-robot-poses --invert-camera-poses",
        {.invert_robot = true, .invert_camera = true}},
       {"the robot rotation blocks look transposed", "--transpose-robot-rotations", {.transpose_robot = true}},

@@ -1,25 +1,20 @@
 // Synthetic hand-eye scenes for the handeye tests (header only, test use).
 #pragma once
 
+#include <Eigen/Cholesky>
+#include <optional>
 #include <random>
 #include <vector>
 
 #include "eyeinhand/camera/camera.h"
 #include "eyeinhand/geometry/rotation.h"
 #include "eyeinhand/handeye/handeye.h"
+#include "eyeinhand/testing/random.h"
 
 namespace eyeinhand::handeye_test {
 
-inline Eigen::Vector3d RandomUnit(std::mt19937& rng) {
-  std::normal_distribution<double> n(0.0, 1.0);
-  Eigen::Vector3d v(n(rng), n(rng), n(rng));
-  return v.normalized();
-}
-
-inline Eigen::Matrix3d RandomRotation(std::mt19937& rng, double max_angle = kPi) {
-  std::uniform_real_distribution<double> u(0.0, max_angle);
-  return RotationFromVector(RandomUnit(rng) * u(rng));
-}
+using testing::RandomRotation;  // uniform on SO(3), optionally with a bounded angle
+using testing::RandomUnitVector;
 
 struct Scene {
   Rigid3 wrist_from_cam, base_from_object;
@@ -49,7 +44,7 @@ inline Scene MakeViewingScene(std::mt19937& rng, int n, double max_view_deg = 35
   const auto target = TargetPoints();
   for (int i = 0; i < n; ++i) {
     // Object seen from the camera: rotation up to max_view_deg, centre on the optical axis.
-    const Eigen::Matrix3d r = RotationFromVector(RandomUnit(rng) * RadFromDeg(max_view_deg) *
+    const Eigen::Matrix3d r = RotationFromVector(RandomUnitVector(rng) * RadFromDeg(max_view_deg) *
                                                  std::uniform_real_distribution<double>(0.3, 1.0)(rng));
     const Rigid3 cam_from_object(r, Eigen::Vector3d(off(rng), off(rng), d(rng)));
     HandEyePose p;
@@ -71,7 +66,7 @@ inline Scene MakeViewingScene(std::mt19937& rng, int n, double max_view_deg = 35
 inline Scene MakeRandomScene(std::mt19937& rng, int n) {
   Scene s;
   s.camera = TestCamera();
-  s.wrist_from_cam = Rigid3(RandomRotation(rng), 100.0 * RandomUnit(rng));
+  s.wrist_from_cam = Rigid3(RandomRotation(rng), 100.0 * RandomUnitVector(rng));
   s.base_from_object = Rigid3(RandomRotation(rng), Eigen::Vector3d(500.0, 0.0, 300.0));
   std::uniform_real_distribution<double> u(-300.0, 300.0);
   for (int i = 0; i < n; ++i) {
@@ -147,7 +142,7 @@ inline Scene MakeEyeToHandScene(std::mt19937& rng, int n, double max_view_deg = 
   std::uniform_real_distribution<double> d(600.0, 900.0), off(-40.0, 40.0);
   const auto target = TargetPoints();
   for (int i = 0; i < n; ++i) {
-    const Eigen::Matrix3d r = RotationFromVector(RandomUnit(rng) * RadFromDeg(max_view_deg) *
+    const Eigen::Matrix3d r = RotationFromVector(RandomUnitVector(rng) * RadFromDeg(max_view_deg) *
                                                  std::uniform_real_distribution<double>(0.3, 1.0)(rng));
     const Rigid3 cam_from_object(r, Eigen::Vector3d(off(rng), off(rng), d(rng)));
     HandEyePose p;
@@ -177,6 +172,35 @@ inline void AddPixelNoise(Scene* s, double sd_px, std::mt19937& rng) {
   std::normal_distribution<double> n(0.0, sd_px);
   for (HandEyePose& p : s->poses)
     for (PointObservation& o : p.points) o.image += Eigen::Vector2d(n(rng), n(rng));
+}
+
+// Maximum-likelihood cam_from_object from one view's pixels (Gauss-Newton on the reprojection error,
+// left perturbation Exp(w) R, t + v), started at `start` (e.g. the true pose: the test needs the local
+// minimum, not a global pose solver, and handeye may not link calib). nullopt when it does not converge.
+inline std::optional<Rigid3> PoseFromPoints(const Camera& camera, const std::vector<PointObservation>& points,
+                                            const Rigid3& start) {
+  Rigid3 x = start;
+  for (int it = 0; it < 30; ++it) {
+    Eigen::Matrix<double, 6, 6> n = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
+    for (const PointObservation& o : points) {
+      const Eigen::Vector3d pc = x * o.object;
+      Eigen::Vector2d px;
+      Eigen::Matrix<double, 2, 3> jp;
+      if (!camera.Project(pc, &px, &jp)) return std::nullopt;
+      Eigen::Matrix<double, 3, 6> dp;
+      dp << -Skew(pc - x.translation), Eigen::Matrix3d::Identity();
+      const Eigen::Matrix<double, 2, 6> j = jp * dp;
+      n += j.transpose() * j;
+      g += j.transpose() * (o.image - px);
+    }
+    const Eigen::Matrix<double, 6, 1> d = n.ldlt().solve(g);
+    if (!d.allFinite()) return std::nullopt;
+    x.rotation = RotationFromVector(d.head<3>()) * x.rotation;
+    x.translation += d.tail<3>();
+    if (d.norm() < 1e-12) return x;
+  }
+  return x;
 }
 
 inline double RotErrDeg(const Rigid3& a, const Rigid3& b) { return DegFromRad(RotationDistance(a, b)); }

@@ -16,13 +16,13 @@
 //   camera rotation about the camera centre (B <- Exp(n) B)       G = [R_A'X; -As(u)R_A'X], u = R_A'X T_B,
 //   target rotation about its origin (R_B <- Exp(n) R_B)          G = [R_A'X; 0],
 //   translation (robot and camera: the same G = [0; R], not separable)  G = [0; I].
-// theta_k not given are estimated by iterated variance-component estimation: at the weighted
-// least-squares solution e, with W_i = C_i^-1, N = sum J^T W J and P = W - W J N^-1 J^T W, the REML
+// theta_k not given are estimated by REML (restricted maximum likelihood): at the weighted
+// least-squares solution e, with W_i = C_i^-1, N = sum J^T W J and P = W - W J N^-1 J^T W, the
 // estimating equations e^T W Q_k W e = tr(P Q_k) (Q_k = G_k G_k^T) are solved by the fixed-point
 // iteration theta_k <- theta_k e^T W Q_k W e / tr(P Q_k) (Foerstner), one Gauss-Newton step of
-// (X, Z) per iteration. N^-1 at the solution is the covariance, inflated by 1 + 2 sum_k s_k^2 / r_k
-// for the error of the estimated variances (s_k: share of component k in the covariance of X,
-// r_k = theta_k tr(P Q_k): the dof of its estimate; the first-order inflation of E[e^T C^-1 e]).
+// (X, Z) per iteration. F_kl = tr(P Q_k P Q_l) is twice the Fisher information of theta. N^-1 at the solution is the covariance, inflated for the error of the
+// estimated variances by the second-order mean of e^T C_hat^-1 e over 6:
+//   1 + (1/12) sum_kl Cov(theta_k, theta_l) tr(C_X d^2(C_X^-1) / dtheta_k dtheta_l),  Cov = 2 F^-1.
 //
 // --- On the points ------------------------------------------------------------------------------
 // Errors in variables: parameters X, Z (and the camera with refine_intrinsics) and per station the
@@ -39,6 +39,8 @@
 // eliminated by a Schur complement, O(n). Pixel and robot variances by the same iteration, in the
 // group form sigma_k^2 <- |e_k|^2_W / r_k with r_k = n_k - tr(N^-1 N_k) (redundancy of group k).
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -123,6 +125,81 @@ double LengthScale(std::span<const HandEyePose> poses) {
   return std::max(s / (2.0 * poses.size()), 1e-12);
 }
 
+// REML quantities of the free pose components at one linearisation (N^-1 = ninv):
+//   F_kl = tr(P Q_k P Q_l) (the Fisher information of theta is F / 2), score_k = e^T W Q_k W e - tr(P Q_k),
+//   T_kl = tr(C_X d^2 M_X / dtheta_k dtheta_l), M_X = C_X^-1 the information of X after eliminating Z.
+// With B_i,k = G_k^T W_i J_i and A_k = sum_i B_i,k^T B_i,k = -dN/dtheta_k:
+//   tr(P Q_k P Q_l) = sum_i |G_k^T W_i G_l|^2 - 2 sum_i tr(N^-1 B_l^T G_l^T W G_k B_k) + tr(N^-1 A_k N^-1 A_l),
+//   d^2 N / dtheta_k dtheta_l = sum_i (B_k^T G_k^T W G_l B_l + its transpose),
+// and with S = E N^-1 E^T (= C_X, E the X rows): d^2 M = M dS_k M dS_l M + (k <-> l) - M d^2S M.
+// All O(n) in the poses.
+struct PoseReml {
+  Eigen::MatrixXd f, t;
+  Eigen::VectorXd score;
+};
+
+PoseReml PoseRemlTerms(const std::vector<PoseNoiseGeometry>& geo, const std::vector<Matrix6d>& weight,
+                       const std::vector<Vector6d>& res, const std::vector<Eigen::Matrix<double, 6, 12>>& jac,
+                       const Matrix12d& ninv, const std::vector<int>& comps) {
+  const int kc = static_cast<int>(comps.size());
+  PoseReml r;
+  r.f = Eigen::MatrixXd::Zero(kc, kc);
+  r.t = Eigen::MatrixXd::Zero(kc, kc);
+  r.score = Eigen::VectorXd::Zero(kc);
+  std::vector<Matrix12d> a(kc, Matrix12d::Zero());
+  std::vector<Matrix12d> d2n(kc * kc, Matrix12d::Zero());
+  std::vector<Eigen::Matrix<double, 3, 12>> b(kc);
+  for (size_t i = 0; i < geo.size(); ++i) {
+    const Eigen::Matrix<double, 6, 12> wj = weight[i] * jac[i];
+    const Vector6d we = weight[i] * res[i];
+    const Matrix6d p = weight[i] - wj * ninv * wj.transpose();
+    for (int k = 0; k < kc; ++k) {
+      const Matrix63d& gk = geo[i].g[comps[k]];
+      b[k] = gk.transpose() * wj;
+      a[k].noalias() += b[k].transpose() * b[k];
+      r.score(k) += (gk.transpose() * we).squaredNorm() - (gk.transpose() * p * gk).trace();
+    }
+    for (int k = 0; k < kc; ++k)
+      for (int l = 0; l < kc; ++l) {
+        const Eigen::Matrix3d gwg = geo[i].g[comps[k]].transpose() * weight[i] * geo[i].g[comps[l]];
+        r.f(k, l) += gwg.squaredNorm() - 2.0 * (ninv * b[l].transpose() * gwg.transpose() * b[k]).trace();
+        const Matrix12d m = b[k].transpose() * gwg * b[l];
+        d2n[k * kc + l] += m + m.transpose();
+      }
+  }
+  for (int k = 0; k < kc; ++k)
+    for (int l = 0; l < kc; ++l) r.f(k, l) += (ninv * a[k] * ninv * a[l]).trace();
+  // Second derivatives of M_X. dN_k = -A_k; dS_k = E N^-1 A_k N^-1 E^T.
+  const Matrix6d s = ninv.topLeftCorner<6, 6>();
+  const Matrix6d m = s.inverse();
+  std::vector<Matrix12d> na(kc);
+  std::vector<Matrix6d> ds(kc);
+  for (int k = 0; k < kc; ++k) {
+    na[k] = ninv * a[k];
+    ds[k] = (na[k] * ninv).topLeftCorner<6, 6>();
+  }
+  for (int k = 0; k < kc; ++k)
+    for (int l = 0; l < kc; ++l) {
+      // d^2 N^-1 = N^-1 dN_k N^-1 dN_l N^-1 + (k <-> l) - N^-1 d^2N N^-1, dN = -A.
+      const Matrix12d d2ninv = na[k] * na[l] * ninv + na[l] * na[k] * ninv - ninv * d2n[k * kc + l] * ninv;
+      const Matrix6d d2s = d2ninv.topLeftCorner<6, 6>();
+      // tr(S d^2M) with M = S^-1: 2 tr(dS_k M dS_l M) - tr(d^2S M).
+      r.t(k, l) = 2.0 * (ds[k] * m * ds[l] * m).trace() - (d2s * m).trace();
+    }
+  return r;
+}
+
+// Pseudo-inverse of a symmetric matrix (eigenvalues below 1e-10 of the largest dropped).
+Eigen::MatrixXd SymmetricPseudoInverse(const Eigen::MatrixXd& a) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(a);
+  const Eigen::VectorXd ev = es.eigenvalues();
+  const double cut = 1e-10 * std::max(ev.cwiseAbs().maxCoeff(), 1e-300);
+  Eigen::VectorXd inv = Eigen::VectorXd::Zero(ev.size());
+  for (int k = 0; k < ev.size(); ++k)
+    if (ev(k) > cut) inv(k) = 1.0 / ev(k);
+  return es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
+}
+
 // ---- pose-only ---------------------------------------------------------------------------------
 
 HandEyeResult RefineOnPoses(std::span<const HandEyePose> poses, const HandEyeResult& initial,
@@ -149,6 +226,9 @@ HandEyeResult RefineOnPoses(std::span<const HandEyePose> poses, const HandEyeRes
   theta[kTrans] = trans_free ? 0.0 : trans_fixed;
   bool any_free = false;
   for (bool f : free) any_free |= f;
+  std::vector<int> free_list;
+  for (int k = 0; k < kNumPoseComponents; ++k)
+    if (free[k]) free_list.push_back(k);
 
   // Start of the free components from the raw residuals.
   const double length = LengthScale(poses);
@@ -255,26 +335,19 @@ HandEyeResult RefineOnPoses(std::span<const HandEyePose> poses, const HandEyeRes
     const Matrix12d ninv = ldlt.solve(Matrix12d::Identity());
     result.covariance = ninv.topLeftCorner<6, 6>();
     if (any_free) {
-      // Estimated variances carry their own error: E[e^T C^-1 e] ~ 6 (1 + 2 sum_k s_k^2 / r_k) with
-      // s_k the share of component k in the covariance of X and r_k its redundancy (dof of its
-      // estimate). The covariance is inflated by that factor.
-      const Eigen::Matrix<double, 6, 6> cinv = result.covariance.inverse();
-      double inflation = 0.0;
-      for (int k = 0; k < kNumPoseComponents; ++k) {
-        if (!free[k]) continue;
-        Matrix12d nk = Matrix12d::Zero();
-        double red = 0.0;
-        for (int i = 0; i < n; ++i) {
-          const Eigen::Matrix<double, 12, 3> jwg = jac[i].transpose() * weight[i] * geo[i].g[k];
-          nk.noalias() += theta[k] * jwg * jwg.transpose();
-          const Eigen::Matrix<double, 6, 12> wj = weight[i] * jac[i];
-          const Matrix6d p = weight[i] - wj * ninv * wj.transpose();
-          red += theta[k] * (geo[i].g[k].transpose() * p * geo[i].g[k]).trace();
-        }
-        const double share = (cinv * (ninv * nk * ninv).topLeftCorner<6, 6>()).trace() / 6.0;
-        if (red > 1e-9) inflation += share * share / red;
+      // Estimated variances carry their own error: with C_hat = C_X(theta_hat), to second order
+      // E[e^T C_hat^-1 e] = 6 + 1/2 sum_kl Cov(theta_k, theta_l) tr(C_X d^2 M_X / dtheta_k dtheta_l),
+      // Cov(theta) = 2 F^-1 (REML). The covariance is inflated by that mean over 6. Components at
+      // their floor (an absent source) are held there and left out.
+      std::vector<int> active;
+      for (int k : free_list)
+        if (theta[k] > 1e3 * (k == kTrans ? floor_trans : floor_rot)) active.push_back(k);
+      if (!active.empty()) {
+        const PoseReml reml = PoseRemlTerms(geo, weight, res, jac, ninv, active);
+        const Eigen::MatrixXd cov = 2.0 * SymmetricPseudoInverse(reml.f);
+        const double extra = 0.5 * (cov.array() * reml.t.array()).sum();
+        result.covariance *= 1.0 + std::max(extra, 0.0) / 6.0;
       }
-      result.covariance *= 1.0 + 2.0 * inflation;
     }
     FillSd(&result);
   }
@@ -560,7 +633,7 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
     const bool rounding = dgv.head<3>().norm() + dgv.segment<3>(6).norm() < 1e-13 &&
                           dgv.segment<3>(3).norm() + dgv.segment<3>(9).norm() < 1e-13 * length;
     last_step_sd2 = rounding ? 0.0 : step_sd2;
-    if ((step_sd2 < 1e-10 && max_change < 1e-4) || rounding || (it >= 20 && step_sd2 < 1e-8)) {
+    if ((step_sd2 < 1e-10 && max_change < 1e-3) || rounding || (it >= 20 && step_sd2 < 1e-8)) {
       converged = true;
       break;
     }

@@ -11,9 +11,6 @@
 namespace eyeinhand {
 namespace {
 
-using testing::ReportCamera;
-using testing::ReportPose;
-using testing::ReportTarget;
 
 double Sum(const std::vector<double>& v) {
   double s = 0;
@@ -83,16 +80,16 @@ TEST(PolygonCoverage, ClipsAtTheImageBorder) {
 TEST(RenderTarget, RenderedCentroidIsTheAreaCentroid) {
   RenderOptions o;
   o.bit_depth = 16;
-  const DiskGridTarget target = ReportTarget();
-  for (const Camera& cam : {ReportCamera(), Camera::Rr0994(400, 500, 121, 141, -4e-6, 256, 256)}) {
-    const RenderResult r = RenderTarget(cam, ReportPose(), target, 2, o);
+  const DiskGridTarget target = DefaultDiskGridTarget();
+  for (const Camera& cam : {Rr0994SimulationCamera(), Camera::Rr0994(400, 500, 121, 141, -4e-6, 256, 256)}) {
+    const RenderResult r = RenderTarget(cam, CalibrationStudyCamFromObject(), target, 2, o);
     ASSERT_TRUE(r.IsUsable()) << r.message;
     const double bg = o.background * 65535.0;
     double worst = 0.0, worst_bias = 0.0, s2 = 0.0;
     for (const RenderedDisk& d : r.disks) {
       ASSERT_TRUE(d.inside);
       // Independent truth: 16384 boundary vertices.
-      const ProjectedDisk ref = ProjectDisk(cam, ReportPose(), d.object, target.radius, 16384);
+      const ProjectedDisk ref = ProjectDisk(cam, CalibrationStudyCamFromObject(), d.object, target.radius, 16384);
       EXPECT_LT((ref.centroid_px - d.centroid_px).norm(), 1e-6);
       EXPECT_LT((d.centre_px - ref.centre_px).norm(), 1e-12);
       // A circular window of radius 11 px: the disks have radius <= 7 px here and the nearest
@@ -124,23 +121,23 @@ TEST(RenderTarget, RenderedCentroidIsTheAreaCentroid) {
 TEST(RenderTarget, RejectsBadOptionsAndStages) {
   RenderOptions o;
   o.bit_depth = 12;
-  EXPECT_EQ(RenderTarget(ReportCamera(), ReportPose(), ReportTarget(), 0, o).status, Status::kInvalidInput);
-  EXPECT_EQ(RenderTarget(ReportCamera(), ReportPose(), ReportTarget(), 7).status, Status::kInvalidInput);
-  DiskGridTarget t = ReportTarget();
+  EXPECT_EQ(RenderTarget(Rr0994SimulationCamera(), CalibrationStudyCamFromObject(), DefaultDiskGridTarget(), 0, o).status, Status::kInvalidInput);
+  EXPECT_EQ(RenderTarget(Rr0994SimulationCamera(), CalibrationStudyCamFromObject(), DefaultDiskGridTarget(), 7).status, Status::kInvalidInput);
+  DiskGridTarget t = DefaultDiskGridTarget();
   t.radius = 20.0;  // disks overlap
-  EXPECT_EQ(RenderTarget(ReportCamera(), ReportPose(), t, 0).status, Status::kInvalidInput);
+  EXPECT_EQ(RenderTarget(Rr0994SimulationCamera(), CalibrationStudyCamFromObject(), t, 0).status, Status::kInvalidInput);
 }
 
 TEST(RenderTarget, NoiseIsSeededAndHasTheRequestedSigma) {
   RenderOptions o;
   o.noise_sigma = 3.0;
   o.seed = 42;
-  const auto a = RenderTarget(ReportCamera(), ReportPose(), ReportTarget(), 0, o);
-  const auto b = RenderTarget(ReportCamera(), ReportPose(), ReportTarget(), 0, o);
+  const auto a = RenderTarget(Rr0994SimulationCamera(), CalibrationStudyCamFromObject(), DefaultDiskGridTarget(), 0, o);
+  const auto b = RenderTarget(Rr0994SimulationCamera(), CalibrationStudyCamFromObject(), DefaultDiskGridTarget(), 0, o);
   EXPECT_EQ(a.image.pixels, b.image.pixels);
   RenderOptions clean = o;
   clean.noise_sigma = 0.0;
-  const auto c = RenderTarget(ReportCamera(), ReportPose(), ReportTarget(), 0, clean);
+  const auto c = RenderTarget(Rr0994SimulationCamera(), CalibrationStudyCamFromObject(), DefaultDiskGridTarget(), 0, clean);
   double s2 = 0;
   for (size_t i = 0; i < a.image.pixels.size(); ++i) s2 += std::pow(a.image.pixels[i] - c.image.pixels[i], 2);
   const double sigma = std::sqrt(s2 / a.image.pixels.size());
@@ -151,7 +148,7 @@ TEST(RenderTarget, NoiseIsSeededAndHasTheRequestedSigma) {
 // The report's geometry (pitch 32 mm from the object origin) puts some disks of stages 0 and 1
 // outside the 256 x 256 image (e.g. stage 0, row 5, col 0 at u = -6 px); stages 2-4 are complete.
 TEST(RenderStageImages, OneImagePerStage) {
-  const auto images = RenderStageImages(ReportCamera(), ReportPose(), ReportTarget());
+  const auto images = RenderStageImages(Rr0994SimulationCamera(), CalibrationStudyCamFromObject(), DefaultDiskGridTarget());
   ASSERT_EQ(images.size(), 5u);
   for (const auto& r : images) {
     ASSERT_TRUE(r.IsUsable());
@@ -162,6 +159,94 @@ TEST(RenderStageImages, OneImagePerStage) {
     if (r.disks[0].stage >= 2) EXPECT_EQ(inside, 48);
     else EXPECT_LT(inside, 48);
   }
+}
+
+
+// A chessboard seen by a pinhole camera: every square images to a quadrilateral (a homography),
+// so the image's total darkness equals (background - black) times the summed areas of the
+// projected squares, to the rounding of the grey levels.
+Camera ChessCamera(double k1) { return Camera::OpenCv(600, 600, 320, 240, k1, 0, 0, 0, 0, 640, 480); }
+Rigid3 ChessPose(double tilt_deg) {
+  const double d2r = std::numbers::pi / 180.0;
+  const Eigen::Matrix3d R =
+      Rigid3::FromRotationVector(Eigen::Vector3d(0.3 * tilt_deg * d2r, tilt_deg * d2r, 0.1), Eigen::Vector3d::Zero()).rotation;
+  return Rigid3(R, Eigen::Vector3d(0, 0, 400) - R * Eigen::Vector3d(100, 62.5, 0));
+}
+
+TEST(RenderChessboard, DarknessIsTheProjectedSquaresArea) {
+  ChessboardTarget t;
+  t.rows = 6;
+  t.cols = 9;
+  t.square = 25;
+  RenderOptions o;
+  o.background = 0.9;
+  o.disk = 0.1;
+  o.bit_depth = 16;
+  const Camera cam = ChessCamera(0.0);
+  const Rigid3 pose = ChessPose(35);
+  const auto r = RenderChessboard(cam, pose, t, o);
+  ASSERT_TRUE(r.IsUsable()) << r.message;
+  double area = 0;
+  for (const auto& p : ChessboardPolygons(t, 0.1)) {
+    std::vector<Eigen::Vector2d> q;
+    for (const auto& v : p.vertices) {
+      Eigen::Vector2d px;
+      ASSERT_TRUE(cam.Project(pose * Eigen::Vector3d(v.x(), v.y(), 0), &px));
+      q.push_back(px);
+    }
+    area += std::abs(ComputePolygonMoments(q).area);
+  }
+  double dark = 0;
+  for (uint16_t v : r.image.pixels) dark += 0.9 - v / 65535.0;
+  // Rounding: at most 0.5 / 65535 per pixel, 640 * 480 pixels.
+  EXPECT_NEAR(dark / 0.8, area, 0.5 / 65535.0 * 640 * 480 / 0.8);
+  EXPECT_GT(area, 1000.0);
+  // Truth: corners inside, the square diagonally outside corner (0, 0) is black.
+  ASSERT_EQ(r.corners.size(), 54u);
+  for (const auto& c : r.corners) EXPECT_TRUE(c.inside);
+  Eigen::Vector2d px;
+  cam.Project(pose * Eigen::Vector3d(-12.5, -12.5, 0), &px);
+  EXPECT_LT(r.image(std::lround(px.x()), std::lround(px.y())), 0.11 * 65535);
+  cam.Project(pose * Eigen::Vector3d(12.5, -12.5, 0), &px);
+  EXPECT_GT(r.image(std::lround(px.x()), std::lround(px.y())), 0.89 * 65535);
+}
+
+// Under strong distortion the edges are curves: the image equals a reference rendered with a
+// chord tolerance 100 times finer to well under one grey level (16-bit levels).
+TEST(RenderChessboard, CurvedEdgesUnderDistortion) {
+  ChessboardTarget t;
+  RenderOptions o;
+  o.bit_depth = 16;
+  o.max_chord_error_px = 1e-3;
+  const Camera cam = ChessCamera(-0.3);
+  const auto a = RenderChessboard(cam, ChessPose(20), t, o);
+  o.max_chord_error_px = 1e-5;
+  const auto b = RenderChessboard(cam, ChessPose(20), t, o);
+  ASSERT_TRUE(a.IsUsable() && b.IsUsable());
+  int worst = 0;
+  for (size_t i = 0; i < a.image.pixels.size(); ++i)
+    worst = std::max(worst, std::abs(a.image.pixels[i] - b.image.pixels[i]));
+  // Area error per pixel <= edge length in the pixel (<= 1.5) x chord error 1e-3 -> 1.5e-3 of the
+  // contrast (0.65 of 65535) = 64 levels.
+  EXPECT_LE(worst, 64);
+  // And the curvature is real: straight edges between projected vertices differ by far more.
+  o.max_chord_error_px = 1e3;
+  const auto c = RenderChessboard(cam, ChessPose(20), t, o);
+  int worst_straight = 0;
+  for (size_t i = 0; i < a.image.pixels.size(); ++i)
+    worst_straight = std::max(worst_straight, std::abs(c.image.pixels[i] - b.image.pixels[i]));
+  EXPECT_GT(worst_straight, 20 * 64);
+}
+
+TEST(RenderChessboard, RefusesBadInput) {
+  ChessboardTarget t;
+  t.rows = 1;
+  EXPECT_FALSE(RenderChessboard(ChessCamera(0), ChessPose(0), t).IsUsable());
+  t.rows = 6;
+  const Rigid3 behind(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, -100));
+  const auto r = RenderChessboard(ChessCamera(0), behind, t);
+  EXPECT_FALSE(r.IsUsable());
+  EXPECT_NE(r.message.find("in front"), std::string::npos);
 }
 
 }  // namespace

@@ -3,9 +3,9 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
-#include "eyeinhand/geometry/disk_target.h"
 #include "eyeinhand/geometry/rotation.h"
 #include "eyeinhand/robot/inverse_kinematics.h"
+#include "eyeinhand/target/disk_grid.h"
 #include "eyeinhand/util/error.h"
 
 namespace eyeinhand {
@@ -55,12 +55,6 @@ JointVector RobotCellOptions::DefaultTrueOffsets() {
   JointVector d;
   d << 0.6, -1.2, 0.8, 1.5, -0.9, 0.7;
   return d * (kPi / 180.0);
-}
-
-Rigid3 RobotCellOptions::DefaultWristFromCam() {
-  // RR-0994 ch. 4 measured R_p^c a rotation of 1.98 deg and T_p^c = (0, -8, 189) mm; the axis is not
-  // printed: (1, 1, 0)/sqrt(2) here.
-  return Rigid3(AxisRotation(Eigen::Vector3d(1, 1, 0).normalized(), RadFromDeg(1.98)), Eigen::Vector3d(0, -8, 189));
 }
 
 bool RobotCellOptions::IsValid(std::string* why) const {

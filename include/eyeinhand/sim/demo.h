@@ -8,19 +8,19 @@
 //  2. Camera calibration (ch. 3): the 5 stage images of the 6 x 8 disk grid of the report's scene
 //     (sim/rr0994_study.h) rendered with sensor noise, disks detected (DetectTargetView), one view of
 //     240 points, CalibrateCamera (Lagrange + nonlinear (3.15)) iterated with the centroid-bias
-//     correction (calib/centroid_bias.h).
+//     correction (detect/centroid_bias.h).
 //  3. Hand-eye (ch. 4): wrist rotations only (joints 4-6 about a central configuration), one rendered
 //     image of the grid per pose, detection, EstimatePose with the calibrated camera (bias corrected),
 //     base_from_wrist from the robot model with the identified zeros; Tsai-Lenz (4.9) and the joint
 //     refinement on the image points.
 //  4. Validation (ch. 5): ValidateChain (5.1) and the two-fold cross-validation.
 //
-// Truth of the hand-eye stage: the camera is mounted at ReportWristFromCam() on the TRUE wrist. The
+// Truth of the hand-eye stage: the camera is mounted at HandEyeStudyWristFromCam() on the TRUE wrist. The
 // model's wrist frame differs from the true one by the zeros the camera cannot identify (q0_1 is a
 // rotation of the base frame, absorbed by base_from_object; q0_6 a rotation about the flange,
 // absorbed by wrist_from_cam), so the truth an estimate is compared with is the camera in the
 // MODEL's wrist frame: wrist_from_cam_model = BaseFromWrist_model(q)^-1 BaseFromWrist_model'(q)
-// ReportWristFromCam(), model' = the model with the true q0_6 (independent of q).
+// HandEyeStudyWristFromCam(), model' = the model with the true q0_6 (independent of q).
 //
 // RunDemo never prints: progress lines go to DemoOptions::progress; every result is returned.
 #pragma once
@@ -31,16 +31,17 @@
 #include <vector>
 
 #include "eyeinhand/calib/calibrate.h"
-#include "eyeinhand/calib/centroid_bias.h"
-#include "eyeinhand/calib/observations.h"
 #include "eyeinhand/camera/camera.h"
-#include "eyeinhand/geometry/disk_target.h"
+#include "eyeinhand/detect/centroid_bias.h"
+#include "eyeinhand/detect/target_view.h"
 #include "eyeinhand/geometry/rigid3.h"
 #include "eyeinhand/handeye/handeye.h"
 #include "eyeinhand/handeye/validation.h"
 #include "eyeinhand/image/render.h"
 #include "eyeinhand/robot/joint_zeros.h"
 #include "eyeinhand/robot/robot_model.h"
+#include "eyeinhand/target/disk_grid.h"
+#include "eyeinhand/target/view.h"
 #include "eyeinhand/util/status.h"
 
 namespace eyeinhand {
@@ -106,7 +107,7 @@ struct DemoCameraStage {
 
 struct DemoHandEyeStage {
   Rigid3 true_wrist_from_cam;     // in the model's wrist frame (see the top of the file)
-  Rigid3 mounted_wrist_from_cam;  // on the true wrist (ReportWristFromCam)
+  Rigid3 mounted_wrist_from_cam;  // on the true wrist (HandEyeStudyWristFromCam)
   Rigid3 true_base_from_object;
   std::vector<JointVector> joints;   // readings of each pose
   std::vector<Rigid3> true_cam_from_object;
