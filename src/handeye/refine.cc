@@ -651,29 +651,45 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
   if (options.compute_covariance && sys.ok && sldlt.info() == Eigen::Success) {
     const Eigen::MatrixXd sinv = sldlt.solve(Eigen::MatrixXd::Identity(ng, ng));
     result.covariance = sinv.topLeftCorner<6, 6>();
-    // Error of the estimated variances (as in the pose path): shares of the pixel and the two
-    // prior groups in the covariance of X, (N^-1 N_k N^-1)_xx, with (N^-1)_{l_i g} = -q_i S^-1,
-    // q_i = N_ll^-1 N_lg; redundancies as in the iteration.
-    Eigen::Matrix<double, 6, 6> cr = Eigen::Matrix<double, 6, 6>::Zero(), ct = cr;
+    // Error of the estimated variances: to second order E[e^T C_hat^-1 e] = 6 + 1/2 sum_k
+    // Var(theta_k) d^2 f / dtheta_k^2 with f(theta) = tr(C_X M_X(theta)), M_X = C_X^-1 from the
+    // system re-weighted with theta (the pose path's expression; the groups are disjoint residual
+    // sets, so their estimates are taken as independent, Var(theta_k) = 2 theta_k^2 / r_k with r_k
+    // the group's redundancy). d^2 f by central differences of the re-weighted system.
     double tr_r = 0.0, tr_t = 0.0;
     for (int i = 0; i < n; ++i) {
       const Eigen::Matrix<double, 6, Eigen::Dynamic> q = sys.nll[i].solve(sys.ngl[i].transpose());
-      const Eigen::Matrix<double, 6, 6> lg = (q * sinv.leftCols<6>());  // (N^-1)_{l_i, x} up to sign
-      cr.noalias() += lg.topRows<3>().transpose() * lg.topRows<3>() / s2_r;
-      ct.noalias() += lg.bottomRows<3>().transpose() * lg.bottomRows<3>() / s2_t;
       const Matrix6d blk = sys.nll[i].solve(Matrix6d::Identity()) + q * sinv * q.transpose();
       tr_r += blk.topLeftCorner<3, 3>().trace();
       tr_t += blk.bottomRightCorner<3, 3>().trace();
     }
     const double red_r = 3.0 * n - tr_r / s2_r, red_t = 3.0 * n - tr_t / s2_t;
     const double red_px = sys.num_px - (ng + 6.0 * n - (3.0 * n - red_r) - (3.0 * n - red_t));
-    const Eigen::Matrix<double, 6, 6> cinv = result.covariance.inverse();
-    const double share_r = (cinv * cr).trace() / 6.0, share_t = (cinv * ct).trace() / 6.0;
-    const double share_px = 1.0 - share_r - share_t;
-    double inflation = share_px * share_px / std::max(red_px, 1.0);
-    if (free_r && red_r > 1e-9) inflation += share_r * share_r / red_r;
-    if (free_t && red_t > 1e-9) inflation += share_t * share_t / red_t;
-    result.covariance *= 1.0 + 2.0 * inflation;
+    const Eigen::Matrix<double, 6, 6> c_x = result.covariance;
+    auto f = [&]() {
+      PointSystem w;
+      build(true, &w);
+      const Eigen::LDLT<Eigen::MatrixXd> l(w.s);
+      if (!w.ok || l.info() != Eigen::Success) return std::nan("");
+      const Eigen::Matrix<double, 6, 6> cw = l.solve(Eigen::MatrixXd::Identity(ng, ng)).topLeftCorner<6, 6>();
+      return (c_x * cw.inverse()).trace();
+    };
+    double extra = 0.0;
+    auto add = [&](bool is_free, double red, double* s2) {
+      if (!is_free || !(red > 1.0)) return;
+      const double s0 = *s2, h = 0.05 * s0;
+      *s2 = s0 + h;
+      const double fp = f();
+      *s2 = s0 - h;
+      const double fm = f();
+      *s2 = s0;
+      const double d2 = (fp - 2.0 * 6.0 + fm) / (h * h);
+      if (std::isfinite(d2)) extra += 0.5 * (2.0 * s0 * s0 / red) * d2;
+    };
+    add(true, red_px, &s2_px);
+    add(free_r, red_r, &s2_r);
+    add(free_t, red_t, &s2_t);
+    result.covariance *= 1.0 + std::max(extra, 0.0) / 6.0;
     FillSd(&result);
   }
   const int num_points = sys.num_px / 2;
