@@ -13,7 +13,8 @@
 // Part 2, time (median of repeated calls, wall clock) for 10, 100, 1,000, 10,000 poses, pose-only,
 // about-camera noise; and the points refinement of 10 poses x 54 corners.
 //
-// Run: handeye_benchmark [trials]   (a plain main(); Google Benchmark is linked but not needed)
+// Run: handeye_benchmark [trials]   (a plain main(); Google Benchmark is linked but not needed).
+// OpenCV is timed up to 1,000 poses (it solves on all pairs).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -207,9 +208,13 @@ void Timing() {
       std::printf(" %14.1f", TimeUs([&] { f(s, HandEyeMount::kEyeInHand, &x); }, reps));
     }
 #ifdef EYEINHAND_HAVE_OPENCV
+    // OpenCV forms all n (n - 1) / 2 pairs: 10,000 poses are 5e7 pairs, not timed.
     for (cv::HandEyeCalibrationMethod m : {cv::CALIB_HAND_EYE_TSAI, cv::CALIB_HAND_EYE_PARK}) {
       const Solver f = OpenCv(m);
-      std::printf(" %14.1f", TimeUs([&] { f(s, HandEyeMount::kEyeInHand, &x); }, reps));
+      if (n > 1000)
+        std::printf(" %14s", "(n^2 pairs)");
+      else
+        std::printf(" %14.1f", TimeUs([&] { f(s, HandEyeMount::kEyeInHand, &x); }, n <= 100 ? reps : 1));
     }
 #endif
     std::printf("\n");
@@ -239,6 +244,7 @@ void Timing() {
 
 int main(int argc, char** argv) {
   const int trials = argc > 1 ? std::atoi(argv[1]) : 100;
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
 #ifndef EYEINHAND_HAVE_OPENCV
   std::printf("(OpenCV not found: eyeinhand only)\n");
 #endif
