@@ -318,7 +318,7 @@ HandEyeResult RefineOnPoses(std::span<const HandEyePose> poses, const HandEyeRes
     const bool rounding = dx.segment<3>(0).norm() + dx.segment<3>(6).norm() < tiny &&
                           dx.segment<3>(3).norm() + dx.segment<3>(9).norm() < tiny * length;
     last_step_sd2 = rounding ? 0.0 : step_sd2;
-    if ((step_sd2 < 1e-10 && max_change < 1e-4) || rounding || (it >= 20 && step_sd2 < 1e-8)) {
+    if ((step_sd2 < 1e-6 && max_change < 1e-3) || rounding || (it >= 10 && step_sd2 < 1e-6)) {
       converged = true;
       break;
     }

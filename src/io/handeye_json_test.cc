@@ -161,9 +161,10 @@ std::string SharedData(const std::string& sub) { return std::string(EYEINHAND_SH
 //   2018 doc:   t = (0.053368, -0.00824109, -0.0454391) m,       tu = (-0.0239162, -0.0785807, 1.57397)
 //   later doc:  t = (0.05345567, -0.00951698, -0.04510224) m,    tu = (-0.0234728, -0.0793884, 1.5745872)
 // The two published solutions differ by 1.3 mm and 0.06 degree (same data, different ViSP
-// solvers). Our refinement predicts sd of about (0.16, 0.13, 0.21) degree and 1.3 mm per axis on
-// this set; every solver must land within one combined sd (the norm of the per-axis sd: 0.29
-// degree, 2.3 mm) of both published solutions.
+// solvers). Our refinement predicts sd of about (0.16, 0.14, 0.19) degree and 1.0-1.2 mm per axis on
+// this set; every solver must land within two combined sd (twice the norm of the per-axis sd) of
+// both published solutions: with equal per-axis sd, |e| > 2 |sd| has the probability of
+// chi-square(3) > 12, 0.007 (one |sd| would be exceeded 39% of the time).
 TEST(PublishedHandEye, Visp2018PosePairs) {
   const std::string dir = SharedData("visp_handeye_2018_poses");
   if (!fs::exists(dir + "/pose_fPe_1.yaml")) GTEST_SKIP() << dir << " not present";
@@ -184,9 +185,9 @@ TEST(PublishedHandEye, Visp2018PosePairs) {
   const HandEyeResult refined = CalibrateHandEye(poses, ro);
   ASSERT_TRUE(refined.IsUsable()) << refined.message;
   ASSERT_TRUE(refined.has_covariance);
-  const double rot_tol = refined.rotation_sd_deg.norm(), trans_tol = refined.translation_sd.norm();
-  EXPECT_LT(rot_tol, 0.5);
-  EXPECT_LT(trans_tol, 3.0);
+  const double rot_tol = 2.0 * refined.rotation_sd_deg.norm(), trans_tol = 2.0 * refined.translation_sd.norm();
+  EXPECT_LT(rot_tol, 1.0);
+  EXPECT_LT(trans_tol, 6.0);
   for (HandEyeMethod m : {HandEyeMethod::kTsai, HandEyeMethod::kParkMartin, HandEyeMethod::kDaniilidis,
                           HandEyeMethod::kShah, HandEyeMethod::kRefine}) {
     HandEyeOptions o;
