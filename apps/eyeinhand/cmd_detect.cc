@@ -248,7 +248,7 @@ int RunChessboardDetect(const DetectArgs& a, const TargetSpec& spec) {
 }
 
 int RunDetect(const DetectArgs& a) {
-  try {
+  {
     if (!a.target_path.empty()) {
       const JsonDocument doc = ReadJsonFile(a.target_path);
       const JsonField root(doc.json, doc.file);
@@ -365,9 +365,6 @@ int RunDetect(const DetectArgs& a) {
       if (!a.out.empty()) std::cout << "wrote " << a.out << " (" << views.size() << (views.size() == 1 ? " view" : " views") << ")\n";
     }
     return kExitOk;
-  } catch (...) {
-    RemoveStaleOutput(a.out);
-    throw;
   }
 }
 
@@ -377,7 +374,7 @@ Command MakeDetectCommand() {
             auto a = std::make_shared<DetectArgs>();
             sub.add_option("IMG", a->images, "Images (JPEG, TIFF, PNG, BMP, PGM/PPM; 8/16-bit; colour converted to gray)")->required();
             sub.add_option("--target", a->target_path, "TARGET.json (default: the report's 6x8 grid)");
-            sub.add_option("--out", a->out, "OBS.json to write (atomically)");
+            MarkOutput(sub.add_option("--out", a->out, "OBS.json to write (atomically)"));
             sub.add_option("--stages", a->stages, "Stage index of each image, comma-separated (default 0 for all)")
                 ->delimiter(',');
             sub.add_option("--merge", a->merge, "Put all images into one view of this name (the stage images of one pose)");
@@ -391,7 +388,7 @@ Command MakeDetectCommand() {
             sub.add_flag("--bright-disks", a->bright, "Bright disks on a dark background");
             sub.add_flag("--allow-partial", a->allow_partial,
                          "Chessboard: accept part of the board when its visible borders fix the labels");
-            sub.add_option("--draw", a->draw_dir, "Chessboard: write IMAGE_detect.png with the corners and labels into DIR");
+            MarkOutput(sub.add_option("--draw", a->draw_dir, "Chessboard: write IMAGE_detect.png with the corners and labels into DIR"), true);
             AddFormatOption(sub, &a->format);
             sub.add_flag("--quiet", a->quiet, "No progress line on stderr (shown only on a terminal)");
             return [a] { return RunDetect(*a); };

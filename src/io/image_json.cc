@@ -10,7 +10,7 @@ namespace eyeinhand {
 using json = nlohmann::json;
 
 DiskGridTarget TargetFromJson(const JsonField& root) {
-  root.RequireObject();
+  root.AllowOnly({"type", "rows", "cols", "pitch", "radius", "origin", "stage_z", "units"}, "target");
   if (auto type = root.Find("type")) {
     const std::string name = type->String();
     if (name != "disks") type->Fail("this command needs a \"disks\" target, not \"" + name + "\"");
@@ -20,6 +20,9 @@ DiskGridTarget TargetFromJson(const JsonField& root) {
   if (t.rows < 1 || t.rows > 1000) root["rows"].Fail("expected an integer in [1, 1000]");
   t.cols = root["cols"].Int();
   if (t.cols < 1 || t.cols > 1000) root["cols"].Fail("expected an integer in [1, 1000]");
+  if (t.rows * t.cols > kMaxTargetDisks)
+    root.Fail("rows x cols = " + std::to_string(t.rows * t.cols) + " disks, more than the limit of " +
+              std::to_string(kMaxTargetDisks));
   t.pitch = root["pitch"].Number();
   if (!(t.pitch > 0.0)) root["pitch"].Fail("expected a positive number");
   t.radius = root["radius"].Number();
@@ -27,6 +30,8 @@ DiskGridTarget TargetFromJson(const JsonField& root) {
     root["radius"].Fail("expected 0 < radius < pitch / 2 (pitch " + std::to_string(t.pitch) + ")");
   if (auto o = root.Find("origin")) t.origin = o->Vector<2>();
   if (auto z = root.Find("stage_z")) {
+    if (z->IsArray() && z->Size() > kMaxTargetStages)
+      z->Fail("more than " + std::to_string(kMaxTargetStages) + " stage positions");
     t.stage_z = z->Numbers(1);
   }
   if (auto u = root.Find("units")) u->NonEmptyString();
@@ -40,10 +45,7 @@ bool TargetIsAprilGrid(const JsonField& root) {
 }
 
 AprilGridTarget AprilGridTargetFromJson(const JsonField& root) {
-  root.RequireObject();
-  for (const std::string& k : root.Keys())
-    if (k != "type" && k != "tagRows" && k != "tagCols" && k != "tagSize" && k != "tagSpacing" && k != "units")
-      root[k].Fail("unknown key for an aprilgrid target (tagRows, tagCols, tagSize, tagSpacing, units)");
+  root.AllowOnly({"type", "tagRows", "tagCols", "tagSize", "tagSpacing", "units"}, "an aprilgrid target");
   AprilGridTarget t;
   t.tag_rows = root["tagRows"].Int();
   t.tag_cols = root["tagCols"].Int();
@@ -62,10 +64,7 @@ bool TargetIsCirclesAsymmetric(const JsonField& root) {
 }
 
 AsymmetricCircleGridTarget CirclesAsymmetricTargetFromJson(const JsonField& root) {
-  root.RequireObject();
-  for (const std::string& k : root.Keys())
-    if (k != "type" && k != "rows" && k != "cols" && k != "spacing" && k != "radius" && k != "units")
-      root[k].Fail("unknown key for a circles-asymmetric target (rows, cols, spacing, radius, units)");
+  root.AllowOnly({"type", "rows", "cols", "spacing", "radius", "units"}, "a circles-asymmetric target");
   AsymmetricCircleGridTarget t;
   t.rows = root["rows"].Int();
   t.cols = root["cols"].Int();
@@ -88,9 +87,7 @@ TargetSpec TargetSpecFromJson(const JsonField& root) {
     return spec;
   }
   if (type != "chessboard") root["type"].Fail("expected \"disks\" or \"chessboard\", got \"" + type + "\"");
-  for (const std::string& k : root.Keys())
-    if (k != "type" && k != "rows" && k != "cols" && k != "square" && k != "units")
-      root[k].Fail("unknown member of a chessboard target (expected type, rows, cols, square, units)");
+  root.AllowOnly({"type", "rows", "cols", "square", "units"}, "a chessboard target");
   spec.type = TargetSpec::Type::kChessboard;
   ChessboardTarget& t = spec.chessboard;
   t.rows = root["rows"].Int();

@@ -15,29 +15,24 @@ namespace {
 
 Eigen::Matrix3d RotationField(const JsonField& f) {
   if (auto rv = f.Find("rotation_vector_deg")) return RotationFromVector(rv->Vector<3>() * (kPi / 180.0));
-  if (auto rm = f.Find("rotation_matrix")) {
-    const Eigen::Matrix3d r = rm->Matrix(3, 3);
-    if ((r.transpose() * r - Eigen::Matrix3d::Identity()).norm() > 1e-6 || r.determinant() < 0)
-      rm->Fail("not a rotation (orthonormal to 1e-6, det +1)");
-    return ProjectToSO3(r);
-  }
+  if (auto rm = f.Find("rotation_matrix")) return RotationFromJson(*rm);
   return Eigen::Matrix3d::Identity();
+}
+
+// The transform fields of an object that may hold other keys (a joint): 'matrix', or 'translation'
+// with 'rotation_vector_deg' or 'rotation_matrix' (identity when absent).
+Rigid3 TransformFields(const JsonField& f) {
+  if (auto m = f.Find("matrix")) return RigidFromJson(*m);
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  if (auto tf = f.Find("translation")) t = tf->Vector<3>();
+  return Rigid3(RotationField(f), t);
 }
 
 }  // namespace
 
 Rigid3 TransformFromJson(const JsonField& f) {
-  f.RequireObject();
-  if (auto m = f.Find("matrix")) {
-    const Eigen::Matrix4d mm = m->Matrix(4, 4);
-    const Eigen::Matrix3d r = mm.topLeftCorner<3, 3>();
-    if ((r.transpose() * r - Eigen::Matrix3d::Identity()).norm() > 1e-6 || r.determinant() < 0)
-      m->Fail("rotation block not orthonormal to 1e-6");
-    return Rigid3(ProjectToSO3(r), mm.topRightCorner<3, 1>());
-  }
-  Eigen::Vector3d t = Eigen::Vector3d::Zero();
-  if (auto tf = f.Find("translation")) t = tf->Vector<3>();
-  return Rigid3(RotationField(f), t);
+  f.AllowOnly({"matrix", "rotation_vector_deg", "rotation_matrix", "translation"}, "a transform");
+  return TransformFields(f);
 }
 
 nlohmann::json TransformToJson(const Rigid3& t) {
@@ -49,19 +44,6 @@ nlohmann::json TransformToJson(const Rigid3& t) {
 }
 
 namespace {
-
-// Strict objects: a key outside `allowed` is an error naming it.
-void RequireKeys(const JsonField& f, std::initializer_list<std::string_view> allowed) {
-  for (const std::string& k : f.Keys()) {
-    bool ok = false;
-    for (std::string_view a : allowed) ok = ok || k == a;
-    if (!ok) {
-      std::string list;
-      for (std::string_view a : allowed) list += std::string(list.empty() ? "" : ", ") + std::string(a);
-      f.Fail("unknown key '" + k + "' (expected: " + list + ")");
-    }
-  }
-}
 
 JointType JointTypeField(const JsonField& f) {
   const std::string t = f.String();
@@ -79,11 +61,13 @@ void CheckJointCount(const JsonField& list, const char* what) {
 }  // namespace
 
 RobotModel RobotFromJson(const JsonField& root) {
-  root.RequireObject();
+  if (root.Has("dh"))
+    root.AllowOnly({"name", "dh", "rows", "last_from_wrist"}, "a DH robot");
+  else
+    root.AllowOnly({"name", "joints", "last_from_wrist"}, "a robot");
   std::string name = "robot";
   if (auto n = root.Find("name")) name = n->NonEmptyString();
   if (auto dh = root.Find("dh")) {
-    RequireKeys(root, {"name", "dh", "rows", "last_from_wrist"});
     const std::string kind = dh->String();
     if (kind != "standard" && kind != "modified") dh->Fail("expected \"standard\" or \"modified\"");
     const JsonField rows = root["rows"];
@@ -91,8 +75,7 @@ RobotModel RobotFromJson(const JsonField& root) {
     std::vector<DhRow> table(rows.Size());
     for (std::size_t i = 0; i < rows.Size(); ++i) {
       const JsonField r = rows[i];
-      r.RequireObject();
-      RequireKeys(r, {"a", "d", "alpha_deg", "offset_deg", "type"});
+      r.AllowOnly({"a", "d", "alpha_deg", "offset_deg", "type"}, "a DH row");
       table[i].a = r.Find("a") ? r["a"].Number() : 0.0;
       table[i].d = r.Find("d") ? r["d"].Number() : 0.0;
       table[i].alpha = (r.Find("alpha_deg") ? r["alpha_deg"].Number() : 0.0) * kPi / 180.0;
@@ -108,19 +91,18 @@ RobotModel RobotFromJson(const JsonField& root) {
     if (auto l = root.Find("last_from_wrist")) last = TransformFromJson(*l);
     return RobotModel::FromModifiedDh(name, table, last);
   }
-  RequireKeys(root, {"name", "joints", "last_from_wrist"});
   const JsonField joints = root["joints"];
   CheckJointCount(joints, "joints");
   const int n = static_cast<int>(joints.Size());
   std::vector<Joint> js(n);
   for (int i = 0; i < n; ++i) {
     const JsonField j = joints[i];
-    j.RequireObject();
-    RequireKeys(j, {"name", "type", "translation", "rotation_vector_deg", "rotation_matrix", "matrix", "axis",
-                    "zero_deg", "zero"});
+    j.AllowOnly({"name", "type", "translation", "rotation_vector_deg", "rotation_matrix", "matrix", "axis",
+                 "zero_deg", "zero"},
+                "a joint");
     js[i].name = j.Find("name") ? j["name"].NonEmptyString() : "q" + std::to_string(i + 1);
     if (auto t = j.Find("type")) js[i].type = JointTypeField(*t);
-    js[i].prev_from_joint_rest = TransformFromJson(j);
+    js[i].prev_from_joint_rest = TransformFields(j);
     const Eigen::Vector3d axis = j["axis"].Vector<3>();
     if (axis.norm() < 1e-9) j["axis"].Fail("axis must be non-zero");
     js[i].axis = axis.normalized();
@@ -176,7 +158,9 @@ nlohmann::json RobotToJson(const RobotModel& robot) {
 IdentifyData ReadIdentifyData(const std::string& path) {
   const JsonDocument doc = ReadJsonFile(path);
   const JsonField root(doc.json, doc.file);
-  root.RequireObject();
+  root.AllowOnly({"robot", "camera", "object_points", "configurations", "initial", "pixel_sigma", "pose_sigma",
+                  "truth"},
+                 "identification data");
   IdentifyData d;
   IdentificationProblem& p = d.problem;
   const JsonField robot = root["robot"];
@@ -197,7 +181,7 @@ IdentifyData ReadIdentifyData(const std::string& path) {
   if (cfgs.Size() == 0) cfgs.Fail("expected at least one configuration");
   for (size_t i = 0; i < cfgs.Size(); ++i) {
     const JsonField c = cfgs[i];
-    c.RequireObject();
+    c.AllowOnly({"joints_deg", "image_points", "cam_from_object"}, "a configuration");
     IdentificationConfiguration cfg;
     const JsonField jd = c["joints_deg"];
     const int n = p.robot.num_joints();
@@ -225,6 +209,7 @@ IdentifyData ReadIdentifyData(const std::string& path) {
     p.configurations.push_back(std::move(cfg));
   }
   const JsonField init = root["initial"];
+  init.AllowOnly({"wrist_from_cam", "base_from_object"}, "initial");
   p.wrist_from_cam = TransformFromJson(init["wrist_from_cam"]);
   p.base_from_object = TransformFromJson(init["base_from_object"]);
   if (auto s = root.Find("pixel_sigma")) {
