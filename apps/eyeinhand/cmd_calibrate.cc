@@ -1,4 +1,5 @@
 // eyeinhand calibrate OBS.json: intrinsics + one pose per view, RR-0994 (3.6)-(3.15) (docs/cli.md).
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -73,7 +74,11 @@ void PrintText(const std::string& obs_path, const CalibrationResult& r,
   const auto names = r.camera.ParamNames();
   for (int i = 0; i < r.camera.NumParams(); ++i) {
     const std::string name(names[i]);
-    const bool is_fixed = options.fixed.count(name) > 0;
+    const auto defaults = CameraDefaultFixedParams(r.camera.model());
+    const bool is_fixed =
+        options.fixed.count(name) > 0 ||
+        (std::find(defaults.begin(), defaults.end(), name) != defaults.end() &&
+         options.freed.count(name) == 0);
     const double sd = i < static_cast<int>(r.stddev.size()) ? r.stddev[i] : std::nan("");
     std::printf("%-10s %22.12g %14s\n", name.c_str(), r.camera.params()[i],
                 is_fixed ? "(fixed)" : Fmt("%.6g", sd).c_str());
@@ -98,10 +103,86 @@ struct CalibrateArgs {
   std::string model = "rr0994";
   bool linear_only = false;
   std::vector<std::string> fix;
+  std::vector<std::string> free;
+  std::vector<std::string> compare_models;
   bool equal_focal = false;
   std::string out;
   std::string format;
 };
+
+// Leave-one-view-out cross-validation: the RMS over every view of its points reprojected with
+// the intrinsics calibrated from the other views (its pose fitted with those intrinsics).
+// NaN with fewer than 3 views or when a fold fails.
+double CrossValidationRms(const std::vector<View>& views, int width, int height,
+                          const CalibrationOptions& options) {
+  if (views.size() < 3) return std::nan("");
+  double c2 = 0.0;
+  int n = 0;
+  for (std::size_t j = 0; j < views.size(); ++j) {
+    std::vector<View> train;
+    for (std::size_t k = 0; k < views.size(); ++k)
+      if (k != j) train.push_back(views[k]);
+    CalibrationOptions o = options;
+    o.compute_covariance = false;
+    const CalibrationResult r = CalibrateCamera(train, width, height, o);
+    if (!r.IsUsable()) return std::nan("");
+    PoseOptions po;
+    po.compute_covariance = false;
+    const PoseResult pose = EstimatePose(r.camera, views[j].points, po);
+    if (!pose.IsUsable()) return std::nan("");
+    c2 += pose.c2;
+    n += static_cast<int>(views[j].points.size());
+  }
+  return std::sqrt(c2 / n);
+}
+
+// calibrate --compare-models a,b,...: one line per model (each with its default fixed
+// parameters and the --fix / --free names it has).
+int RunCompareModels(const CalibrateArgs& a) {
+  std::vector<CameraModelId> models;
+  for (const std::string& name : a.compare_models) {
+    const auto id = CameraModelFromName(name);
+    if (!id)
+      throw CommandError{kExitBadInput, "--compare-models: unknown model '" + name +
+                                            "' (expected " + CameraModelNameList() + ")"};
+    models.push_back(*id);
+  }
+  const Observations obs = ReadObservations(a.obs_path);
+  std::printf("%-16s %5s %6s %12s %12s %14s  %s\n", "model", "free", "dof", "rms_px", "sigma_px",
+              "cv_rms_px", "status");
+  for (CameraModelId model : models) {
+    CalibrationOptions options;
+    options.model = model;
+    options.equal_focal = a.equal_focal;
+    const auto names = CameraParamNames(model);
+    auto has = [&](const std::string& n) {
+      return std::find(names.begin(), names.end(), n) != names.end();
+    };
+    std::vector<std::string> own_fixes;
+    for (const std::string& f : a.fix)
+      if (has(f.substr(0, f.find('=')))) own_fixes.push_back(f);
+    ParseFixes(own_fixes, model, &options.fixed);
+    const auto defaults = CameraDefaultFixedParams(model);
+    for (const std::string& n : a.free)
+      if (std::find(defaults.begin(), defaults.end(), n) != defaults.end()) options.freed.insert(n);
+    std::string why;
+    if (!options.IsValid(&why)) throw CommandError{kExitBadInput, OneLine(why)};
+    const CalibrationResult r = CalibrateCamera(obs.views, obs.width, obs.height, options);
+    if (!r.IsUsable()) {
+      std::printf("%-16s %5s %6s %12s %12s %14s  %s\n", std::string(CameraModelName(model)).c_str(),
+                  "-", "-", "-", "-", "-", OneLine(r.message).c_str());
+      continue;
+    }
+    const double cv = CrossValidationRms(obs.views, obs.width, obs.height, options);
+    std::printf("%-16s %5d %6d %12.6g %12.6g %14s  %s\n", std::string(CameraModelName(model)).c_str(),
+                r.num_free_params - 6 * static_cast<int>(r.views.size()), r.dof, r.rms_px,
+                r.sigma_px, std::isnan(cv) ? "n/a" : Fmt("%.6g", cv).c_str(), "ok");
+  }
+  std::printf("\nsigma_px = sqrt(C2 / dof), dof = 2 N - free parameters; cv_rms_px: each view "
+              "reprojected with the intrinsics of the others (its pose refitted), RMS over all "
+              "points (needs >= 3 views)\n");
+  return kExitOk;
+}
 
 int RunCalibrate(const CalibrateArgs& a) {
   if (!a.out.empty() && IsSameFile(a.out, a.obs_path)) {
@@ -114,6 +195,8 @@ int RunCalibrate(const CalibrateArgs& a) {
     options.linear_only = a.linear_only;
     options.equal_focal = a.equal_focal;
     ParseFixes(a.fix, model, &options.fixed);
+    for (const std::string& name : a.free) options.freed.insert(name);
+    if (!a.compare_models.empty()) return RunCompareModels(a);
     if (a.linear_only) {
       if (model != CameraModelId::kRr0994) {
         throw CommandError{kExitBadInput,
@@ -188,13 +271,24 @@ Command MakeCalibrateCommand() {
             auto a = std::make_shared<CalibrateArgs>();
             sub.add_option("OBS.json", a->obs_path, "Observations (docs/formats.md)")->required();
             sub.add_option("--model", a->model, "Camera model")
-                ->check(CLI::IsMember({"rr0994", "opencv"}))
+                ->check(CLI::IsMember(
+                    {"rr0994", "opencv", "opencv-rational", "fisheye", "double-sphere", "eucm"}))
                 ->capture_default_str();
             sub.add_flag("--linear-only", a->linear_only,
                          "Stop after the linear step, RR-0994 (3.6)-(3.14) (rr0994 only, kd = 0)");
             sub.add_option("--fix", a->fix,
                            "Hold a parameter fixed: NAME (at its initial value; 0 for distortion) "
                            "or NAME=VALUE; repeat or separate by commas")
+                ->delimiter(',')
+                ->allow_extra_args(false);
+            sub.add_option("--free", a->free,
+                           "Estimate a parameter the model fixes at 0 by default (skew, s1..s4); "
+                           "repeat or separate by commas")
+                ->delimiter(',')
+                ->allow_extra_args(false);
+            sub.add_option("--compare-models", a->compare_models,
+                           "Calibrate with each model (comma-separated) and print RMS, sigma and "
+                           "a leave-one-view-out cross-validation RMS")
                 ->delimiter(',')
                 ->allow_extra_args(false);
             sub.add_flag("--equal-focal", a->equal_focal, "One focal length: fx = fy");

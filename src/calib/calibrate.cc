@@ -19,6 +19,8 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
+#include <limits>
 #include <cmath>
 #include <cstring>
 #include <sstream>
@@ -32,7 +34,9 @@
 namespace eyeinhand {
 namespace {
 
-constexpr int kMaxParams = 9;
+constexpr int kMaxParams = 17;  // RationalModel
+// Free-intrinsics counts with a fixed-size accumulation (larger ones take the general path).
+constexpr int kMaxFixedParams = 10;
 using MatC = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxParams, kMaxParams>;
 using VecC = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxParams, 1>;
 using MatC6 = Eigen::Matrix<double, Eigen::Dynamic, 6, 0, kMaxParams, 6>;
@@ -101,53 +105,8 @@ using internal::kLanes;
 using internal::LaneMask;
 using internal::Lanes;
 
-// The pixel and J_pixel_m of a camera model on Lanes; kAvailable = false keeps the scalar path.
-template <typename Model>
-struct LanePixel {
-  static constexpr bool kAvailable = false;
-};
-template <>
-struct LanePixel<Rr0994Model> {
-  static constexpr bool kAvailable = true;
-  // RR-0994 eq. (3.4), as Rr0994Model::ImageFromNormalized.
-  static void Project(const double* p, const Lanes& mx, const Lanes& my, Lanes* u, Lanes* v, Lanes* j00,
-                      Lanes* j01, Lanes* j10, Lanes* j11) {
-    const double fx = p[Rr0994Model::kFx], fy = p[Rr0994Model::kFy], kd = p[Rr0994Model::kKd];
-    const Lanes a = fx * mx, b = fy * my;
-    const Lanes s = a * a + b * b;
-    const Lanes g = 1.0 + kd * s;
-    const Lanes uab = 2.0 * kd * a * b;
-    *j00 = (g + 2.0 * kd * a * a) * fx;
-    *j01 = uab * fy;
-    *j10 = uab * fx;
-    *j11 = (g + 2.0 * kd * b * b) * fy;
-    *u = p[Rr0994Model::kCx] + a * g;
-    *v = p[Rr0994Model::kCy] + b * g;
-  }
-};
-
-template <>
-struct LanePixel<OpenCvModel> {
-  static constexpr bool kAvailable = true;
-  // Brown-Conrady, as OpenCvModel::Distort and ImageFromNormalized.
-  static void Project(const double* p, const Lanes& x, const Lanes& y, Lanes* u, Lanes* v,
-                      Lanes* j00, Lanes* j01, Lanes* j10, Lanes* j11) {
-    using M = OpenCvModel;
-    const double k1 = p[M::kK1], k2 = p[M::kK2], k3 = p[M::kK3], p1 = p[M::kP1], p2 = p[M::kP2];
-    const double fx = p[M::kFx], fy = p[M::kFy];
-    const Lanes r2 = x * x + y * y;
-    const Lanes g = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
-    const Lanes dg = k1 + r2 * (2.0 * k2 + 3.0 * k3 * r2);  // dg/d(r^2)
-    const Lanes cross = 2.0 * x * y * dg + 2.0 * p1 * x + 2.0 * p2 * y;
-    *j00 = fx * (g + 2.0 * x * x * dg + 2.0 * p1 * y + 6.0 * p2 * x);
-    *j01 = fx * cross;
-    *j10 = fy * cross;
-    *j11 = fy * (g + 2.0 * y * y * dg + 6.0 * p1 * y + 2.0 * p2 * x);
-    *u = fx * (x * g + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x)) + p[M::kCx];
-    *v = fy * (y * g + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y) + p[M::kCy];
-  }
-};
-
+// The pixel and J_pixel_m of every camera model on Lanes come from the model's own Pixel<T>
+// template (camera/camera_models.h): the vector kernel and the scalar path share the formulas.
 // The points of a view as five arrays (object x, y, z, image u, v) of the first
 // floor(n / 4) * 4 points, for vector loads (building Lanes from the interleaved points
 // goes through the stack and stalls on store forwarding).
@@ -177,11 +136,12 @@ struct PointLanes {
 template <typename Model>
 [[gnu::always_inline]] inline int AccumulatePoseLanesBody(const double* params, const PointLanes& soa,
                                                  const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
-                                                 Matrix6d* H, Vector6d* g, double* c2,
-                                                 double* max2) {
+                                                 double max_r2, Matrix6d* H, Vector6d* g,
+                                                 double* c2, double* max2) {
   const int n4 = soa.num_grouped;
   Lanes h[21] = {}, gv[6] = {}, c2v = {}, max2v = {};
   LaneMask in_front = ~LaneMask{};
+  LaneMask valid = ~LaneMask{};
   for (int i = 0; i < n4; i += kLanes) {
     const Lanes ox = soa.Load(0, i), oy = soa.Load(1, i), oz = soa.Load(2, i);
     const Lanes iu = soa.Load(3, i), iv = soa.Load(4, i);
@@ -192,8 +152,9 @@ template <typename Model>
     in_front &= z > 0.0;  // (a point behind makes the sums garbage; they are discarded)
     const Lanes iz = 1.0 / z;
     const Lanes mx = (y0 + t.x()) * iz, my = (y1 + t.y()) * iz;
+    valid &= Model::Radius2(params, mx, my) < max_r2;  // the model's validity region
     Lanes u, v, j00, j01, j10, j11;
-    LanePixel<Model>::Project(params, mx, my, &u, &v, &j00, &j01, &j10, &j11);
+    Model::Pixel(params, mx, my, &u, &v, &j00, &j01, &j10, &j11);
     const Lanes r0 = u - iu, r1 = v - iv;
     const Lanes e2 = r0 * r0 + r1 * r1;
     c2v += e2;
@@ -210,7 +171,7 @@ template <typename Model>
     }
   }
   for (int l = 0; l < kLanes; ++l)
-    if (!in_front[l]) return -1;
+    if (!in_front[l] || !valid[l]) return -1;
   const auto sum = internal::SumLanes;
   int k = 0;
   for (int b = 0; b < 6; ++b) {
@@ -226,24 +187,26 @@ template <typename Model>
 template <typename Model>
 EYEINHAND_AVX2_TARGET int AccumulatePoseLanesAvx2(const double* params, const PointLanes& soa,
                                                       const Eigen::Matrix3d& R,
-                                                      const Eigen::Vector3d& t, Matrix6d* H,
-                                                      Vector6d* g, double* c2, double* max2) {
-  return AccumulatePoseLanesBody<Model>(params, soa, R, t, H, g, c2, max2);
+                                                      const Eigen::Vector3d& t, double max_r2,
+                                                      Matrix6d* H, Vector6d* g, double* c2,
+                                                      double* max2) {
+  return AccumulatePoseLanesBody<Model>(params, soa, R, t, max_r2, H, g, c2, max2);
 }
 #endif
 
 template <typename Model>
 int AccumulatePoseLanes(const double* params, const PointLanes& soa, const Eigen::Matrix3d& R,
-                        const Eigen::Vector3d& t, Matrix6d* H, Vector6d* g, double* c2,
-                        double* max2) {
+                        const Eigen::Vector3d& t, double max_r2, Matrix6d* H, Vector6d* g,
+                        double* c2, double* max2) {
 #if EYEINHAND_HAVE_AVX2_BUILD
-  if (internal::CpuHasAvx2Fma()) return AccumulatePoseLanesAvx2<Model>(params, soa, R, t, H, g, c2, max2);
+  if (internal::CpuHasAvx2Fma())
+    return AccumulatePoseLanesAvx2<Model>(params, soa, R, t, max_r2, H, g, c2, max2);
 #endif
-  return AccumulatePoseLanesBody<Model>(params, soa, R, t, H, g, c2, max2);
+  return AccumulatePoseLanesBody<Model>(params, soa, R, t, max_r2, H, g, c2, max2);
 }
 
 template <typename Model, int K>
-bool AccumulateView(const double* params, std::span<const PointObservation> points,
+bool AccumulateView(const double* params, double max_r2, std::span<const PointObservation> points,
                     const Vector6d& pose, const int* free_of_full, ViewSums<K>* sums,
                     const PointLanes* lanes = nullptr) {
   constexpr int N = K + 6;
@@ -253,9 +216,9 @@ bool AccumulateView(const double* params, std::span<const PointObservation> poin
   Eigen::Matrix<double, N, N> H = Eigen::Matrix<double, N, N>::Zero();
   Eigen::Matrix<double, N, 1> g = Eigen::Matrix<double, N, 1>::Zero();
   double c2 = 0.0, max2 = 0.0;
-  if constexpr (K == 0 && LanePixel<Model>::kAvailable) {
+  if constexpr (K == 0) {
     if (lanes != nullptr) {
-      const int done = AccumulatePoseLanes<Model>(params, *lanes, R, t, &H, &g, &c2, &max2);
+      const int done = AccumulatePoseLanes<Model>(params, *lanes, R, t, max_r2, &H, &g, &c2, &max2);
       if (done < 0) return false;
       points = points.subspan(done);  // the remaining n % 4 points below
     }
@@ -269,8 +232,10 @@ bool AccumulateView(const double* params, std::span<const PointObservation> poin
     if (!(x.z() > 0.0)) return false;
     const double inv_z = 1.0 / x.z();
     const Eigen::Vector2d m(x.x() * inv_z, x.y() * inv_z);
+    if (!InValidRegion<Model>(params, m, max_r2)) return false;
     const Eigen::Vector2d r =
-        Model::ImageFromNormalized(params, m, &J_pm, K > 0 ? &J_params : nullptr) - obs.image;
+        ImageFromNormalizedWithModel<Model>(params, m, &J_pm, K > 0 ? &J_params : nullptr) -
+        obs.image;
     const double e2 = r.squaredNorm();
     c2 += e2;
     max2 = std::max(max2, e2);
@@ -320,8 +285,18 @@ class StructuredSolver {
   StructuredSolver(const std::vector<std::span<const PointObservation>>& views,
                    const IntrinsicsMap& map)
       : views_(views), map_(map) {
-    if (LanePixel<Model>::kAvailable && map.num_free == 0)
+    if (map.num_free == 0)
       for (const auto& view : views) lanes_.emplace_back(view);
+  }
+
+  // MaxValidRadius2 of the model at params, cached for the last parameters seen (the pose-only
+  // problem never changes them).
+  double MaxRadius2(const double* params) const {
+    if (!std::equal(params, params + Model::kNumParams, cached_params_.begin())) {
+      std::copy(params, params + Model::kNumParams, cached_params_.begin());
+      cached_max_r2_ = MaxValidRadius2<Model>(params);
+    }
+    return cached_max_r2_;
   }
 
   // Residuals, C2 and normal equations at (params, poses); false if a point is not in front.
@@ -331,7 +306,7 @@ class StructuredSolver {
     bool ok = false;
     const bool handled = [&]<int... Ks>(std::integer_sequence<int, Ks...>) {
       return ((nf == Ks && (ok = LinearizeFixed<Ks>(params, poses, lin), true)) || ...);
-    }(std::make_integer_sequence<int, Model::kNumParams + 1>{});
+    }(std::make_integer_sequence<int, std::min(Model::kNumParams, kMaxFixedParams) + 1>{});
     if (handled) return ok;
     return LinearizeGeneral(params, poses, lin);
   }
@@ -347,10 +322,11 @@ class StructuredSolver {
     lin->views.resize(views_.size());
     lin->c2 = 0.0;
     lin->max2 = 0.0;
+    const double max_r2 = MaxRadius2(params);
     ViewSums<K> sums;
     for (size_t j = 0; j < views_.size(); ++j) {
       const PointLanes* lanes = j < lanes_.size() ? &lanes_[j] : nullptr;
-      if (!AccumulateView<Model, K>(params, views_[j], poses[j], free_of_full, &sums, lanes))
+      if (!AccumulateView<Model, K>(params, max_r2, views_[j], poses[j], free_of_full, &sums, lanes))
         return false;
       ViewBlocks& b = lin->views[j];
       b.V = sums.H.template bottomRightCorner<6, 6>();
@@ -375,6 +351,8 @@ class StructuredSolver {
     lin->g.setZero(nf);
     lin->views.resize(views_.size());
     lin->c2 = 0.0;
+    lin->max2 = 0.0;
+    const double max_r2 = MaxRadius2(params);
     typename Model::ParamJacobian J_params;
     Eigen::Matrix<double, 2, 3> J_point;
     Mat2C J_c(2, nf);
@@ -392,9 +370,11 @@ class StructuredSolver {
         const Eigen::Vector3d rx = R * obs.object;
         const Eigen::Vector3d x_in_cam = rx + t;
         if (!(x_in_cam.z() > 0.0)) return false;
+        if (!InValidRegion<Model>(params, x_in_cam.head<2>() / x_in_cam.z(), max_r2)) return false;
         const Eigen::Vector2d pixel = ProjectWithModel<Model>(params, x_in_cam, &J_point, &J_params);
         const Eigen::Vector2d r = pixel - obs.image;
         lin->c2 += r.squaredNorm();
+        lin->max2 = std::max(lin->max2, r.squaredNorm());
         J_p.leftCols<3>() = -(J_point * Skew(rx)) * Jl;
         J_p.rightCols<3>() = J_point;
         b.V.noalias() += J_p.transpose() * J_p;
@@ -496,12 +476,14 @@ class StructuredSolver {
   bool Cost(const double* params, const std::vector<Vector6d>& poses, double* c2,
             double* max2 = nullptr) const {
     double sum = 0.0, largest = 0.0;
+    const double max_r2 = MaxRadius2(params);
     for (size_t j = 0; j < views_.size(); ++j) {
       const Eigen::Matrix3d R = RotationFromVector(poses[j].head<3>());
       const Eigen::Vector3d t = poses[j].tail<3>();
       for (const PointObservation& obs : views_[j]) {
         const Eigen::Vector3d x = R * obs.object + t;
         if (!(x.z() > 0.0)) return false;
+        if (!InValidRegion<Model>(params, x.head<2>() / x.z(), max_r2)) return false;
         const double e2 = (ProjectWithModel<Model>(params, x) - obs.image).squaredNorm();
         sum += e2;
         largest = std::max(largest, e2);
@@ -522,6 +504,13 @@ class StructuredSolver {
   const std::vector<std::span<const PointObservation>>& views_;
   const IntrinsicsMap& map_;
   std::vector<PointLanes> lanes_;  // pose only (no free intrinsic), for the vector kernel
+  mutable std::array<double, Model::kNumParams> cached_params_ = MakeNanArray();
+  mutable double cached_max_r2_ = 0.0;
+  static std::array<double, Model::kNumParams> MakeNanArray() {
+    std::array<double, Model::kNumParams> a;
+    a.fill(std::numeric_limits<double>::quiet_NaN());
+    return a;
+  }
 };
 
 struct SolveOutcome {
@@ -667,6 +656,20 @@ bool CalibrationOptions::IsValid(std::string* why) const {
                   std::string(CameraModelName(model)) + " model");
     if (std::isinf(value)) return fail("fixed value of '" + name + "' is not finite");
   }
+  const auto defaults = CameraDefaultFixedParams(model);
+  for (const std::string& name : freed) {
+    if (std::find(names.begin(), names.end(), name) == names.end())
+      return fail("parameter '" + name + "' is not a parameter of the " +
+                  std::string(CameraModelName(model)) + " model");
+    if (std::find(defaults.begin(), defaults.end(), name) == defaults.end())
+      return fail("parameter '" + name + "' is free by default (only " +
+                  [&] {
+                    std::string list;
+                    for (std::string_view n : defaults) list += (list.empty() ? "" : ", ") + std::string(n);
+                    return list.empty() ? std::string("none") : list;
+                  }() + " can be freed)");
+    if (fixed.count(name)) return fail("parameter '" + name + "' is both fixed and freed");
+  }
   if (equal_focal && (fixed.count("fx") || fixed.count("fy")))
     return fail("equal_focal cannot be combined with fixing fx or fy");
   if (initial_camera && initial_camera->model() != model)
@@ -767,6 +770,9 @@ Initialization Initialize(const std::vector<View>& views, int width, int height,
     }
     std::vector<double> params(NumCameraParams(options.model), 0.0);
     std::copy(pinhole.begin(), pinhole.end(), params.begin());
+    // The start of the model's own parameters: the pinhole (eucm alpha = 0 with beta = 1,
+    // double-sphere alpha = xi = 0, distortion 0).
+    if (options.model == CameraModelId::kEucm) params[EucmModel::kBeta] = 1.0;
     init.camera = Camera(options.model, width, height, params);
   }
   // Fixed values and the equal-focal constraint apply to the starting point.
@@ -793,9 +799,13 @@ Initialization Initialize(const std::vector<View>& views, int width, int height,
 IntrinsicsMap MakeMap(const Camera& camera, const CalibrationOptions& options) {
   IntrinsicsMap map;
   map.free_of_full.assign(camera.NumParams(), -1);
+  const auto defaults = CameraDefaultFixedParams(camera.model());
   for (int i = 0; i < camera.NumParams(); ++i) {
     const std::string name(camera.ParamNames()[i]);
     if (options.fixed.count(name)) continue;
+    if (std::find(defaults.begin(), defaults.end(), name) != defaults.end() &&
+        !options.freed.count(name))
+      continue;
     if (options.equal_focal && i == 1) {
       map.free_of_full[1] = map.free_of_full[0];
       continue;

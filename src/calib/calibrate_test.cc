@@ -6,6 +6,8 @@
 #include <Eigen/LU>
 
 #include <algorithm>
+#include <map>
+#include <set>
 #include <random>
 
 #include "eyeinhand/geometry/rotation.h"
@@ -130,7 +132,7 @@ TEST(CalibrateCamera, FixedParametersAndEqualFocal) {
 TEST(CalibrateCamera, LastStepRuleChangesTheEstimateByFarLessThanItsSd) {
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> noise(-0.5, 0.5);
-  const Camera truth(CameraModelId::kOpenCv, 256, 256, {400, 500, 121, 141, -0.05, 0, 0, 0, 0});
+  const Camera truth(CameraModelId::kOpenCv, 256, 256, {400, 500, 121, 141, -0.05, 0, 0, 0, 0, 0});
   const auto pts = Grid(6, 8, 30.0, {0.0, 50.0, 100.0, 150.0, 200.0});
   const Rigid3 pose = RandomPose(rng, Eigen::Vector3d(75, 105, 100), 900, 0.3);
   auto obs = Observe(truth, pose, pts);
@@ -195,12 +197,25 @@ TEST(EstimatePose, ExactRecoveryWithDistortionBothMethods) {
 // different starts. Each last step is shorter than 0.01 sd (last_step_sd), and after it
 // Gauss-Newton's quadratic convergence leaves far less: the poses agree to 1e-3 sd, and so do the
 // standard deviations (relative; they come from the Jacobian before each last step).
+// One camera of every model for the 256 x 256 test scenes (k3 of the opencv one as given).
+std::vector<Camera> EveryModelCameras(double k3) {
+  return {Camera::Rr0994(387, 578, 120, 153, -4e-7, 256, 256),
+          Camera(CameraModelId::kOpenCv, 256, 256,
+                 {387, 578, 120, 153, -0.1, 0.05, 1e-3, -1e-3, k3, 0.0}),
+          Camera(CameraModelId::kOpenCv, 256, 256,
+                 {387, 578, 120, 153, -0.1, 0.05, 1e-3, -1e-3, k3, 0.7}),
+          Camera(CameraModelId::kRational, 256, 256,
+                 {387, 578, 120, 153, 0.5, 0.1, 1e-3, -1e-3, 0.01, 0.6, 0.1, 0.01, 1e-3, -1e-3, 2e-3,
+                  1e-3, 0.3}),
+          Camera(CameraModelId::kFisheye, 256, 256, {387, 578, 120, 153, 0.05, -0.02, 0.01, -0.002}),
+          Camera(CameraModelId::kDoubleSphere, 256, 256, {387, 578, 120, 153, -0.18, 0.59}),
+          Camera(CameraModelId::kEucm, 256, 256, {387, 578, 120, 153, 0.63, 1.05})};
+}
+
 TEST(EstimatePose, SameAsCalibrateCameraWithEveryIntrinsicFixed) {
   std::mt19937 rng(15);
   std::uniform_real_distribution<double> noise(-0.5, 0.5);
-  for (const Camera& cam : {Camera::Rr0994(387, 578, 120, 153, -4e-7, 256, 256),
-                            Camera(CameraModelId::kOpenCv, 256, 256,
-                                   {387, 578, 120, 153, -0.1, 0.05, 1e-3, -1e-3, 0.0})}) {
+  for (const Camera& cam : EveryModelCameras(0.0)) {
     const auto pts = Grid(6, 8, 32.0, {0.0, 50.0, 100.0, 150.0, 200.0});
     for (int trial = 0; trial < 5; ++trial) {
       const Rigid3 truth = RandomPose(rng, Eigen::Vector3d(112, 80, 100), 900, 0.5);
@@ -230,15 +245,14 @@ TEST(EstimatePose, SameAsCalibrateCameraWithEveryIntrinsicFixed) {
 // scalar code). Checked against an independent computation: at the returned pose the Gauss-Newton
 // step of C2, with the Jacobian by central differences through Rigid3 and Camera::Project, is
 // below 1e-3 sd (a stationary point), and the reported covariance is sigma^2 (J^T J)^-1 of that
-// Jacobian (relative 1e-5: the difference step's error). Both models, with distortion, every
-// remainder n % 4; a point behind the camera inside a group of four is refused.
+// Jacobian (relative 1e-5: the difference step's error). Every model (the kernel runs each
+// model's own Pixel template on four lanes), with distortion, every remainder n % 4; a point
+// behind the camera inside a group of four is refused.
 TEST(EstimatePose, VectorKernelAgreesWithNumericNormalEquations) {
   std::mt19937 rng(16);
   std::uniform_real_distribution<double> noise(-0.5, 0.5);
   const auto grid = Grid(6, 8, 32.0, {0.0, 50.0, 100.0, 150.0, 200.0});
-  for (const Camera& cam : {Camera::Rr0994(387, 578, 120, 153, -4e-7, 256, 256),
-                            Camera(CameraModelId::kOpenCv, 256, 256,
-                                   {387, 578, 120, 153, -0.1, 0.05, 1e-3, -1e-3, 0.01})}) {
+  for (const Camera& cam : EveryModelCameras(0.01)) {
     for (int n : {240, 237, 238, 239, 7}) {
       const Rigid3 truth = RandomPose(rng, Eigen::Vector3d(112, 80, 100), 900, 0.5);
       auto obs = Observe(cam, truth, grid);
@@ -287,6 +301,60 @@ TEST(EstimatePose, VectorKernelAgreesWithNumericNormalEquations) {
     const PoseResult r = EstimatePose(cam, obs);
     EXPECT_FALSE(r.IsUsable());
     EXPECT_NE(r.message.find("behind"), std::string::npos) << r.message;
+  }
+}
+
+// Every model calibrates from planar views (a 9 x 12 board, 8 views tilted up to 0.6 rad) with
+// 0.2 px Gaussian noise: each free parameter within 4.5 sd of the truth (sd from the covariance),
+// and the noise level recovered (sigma within 10%: dof ~1700, relative sd of sigma ~1.7%).
+// The wide-angle cameras see the board up to ~60 degrees off the axis.
+TEST(CalibrateCamera, EveryModelRecoversItsParametersFromPlanarViews) {
+  struct Case {
+    Camera truth;
+    std::set<std::string> freed;
+    std::map<std::string, double> fixed;
+  };
+  const std::vector<Case> cases = {
+      {Camera(CameraModelId::kOpenCv, 640, 480, {520, 522, 318, 243, -0.25, 0.1, 1e-3, -5e-4, 0, 0.4}),
+       {"skew"}, {{"k3", 0.0}}},
+      {Camera(CameraModelId::kRational, 640, 480,
+              {520, 522, 318, 243, 0.3, 0.02, 1e-3, -5e-4, 0.0, 0.55, 0.05, 0.0, 0, 0, 0, 0, 0}),
+       {}, {{"k3", 0.0}, {"k6", 0.0}}},
+      {Camera(CameraModelId::kFisheye, 640, 480, {300, 301, 322, 238, 0.02, -0.01, 0.005, -0.001}), {}, {}},
+      {Camera(CameraModelId::kDoubleSphere, 640, 480, {250, 251, 322, 238, -0.15, 0.58}), {}, {}},
+      {Camera(CameraModelId::kEucm, 640, 480, {300, 301, 322, 238, 0.6, 1.1}), {}, {}},
+  };
+  std::mt19937 rng(21);
+  std::normal_distribution<double> noise(0.0, 0.2);
+  const auto board = Grid(9, 12, 30.0, {0.0});
+  for (const Case& c : cases) {
+    const std::string name(CameraModelName(c.truth.model()));
+    std::vector<View> views;
+    std::vector<Rigid3> poses;
+    while (views.size() < 8) {
+      const Rigid3 pose = RandomPose(rng, Eigen::Vector3d(165, 120, 0), 500, 0.6);
+      auto obs = Observe(c.truth, pose, board);
+      int inside = 0;
+      for (const auto& o : obs)
+        inside += o.image.x() > 0 && o.image.y() > 0 && o.image.x() < 639 && o.image.y() < 479;
+      if (obs.size() != board.size() || inside != static_cast<int>(obs.size())) continue;
+      for (auto& o : obs) o.image += Eigen::Vector2d(noise(rng), noise(rng));
+      views.push_back(View{"v" + std::to_string(views.size()), obs});
+      poses.push_back(pose);
+    }
+    CalibrationOptions options;
+    options.model = c.truth.model();
+    options.freed = c.freed;
+    options.fixed = c.fixed;
+    const CalibrationResult r = CalibrateCamera(views, 640, 480, options);
+    ASSERT_TRUE(r.IsUsable()) << name << ": " << r.message;
+    EXPECT_NEAR(r.sigma_px, 0.2, 0.02) << name;
+    for (int i = 0; i < r.camera.NumParams(); ++i) {
+      if (r.stddev[i] == 0.0) continue;  // fixed
+      EXPECT_LE(std::abs(r.camera.params()[i] - c.truth.params()[i]), 4.5 * r.stddev[i])
+          << name << " " << r.camera.ParamNames()[i] << " = " << r.camera.params()[i] << " truth "
+          << c.truth.params()[i] << " sd " << r.stddev[i];
+    }
   }
 }
 

@@ -365,14 +365,15 @@ bool PinholePixels(const Camera& camera, std::span<const PointObservation> point
                    std::vector<Eigen::Vector2d>* pinhole, int* failed) {
   const double* p = camera.params().data();
   const double fx = camera.fx(), fy = camera.fy(), cx = camera.cx(), cy = camera.cy();
+  const double max_r2 = camera.MaxValidRadius2();
   pinhole->resize(points.size());
   for (size_t i = 0; i < points.size(); ++i) {
     Eigen::Vector2d m;
-    if (!Model::NormalizedFromImage(p, points[i].image, &m)) {
+    if (!NormalizedFromImageWithModel<Model>(p, points[i].image, &m, max_r2)) {
       *failed = static_cast<int>(i);
       return false;
     }
-    (*pinhole)[i] = Eigen::Vector2d(fx * m.x() + cx, fy * m.y() + cy);
+    (*pinhole)[i] = Eigen::Vector2d(fx * m.x() + cx, fy * m.y() + cy);  // skew-free pinhole
   }
   return true;
 }
@@ -557,7 +558,9 @@ LinearPoseResult EstimatePoseLinear(const Camera& camera, std::span<const PointO
       return result;
     }
     const Rigid3 cam_from_plane =
-        internal::CamFromPlaneFromHomography(camera.K(), h.image_from_plane);
+        internal::CamFromPlaneFromHomography(
+            (Eigen::Matrix3d() << fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0).finished(),
+            h.image_from_plane);
     cam_from_object = cam_from_plane * plane_from_object;
     if (!cam_from_object.rotation.allFinite() || !cam_from_object.translation.allFinite()) {
       result.message = "linear pose from coplanar points: the solution is not finite";

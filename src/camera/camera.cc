@@ -7,13 +7,20 @@
 namespace eyeinhand {
 
 std::string_view CameraModelName(CameraModelId model) {
-  return model == CameraModelId::kOpenCv ? "opencv" : "rr0994";
+  return VisitCameraModel(model, [](auto m) { return decltype(m)::kName; });
 }
 
 std::optional<CameraModelId> CameraModelFromName(std::string_view name) {
-  if (name == "rr0994") return CameraModelId::kRr0994;
-  if (name == "opencv") return CameraModelId::kOpenCv;
+  for (CameraModelId id : kAllCameraModels)
+    if (CameraModelName(id) == name) return id;
   return std::nullopt;
+}
+
+std::string CameraModelNameList() {
+  std::string list;
+  for (CameraModelId id : kAllCameraModels)
+    list += (list.empty() ? "" : ", ") + std::string(CameraModelName(id));
+  return list;
 }
 
 int NumCameraParams(CameraModelId model) {
@@ -21,8 +28,15 @@ int NumCameraParams(CameraModelId model) {
 }
 
 std::span<const std::string_view> CameraParamNames(CameraModelId model) {
-  if (model == CameraModelId::kOpenCv) return OpenCvModel::kParamNames;
-  return Rr0994Model::kParamNames;
+  return VisitCameraModel(model, [](auto m) -> std::span<const std::string_view> {
+    return decltype(m)::kParamNames;
+  });
+}
+
+std::span<const std::string_view> CameraDefaultFixedParams(CameraModelId model) {
+  return VisitCameraModel(model, [](auto m) -> std::span<const std::string_view> {
+    return decltype(m)::kDefaultFixed;
+  });
 }
 
 Camera::Camera(CameraModelId model, int width, int height, std::vector<double> params)
@@ -30,6 +44,24 @@ Camera::Camera(CameraModelId model, int width, int height, std::vector<double> p
   EYEINHAND_CHECK(static_cast<int>(params_.size()) == NumCameraParams(model),
                   "camera model " << CameraModelName(model) << " takes " << NumCameraParams(model)
                                   << " parameters, got " << params_.size());
+  validity_params_ = params_;
+  max_valid_radius2_ = VisitCameraModel(model_, [&](auto m) {
+    return eyeinhand::MaxValidRadius2<decltype(m)>(params_.data());
+  });
+}
+
+double Camera::MaxValidRadius2() const {
+  if (params_ == validity_params_) return max_valid_radius2_;
+  return VisitCameraModel(model_, [&](auto m) {
+    return eyeinhand::MaxValidRadius2<decltype(m)>(params_.data());
+  });
+}
+
+bool Camera::InValidRegion(const Eigen::Vector2d& m) const {
+  const double max_r2 = MaxValidRadius2();
+  return VisitCameraModel(model_, [&](auto model) {
+    return eyeinhand::InValidRegion<decltype(model)>(params_.data(), m, max_r2);
+  });
 }
 
 Camera Camera::Rr0994(double fx, double fy, double cx, double cy, double kd, int width, int height) {
@@ -38,7 +70,7 @@ Camera Camera::Rr0994(double fx, double fy, double cx, double cy, double kd, int
 
 Camera Camera::OpenCv(double fx, double fy, double cx, double cy, double k1, double k2, double p1,
                       double p2, double k3, int width, int height) {
-  return Camera(CameraModelId::kOpenCv, width, height, {fx, fy, cx, cy, k1, k2, p1, p2, k3});
+  return Camera(CameraModelId::kOpenCv, width, height, {fx, fy, cx, cy, k1, k2, p1, p2, k3, 0.0});
 }
 
 int Camera::ParamIndex(std::string_view name) const {
@@ -56,14 +88,22 @@ double Camera::Param(std::string_view name) const {
 }
 
 bool Camera::HasNoDistortion() const {
+  switch (model_) {
+    case CameraModelId::kFisheye: return false;  // equidistant even with k1..k4 = 0
+    case CameraModelId::kEucm: return params_[EucmModel::kAlpha] == 0.0;
+    case CameraModelId::kDoubleSphere:
+      return params_[DoubleSphereModel::kAlpha] == 0.0 && params_[DoubleSphereModel::kXi] == 0.0;
+    default: break;
+  }
   for (int i = 4; i < NumParams(); ++i)
-    if (params_[i] != 0.0) return false;
+    if (params_[i] != 0.0 && ParamNames()[i] != "skew") return false;
   return true;
 }
 
 Eigen::Matrix3d Camera::K() const {
   Eigen::Matrix3d k;
-  k << fx(), 0.0, cx(), 0.0, fy(), cy(), 0.0, 0.0, 1.0;
+  const int skew = ParamIndex("skew");
+  k << fx(), skew >= 0 ? params_[skew] : 0.0, cx(), 0.0, fy(), cy(), 0.0, 0.0, 1.0;
   return k;
 }
 
@@ -71,6 +111,8 @@ bool Camera::Project(const Eigen::Vector3d& x_in_cam, Eigen::Vector2d* pixel,
                      Eigen::Matrix<double, 2, 3>* J_pixel_point,
                      Eigen::Matrix<double, 2, Eigen::Dynamic>* J_pixel_params) const {
   if (!(x_in_cam.z() > 0.0) || !x_in_cam.allFinite()) return false;
+  if (!InValidRegion(Eigen::Vector2d(x_in_cam.x() / x_in_cam.z(), x_in_cam.y() / x_in_cam.z())))
+    return false;
   VisitCameraModel(model_, [&](auto model) {
     using M = decltype(model);
     typename M::ParamJacobian J;
@@ -83,14 +125,15 @@ bool Camera::Project(const Eigen::Vector3d& x_in_cam, Eigen::Vector2d* pixel,
 
 Eigen::Vector2d Camera::ImageFromNormalized(const Eigen::Vector2d& m) const {
   return VisitCameraModel(model_, [&](auto model) {
-    return decltype(model)::ImageFromNormalized(params_.data(), m);
+    return ImageFromNormalizedWithModel<decltype(model)>(params_.data(), m);
   });
 }
 
 std::optional<Eigen::Vector2d> Camera::NormalizedFromImage(const Eigen::Vector2d& pixel) const {
   Eigen::Vector2d m;
+  const double max_r2 = MaxValidRadius2();
   const bool ok = VisitCameraModel(model_, [&](auto model) {
-    return decltype(model)::NormalizedFromImage(params_.data(), pixel, &m);
+    return NormalizedFromImageWithModel<decltype(model)>(params_.data(), pixel, &m, max_r2);
   });
   if (!ok) return std::nullopt;
   return m;
@@ -112,6 +155,8 @@ bool Camera::IsValid(std::string* why) const {
       return fail("camera parameter '" + std::string(ParamNames()[i]) + "' is not finite");
   if (!(fx() > 0.0) || !(fy() > 0.0)) return fail("focal lengths fx and fy must be positive");
   if (width_ <= 0 || height_ <= 0) return fail("image_size must be positive");
+  const char* bad = VisitCameraModel(model_, [&](auto m) { return decltype(m)::CheckParams(params_.data()); });
+  if (bad != nullptr) return fail(bad);
   return true;
 }
 

@@ -10,6 +10,8 @@
 namespace eyeinhand {
 namespace {
 
+constexpr double kPiForTest = 3.14159265358979323846;
+
 // Cameras exercising both models: no distortion, the report's cameras 1 and 2 (ch. 3.4), and an
 // OpenCV camera with the distortion of OpenCV's left01..14 reference calibration.
 std::vector<Camera> TestCameras() {
@@ -21,6 +23,23 @@ std::vector<Camera> TestCameras() {
       Camera::OpenCv(535.9, 535.9, 342.3, 235.6, 0, 0, 0, 0, 0, 640, 480),
       Camera::OpenCv(535.9, 535.9, 342.3, 235.6, -0.2664, -0.0386, 1.78e-3, -2.8e-4, 0.2384, 640, 480),
       Camera::OpenCv(832.5, 832.53, 303.959, 206.585, -0.228601, 0.190353, 0, 0, 0, 640, 480),
+      // Zhang's published camera with its skew.
+      Camera(CameraModelId::kOpenCv, 640, 480,
+             {832.5, 832.53, 303.959, 206.585, -0.228601, 0.190353, 0, 0, 0, 0.204494}),
+      // A wide lens in the rational model, thin prism and skew.
+      Camera(CameraModelId::kRational, 1280, 800,
+             {610, 612, 641, 398, 0.9, 0.12, 1e-3, -5e-4, 0.01, 1.25, 0.3, 0.03, 1e-3, -2e-4,
+              5e-4, 1e-4, 0.3}),
+      // Fisheye lenses (equidistant k1..k4 of typical 180-degree and 120-degree lenses).
+      // (image corners at 78 and 40 degrees off the axis)
+      Camera(CameraModelId::kFisheye, 1280, 1024, {600, 601, 640, 512, -0.02, 0.01, -0.008, 0.002}),
+      Camera(CameraModelId::kFisheye, 752, 480, {460, 459, 367, 248, 0.1, -0.05, 0.02, -0.003}),
+      // Double sphere and EUCM: parameters of the order of Usenko et al.'s table (EuRoC 752x480),
+      // and wider ones (image corners within 90 degrees of the axis: the models' domain here).
+      Camera(CameraModelId::kDoubleSphere, 752, 480, {313.2, 313.1, 376.0, 240.0, -0.18, 0.59}),
+      Camera(CameraModelId::kDoubleSphere, 1024, 1024, {500, 501, 512, 511, 0.2, 0.6}),
+      Camera(CameraModelId::kEucm, 752, 480, {460.8, 459.5, 365.8, 249.3, 0.63, 1.05}),
+      Camera(CameraModelId::kEucm, 1024, 1024, {500, 501, 512, 511, 0.55, 0.9}),
   };
 }
 
@@ -57,7 +76,7 @@ TEST(Camera, AnalyticJacobiansMatchNumeric) {
     for (int trial = 0; trial < 50; ++trial) {
       // A point whose image is inside the frame, at a random depth.
       const auto ray = cam.RayFromImage(Eigen::Vector2d(uu(rng), vv(rng)));
-      ASSERT_TRUE(ray.has_value());
+      ASSERT_TRUE(ray.has_value()) << CameraModelName(cam.model()) << " " << cam.fx();
       const Eigen::Vector3d x = *ray * std::uniform_real_distribution<double>(0.3, 3000.0)(rng);
       Eigen::Vector2d pixel;
       Eigen::Matrix<double, 2, 3> J_point;
@@ -77,7 +96,10 @@ TEST(Camera, AnalyticJacobiansMatchNumeric) {
       };
       const Eigen::VectorXd params =
           Eigen::Map<const Eigen::VectorXd>(cam.params().data(), cam.NumParams());
-      EXPECT_LT(testing::RelativeMaxError(J_point, testing::NumericJacobian(f_point, x, 1e-7)), 1e-7);
+      // (central differences: truncation ~h^2 |f'''|; the rational model's high-order terms
+      // reach a few 1e-7 of the Jacobian)
+      EXPECT_LT(testing::RelativeMaxError(J_point, testing::NumericJacobian(f_point, x, 1e-7)), 1e-6)
+          << CameraModelName(cam.model()) << " " << cam.fx() << " " << x.transpose();
       // Distortion coefficients are tiny in pixel units: step them on their own scale.
       Eigen::MatrixXd numeric(2, cam.NumParams());
       for (int j = 0; j < cam.NumParams(); ++j) {
@@ -123,6 +145,81 @@ TEST(Camera, UnprojectFailsBeyondTheFold) {
   EXPECT_TRUE(cam.NormalizedFromImage(Eigen::Vector2d(151 + peak * 0.9, 146)).has_value());
 }
 
+// The validity region: where the radial map stops increasing the projection folds over; a point
+// beyond it is refused (it would land on the pixel of another ray), and the inverse never
+// returns a ray beyond it.
+TEST(Camera, PointsBeyondTheFoldAreRefused) {
+  // OpenCV model with k1 < 0 only: r (1 + k1 r^2) peaks at r^2 = -1 / (3 k1).
+  const double k1 = -0.3;
+  const Camera cam = Camera::OpenCv(500, 500, 320, 240, k1, 0, 0, 0, 0, 640, 480);
+  const double r_peak = std::sqrt(-1.0 / (3.0 * k1));
+  EXPECT_NEAR(std::sqrt(cam.MaxValidRadius2()), r_peak, 1e-9 * r_peak);
+  Eigen::Vector2d pixel;
+  EXPECT_TRUE(cam.Project(Eigen::Vector3d(0.99 * r_peak, 0, 1), &pixel));
+  EXPECT_FALSE(cam.Project(Eigen::Vector3d(1.01 * r_peak, 0, 1), &pixel));
+  EXPECT_FALSE(cam.Project(Eigen::Vector3d(0, 3.0 * r_peak, 1), &pixel));
+  // The pixel of the peak has a ray; pixels beyond the peak's image have none.
+  const double u_peak = 320 + 500 * r_peak * (1 + k1 * r_peak * r_peak);
+  EXPECT_TRUE(cam.NormalizedFromImage(Eigen::Vector2d(320 + 0.99 * (u_peak - 320), 240)).has_value());
+  EXPECT_FALSE(cam.NormalizedFromImage(Eigen::Vector2d(320 + 1.01 * (u_peak - 320), 240)).has_value());
+  // The report's model: the same fold in pixel units, s = -1 / (3 Kd).
+  const Camera rr = Camera::Rr0994(208, 296, 151, 146, -3.5e-6, 256, 256);
+  EXPECT_NEAR(rr.MaxValidRadius2(), 1.0 / (3.0 * 3.5e-6), 1e-8 / (3.0 * 3.5e-6));
+  // Fisheye: theta (1 + k1 theta^2) peaks at theta^2 = -1 / (3 k1): beyond 90 degrees for
+  // k1 = -0.1 (every point in front is valid); at theta^2 = 2/3, r = tan(theta), for k1 = -0.5.
+  EXPECT_TRUE(std::isinf(Camera(CameraModelId::kFisheye, 640, 480, {300, 300, 320, 240, -0.1, 0, 0, 0})
+                             .MaxValidRadius2()));
+  const Camera fe(CameraModelId::kFisheye, 640, 480, {300, 300, 320, 240, -0.5, 0, 0, 0});
+  const double th = std::sqrt(2.0 / 3.0);
+  EXPECT_NEAR(std::sqrt(fe.MaxValidRadius2()), std::tan(th), 1e-9);
+  EXPECT_FALSE(fe.Project(Eigen::Vector3d(1.01 * std::tan(th), 0, 1), &pixel));
+  // No distortion, double sphere and EUCM: increasing everywhere in front of the camera.
+  for (const Camera& c : {Camera::OpenCv(500, 500, 320, 240, 0, 0, 0, 0, 0, 640, 480),
+                          Camera(CameraModelId::kDoubleSphere, 752, 480, {313, 313, 376, 240, -0.18, 0.59}),
+                          Camera(CameraModelId::kEucm, 752, 480, {460, 459, 365, 249, 0.63, 1.05})})
+    EXPECT_TRUE(std::isinf(c.MaxValidRadius2())) << CameraModelName(c.model());
+}
+
+// Wide-angle models project and invert rays up to 85 degrees off the axis, in every direction.
+TEST(Camera, WideAngleModelsInvertToStatedAccuracyAtLargeAngles) {
+  const std::vector<Camera> cams = {
+      Camera(CameraModelId::kFisheye, 1280, 1024, {380, 381, 640, 512, -0.02, 0.01, -0.008, 0.002}),
+      Camera(CameraModelId::kDoubleSphere, 752, 480, {313.2, 313.1, 376.0, 240.0, -0.18, 0.59}),
+      Camera(CameraModelId::kEucm, 752, 480, {460.8, 459.5, 365.8, 249.3, 0.63, 1.05})};
+  for (const Camera& cam : cams) {
+    for (double deg : {0.0, 1e-6, 10.0, 45.0, 70.0, 85.0}) {
+      for (double phi = 0.0; phi < 6.28; phi += 0.7) {
+        const double t = deg * kPiForTest / 180.0;
+        const Eigen::Vector3d ray(std::sin(t) * std::cos(phi), std::sin(t) * std::sin(phi), std::cos(t));
+        Eigen::Vector2d pixel;
+        ASSERT_TRUE(cam.Project(ray * 2.0, &pixel)) << CameraModelName(cam.model()) << " " << deg;
+        const auto back = cam.RayFromImage(pixel);
+        ASSERT_TRUE(back.has_value()) << CameraModelName(cam.model()) << " " << deg;
+        // 1e-10 px at a focal length of ~400 px is ~2.5e-13 rad; the ray is within 1e-11 rad.
+        EXPECT_LT((*back - ray).norm(), 1e-11) << CameraModelName(cam.model()) << " " << deg;
+      }
+    }
+  }
+}
+
+TEST(Camera, ModelParameterRangesAreChecked) {
+  std::string why;
+  EXPECT_FALSE(Camera(CameraModelId::kDoubleSphere, 10, 10, {1, 1, 5, 5, 0.1, 1.2}).IsValid(&why));
+  EXPECT_NE(why.find("alpha"), std::string::npos);
+  EXPECT_FALSE(Camera(CameraModelId::kDoubleSphere, 10, 10, {1, 1, 5, 5, -1.0, 0.5}).IsValid(&why));
+  EXPECT_NE(why.find("xi"), std::string::npos);
+  EXPECT_FALSE(Camera(CameraModelId::kEucm, 10, 10, {1, 1, 5, 5, 0.5, 0.0}).IsValid(&why));
+  EXPECT_NE(why.find("beta"), std::string::npos);
+  EXPECT_TRUE(Camera(CameraModelId::kEucm, 10, 10, {1, 1, 5, 5, 0.5, 1.0}).IsValid(&why));
+  // Skew: K carries it; skew is default-fixed in the pinhole models only.
+  const Camera sk(CameraModelId::kOpenCv, 640, 480, {800, 801, 320, 240, 0, 0, 0, 0, 0, 0.5});
+  EXPECT_EQ(sk.K()(0, 1), 0.5);
+  EXPECT_TRUE(sk.HasNoDistortion());
+  EXPECT_EQ(CameraDefaultFixedParams(CameraModelId::kOpenCv).size(), 1u);
+  EXPECT_EQ(CameraDefaultFixedParams(CameraModelId::kRational).size(), 5u);
+  EXPECT_EQ(CameraDefaultFixedParams(CameraModelId::kFisheye).size(), 0u);
+}
+
 TEST(Camera, PointsBehindOrInvalidAreRejected) {
   const Camera cam = Camera::Rr0994(400, 500, 121, 141, 0.0, 256, 256);
   Eigen::Vector2d pixel;
@@ -143,8 +240,7 @@ TEST(Camera, ParameterNamesAndModelNames) {
   EXPECT_EQ(cam.Param("p1"), 7.0);
   EXPECT_EQ(cam.ParamIndex("kd"), -1);
   EXPECT_THROW(cam.Param("kd"), InvalidArgument);
-  for (auto id : {CameraModelId::kRr0994, CameraModelId::kOpenCv})
-    EXPECT_EQ(CameraModelFromName(CameraModelName(id)), id);
+  for (auto id : kAllCameraModels) EXPECT_EQ(CameraModelFromName(CameraModelName(id)), id);
   EXPECT_FALSE(CameraModelFromName("pinhole").has_value());
 }
 

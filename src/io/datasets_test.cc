@@ -143,6 +143,33 @@ TEST(GoldenZhang, ReproducesPublishedResult) {
   EXPECT_NEAR(r.rms_px, 0.337, 0.0015 + s.rms_px);
 }
 
+// Zhang's own model: the opencv model with k1, k2 and the skew gamma free. The published numbers
+// are this model's least-squares optimum, so every one is reproduced to its printed digits (half
+// a unit of the last digit: alpha 832.5 is printed to 0.1 px).
+TEST(GoldenZhang, ReproducesPublishedResultWithSkew) {
+  SKIP_WITHOUT("zhang1998_imagingbook");
+  const fs::path dir = SharedData("zhang1998_imagingbook");
+  std::vector<fs::path> data;
+  for (int i = 1; i <= 5; ++i) data.push_back(dir / ("data" + std::to_string(i) + ".txt"));
+  const std::vector<View> views = ReadZhangDataset(dir / "Model.txt", data);
+  CalibrationOptions options;
+  options.model = CameraModelId::kOpenCv;
+  options.fixed = {{"p1", 0.0}, {"p2", 0.0}, {"k3", 0.0}};
+  options.freed = {"skew"};
+  const CalibrationResult r = CalibrateCamera(views, 640, 480, options);
+  ASSERT_TRUE(r.IsUsable()) << r.message;
+  const std::vector<double> z = ReadNumbers(dir / "calibration-result-zhang-withdistortion.txt");
+  ASSERT_GE(z.size(), 7u);
+  const std::vector<std::string> names = {"fx", "skew", "fy", "cx", "cy", "k1", "k2"};
+  const std::vector<double> published(z.begin(), z.begin() + 7);  // alpha gamma beta u0 v0 k1 k2
+  const std::vector<double> half_digit = {0.05, 5e-7, 0.005, 5e-4, 5e-4, 5e-7, 5e-7};
+  PrintCompare("Zhang with skew, ours vs published", r, names, published);
+  for (size_t i = 0; i < names.size(); ++i)
+    EXPECT_LE(std::abs(r.camera.Param(names[i]) - published[i]), half_digit[i]) << names[i];
+  EXPECT_EQ(r.num_free_params, 7 + 6 * 5);
+  EXPECT_GT(Sd(r, "skew"), 0.0);
+}
+
 // ---------------------------------------------------------------------------------------------
 // OpenCV's calib1.dat (7 views, Bouguet's model k1 k2 p1 p2).
 

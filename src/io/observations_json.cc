@@ -118,12 +118,14 @@ Camera CameraFromJson(const JsonField& camera) {
   const JsonField model_field = camera["model"];
   const std::string model_name = model_field.String();
   const auto model = CameraModelFromName(model_name);
-  if (!model) model_field.Fail("unknown camera model '" + model_name + "' (expected rr0994 or opencv)");
+  if (!model)
+    model_field.Fail("unknown camera model '" + model_name + "' (expected one of " +
+                     CameraModelNameList() + ")");
   int width = 0, height = 0;
   ReadImageSize(camera, &width, &height);
   const auto names = CameraParamNames(*model);
   // A parameter of the other model is a mistake (e.g. "kd" in an opencv camera).
-  for (CameraModelId other : {CameraModelId::kRr0994, CameraModelId::kOpenCv}) {
+  for (CameraModelId other : kAllCameraModels) {
     if (other == *model) continue;
     for (std::string_view n : CameraParamNames(other)) {
       if (!camera.Has(n)) continue;
@@ -140,7 +142,10 @@ Camera CameraFromJson(const JsonField& camera) {
   }
   std::vector<double> params(names.size(), 0.0);
   for (std::size_t i = 0; i < names.size(); ++i) {
-    const bool required = i < 4;  // fx, fy, cx, cy; distortion defaults to 0
+    // fx, fy, cx, cy and the parameters of the wide-angle models are required; distortion,
+    // skew and thin prism default to 0.
+    const bool required = i < 4 || *model == CameraModelId::kFisheye ||
+                          *model == CameraModelId::kDoubleSphere || *model == CameraModelId::kEucm;
     if (required || camera.Has(names[i])) params[i] = camera[names[i]].Number();
   }
   Camera cam(*model, width, height, std::move(params));

@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 #include <map>
 #include <optional>
+#include <set>
 #include <span>
 #include <string>
 #include <vector>
@@ -33,6 +34,9 @@ struct CalibrationOptions {
   // Parameters held fixed, by name ("kd", "k3", "cx", ...), at the given value; NaN means "at the
   // initial estimate" (0 for distortion coefficients).
   std::map<std::string, double> fixed;
+  // Parameters the model holds fixed by default (CameraDefaultFixedParams: skew, thin prism) that
+  // are estimated instead. The other default-fixed ones stay at their initial value (0).
+  std::set<std::string> freed;
   // Fx = Fy (one shared focal length).
   bool equal_focal = false;
   // Stop after the linear step (rr0994 model only, Kd = 0).
@@ -53,7 +57,7 @@ struct CalibrationOptions {
   // convergence leaves the result far closer than that). 0: function_tolerance alone.
   double last_step_sd = 0.01;
 
-  // Checks the names of fixed parameters against the model; the reason on failure.
+  // Checks the names of fixed and freed parameters against the model; the reason on failure.
   bool IsValid(std::string* why = nullptr) const;
 };
 

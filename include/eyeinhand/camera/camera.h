@@ -13,11 +13,15 @@
 
 namespace eyeinhand {
 
-// "rr0994" / "opencv".
+// "rr0994", "opencv", "opencv-rational", "fisheye", "double-sphere", "eucm".
 std::string_view CameraModelName(CameraModelId model);
 std::optional<CameraModelId> CameraModelFromName(std::string_view name);
 int NumCameraParams(CameraModelId model);
 std::span<const std::string_view> CameraParamNames(CameraModelId model);
+// Parameters that calibration holds at 0 unless freed (skew, thin prism).
+std::span<const std::string_view> CameraDefaultFixedParams(CameraModelId model);
+// The model names joined by ", " (for messages).
+std::string CameraModelNameList();
 
 class Camera {
  public:
@@ -27,7 +31,7 @@ class Camera {
 
   // RR-0994 model (3.4) with Fx, Fy, Xc, Yc, Kd.
   static Camera Rr0994(double fx, double fy, double cx, double cy, double kd, int width, int height);
-  // OpenCV-compatible Brown-Conrady model.
+  // OpenCV-compatible Brown-Conrady model (skew 0).
   static Camera OpenCv(double fx, double fy, double cx, double cy, double k1, double k2, double p1,
                        double p2, double k3, int width, int height);
 
@@ -46,19 +50,27 @@ class Camera {
   double fy() const { return params_[1]; }
   double cx() const { return params_[2]; }
   double cy() const { return params_[3]; }
-  // True when every distortion coefficient is zero.
+  // True when the model is the pinhole K (every distortion coefficient zero; never for fisheye).
   bool HasNoDistortion() const;
-  // Pinhole matrix [fx 0 cx; 0 fy cy; 0 0 1].
+  // Pinhole matrix [fx skew cx; 0 fy cy; 0 0 1] (skew 0 for models without one).
   Eigen::Matrix3d K() const;
 
-  // Pixel of a point in the camera frame; false if the point is not in front (z <= 0) or not
-  // finite. Optional analytic Jacobians with respect to the point and the parameters.
+  // The validity region of the model (camera_models.h): m = (x/z, y/z) is projected only when
+  // Model::Radius2(m) < MaxValidRadius2() (where the radial map increases; infinity when it does
+  // everywhere).
+  double MaxValidRadius2() const;
+  bool InValidRegion(const Eigen::Vector2d& m) const;
+
+  // Pixel of a point in the camera frame; false if the point is not in front (z <= 0), not
+  // finite, or outside the validity region (where the projection folds over). Optional analytic
+  // Jacobians with respect to the point and the parameters.
   bool Project(const Eigen::Vector3d& x_in_cam, Eigen::Vector2d* pixel,
                Eigen::Matrix<double, 2, 3>* J_pixel_point = nullptr,
                Eigen::Matrix<double, 2, Eigen::Dynamic>* J_pixel_params = nullptr) const;
   // Pixel of normalised coordinates m = (x/z, y/z).
   Eigen::Vector2d ImageFromNormalized(const Eigen::Vector2d& m) const;
-  // Inverse of ImageFromNormalized to 1e-10 px; nullopt where the distortion cannot be inverted.
+  // Inverse of ImageFromNormalized to 1e-10 px inside the validity region; nullopt where the pixel
+  // has no ray there.
   std::optional<Eigen::Vector2d> NormalizedFromImage(const Eigen::Vector2d& pixel) const;
   // Unit ray (z > 0) through a pixel.
   std::optional<Eigen::Vector3d> RayFromImage(const Eigen::Vector2d& pixel) const;
@@ -71,17 +83,9 @@ class Camera {
   int width_ = 0;
   int height_ = 0;
   std::vector<double> params_ = std::vector<double>(Rr0994Model::kNumParams, 0.0);
+  // MaxValidRadius2 for validity_params_ (recomputed on the fly when params() changed them).
+  std::vector<double> validity_params_;
+  double max_valid_radius2_ = 0.0;
 };
-
-// Calls f(ModelStruct{}) with the model type for `id`, e.g.
-//   VisitCameraModel(cam.model(), [&](auto model) { using M = decltype(model); ... });
-template <typename F>
-decltype(auto) VisitCameraModel(CameraModelId id, F&& f) {
-  switch (id) {
-    case CameraModelId::kOpenCv: return f(OpenCvModel{});
-    case CameraModelId::kRr0994: break;
-  }
-  return f(Rr0994Model{});
-}
 
 }  // namespace eyeinhand
