@@ -11,6 +11,7 @@
 #include "eyeinhand/io/handeye_formats.h"
 #include "eyeinhand/io/handeye_json.h"
 #include "eyeinhand/io/json_util.h"
+#include "pose_input_cli.h"
 
 namespace eyeinhand::cli {
 namespace {
@@ -28,6 +29,7 @@ struct HandEyeArgs {
   std::string write_format = "json";
   std::string units = "mm";
   std::string parent_frame = "tool0", child_frame = "camera_optical_frame";
+  PoseInputOptions pose_input;  // --poses-format instead of DATA.json
 };
 
 // The file --out receives: X.json, or wrist_from_cam for ROS (static transform + URDF joint) or
@@ -58,8 +60,9 @@ void PrintResult(const HandEyeResult& r) {
 }
 
 int RunHandEye(const HandEyeArgs& a) {
-  if (!a.out.empty() && IsSameFile(a.out, a.data_path))
-    throw CommandError{kExitBadInput, "--out " + a.out + ": is the input file (refusing to overwrite it)"};
+  for (const std::string* in : {&a.data_path, &a.pose_input.robot_poses, &a.pose_input.camera_poses, &a.pose_input.poses})
+    if (!a.out.empty() && IsSameFile(a.out, *in))
+      throw CommandError{kExitBadInput, "--out " + a.out + ": is the input file (refusing to overwrite it)"};
   if (!a.out.empty()) RemoveStaleOutputFile(a.out);
   if (a.write_format != "json" && a.out.empty()) throw CommandError{kExitBadInput, "--write-format needs --out"};
   RosStaticTransformText(Rigid3(), 1.0, a.parent_frame, a.child_frame);  // checks the frame names now
@@ -85,10 +88,13 @@ int RunHandEye(const HandEyeArgs& a) {
   if (options.refine_intrinsics && options.method != HandEyeMethod::kRefine && !all)
     throw CommandError{kExitBadInput, "--refine-intrinsics needs --method refine (or all)"};
 
-  const HandEyeData data = ReadHandEyeData(a.data_path);
+  if (a.data_path.empty() == a.pose_input.format.empty())
+    throw CommandError{kExitBadInput, "give DATA.json or --poses-format (one of them)"};
+  const HandEyeData data = a.data_path.empty() ? ReadPoseInput(a.pose_input) : ReadHandEyeData(a.data_path);
+  const std::string source = a.data_path.empty() ? a.pose_input.format + " poses" : a.data_path;
   const Camera* camera = data.camera ? &*data.camera : nullptr;
   if (options.refine_intrinsics && (!camera || data.poses.front().points.empty()))
-    throw CommandError{kExitBadInput, a.data_path + ": --refine-intrinsics needs 'points' and a 'camera'"};
+    throw CommandError{kExitBadInput, source + ": --refine-intrinsics needs 'points' and a 'camera'"};
 
   std::vector<HandEyeResult> results;
   if (all) {
@@ -105,12 +111,12 @@ int RunHandEye(const HandEyeArgs& a) {
   // On failure: one line on stderr, nothing on stdout, no output file.
   if (!primary.IsUsable()) {
     const int code = primary.status == Status::kInvalidInput ? kExitBadInput : kExitFailed;
-    throw CommandError{code, a.data_path + ": " + std::string(HandEyeMethodName(primary.method)) + ": " +
+    throw CommandError{code, source + ": " + std::string(HandEyeMethodName(primary.method)) + ": " +
                                  std::string(StatusName(primary.status)) + ": " + OneLine(primary.message)};
   }
 
   nlohmann::json j = HandEyeResultToJson(primary);
-  j["data"] = a.data_path;
+  j["data"] = source;
   if (data.num_from_points > 0) {
     j["poses_from_points"] = data.num_from_points;
     j["max_pose_rms_px"] = JsonNumber(data.max_pose_rms_px);
@@ -128,7 +134,7 @@ int RunHandEye(const HandEyeArgs& a) {
   if (a.format == "json") {
     PrintJson(j);
   } else {
-    std::cout << "hand-eye calibration of " << a.data_path << ": " << data.poses.size() << " poses";
+    std::cout << "hand-eye calibration of " << source << ": " << data.poses.size() << " poses";
     if (data.num_from_points > 0) std::cout << " (" << data.num_from_points << " poses estimated from points)";
     std::cout << "\n";
     for (const HandEyeResult& r : results) {
@@ -163,8 +169,8 @@ int RunHandEye(const HandEyeArgs& a) {
 }
 
 CLI::App* Setup(CLI::App& sub, HandEyeArgs* a) {
-  sub.add_option("DATA.json", a->data_path, "poses: base_from_wrist (or joints) and cam_from_object (or points)")
-      ->required();
+  sub.add_option("DATA.json", a->data_path, "poses: base_from_wrist (or joints) and cam_from_object (or points)");
+  AddPoseInputOptions(sub, &a->pose_input);
   sub.add_option("--method", a->method, "solver")
       ->check(CLI::IsMember({"tsai", "translations", "park", "daniilidis", "shah", "refine", "all"}))
       ->capture_default_str();

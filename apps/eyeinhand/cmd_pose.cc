@@ -11,8 +11,8 @@
 #include "command.h"
 #include "eyeinhand/calib/calibrate.h"
 #include "eyeinhand/calib/point_set.h"
-#include "eyeinhand/io/json_util.h"
 #include "eyeinhand/io/camera_formats.h"
+#include "eyeinhand/io/json_util.h"
 #include "eyeinhand/io/observations_json.h"
 #include "eyeinhand/util/status.h"
 

@@ -25,9 +25,9 @@
 #include <vector>
 
 #include "eyeinhand/camera/camera.h"
-#include "eyeinhand/geometry/chessboard_target.h"
 #include "eyeinhand/geometry/rigid3.h"
 #include "eyeinhand/image/gray_image.h"
+#include "eyeinhand/target/chessboard.h"
 #include "eyeinhand/target/disk_grid.h"
 #include "eyeinhand/util/status.h"
 
@@ -123,7 +123,7 @@ struct ChessboardRenderResult {
   bool IsUsable() const { return status == Status::kOk; }
 };
 
-// A chessboard (geometry/chessboard_target.h): black squares at options.disk, white squares and the
+// A chessboard (target/chessboard.h): black squares at options.disk, white squares and the
 // paper around the board at options.background. Truth: every inner corner projected.
 ChessboardRenderResult RenderChessboard(const Camera& camera, const Rigid3& cam_from_object,
                                         const ChessboardTarget& target, const RenderOptions& options = {});

@@ -1,4 +1,4 @@
-// Synthetic images of a Kalibr AprilGrid (geometry/aprilgrid_target.h) through the full camera model,
+// Synthetic images of a Kalibr AprilGrid (target/aprilgrid.h) through the full camera model,
 // with the planar polygon renderer (image/render.h: exact area coverage, edges curved by the
 // distortion, blur, noise). Each tag is drawn from the apriltag library's own tag36h11 bit pattern
 // (apriltag_to_image): its black code cells, grouped in horizontal runs, become polygons at level
@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "eyeinhand/camera/camera.h"
-#include "eyeinhand/geometry/aprilgrid_target.h"
 #include "eyeinhand/geometry/rigid3.h"
 #include "eyeinhand/image/render.h"
+#include "eyeinhand/target/aprilgrid.h"
 
 namespace eyeinhand {
 

@@ -9,6 +9,12 @@
 // z_o of each stage position, at least one, default [0]; units: a label (default "mm"), all lengths
 // in it. Disk (row, col) at stage s is centred at (origin.x + col pitch, origin.y + row pitch,
 // stage_z[s]) (target/disk_grid.h).
+//
+// A "type" member chooses the target: "disks" (the grid above, the default when "type" is
+// absent), "chessboard": {"type": "chessboard", "rows": R, "cols": C, "square": S, "units": U}
+// with R x C inner corners (target/chessboard.h: corner (r, c) at (c S, r S, 0), the square
+// diagonally outside corner (0, 0) black), "aprilgrid" or "circles-asymmetric" (below).
+// Unknown members are errors.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -16,16 +22,16 @@
 
 #include "eyeinhand/camera/camera.h"
 #include "eyeinhand/geometry/rigid3.h"
-#include "eyeinhand/geometry/aprilgrid_target.h"
+#include "eyeinhand/target/chessboard.h"
+#include "eyeinhand/image/chessboard_detector.h"
 #include "eyeinhand/image/disk_detector.h"
 #include "eyeinhand/image/render.h"
 #include "eyeinhand/io/json_util.h"
+#include "eyeinhand/target/aprilgrid.h"
+#include "eyeinhand/target/circles_asymmetric.h"
 #include "eyeinhand/target/disk_grid.h"
 
 namespace eyeinhand {
-
-// The report's target: 6 x 8 disks, pitch 32 mm, radius 8 mm, origin (0, 0), stages 0..200 mm.
-DiskGridTarget DefaultDiskTarget();
 
 DiskGridTarget TargetFromJson(const JsonField& root);
 
@@ -33,8 +39,27 @@ DiskGridTarget TargetFromJson(const JsonField& root);
 // "tagSize", "tagSpacing" (all required), optional "units"; any other key is an error.
 bool TargetIsAprilGrid(const JsonField& root);
 AprilGridTarget AprilGridTargetFromJson(const JsonField& root);
+// "type": "circles-asymmetric": "rows", "cols" (OpenCV's boardSize height, width), "spacing",
+// "radius" (all required), optional "units"; any other key is an error.
+bool TargetIsCirclesAsymmetric(const JsonField& root);
+AsymmetricCircleGridTarget CirclesAsymmetricTargetFromJson(const JsonField& root);
 DiskGridTarget ReadTarget(const std::string& path);
 nlohmann::json TargetToJson(const DiskGridTarget& target, const std::string& units = "mm");
+
+// Disk or chessboard target ("type" absent or "disks", or "chessboard").
+struct TargetSpec {
+  enum class Type { kDisks, kChessboard };
+  Type type = Type::kDisks;
+  DiskGridTarget disks;
+  ChessboardTarget chessboard;
+  std::string units = "mm";
+};
+TargetSpec TargetSpecFromJson(const JsonField& root);
+TargetSpec ReadTargetSpec(const std::string& path);
+nlohmann::json ChessboardTargetToJson(const ChessboardTarget& target, const std::string& units = "mm");
+
+// Per-image chessboard detection report for `eyeinhand detect` (docs/cli.md).
+nlohmann::json ChessboardDetectionToJson(const ChessboardDetection& detection, const ChessboardTarget& target);
 
 // Render truth: {"image": IMG, "image_size": [w, h], "stage": s, "camera": {...}, "pose": {...},
 //  "target": {...}, "options": {...}, "disks": [{"row", "col", "object": [x, y, z],

@@ -1,4 +1,4 @@
-#include "eyeinhand/geometry/circles_asymmetric_target.h"
+#include "eyeinhand/target/circles_asymmetric.h"
 
 #include <cmath>
 
