@@ -21,6 +21,7 @@
 #include <random>
 #include <vector>
 
+#include "bench_timing.h"
 #include "eyeinhand/calib/calibrate.h"
 #include "eyeinhand/calib/linear.h"
 #include "eyeinhand/sim/rr0994_study.h"
@@ -296,28 +297,7 @@ BENCHMARK(BM_Ours_NonlinearFromStart);
 
 // ---- summary -----------------------------------------------------------------------------------
 
-double ThreadCpuSeconds() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
-// Median CPU time of this thread for fn, in seconds, over `reps` runs (after one warm-up), at least
-// ~0.3 s in total. CPU time, not wall time: the machine is shared (load ~10 on 2 cores during the
-// recorded runs), and the median of CPU time is what one free core would take.
-double MedianSeconds(const std::function<void()>& fn, int reps = 201) {
-  fn();
-  std::vector<double> t;
-  double total = 0;
-  for (int i = 0; i < reps || (total < 0.3 && i < 100000); ++i) {
-    const double a = ThreadCpuSeconds();
-    fn();
-    t.push_back(ThreadCpuSeconds() - a);
-    total += t.back();
-  }
-  std::nth_element(t.begin(), t.begin() + t.size() / 2, t.end());
-  return t[t.size() / 2];
-}
+using bench::MedianSeconds;
 
 [[maybe_unused]] double MaxRelDiff(const std::vector<double>& a, const std::vector<double>& b) {
   double m = 0;

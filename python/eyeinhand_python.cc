@@ -143,7 +143,7 @@ PYBIND11_MODULE(eyeinhand, m) {
     }
   });
 
-  py::class_<Camera>(m, "Camera", "A camera: model ('rr0994', 'opencv'), image size, parameters")
+  py::class_<Camera>(m, "Camera", "A camera: model ('rr0994', 'opencv', 'opencv-rational', 'fisheye', 'double-sphere', 'eucm'), image size, parameters")
       .def(py::init([](const std::string& model, int width, int height, std::vector<double> params) {
              const auto id = CameraModelFromName(model);
              if (!id) throw InputError("model '" + model + "': unknown camera model");

@@ -36,13 +36,13 @@ def report_scene(noise_px=0.3, seed=1):
 
 
 def test_camera_numpy_round_trip_and_formats():
-    cam = eyeinhand.Camera("opencv", 640, 480, [812.5, 809.25, 321.5, 243.75, -0.27, 0.09, 1e-3, -6e-4, 0.0])
-    assert cam.param_names == ["fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3"]
-    np.testing.assert_array_equal(cam.params, [812.5, 809.25, 321.5, 243.75, -0.27, 0.09, 1e-3, -6e-4, 0.0])
+    cam = eyeinhand.Camera("opencv", 640, 480, [812.5, 809.25, 321.5, 243.75, -0.27, 0.09, 1e-3, -6e-4, 0.0, 0.0])
+    assert cam.param_names == ["fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3", "skew"]
+    np.testing.assert_array_equal(cam.params, [812.5, 809.25, 321.5, 243.75, -0.27, 0.09, 1e-3, -6e-4, 0.0, 0.0])
     for fmt in ("json", "opencv-yaml", "opencv-xml", "ros", "kalibr"):
         back = eyeinhand.Camera.from_text(cam.to_text(fmt), fmt)
         np.testing.assert_array_equal(back.params, cam.params)
-    k1_only = eyeinhand.Camera("opencv", 640, 480, [812.5, 809.25, 321.5, 243.75, -0.27, 0, 0, 0, 0])
+    k1_only = eyeinhand.Camera("opencv", 640, 480, [812.5, 809.25, 321.5, 243.75, -0.27, 0, 0, 0, 0, 0])
     np.testing.assert_array_equal(eyeinhand.Camera.from_text(k1_only.to_text("visp"), "visp").params, k1_only.params)
     assert eyeinhand.Camera.from_dict(cam.to_dict()).to_dict() == cam.to_dict()
     px = cam.project(np.array([[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]]))
@@ -51,7 +51,7 @@ def test_camera_numpy_round_trip_and_formats():
 
 
 def test_errors_carry_the_library_messages():
-    cam = eyeinhand.Camera("opencv", 640, 480, [500, 500, 320, 240, 0.1, 0, 0, 0, 0.01])
+    cam = eyeinhand.Camera("opencv", 640, 480, [500, 500, 320, 240, 0.1, 0, 0, 0, 0.01, 0])
     with pytest.raises(eyeinhand.InputError, match="kalibr cannot hold this camera: k3 = 0.01"):
         cam.to_text("kalibr")
     with pytest.raises(ValueError, match="model rr0994 has 5 parameters, got 2"):

@@ -5,6 +5,9 @@
 #include <Eigen/Core>
 #include <span>
 
+#include <string>
+#include <vector>
+
 #include "eyeinhand/calib/linear.h"
 #include "eyeinhand/calib/point_set.h"
 #include "eyeinhand/geometry/rigid3.h"
@@ -40,5 +43,17 @@ LinearPoseResult EstimatePoseLinear(const Camera& camera, std::span<const PointO
 // The depth test and reprojection RMS skipped by reproject = false (status, message, rms_px).
 void CheckLinearPose(const Camera& camera, std::span<const PointObservation> points,
                      LinearPoseResult* result);
+
+// Intrinsics start for the wide-angle models (fisheye, double-sphere, eucm) from planar views: the
+// generic polynomial ray model of Scaramuzza et al. (2006), fitted linearly with the principal
+// point at the image centre, then the model's radial map fitted to its rays (wide_angle_init.cc).
+// fx = fy; the poses are left to the caller.
+struct WideAngleStart {
+  Status status = Status::kDegenerate;
+  std::string message;
+  Camera camera;
+};
+WideAngleStart InitializeWideAngleFromPlanarViews(const std::vector<View>& views, CameraModelId model,
+                                                  int width, int height);
 
 }  // namespace eyeinhand::internal

@@ -707,8 +707,14 @@ double Median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
+bool IsWideAngleModel(CameraModelId model) {
+  return model == CameraModelId::kFisheye || model == CameraModelId::kDoubleSphere ||
+         model == CameraModelId::kEucm;
+}
+
 // Checks the views and computes the linear initial estimate: Lagrange (3.6)-(3.14) when some view
-// has >= 6 non-coplanar points, otherwise Zhang's homography method; then every view's pose by the
+// has >= 6 non-coplanar points, otherwise (planar views) the generic ray model for the wide-angle
+// models (wide_angle_init.cc) or Zhang's homography method; then every view's pose by the
 // linear pose method (3.16) with those intrinsics.
 Initialization Initialize(const std::vector<View>& views, int width, int height,
                           const CalibrationOptions& options) {
@@ -743,6 +749,7 @@ Initialization Initialize(const std::vector<View>& views, int width, int height,
     init.camera = Camera(options.model, width, height, init.camera.params());
   } else {
     std::vector<double> pinhole(4);
+    internal::WideAngleStart wide;
     if (!non_planar.empty()) {
       std::vector<std::vector<double>> per_view(4);
       std::string last_error;
@@ -760,6 +767,11 @@ Initialization Initialize(const std::vector<View>& views, int width, int height,
       }
       if (per_view[0].empty()) return Fail(last_status, last_error);
       for (int i = 0; i < 4; ++i) pinhole[i] = Median(per_view[i]);
+    } else if (IsWideAngleModel(options.model) &&
+               (wide = internal::InitializeWideAngleFromPlanarViews(views, options.model, width,
+                                                                   height))
+                       .status == Status::kOk) {
+      // The wide-angle models start from the generic ray model, not from a pinhole guess.
     } else {
       std::vector<View> planar_views;
       for (int j : planar) planar_views.push_back(views[j]);
@@ -768,12 +780,16 @@ Initialization Initialize(const std::vector<View>& views, int width, int height,
       if (!zhang.IsUsable()) return Fail(zhang.status, zhang.message);
       for (int i = 0; i < 4; ++i) pinhole[i] = zhang.camera.params()[i];
     }
-    std::vector<double> params(NumCameraParams(options.model), 0.0);
-    std::copy(pinhole.begin(), pinhole.end(), params.begin());
-    // The start of the model's own parameters: the pinhole (eucm alpha = 0 with beta = 1,
-    // double-sphere alpha = xi = 0, distortion 0).
-    if (options.model == CameraModelId::kEucm) params[EucmModel::kBeta] = 1.0;
-    init.camera = Camera(options.model, width, height, params);
+    if (wide.status == Status::kOk) {
+      init.camera = wide.camera;
+    } else {
+      std::vector<double> params(NumCameraParams(options.model), 0.0);
+      std::copy(pinhole.begin(), pinhole.end(), params.begin());
+      // The start of the model's own parameters: the pinhole (eucm alpha = 0 with beta = 1,
+      // double-sphere alpha = xi = 0, distortion 0).
+      if (options.model == CameraModelId::kEucm) params[EucmModel::kBeta] = 1.0;
+      init.camera = Camera(options.model, width, height, params);
+    }
   }
   // Fixed values and the equal-focal constraint apply to the starting point.
   auto& p = init.camera.params();

@@ -260,7 +260,12 @@ TEST(EstimatePose, VectorKernelAgreesWithNumericNormalEquations) {
       std::shuffle(obs.begin(), obs.end(), rng);  // (the first 7 of the grid are collinear)
       obs.resize(n);
       for (auto& o : obs) o.image += Eigen::Vector2d(noise(rng), noise(rng));
-      const PoseResult r = EstimatePose(cam, obs);
+      // Without the statistical stopping rule (last_step_sd = 0) the covariance comes from the
+      // Jacobian at the returned pose itself, not at one up to 0.01 sd before it (with 7 points
+      // that moves the sd by ~1e-5).
+      PoseOptions exact_stop;
+      exact_stop.last_step_sd = 0.0;
+      const PoseResult r = EstimatePose(cam, obs, exact_stop);
       ASSERT_TRUE(r.IsUsable()) << r.message;
       Vector6d p0;
       p0 << r.cam_from_object.RotationVector(), r.cam_from_object.translation;
@@ -304,51 +309,57 @@ TEST(EstimatePose, VectorKernelAgreesWithNumericNormalEquations) {
   }
 }
 
-// Every model calibrates from planar views (a 9 x 12 board, 8 views tilted up to 0.6 rad) with
+struct RecoveryCase {
+  Camera truth;
+  std::set<std::string> freed;
+  std::map<std::string, double> fixed;
+  // The parameters lie along a curved valley of C2 where the linearised sd does not describe
+  // their spread (the double sphere within 90 degrees of the axis: fx, xi and alpha trade off, and
+  // the valley has several minima a fraction of sigma^2 apart); only the C2 test applies.
+  bool valley = false;
+};
+
+// Calibrates each case from 8 planar views of a 9 x 12 board (pitch 30) at `depth`, tilted up to
+// `tilt` rad, every point inside the image and at most `max_angle` rad off the optical axis, with
 // 0.2 px Gaussian noise: each free parameter within 4.5 sd of the truth (sd from the covariance),
-// and the noise level recovered (sigma within 10%: dof ~1700, relative sd of sigma ~1.7%).
-// The wide-angle cameras see the board up to ~60 degrees off the axis.
-TEST(CalibrateCamera, EveryModelRecoversItsParametersFromPlanarViews) {
-  struct Case {
-    Camera truth;
-    std::set<std::string> freed;
-    std::map<std::string, double> fixed;
-  };
-  const std::vector<Case> cases = {
-      {Camera(CameraModelId::kOpenCv, 640, 480, {520, 522, 318, 243, -0.25, 0.1, 1e-3, -5e-4, 0, 0.4}),
-       {"skew"}, {{"k3", 0.0}}},
-      {Camera(CameraModelId::kRational, 640, 480,
-              {520, 522, 318, 243, 0.3, 0.02, 1e-3, -5e-4, 0.0, 0.55, 0.05, 0.0, 0, 0, 0, 0, 0}),
-       {}, {{"k3", 0.0}, {"k6", 0.0}}},
-      {Camera(CameraModelId::kFisheye, 640, 480, {300, 301, 322, 238, 0.02, -0.01, 0.005, -0.001}), {}, {}},
-      {Camera(CameraModelId::kDoubleSphere, 640, 480, {250, 251, 322, 238, -0.15, 0.58}), {}, {}},
-      {Camera(CameraModelId::kEucm, 640, 480, {300, 301, 322, 238, 0.6, 1.1}), {}, {}},
-  };
-  std::mt19937 rng(21);
+// and the noise level recovered (sigma within 10%: dof ~1700, relative sd of sigma ~1.7%). The
+// optimum is the one the truth leads to: C2 at most sigma^2 above the calibration started from the
+// truth (a likelihood-ratio statistic below 1: no worse than that optimum by what the data can tell).
+void ExpectRecovery(const std::vector<RecoveryCase>& cases, double depth, double tilt,
+                    double max_angle, unsigned seed) {
+  std::mt19937 rng(seed);
   std::normal_distribution<double> noise(0.0, 0.2);
   const auto board = Grid(9, 12, 30.0, {0.0});
-  for (const Case& c : cases) {
+  for (const RecoveryCase& c : cases) {
     const std::string name(CameraModelName(c.truth.model()));
+    const int w = c.truth.width(), h = c.truth.height();
     std::vector<View> views;
-    std::vector<Rigid3> poses;
     while (views.size() < 8) {
-      const Rigid3 pose = RandomPose(rng, Eigen::Vector3d(165, 120, 0), 500, 0.6);
+      const Rigid3 pose = RandomPose(rng, Eigen::Vector3d(165, 120, 0), depth, tilt);
       auto obs = Observe(c.truth, pose, board);
       int inside = 0;
-      for (const auto& o : obs)
-        inside += o.image.x() > 0 && o.image.y() > 0 && o.image.x() < 639 && o.image.y() < 479;
+      for (const auto& o : obs) {
+        const Eigen::Vector3d x = pose * o.object;
+        inside += o.image.x() > 0 && o.image.y() > 0 && o.image.x() < w - 1 && o.image.y() < h - 1 &&
+                  std::atan2(x.head<2>().norm(), x.z()) < max_angle;
+      }
       if (obs.size() != board.size() || inside != static_cast<int>(obs.size())) continue;
       for (auto& o : obs) o.image += Eigen::Vector2d(noise(rng), noise(rng));
       views.push_back(View{"v" + std::to_string(views.size()), obs});
-      poses.push_back(pose);
     }
     CalibrationOptions options;
     options.model = c.truth.model();
     options.freed = c.freed;
     options.fixed = c.fixed;
-    const CalibrationResult r = CalibrateCamera(views, 640, 480, options);
+    const CalibrationResult r = CalibrateCamera(views, w, h, options);
     ASSERT_TRUE(r.IsUsable()) << name << ": " << r.message;
     EXPECT_NEAR(r.sigma_px, 0.2, 0.02) << name;
+    CalibrationOptions from_truth = options;
+    from_truth.initial_camera = c.truth;
+    const CalibrationResult t = CalibrateCamera(views, w, h, from_truth);
+    ASSERT_TRUE(t.IsUsable()) << name << ": " << t.message;
+    EXPECT_LE(r.c2, t.c2 + 0.2 * 0.2) << name;
+    if (c.valley) continue;
     for (int i = 0; i < r.camera.NumParams(); ++i) {
       if (r.stddev[i] == 0.0) continue;  // fixed
       EXPECT_LE(std::abs(r.camera.params()[i] - c.truth.params()[i]), 4.5 * r.stddev[i])
@@ -356,6 +367,32 @@ TEST(CalibrateCamera, EveryModelRecoversItsParametersFromPlanarViews) {
           << c.truth.params()[i] << " sd " << r.stddev[i];
     }
   }
+}
+
+// Every model from planar views at 500 mm; the wide-angle cameras see the board up to ~60
+// degrees off the axis.
+TEST(CalibrateCamera, EveryModelRecoversItsParametersFromPlanarViews) {
+  ExpectRecovery(
+      {{Camera(CameraModelId::kOpenCv, 640, 480, {520, 522, 318, 243, -0.25, 0.1, 1e-3, -5e-4, 0, 0.4}),
+        {"skew"}, {{"k3", 0.0}}},
+       {Camera(CameraModelId::kRational, 640, 480,
+               {520, 522, 318, 243, 0.3, 0.02, 1e-3, -5e-4, 0.0, 0.55, 0.05, 0.0, 0, 0, 0, 0, 0}),
+        {}, {{"k3", 0.0}, {"k6", 0.0}}},
+       {Camera(CameraModelId::kFisheye, 640, 480, {300, 301, 322, 238, 0.02, -0.01, 0.005, -0.001}), {}, {}},
+       {Camera(CameraModelId::kDoubleSphere, 640, 480, {250, 251, 322, 238, -0.15, 0.58}), {}, {}},
+       {Camera(CameraModelId::kEucm, 640, 480, {300, 301, 322, 238, 0.6, 1.1}), {}, {}}},
+      500.0, 0.6, M_PI / 2, 21);
+}
+
+// Wide-angle lenses seen as they are used: the board close to the lens (170 mm) and up to 85
+// degrees off the axis; from the generic ray model start (wide_angle_init.cc) every wide-angle model
+// reaches the truth's optimum.
+TEST(CalibrateCamera, WideAngleModelsConvergeOnWideViews) {
+  ExpectRecovery(
+      {{Camera(CameraModelId::kFisheye, 1280, 960, {230, 231, 642, 478, 0.03, -0.01, 0.004, -0.001}), {}, {}},
+       {Camera(CameraModelId::kDoubleSphere, 1280, 960, {180, 181, 642, 478, -0.2, 0.6}), {}, {}, true},
+       {Camera(CameraModelId::kEucm, 1280, 960, {230, 231, 642, 478, 0.62, 1.05}), {}, {}}},
+      170.0, 0.7, 85.0 * M_PI / 180.0, 22);
 }
 
 TEST(CalibrateCamera, BadInputAndDegenerateData) {

@@ -23,13 +23,21 @@ namespace eyeinhand {
 namespace {
 
 // ---------------------------------------------------------------------------------------------
-// The content every format stores: a pinhole K and OpenCV's distortion k1, k2, p1, p2, k3.
+// The content every format stores: a pinhole K and the coefficients of one model, in the model's
+// parameter order after fx, fy, cx, cy (camera_models.h): opencv k1 k2 p1 p2 k3; opencv-rational
+// k1 k2 p1 p2 k3 k4 k5 k6 s1 s2 s3 s4 (OpenCV's distCoeffs order); fisheye k1 k2 k3 k4;
+// double-sphere xi alpha; eucm alpha beta. The skew is never stored (0).
 
 struct Pinhole {
   int width = 0, height = 0;
   double fx = 0, fy = 0, cx = 0, cy = 0;
-  std::array<double, 5> d{};  // k1, k2, p1, p2, k3
+  CameraModelId model = CameraModelId::kOpenCv;
+  std::array<double, 12> d{};
 };
+
+bool AllZero(const Pinhole& p, int from, int to) {
+  return std::all_of(p.d.begin() + from, p.d.begin() + to, [](double x) { return x == 0.0; });
+}
 
 [[noreturn]] void CannotHold(const std::string& file, CameraFormat format, const std::string& why) {
   throw InputError((file.empty() ? std::string("camera") : file) + ": " +
@@ -67,13 +75,21 @@ Pinhole PinholeOf(const Camera& camera, CameraFormat format, const std::string& 
       return p;
     }
     case CameraModelId::kOpenCv:
+    case CameraModelId::kRational:
       if (camera.Param("skew") != 0.0)
         CannotHold(file, format, "skew = " + G17(camera.Param("skew")) + " (not written here)");
-      for (int i = 0; i < 5; ++i) p.d[i] = camera.params()[4 + i];
-      return p;
+      break;
     default: break;
   }
-  CannotHold(file, format, "model " + std::string(CameraModelName(camera.model())) + " has no "
+  p.model = camera.model();
+  // Every parameter after fx fy cx cy but the skew (the last of the pinhole models).
+  const bool skewed = camera.ParamIndex("skew") >= 0;
+  for (int i = 4; i < camera.NumParams() - (skewed ? 1 : 0); ++i) p.d[i - 4] = camera.params()[i];
+  return p;
+}
+
+[[noreturn]] void NoModel(const Pinhole& p, CameraFormat format, const std::string& file) {
+  CannotHold(file, format, "model " + std::string(CameraModelName(p.model)) + " has no "
                            "equivalent in this format");
 }
 
@@ -88,9 +104,17 @@ void RequireZero(const Pinhole& p, std::initializer_list<int> indices, CameraFor
   }
 }
 
+// The camera of a file; a rational file whose k4..k6, s1..s4 are all zero gives the opencv model.
 Camera CameraOf(const Pinhole& p, const std::string& file) {
-  Camera cam = Camera::OpenCv(p.fx, p.fy, p.cx, p.cy, p.d[0], p.d[1], p.d[2], p.d[3], p.d[4],
-                              p.width, p.height);
+  CameraModelId model = p.model;
+  if (model == CameraModelId::kRational && AllZero(p, 5, 12)) model = CameraModelId::kOpenCv;
+  std::vector<double> params = {p.fx, p.fy, p.cx, p.cy};
+  const int n = NumCameraParams(model);
+  const bool skewed = model == CameraModelId::kOpenCv || model == CameraModelId::kRational;
+  for (int i = 4; i < n - (skewed ? 1 : 0); ++i) params.push_back(p.d[i - 4]);
+  if (skewed) params.push_back(0.0);
+  if (p.width < 1 || p.height < 1) throw InputError(file + ": invalid camera: image size must be positive");
+  Camera cam(model, p.width, p.height, params);
   std::string why;
   if (!cam.IsValid(&why)) throw InputError(file + ": invalid camera: " + why);
   return cam;
@@ -122,20 +146,30 @@ void SetK(const std::vector<double>& k, Pinhole* p, const std::function<void(std
 }
 
 // OpenCV's distortion vector: 4, 5, 8, 12 or 14 coefficients (k1 k2 p1 p2 [k3 [k4 k5 k6 [s1..s4
-// [tx ty]]]]); those beyond k3 must be zero (no model here holds them).
+// [tx ty]]]]): the opencv-rational model (opencv when k4.. are zero); the tilt terms must be zero.
 void SetOpenCvDistortion(const std::vector<double>& d, Pinhole* p,
                          const std::function<void(std::string)>& fail) {
   const std::size_t n = d.size();
   if (n != 4 && n != 5 && n != 8 && n != 12 && n != 14) {
     fail("expected 4, 5, 8, 12 or 14 coefficients, got " + std::to_string(n));
   }
-  for (std::size_t i = 0; i < std::min<std::size_t>(n, 5); ++i) p->d[i] = d[i];
-  for (std::size_t i = 5; i < n; ++i) {
+  p->model = CameraModelId::kRational;
+  for (std::size_t i = 0; i < std::min<std::size_t>(n, 12); ++i) p->d[i] = d[i];
+  for (std::size_t i = 12; i < n; ++i) {
     if (d[i] != 0.0) {
       fail("coefficient " + std::to_string(i) + " = " + G17(d[i]) +
-           " (rational, thin-prism or tilt terms) is not supported by any camera model here");
+           " (tilted sensor) is not supported by any camera model here");
     }
   }
+}
+
+// cv::fisheye's four coefficients k1 k2 k3 k4 (ROS "equidistant", Kalibr "equidistant").
+void SetFisheyeDistortion(const std::vector<double>& d, Pinhole* p,
+                          const std::function<void(std::string)>& fail) {
+  if (d.size() != 4) fail("the fisheye (equidistant) model has 4 coefficients k1..k4, got " +
+                          std::to_string(d.size()));
+  p->model = CameraModelId::kFisheye;
+  std::copy(d.begin(), d.end(), p->d.begin());
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -274,13 +308,17 @@ Camera OpenCvYamlCamera(std::string_view text, const std::string& file) {
   Pinhole p;
   p.width = root["image_width"].Int();
   p.height = root["image_height"].Int();
-  if (root.Has("fisheye_model") && root["fisheye_model"].Int() != 0) {
-    root["fisheye_model"].Fail("the fisheye model is not supported");
+  bool fisheye = false;
+  if (root.Has("fisheye_model")) {
+    const int flag = root["fisheye_model"].Int();
+    if (flag != 0 && flag != 1) root["fisheye_model"].Fail("expected 0 or 1");
+    fisheye = flag == 1;
   }
   const YamlField k = root["camera_matrix"];
   SetK(k.MatrixOfSize(true, 3, 3), &p, [&](const std::string& why) { k.Fail(why); });
   const YamlField d = root["distortion_coefficients"];
-  SetOpenCvDistortion(d.Vector(true), &p, [&](const std::string& why) { d.Fail(why); });
+  (fisheye ? SetFisheyeDistortion : SetOpenCvDistortion)(
+      d.Vector(true), &p, [&](const std::string& why) { d.Fail(why); });
   return CameraOf(p, file);
 }
 
@@ -309,9 +347,11 @@ Camera RosYamlCamera(std::string_view text, const std::string& file) {
       fail("rational_polynomial has 8 coefficients, got " + std::to_string(coeffs.size()));
     }
     SetOpenCvDistortion(coeffs, &p, fail);
+  } else if (name == "equidistant") {
+    SetFisheyeDistortion(coeffs, &p, fail);
   } else {
-    model.Fail("distortion model '" + name + "' is not supported (plumb_bob, rational_polynomial "
-               "with k4 = k5 = k6 = 0)");
+    model.Fail("distortion model '" + name + "' is not supported (plumb_bob, rational_polynomial, "
+               "equidistant)");
   }
   return CameraOf(p, file);
 }
@@ -332,8 +372,9 @@ Camera KalibrYamlCamera(std::string_view text, const std::string& file) {
   cam.Keys({"camera_model", "intrinsics", "distortion_model", "distortion_coeffs", "resolution",
             "rostopic", "T_cam_imu", "T_cn_cnm1", "cam_overlaps", "timeshift_cam_imu"});
   const YamlField model = cam["camera_model"];
-  if (model.String() != "pinhole") {
-    model.Fail("camera model '" + model.String() + "' is not supported (pinhole)");
+  const std::string projection = model.String();
+  if (projection != "pinhole" && projection != "ds" && projection != "eucm") {
+    model.Fail("camera model '" + projection + "' is not supported (pinhole, ds, eucm)");
   }
   Pinhole p;
   const YamlField res = cam["resolution"];
@@ -344,24 +385,38 @@ Camera KalibrYamlCamera(std::string_view text, const std::string& file) {
   }
   p.width = static_cast<int>(wh[0]);
   p.height = static_cast<int>(wh[1]);
+  // Kalibr's intrinsics: [fu fv pu pv], ds [xi alpha fu fv pu pv], eucm [alpha beta fu fv pu pv].
   const YamlField in = cam["intrinsics"];
   const std::vector<double> k = in.Numbers();
-  if (k.size() != 4) in.Fail("expected [fu, fv, pu, pv]");
-  p.fx = k[0];
-  p.fy = k[1];
-  p.cx = k[2];
-  p.cy = k[3];
+  const std::size_t extra = projection == "pinhole" ? 0 : 2;
+  if (k.size() != 4 + extra) {
+    in.Fail(projection == "pinhole" ? "expected [fu, fv, pu, pv]"
+            : projection == "ds"    ? "expected [xi, alpha, fu, fv, pu, pv]"
+                                    : "expected [alpha, beta, fu, fv, pu, pv]");
+  }
+  p.fx = k[extra];
+  p.fy = k[extra + 1];
+  p.cx = k[extra + 2];
+  p.cy = k[extra + 3];
   const YamlField dm = cam["distortion_model"];
   const YamlField dc = cam["distortion_coeffs"];
   const std::vector<double> d = dc.Numbers();
   const std::string dist = dm.String();
-  if (dist == "radtan") {
+  if (projection != "pinhole") {
+    if (dist != "none") dm.Fail("camera model " + projection + " takes distortion model none");
+    if (!d.empty()) dc.Fail("distortion model none has no coefficients");
+    p.model = projection == "ds" ? CameraModelId::kDoubleSphere : CameraModelId::kEucm;
+    p.d[0] = k[0];
+    p.d[1] = k[1];
+  } else if (dist == "radtan") {
     if (d.size() != 4) dc.Fail("radtan has 4 coefficients (k1, k2, r1, r2), got " + std::to_string(d.size()));
     std::copy(d.begin(), d.end(), p.d.begin());
+  } else if (dist == "equidistant") {
+    SetFisheyeDistortion(d, &p, [&](const std::string& why) { dc.Fail(why); });
   } else if (dist == "none") {
     if (!d.empty()) dc.Fail("distortion model none has no coefficients");
   } else {
-    dm.Fail("distortion model '" + dist + "' is not supported (radtan, none)");
+    dm.Fail("distortion model '" + dist + "' is not supported (radtan, equidistant, none)");
   }
   for (const char* key : {"T_cam_imu", "T_cn_cnm1"}) {
     if (!cam.Has(key)) continue;
@@ -472,8 +527,11 @@ Camera OpenCvXmlCamera(std::string_view text, const std::string& file) {
   Pinhole p;
   p.width = XmlInt(file, XmlRequire(file, root, c, "image_width"));
   p.height = XmlInt(file, XmlRequire(file, root, c, "image_height"));
-  if (c.count("fisheye_model") && XmlInt(file, c.at("fisheye_model")[0]) != 0) {
-    XmlFail(file, c.at("fisheye_model")[0], "the fisheye model is not supported");
+  bool fisheye = false;
+  if (c.count("fisheye_model")) {
+    const int flag = XmlInt(file, c.at("fisheye_model")[0]);
+    if (flag != 0 && flag != 1) XmlFail(file, c.at("fisheye_model")[0], "expected 0 or 1");
+    fisheye = flag == 1;
   }
   const auto* k = XmlRequire(file, root, c, "camera_matrix");
   int rows = 0, cols = 0;
@@ -483,7 +541,8 @@ Camera OpenCvXmlCamera(std::string_view text, const std::string& file) {
   const auto* d = XmlRequire(file, root, c, "distortion_coefficients");
   const std::vector<double> dv = XmlOpenCvMatrix(file, d, &rows, &cols);
   if (rows != 1 && cols != 1 && !dv.empty()) XmlFail(file, d, "expected a row or column vector");
-  SetOpenCvDistortion(dv, &p, [&](const std::string& why) { XmlFail(file, d, why); });
+  (fisheye ? SetFisheyeDistortion : SetOpenCvDistortion)(
+      dv, &p, [&](const std::string& why) { XmlFail(file, d, why); });
   return CameraOf(p, file);
 }
 
@@ -575,25 +634,41 @@ std::vector<double> KRowMajor(const Pinhole& p) {
   return {p.fx, 0.0, p.cx, 0.0, p.fy, p.cy, 0.0, 0.0, 1.0};
 }
 
-std::string OpenCvYamlText(const Pinhole& p) {
+// OpenCV's distortion vector of the camera: 5 (opencv), 8 or 12 (opencv-rational, 12 with a thin
+// prism), 4 with fisheye_model 1 (cv::fisheye, as OpenCV's calibration sample writes it).
+std::vector<double> OpenCvCoefficients(const Pinhole& p, CameraFormat format, const std::string& file) {
+  switch (p.model) {
+    case CameraModelId::kOpenCv: return {p.d.begin(), p.d.begin() + 5};
+    case CameraModelId::kRational:
+      return {p.d.begin(), p.d.begin() + (AllZero(p, 8, 12) ? 8 : 12)};
+    case CameraModelId::kFisheye: return {p.d.begin(), p.d.begin() + 4};
+    default: NoModel(p, format, file);
+  }
+}
+
+std::string OpenCvYamlText(const Pinhole& p, const std::string& file) {
+  const std::vector<double> d = OpenCvCoefficients(p, CameraFormat::kOpenCvYaml, file);
   std::string s = "%YAML:1.0\n---\n";
   s += "image_width: " + std::to_string(p.width) + "\n";
   s += "image_height: " + std::to_string(p.height) + "\n";
+  if (p.model == CameraModelId::kFisheye) s += "fisheye_model: 1\n";
   s += "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ " +
        CvList(KRowMajor(p), ", ") + " ]\n";
-  s += "distortion_coefficients: !!opencv-matrix\n   rows: 5\n   cols: 1\n   dt: d\n   data: [ " +
-       CvList({p.d.begin(), p.d.end()}, ", ") + " ]\n";
+  s += "distortion_coefficients: !!opencv-matrix\n   rows: " + std::to_string(d.size()) +
+       "\n   cols: 1\n   dt: d\n   data: [ " + CvList(d, ", ") + " ]\n";
   return s;
 }
 
-std::string OpenCvXmlText(const Pinhole& p) {
+std::string OpenCvXmlText(const Pinhole& p, const std::string& file) {
+  const std::vector<double> d = OpenCvCoefficients(p, CameraFormat::kOpenCvXml, file);
   std::string s = "<?xml version=\"1.0\"?>\n<opencv_storage>\n";
   s += "<image_width>" + std::to_string(p.width) + "</image_width>\n";
   s += "<image_height>" + std::to_string(p.height) + "</image_height>\n";
+  if (p.model == CameraModelId::kFisheye) s += "<fisheye_model>1</fisheye_model>\n";
   s += "<camera_matrix type_id=\"opencv-matrix\">\n  <rows>3</rows>\n  <cols>3</cols>\n  <dt>d</dt>\n"
        "  <data>\n    " + CvList(KRowMajor(p), " ") + "</data></camera_matrix>\n";
-  s += "<distortion_coefficients type_id=\"opencv-matrix\">\n  <rows>5</rows>\n  <cols>1</cols>\n"
-       "  <dt>d</dt>\n  <data>\n    " + CvList({p.d.begin(), p.d.end()}, " ") +
+  s += "<distortion_coefficients type_id=\"opencv-matrix\">\n  <rows>" + std::to_string(d.size()) +
+       "</rows>\n  <cols>1</cols>\n  <dt>d</dt>\n  <data>\n    " + CvList(d, " ") +
        "</data></distortion_coefficients>\n";
   s += "</opencv_storage>\n";
   return s;
@@ -605,7 +680,26 @@ std::string YamlList(const std::vector<double>& v) {
   return s + "]";
 }
 
-std::string RosYamlText(const Pinhole& p) {
+std::string RosYamlText(const Pinhole& p, const std::string& file) {
+  const char* model = nullptr;
+  std::vector<double> d;
+  switch (p.model) {
+    case CameraModelId::kOpenCv:
+      model = "plumb_bob";
+      d.assign(p.d.begin(), p.d.begin() + 5);
+      break;
+    case CameraModelId::kRational:
+      if (!AllZero(p, 8, 12))
+        CannotHold(file, CameraFormat::kRosYaml, "thin prism s1..s4 (rational_polynomial has 8 coefficients)");
+      model = "rational_polynomial";
+      d.assign(p.d.begin(), p.d.begin() + 8);
+      break;
+    case CameraModelId::kFisheye:
+      model = "equidistant";
+      d.assign(p.d.begin(), p.d.begin() + 4);
+      break;
+    default: NoModel(p, CameraFormat::kRosYaml, file);
+  }
   const auto matrix = [](const char* name, int rows, int cols, const std::vector<double>& data) {
     return std::string(name) + ":\n  rows: " + std::to_string(rows) + "\n  cols: " +
            std::to_string(cols) + "\n  data: " + YamlList(data) + "\n";
@@ -615,19 +709,43 @@ std::string RosYamlText(const Pinhole& p) {
   s += "image_height: " + std::to_string(p.height) + "\n";
   s += "camera_name: camera\n";
   s += matrix("camera_matrix", 3, 3, KRowMajor(p));
-  s += "distortion_model: plumb_bob\n";
-  s += matrix("distortion_coefficients", 1, 5, {p.d.begin(), p.d.end()});
+  s += std::string("distortion_model: ") + model + "\n";
+  s += matrix("distortion_coefficients", 1, static_cast<int>(d.size()), d);
   s += matrix("rectification_matrix", 3, 3, {1, 0, 0, 0, 1, 0, 0, 0, 1});
   s += matrix("projection_matrix", 3, 4, {p.fx, 0, p.cx, 0, 0, p.fy, p.cy, 0, 0, 0, 1, 0});
   return s;
 }
 
-std::string KalibrYamlText(const Pinhole& p) {
-  const bool none = std::all_of(p.d.begin(), p.d.end(), [](double x) { return x == 0.0; });
-  std::string s = "cam0:\n  camera_model: pinhole\n";
-  s += "  intrinsics: " + YamlList({p.fx, p.fy, p.cx, p.cy}) + "\n";
-  s += std::string("  distortion_model: ") + (none ? "none" : "radtan") + "\n";
-  s += "  distortion_coeffs: " + (none ? std::string("[]") : YamlList({p.d[0], p.d[1], p.d[2], p.d[3]})) + "\n";
+std::string KalibrYamlText(const Pinhole& p, const std::string& file) {
+  const auto zero = [&](int i) { return p.d[i] == 0.0; };
+  std::string projection = "pinhole", distortion = "none";
+  std::vector<double> intrinsics = {p.fx, p.fy, p.cx, p.cy}, d;
+  switch (p.model) {
+    case CameraModelId::kOpenCv:
+      if (!zero(4)) {
+        CannotHold(file, CameraFormat::kKalibrYaml,
+                   "k3 = " + G17(p.d[4]) + " (Kalibr's radtan has k1, k2, r1, r2 and no k3)");
+      }
+      if (!AllZero(p, 0, 4)) {
+        distortion = "radtan";
+        d.assign(p.d.begin(), p.d.begin() + 4);
+      }
+      break;
+    case CameraModelId::kFisheye:
+      distortion = "equidistant";
+      d.assign(p.d.begin(), p.d.begin() + 4);
+      break;
+    case CameraModelId::kDoubleSphere:
+    case CameraModelId::kEucm:
+      projection = p.model == CameraModelId::kDoubleSphere ? "ds" : "eucm";
+      intrinsics.insert(intrinsics.begin(), {p.d[0], p.d[1]});
+      break;
+    default: NoModel(p, CameraFormat::kKalibrYaml, file);
+  }
+  std::string s = "cam0:\n  camera_model: " + projection + "\n";
+  s += "  intrinsics: " + YamlList(intrinsics) + "\n";
+  s += "  distortion_model: " + distortion + "\n";
+  s += "  distortion_coeffs: " + (d.empty() ? std::string("[]") : YamlList(d)) + "\n";
   s += "  resolution: [" + std::to_string(p.width) + ", " + std::to_string(p.height) + "]\n";
   return s;
 }
@@ -768,16 +886,15 @@ std::string CameraToText(const Camera& camera, CameraFormat format, const std::s
   if (format == CameraFormat::kJson) return CameraToJson(camera).dump(2) + "\n";
   const Pinhole p = PinholeOf(camera, format, file);
   switch (format) {
-    case CameraFormat::kOpenCvYaml: return OpenCvYamlText(p);
-    case CameraFormat::kOpenCvXml: return OpenCvXmlText(p);
-    case CameraFormat::kRosYaml: return RosYamlText(p);
+    case CameraFormat::kOpenCvYaml: return OpenCvYamlText(p, file);
+    case CameraFormat::kOpenCvXml: return OpenCvXmlText(p, file);
+    case CameraFormat::kRosYaml: return RosYamlText(p, file);
     case CameraFormat::kVispXml:
+      if (p.model != CameraModelId::kOpenCv) NoModel(p, format, file);
       RequireZero(p, {1, 2, 3, 4}, format, file,
                   "ViSP's perspectiveProjWithDistortion has one radial term, kud = k1");
       return VispXmlText(p, VispKduFromK1(camera));
-    case CameraFormat::kKalibrYaml:
-      RequireZero(p, {4}, format, file, "Kalibr's radtan has k1, k2, r1, r2 and no k3");
-      return KalibrYamlText(p);
+    case CameraFormat::kKalibrYaml: return KalibrYamlText(p, file);
     case CameraFormat::kJson: break;
   }
   return CameraToJson(camera).dump(2) + "\n";

@@ -62,6 +62,71 @@ TEST(CameraFormats, EveryFormatRoundTripsExactlyAndIsDetected) {
   }
 }
 
+Camera Rational(bool thin_prism) {
+  const double s = thin_prism ? 1.0 : 0.0;
+  return Camera(CameraModelId::kRational, 640, 480,
+                {812.25, 809.5, 321.125, 243.75, 0.41, -0.052, 1.25e-3, -6.5e-4, 0.0031, 0.73, 0.061,
+                 -0.0042, s * 1.5e-3, s * -2.5e-4, s * 7.5e-4, s * 1.25e-4, 0.0});
+}
+Camera Fisheye() {
+  return Camera(CameraModelId::kFisheye, 1280, 960, {231.125, 230.875, 641.5, 478.25, 0.031, -0.0112, 0.0043, -8.5e-4});
+}
+
+// The wide-angle and rational models in every format that holds them, exactly.
+TEST(CameraFormats, EveryModelRoundTripsInTheFormatsThatHoldIt) {
+  const Camera ds(CameraModelId::kDoubleSphere, 1280, 960, {180.5, 181.25, 642.125, 478.5, -0.21875, 0.59375});
+  const Camera eucm(CameraModelId::kEucm, 1280, 960, {230.5, 231.25, 642.125, 478.5, 0.6125, 1.0525});
+  const std::vector<std::pair<CameraFormat, Camera>> cases = {
+      {CameraFormat::kOpenCvYaml, Rational(false)}, {CameraFormat::kOpenCvXml, Rational(false)},
+      {CameraFormat::kRosYaml, Rational(false)},    {CameraFormat::kOpenCvYaml, Rational(true)},
+      {CameraFormat::kOpenCvXml, Rational(true)},   {CameraFormat::kOpenCvYaml, Fisheye()},
+      {CameraFormat::kOpenCvXml, Fisheye()},        {CameraFormat::kRosYaml, Fisheye()},
+      {CameraFormat::kKalibrYaml, Fisheye()},       {CameraFormat::kKalibrYaml, ds},
+      {CameraFormat::kKalibrYaml, eucm},            {CameraFormat::kJson, ds}};
+  for (const auto& [format, camera] : cases) {
+    SCOPED_TRACE(std::string(CameraFormatName(format)) + " " + std::string(CameraModelName(camera.model())));
+    const std::string text = CameraToText(camera, format);
+    ASSERT_EQ(DetectCameraFormat(text), format) << text;
+    ExpectSameCamera(CameraFromText(text, format, "x"), camera);
+  }
+  EXPECT_NE(CameraToText(Fisheye(), CameraFormat::kRosYaml).find("distortion_model: equidistant"),
+            std::string::npos);
+  EXPECT_NE(CameraToText(Rational(false), CameraFormat::kRosYaml).find("distortion_model: rational_polynomial"),
+            std::string::npos);
+  EXPECT_NE(CameraToText(ds, CameraFormat::kKalibrYaml).find("intrinsics: [-0.21875, 0.59375, 180.5"),
+            std::string::npos);
+  // A rational file with k4..k6 = 0 is the opencv model.
+  Camera plain = Rational(false);
+  for (const char* k : {"k4", "k5", "k6"}) plain.params()[plain.ParamIndex(k)] = 0.0;
+  const Camera back = CameraFromText(CameraToText(plain, CameraFormat::kRosYaml), CameraFormat::kRosYaml, "x");
+  EXPECT_EQ(back.model(), CameraModelId::kOpenCv);
+  EXPECT_LT(MaxProjectionDifference(plain, back), 1e-12);
+}
+
+// Each format refuses the models and terms it has no place for, naming them.
+TEST(CameraFormats, ModelsAFormatCannotHoldAreRefused) {
+  const Camera ds(CameraModelId::kDoubleSphere, 640, 480, {300, 300, 320, 240, -0.2, 0.6});
+  const auto error = [](const Camera& c, CameraFormat f) { return ErrorOf([&] { CameraToText(c, f, "c"); }); };
+  for (CameraFormat f : {CameraFormat::kOpenCvYaml, CameraFormat::kOpenCvXml, CameraFormat::kRosYaml,
+                         CameraFormat::kVispXml})
+    EXPECT_NE(error(ds, f).find("cannot hold this camera: model double-sphere has no equivalent"),
+              std::string::npos) << CameraFormatName(f);
+  for (CameraFormat f : {CameraFormat::kVispXml, CameraFormat::kKalibrYaml})
+    EXPECT_NE(error(Rational(false), f).find("model opencv-rational has no equivalent"), std::string::npos)
+        << CameraFormatName(f);
+  EXPECT_NE(error(Fisheye(), CameraFormat::kVispXml).find("model fisheye has no equivalent"), std::string::npos);
+  EXPECT_NE(error(Rational(true), CameraFormat::kRosYaml).find("thin prism s1..s4"), std::string::npos);
+  Camera skewed = FullOpenCv();
+  skewed.params()[skewed.ParamIndex("skew")] = 0.25;
+  Camera rational_skewed = Rational(false);
+  rational_skewed.params()[rational_skewed.ParamIndex("skew")] = 0.25;
+  for (CameraFormat f : {CameraFormat::kOpenCvYaml, CameraFormat::kOpenCvXml, CameraFormat::kRosYaml,
+                         CameraFormat::kVispXml, CameraFormat::kKalibrYaml}) {
+    EXPECT_NE(error(skewed, f).find("skew = 0.25"), std::string::npos) << CameraFormatName(f);
+    EXPECT_NE(error(rational_skewed, f).find("skew = 0.25"), std::string::npos) << CameraFormatName(f);
+  }
+}
+
 TEST(CameraFormats, NoDistortionRoundTrips) {
   const Camera pinhole = Camera::OpenCv(500, 501, 320, 240, 0, 0, 0, 0, 0, 640, 480);
   for (CameraFormat f : {CameraFormat::kOpenCvYaml, CameraFormat::kOpenCvXml, CameraFormat::kRosYaml,
@@ -204,15 +269,26 @@ TEST(CameraFormats, BadInputNamesFileFieldAndLine) {
   std::string nan = good;
   nan.replace(nan.find("data: [ ") + 8, 22, ".nan");
   EXPECT_NE(err(nan, CameraFormat::kOpenCvYaml).find("'.nan' is not a finite number"), std::string::npos);
-  std::string eight = good;
-  eight.replace(eight.find("rows: 5"), 7, "rows: 8");
-  eight.replace(eight.rfind(" ]"), 2, ", 0., 0.125, 0. ]");
-  EXPECT_NE(err(eight, CameraFormat::kOpenCvYaml).find("coefficient 6 = 0.125"), std::string::npos);
+  std::string tilted = good;
+  tilted.replace(tilted.find("rows: 5"), 7, "rows: 14");
+  tilted.replace(tilted.rfind(" ]"), 2, ", 0., 0., 0., 0., 0., 0., 0., 0.125, 0. ]");
+  EXPECT_NE(err(tilted, CameraFormat::kOpenCvYaml).find("coefficient 12 = 0.125 (tilted sensor)"),
+            std::string::npos);
+  std::string fisheye5 = good;
+  fisheye5.replace(fisheye5.find("camera_matrix"), 0, "fisheye_model: 1\n");
+  EXPECT_NE(err(fisheye5, CameraFormat::kOpenCvYaml)
+                .find("the fisheye (equidistant) model has 4 coefficients k1..k4, got 5"),
+            std::string::npos);
 
   const std::string ros = CameraToText(FullOpenCv(), CameraFormat::kRosYaml);
   std::string equi = ros;
   equi.replace(equi.find("plumb_bob"), 9, "equidistant");
-  EXPECT_NE(err(equi, CameraFormat::kRosYaml).find("distortion model 'equidistant' is not supported"),
+  EXPECT_NE(err(equi, CameraFormat::kRosYaml)
+                .find("the fisheye (equidistant) model has 4 coefficients k1..k4, got 5"),
+            std::string::npos);
+  std::string kb4 = ros;
+  kb4.replace(kb4.find("plumb_bob"), 9, "fisheye");
+  EXPECT_NE(err(kb4, CameraFormat::kRosYaml).find("distortion model 'fisheye' is not supported"),
             std::string::npos);
   std::string four = ros;
   four.replace(four.find("cols: 5"), 7, "cols: 4");
@@ -228,6 +304,16 @@ TEST(CameraFormats, BadInputNamesFileFieldAndLine) {
   std::string omni = kalibr;
   omni.replace(omni.find("pinhole"), 7, "omni");
   EXPECT_NE(err(omni, CameraFormat::kKalibrYaml).find("camera model 'omni' is not supported"),
+            std::string::npos);
+  std::string ds4 = kalibr;
+  ds4.replace(ds4.find("pinhole"), 7, "ds");
+  EXPECT_NE(err(ds4, CameraFormat::kKalibrYaml).find("expected [xi, alpha, fu, fv, pu, pv]"),
+            std::string::npos);
+  const std::string ds = CameraToText(Camera(CameraModelId::kDoubleSphere, 640, 480, {300, 300, 320, 240, -0.2, 0.6}),
+                                      CameraFormat::kKalibrYaml);
+  std::string ds_radtan = ds;
+  ds_radtan.replace(ds_radtan.find("distortion_model: none"), 22, "distortion_model: radtan");
+  EXPECT_NE(err(ds_radtan, CameraFormat::kKalibrYaml).find("camera model ds takes distortion model none"),
             std::string::npos);
 
   const std::string visp = CameraToText(Camera::OpenCv(500, 500, 320, 240, 0.1, 0, 0, 0, 0, 640, 480),

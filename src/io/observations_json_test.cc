@@ -294,12 +294,13 @@ TEST(CameraJson, MissingDistortionIsZero) {
       JsonField(json::parse(R"({"model": "opencv", "fx": 800, "fy": 800, "cx": 320, "cy": 240,
                                 "k1": -0.1, "image_size": [640, 480]})"),
                 "cam.json"));
-  EXPECT_EQ(c.params(), (std::vector<double>{800, 800, 320, 240, -0.1, 0, 0, 0, 0}));
+  EXPECT_EQ(c.params(), (std::vector<double>{800, 800, 320, 240, -0.1, 0, 0, 0, 0, 0}));
 }
 
 TEST(CameraJson, BadInput) {
   EXPECT_EQ(CameraError(R"({"model": "pinhole", "fx": 1})"),
-            "cam.json: field 'model': unknown camera model 'pinhole' (expected rr0994 or opencv)");
+            "cam.json: field 'model': unknown camera model 'pinhole' (expected one of rr0994, opencv, "
+            "opencv-rational, fisheye, double-sphere, eucm)");
   EXPECT_EQ(CameraError(R"({"model": "rr0994", "fx": 1, "fy": 1, "cx": 1, "cy": 1})"),
             "cam.json: top level: missing 'image_size'");
   EXPECT_EQ(CameraError(R"({"model": "rr0994", "fx": 1, "fy": 1, "cx": 1, "image_size": [2, 2]})"),
@@ -307,7 +308,7 @@ TEST(CameraJson, BadInput) {
   EXPECT_EQ(CameraError(R"({"model": "rr0994", "fx": 1, "fy": 1, "cx": 1, "cy": 1, "k1": 0, "image_size": [2, 2]})"),
             "cam.json: field 'k1': not a parameter of model rr0994 (its parameters: fx, fy, cx, cy, kd)");
   EXPECT_EQ(CameraError(R"({"model": "opencv", "fx": 1, "fy": 1, "cx": 1, "cy": 1, "kd": 0, "image_size": [2, 2]})"),
-            "cam.json: field 'kd': not a parameter of model opencv (its parameters: fx, fy, cx, cy, k1, k2, p1, p2, k3)");
+            "cam.json: field 'kd': not a parameter of model opencv (its parameters: fx, fy, cx, cy, k1, k2, p1, p2, k3, skew)");
   EXPECT_EQ(CameraError(R"({"model": "rr0994", "fx": "1", "fy": 1, "cx": 1, "cy": 1, "image_size": [2, 2]})"),
             "cam.json: field 'fx': expected a finite number");
   const std::string neg = CameraError(R"({"model": "rr0994", "fx": -1, "fy": 1, "cx": 1, "cy": 1, "image_size": [2, 2]})");

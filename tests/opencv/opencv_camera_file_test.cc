@@ -3,6 +3,7 @@
 // point; and a camera written by cv::FileStorage reads back digit for digit.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/calib3d.hpp>
@@ -69,6 +70,52 @@ TEST(OpenCvCameraFile, CalibratedCameraProjectsLikeOursInOpenCv) {
   fs::remove_all(dir);
 }
 
+// The opencv-rational (with thin prism) and fisheye models written as OpenCV YAML: OpenCV's own
+// projection (cv::projectPoints with 12 coefficients, cv::fisheye::projectPoints) of points up to
+// 60 degrees off the axis agrees with ours to 1e-9 px, so the models are OpenCV's.
+TEST(OpenCvCameraFile, RationalThinPrismAndFisheyeProjectLikeOpenCv) {
+  const fs::path dir = fs::temp_directory_path() / "eyeinhand_opencv_camera_file_test3";
+  fs::create_directories(dir);
+  const std::vector<Camera> cameras = {
+      Camera(CameraModelId::kRational, 1280, 960,
+             {640, 641, 642, 478, 0.62, 0.11, 8e-4, -6e-4, 0.004, 0.95, 0.25, 0.02, 2e-3, -4e-4, -1.5e-3, 3e-4, 0}),
+      Camera(CameraModelId::kFisheye, 1280, 960, {330, 331, 642, 478, 0.03, -0.01, 0.004, -0.001})};
+  for (const Camera& cam : cameras) {
+    SCOPED_TRACE(std::string(CameraModelName(cam.model())));
+    const fs::path file = dir / "cam.yml";
+    std::ofstream(file) << CameraToText(cam, CameraFormat::kOpenCvYaml);
+    cv::FileStorage fs(file.string(), cv::FileStorage::READ);
+    ASSERT_TRUE(fs.isOpened());
+    cv::Mat K, D;
+    fs["camera_matrix"] >> K;
+    fs["distortion_coefficients"] >> D;
+    const bool fisheye = cam.model() == CameraModelId::kFisheye;
+    ASSERT_EQ(D.total(), fisheye ? 4u : 12u);
+    EXPECT_EQ(static_cast<int>(fs["fisheye_model"]), fisheye ? 1 : 0);
+    std::vector<cv::Point3d> object;
+    for (int i = -6; i <= 6; ++i)
+      for (int j = -6; j <= 6; ++j) {
+        const double t = std::tan(60.0 * M_PI / 180.0) / 6.0;  // |x/z| up to tan(60 deg) per axis
+        if (std::hypot(i * t, j * t) <= std::tan(60.0 * M_PI / 180.0)) object.emplace_back(i * t, j * t, 1.0);
+      }
+    std::vector<cv::Point2d> projected;
+    const cv::Vec3d zero(0, 0, 0);
+    if (fisheye) {
+      cv::fisheye::projectPoints(object, projected, zero, zero, K, D);
+    } else {
+      cv::projectPoints(object, zero, zero, K, D, projected);
+    }
+    double worst = 0.0;
+    for (std::size_t i = 0; i < object.size(); ++i) {
+      Eigen::Vector2d ours;
+      ASSERT_TRUE(cam.Project({object[i].x, object[i].y, object[i].z}, &ours));
+      worst = std::max(worst, (ours - Eigen::Vector2d(projected[i].x, projected[i].y)).norm());
+    }
+    EXPECT_LT(worst, 1e-9) << "max |OpenCV - eyeinhand| over " << object.size() << " points";
+  }
+  fs::remove_all(dir);
+}
+
 TEST(OpenCvCameraFile, FileWrittenByOpenCvReadsBackExactly) {
   const fs::path dir = fs::temp_directory_path() / "eyeinhand_opencv_camera_file_test2";
   fs::create_directories(dir);
@@ -85,7 +132,7 @@ TEST(OpenCvCameraFile, FileWrittenByOpenCvReadsBackExactly) {
     const Camera c = ReadCameraFile(file);
     EXPECT_EQ(c.params(), (std::vector<double>{812.3456789012345, 809.87654321, 321.123456789,
                                                243.987654321, -0.2712345, 0.0912345, 1.2345e-3,
-                                               -6.789e-4, -0.0123456789}))
+                                               -6.789e-4, -0.0123456789, 0.0}))
         << name;
     EXPECT_EQ(c.width(), 640);
   }

@@ -3,19 +3,27 @@
 //   json         CAMERA.json / RESULT.json (observations_json.h)
 //   opencv-yaml  cv::FileStorage YAML: %YAML:1.0, image_width, image_height, camera_matrix and
 //                distortion_coefficients as !!opencv-matrix (the layout of OpenCV's calibration
-//                sample, whose other keys are accepted and ignored)
+//                sample, whose other keys are accepted and ignored); 4/5/8/12/14 coefficients, or
+//                4 with fisheye_model: 1 (cv::fisheye)
 //   opencv-xml   the same in cv::FileStorage XML (<opencv_storage>, type_id="opencv-matrix")
-//   ros          ROS camera_info YAML (camera_calibration_parsers): distortion_model plumb_bob
+//   ros          ROS camera_info YAML (camera_calibration_parsers): distortion_model plumb_bob,
+//                rational_polynomial or equidistant
 //   visp         ViSP vpXmlParserCamera XML: perspectiveProjWithoutDistortion /
 //                perspectiveProjWithDistortion (px, py, u0, v0, kud, kdu)
-//   kalibr       Kalibr camchain YAML, one camera cam0: pinhole-radtan (or pinhole-none)
+//   kalibr       Kalibr camchain YAML, one camera cam0: pinhole-radtan, pinhole-equidistant,
+//                pinhole-none, ds-none, eucm-none
 //
-// Every format stores a pinhole K and (for the opencv model) OpenCV's k1, k2, p1, p2, k3, or a
-// subset. A camera the format cannot hold exactly is refused with an InputError naming the format
-// and the reason (never truncated): e.g. an opencv camera with k3 != 0 in kalibr (radtan has four
-// coefficients), opencv k2/p1/p2/k3 != 0 in visp (one radial term), or the rr0994 model with
-// kd != 0 and fx != fy (its radial term is in pixels, not normalised coordinates; with fx = fy it is
-// the opencv k1 = kd fx^2 exactly). Reading gives the opencv model.
+// What each format holds, by camera model (anything else is refused):
+//   opencv           all but visp (visp: k1 only; kalibr: k3 = 0); rr0994 with kd = 0, or fx = fy
+//                    (then it is the opencv k1 = kd fx^2 exactly; its radial term is in pixels)
+//   opencv-rational  opencv-yaml/xml (8 or 12 coefficients), ros (8: no thin prism)
+//   fisheye          opencv-yaml/xml (fisheye_model 1), ros (equidistant), kalibr (equidistant)
+//   double-sphere    kalibr (ds: intrinsics xi alpha fu fv pu pv)
+//   eucm             kalibr (eucm: intrinsics alpha beta fu fv pu pv)
+// The skew of the pinhole models must be 0 (none of the formats writes it). A camera the format
+// cannot hold exactly is refused with an InputError naming the format and the reason (never
+// truncated). Reading gives the model the file names; a rational file whose k4..k6 and s1..s4 are
+// all zero gives the opencv model.
 //
 // ViSP's kud is OpenCV's k1 (u = u0 + px x (1 + kud r^2), r^2 = x^2 + y^2 normalised). Its kdu,
 // the approximate inverse x = (u - u0)(1 + kdu rd^2)/px, is ignored on reading; on writing it is the

@@ -1,0 +1,291 @@
+// Multi-view calibration with every camera model against OpenCV 4, side by side in one run on
+// IDENTICAL float data: planar views of a 16 x 16 corner board (Zhang's 256 points per view, pitch
+// 17.78 mm as his model plane) seen by a known camera, seeded Gaussian noise of 0.2 px, every pixel
+// rounded to float once (OpenCV takes float points).
+//
+//   build/bench/camera_models_benchmark --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+//
+// Sets: "zhang" (Zhang's published camera, opencv model with k1 k2; 5, 50 and 500 views), "rational"
+// (CALIB_RATIONAL_MODEL: k1..k6, p1, p2), "thin-prism" (+ s1..s4), "fisheye" (cv::fisheye, 70
+// degrees off the axis at most) and "fisheye-wide" (up to 85 degrees, board close to the lens).
+// After the timed benchmarks the program prints the summary: per set the median CPU time of ours
+// (with standard deviations) and OpenCV's plain call, their ratio, the RMS of both, and the largest
+// parameter difference (relative, and in units of our sd).
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "bench_timing.h"
+#include "eyeinhand/calib/calibrate.h"
+#include "eyeinhand/geometry/rotation.h"
+
+#ifdef EYEINHAND_HAVE_OPENCV
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+#endif
+
+namespace {
+
+using namespace eyeinhand;
+using bench::MedianSeconds;
+
+struct Set {
+  std::string name;
+  Camera truth;
+  CalibrationOptions options;
+  std::vector<View> views;
+  int cv_flags = 0;  // calibrateCamera flags, or cv::fisheye flags when fisheye
+  bool fisheye = false;
+};
+
+// Deterministic Gaussian noise (Box-Muller on std::mt19937_64, whose sequence the standard fixes).
+struct Noise {
+  std::mt19937_64 engine;
+  double Uniform01() { return ((engine() >> 11) + 0.5) * 0x1.0p-53; }
+  double Gaussian(double sd) {
+    return sd * std::sqrt(-2.0 * std::log(Uniform01())) * std::cos(2.0 * M_PI * Uniform01());
+  }
+};
+
+// n views of the board at `depth` (mm), tilted up to `tilt` rad, every corner inside the image and
+// at most max_angle off the optical axis.
+std::vector<View> MakeViews(const Camera& cam, int n, double depth, double tilt, double max_angle,
+                            uint64_t seed) {
+  Noise rng{std::mt19937_64(seed)};
+  constexpr int kSide = 16;
+  constexpr double kPitch = 17.78;
+  const double half = 0.5 * (kSide - 1) * kPitch;
+  std::vector<View> views;
+  while (static_cast<int>(views.size()) < n) {
+    const Eigen::Vector3d axis =
+        Eigen::Vector3d(rng.Uniform01() - 0.5, rng.Uniform01() - 0.5, rng.Uniform01() - 0.5).normalized();
+    const Eigen::Matrix3d R = RotationFromAxisAngle(axis, tilt * rng.Uniform01());
+    const Eigen::Vector3d centre((rng.Uniform01() - 0.5) * 0.3 * depth, (rng.Uniform01() - 0.5) * 0.3 * depth,
+                                 depth * (0.8 + 0.4 * rng.Uniform01()));
+    const Rigid3 cam_from_object(R, centre - R * Eigen::Vector3d(half, half, 0.0));
+    View view;
+    view.name = "v" + std::to_string(views.size());
+    bool ok = true;
+    for (int r = 0; r < kSide && ok; ++r)
+      for (int c = 0; c < kSide && ok; ++c) {
+        PointObservation obs;
+        obs.object = Eigen::Vector3d(c * kPitch, r * kPitch, 0.0);
+        const Eigen::Vector3d x = cam_from_object * obs.object;
+        ok = std::atan2(x.head<2>().norm(), x.z()) < max_angle && cam.Project(x, &obs.image) &&
+             obs.image.x() > 0 && obs.image.y() > 0 && obs.image.x() < cam.width() - 1 &&
+             obs.image.y() < cam.height() - 1;
+        obs.image += Eigen::Vector2d(rng.Gaussian(0.2), rng.Gaussian(0.2));
+        for (int k = 0; k < 3; ++k) obs.object[k] = static_cast<float>(obs.object[k]);
+        for (int k = 0; k < 2; ++k) obs.image[k] = static_cast<float>(obs.image[k]);
+        view.points.push_back(obs);
+      }
+    if (ok) views.push_back(std::move(view));
+  }
+  return views;
+}
+
+// Zhang's published calibration (skew dropped) as the truth of the "zhang" sets.
+Camera ZhangCamera() {
+  return Camera(CameraModelId::kOpenCv, 640, 480,
+                {832.5, 832.53, 303.959, 206.585, -0.228601, 0.190353, 0, 0, 0, 0});
+}
+
+Set ZhangSet(int n) {
+  Set s{"zhang/" + std::to_string(n), ZhangCamera(), {}, {}, 0, false};
+  s.options.model = CameraModelId::kOpenCv;
+  s.options.fixed = {{"p1", 0.0}, {"p2", 0.0}, {"k3", 0.0}};
+  s.views = MakeViews(s.truth, n, 550.0, 0.7, M_PI / 2, 1000 + n);
+#ifdef EYEINHAND_HAVE_OPENCV
+  s.cv_flags = cv::CALIB_FIX_K3 | cv::CALIB_ZERO_TANGENT_DIST;
+#endif
+  return s;
+}
+
+std::vector<Set> MakeSets() {
+  std::vector<Set> sets;
+  for (int n : {5, 50, 500}) sets.push_back(ZhangSet(n));
+  Set rational{"rational", Camera(CameraModelId::kRational, 1280, 960,
+                                  {640, 641, 642, 478, 0.62, 0.11, 8e-4, -6e-4, 0.004, 0.95, 0.25, 0.02,
+                                   0, 0, 0, 0, 0}),
+               {}, {}, 0, false};
+  rational.options.model = CameraModelId::kRational;
+  rational.views = MakeViews(rational.truth, 20, 450.0, 0.7, M_PI / 2, 7);
+  Set prism = rational;
+  prism.name = "thin-prism";
+  prism.truth.params()[12] = 2e-3;
+  prism.truth.params()[13] = -4e-4;
+  prism.truth.params()[14] = -1.5e-3;
+  prism.truth.params()[15] = 3e-4;
+  prism.options.freed = {"s1", "s2", "s3", "s4"};
+  prism.views = MakeViews(prism.truth, 20, 450.0, 0.7, M_PI / 2, 8);
+  Set fisheye{"fisheye", Camera(CameraModelId::kFisheye, 1280, 960,
+                                {330, 331, 642, 478, 0.03, -0.01, 0.004, -0.001}),
+              {}, {}, 0, true};
+  fisheye.options.model = CameraModelId::kFisheye;
+  fisheye.views = MakeViews(fisheye.truth, 20, 350.0, 0.7, 70.0 * M_PI / 180.0, 9);
+  Set wide = fisheye;
+  wide.name = "fisheye-wide";
+  wide.truth.params() = {230, 231, 642, 478, 0.03, -0.01, 0.004, -0.001};
+  wide.views = MakeViews(wide.truth, 20, 170.0, 0.7, 85.0 * M_PI / 180.0, 10);
+#ifdef EYEINHAND_HAVE_OPENCV
+  rational.cv_flags = cv::CALIB_RATIONAL_MODEL;
+  prism.cv_flags = cv::CALIB_RATIONAL_MODEL | cv::CALIB_THIN_PRISM_MODEL;
+  fisheye.cv_flags = wide.cv_flags = cv::fisheye::CALIB_RECOMPUTE_EXTRINSIC | cv::fisheye::CALIB_FIX_SKEW;
+#endif
+  for (Set* s : {&rational, &prism, &fisheye, &wide}) sets.push_back(*s);
+  return sets;
+}
+
+const std::vector<Set>& Sets() {
+  static const std::vector<Set> sets = MakeSets();
+  return sets;
+}
+
+CalibrationResult Ours(const Set& s, bool sd) {
+  CalibrationOptions o = s.options;
+  o.compute_covariance = sd;
+  return CalibrateCamera(s.views, s.truth.width(), s.truth.height(), o);
+}
+
+void BM_Ours(benchmark::State& state) {
+  const Set& s = Sets()[state.range(0)];
+  state.SetLabel(s.name);
+  for (auto _ : state) benchmark::DoNotOptimize(Ours(s, true));
+}
+BENCHMARK(BM_Ours)->ArgName("set")->DenseRange(0, 6)->Unit(benchmark::kMicrosecond);
+
+#ifdef EYEINHAND_HAVE_OPENCV
+struct CvResult {
+  bool ok = true;
+  std::string error;
+  std::vector<double> params;  // in our model's order (skew 0)
+  std::vector<Rigid3> poses;
+  double seconds = 0.0;
+};
+
+CvResult CvCalibrate(const Set& s) {
+  std::vector<std::vector<cv::Point3f>> object;
+  std::vector<std::vector<cv::Point2f>> image;
+  for (const View& v : s.views) {
+    object.emplace_back();
+    image.emplace_back();
+    for (const PointObservation& p : v.points) {
+      object.back().emplace_back(p.object.x(), p.object.y(), p.object.z());
+      image.back().emplace_back(p.image.x(), p.image.y());
+    }
+  }
+  const cv::Size size(s.truth.width(), s.truth.height());
+  CvResult r;
+  cv::Mat K, D;
+  std::vector<cv::Mat> rvecs, tvecs;
+  try {
+    if (s.fisheye) {
+      std::vector<std::vector<cv::Point3d>> obj_d;
+      std::vector<std::vector<cv::Point2d>> img_d;
+      for (size_t j = 0; j < object.size(); ++j) {
+        obj_d.emplace_back(object[j].begin(), object[j].end());
+        img_d.emplace_back(image[j].begin(), image[j].end());
+      }
+      cv::fisheye::calibrate(obj_d, img_d, size, K, D, rvecs, tvecs, s.cv_flags);
+    } else {
+      cv::calibrateCamera(object, image, size, K, D, rvecs, tvecs, s.cv_flags);
+    }
+  } catch (const cv::Exception& e) {
+    r.ok = false;
+    r.error = e.what();
+    const auto nl = r.error.find('\n');
+    if (nl != std::string::npos) r.error.resize(nl);
+    return r;
+  }
+  r.params = {K.at<double>(0, 0), K.at<double>(1, 1), K.at<double>(0, 2), K.at<double>(1, 2)};
+  const int n = s.truth.NumParams() - 4 - (s.truth.ParamIndex("skew") >= 0 ? 1 : 0);
+  for (int i = 0; i < n; ++i) r.params.push_back(i < static_cast<int>(D.total()) ? D.at<double>(i) : 0.0);
+  if (s.truth.ParamIndex("skew") >= 0) r.params.push_back(0.0);
+  for (size_t j = 0; j < rvecs.size(); ++j) {
+    const Eigen::Vector3d rv(rvecs[j].at<double>(0), rvecs[j].at<double>(1), rvecs[j].at<double>(2));
+    const Eigen::Vector3d tv(tvecs[j].at<double>(0), tvecs[j].at<double>(1), tvecs[j].at<double>(2));
+    r.poses.push_back(Rigid3::FromRotationVector(rv, tv));
+  }
+  return r;
+}
+
+void BM_OpenCv(benchmark::State& state) {
+  const Set& s = Sets()[state.range(0)];
+  state.SetLabel(s.name);
+  for (auto _ : state) benchmark::DoNotOptimize(CvCalibrate(s));
+}
+// OpenCV's Levenberg-Marquardt is dense in the 6 n pose parameters: 500 views are left out.
+BENCHMARK(BM_OpenCv)->ArgName("set")->Arg(0)->Arg(1)->DenseRange(3, 6)->Unit(benchmark::kMicrosecond);
+
+// RMS (px) of a camera and poses on the set's points, through our projection; inf if a point does
+// not project.
+double Rms(const Set& s, const Camera& cam, const std::vector<Rigid3>& poses) {
+  double c2 = 0.0;
+  int n = 0;
+  for (size_t j = 0; j < s.views.size(); ++j)
+    for (const PointObservation& p : s.views[j].points) {
+      Eigen::Vector2d px;
+      if (!cam.Project(poses[j] * p.object, &px)) return INFINITY;
+      c2 += (px - p.image).squaredNorm();
+      ++n;
+    }
+  return std::sqrt(c2 / n);
+}
+#endif
+
+void PrintSummary() {
+  std::printf("\n== Summary (median thread CPU time of own timing loop, 1 core; 256 points per view, "
+              "noise 0.2 px) ==\n");
+  std::printf("%-14s %6s %12s %12s %8s %10s %10s %12s %12s\n", "set", "views", "ours_sd_us",
+              "opencv_us", "ratio", "rms_ours", "rms_cv", "max_rel_diff", "max_diff/sd");
+  for (size_t i = 0; i < Sets().size(); ++i) {
+    const Set& s = Sets()[i];
+    const CalibrationResult ours = Ours(s, true);
+    const int reps = s.views.size() > 100 ? 5 : 21;
+    const double t_ours = MedianSeconds([&] { Ours(s, true); }, reps);
+    std::printf("%-14s %6zu %12.1f", s.name.c_str(), s.views.size(), t_ours * 1e6);
+    if (!ours.IsUsable()) std::printf("  ours: %s", ours.message.c_str());
+#ifdef EYEINHAND_HAVE_OPENCV
+    if (s.views.size() > 100) {
+      std::printf(" %12s %8s %10.4f\n", "-", "-", ours.rms_px);
+      continue;
+    }
+    const CvResult cv = CvCalibrate(s);
+    if (!cv.ok) {
+      std::printf(" %12s %8s %10.4f %10s  opencv failed: %s\n", "-", "-", ours.rms_px, "-", cv.error.c_str());
+      continue;
+    }
+    const double t_cv = MedianSeconds([&] { CvCalibrate(s); }, reps);
+    const Camera cv_cam(s.truth.model(), s.truth.width(), s.truth.height(), cv.params);
+    double max_rel = 0.0, max_z = 0.0;
+    for (int k = 0; k < ours.camera.NumParams(); ++k) {
+      if (ours.stddev[k] == 0.0) continue;  // fixed
+      const double d = std::abs(ours.camera.params()[k] - cv.params[k]);
+      max_rel = std::max(max_rel, d / std::abs(ours.camera.params()[k]));
+      max_z = std::max(max_z, d / ours.stddev[k]);
+    }
+    std::printf(" %12.1f %7.1fx %10.4f %10.4f %12.2e %12.2e\n", t_cv * 1e6, t_cv / t_ours, ours.rms_px,
+                Rms(s, cv_cam, cv.poses), max_rel, max_z);
+#else
+    std::printf("  (OpenCV not found)\n");
+#endif
+  }
+  std::printf("ratio = opencv_us / ours_sd_us (> 1: ours faster; ours computes the standard deviations, "
+              "OpenCV's call does not); max_rel_diff and max_diff/sd over the free intrinsics; rms of "
+              "OpenCV's result recomputed through our projection on the same points.\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  PrintSummary();
+  return 0;
+}
