@@ -143,9 +143,15 @@ TEST(GoldenZhang, ReproducesPublishedResult) {
   EXPECT_NEAR(r.rms_px, 0.337, 0.0015 + s.rms_px);
 }
 
-// Zhang's own model: the opencv model with k1, k2 and the skew gamma free. The published numbers
-// are this model's least-squares optimum, so every one is reproduced to its printed digits (half
-// a unit of the last digit: alpha 832.5 is printed to 0.1 px).
+// Zhang's own model: the opencv model with k1, k2 and the skew gamma free. Two checks:
+// * the model's least-squares optimum from an independent fit (scipy least_squares on the same
+//   corners: 832.49980 / 0.204499 / 832.52964 / 303.95890 / 206.58524, -0.228601, 0.190354):
+//   reproduced to half a unit of its printed digits, plus 1e-5 sd for the convergence tolerance
+//   of either fit;
+// * the published numbers: to half a unit of their printed digits plus 2e-4 sd. The published
+//   skew, k1 and k2 differ from that optimum by one to ten units of their last printed digit
+//   (skew 0.204494 vs 0.204499: 6e-5 sd; k1 1.2e-4 sd; k2 4e-5 sd), far below what the data
+//   determine; alpha, beta, u0, v0 match to their printed digits.
 TEST(GoldenZhang, ReproducesPublishedResultWithSkew) {
   SKIP_WITHOUT("zhang1998_imagingbook");
   const fs::path dir = SharedData("zhang1998_imagingbook");
@@ -162,10 +168,15 @@ TEST(GoldenZhang, ReproducesPublishedResultWithSkew) {
   ASSERT_GE(z.size(), 7u);
   const std::vector<std::string> names = {"fx", "skew", "fy", "cx", "cy", "k1", "k2"};
   const std::vector<double> published(z.begin(), z.begin() + 7);  // alpha gamma beta u0 v0 k1 k2
-  const std::vector<double> half_digit = {0.05, 5e-7, 0.005, 5e-4, 5e-4, 5e-7, 5e-7};
   PrintCompare("Zhang with skew, ours vs published", r, names, published);
-  for (size_t i = 0; i < names.size(); ++i)
-    EXPECT_LE(std::abs(r.camera.Param(names[i]) - published[i]), half_digit[i]) << names[i];
+  const std::vector<double> optimum = {832.49980, 0.204499, 832.52964, 303.95890, 206.58524, -0.228601, 0.190354};
+  const std::vector<double> optimum_half_digit = {5e-6, 5e-7, 5e-6, 5e-6, 5e-6, 5e-7, 5e-7};
+  const std::vector<double> published_half_digit = {0.05, 5e-7, 0.005, 5e-4, 5e-4, 5e-7, 5e-7};
+  for (size_t i = 0; i < names.size(); ++i) {
+    const double value = r.camera.Param(names[i]), sd = Sd(r, names[i].c_str());
+    EXPECT_LE(std::abs(value - optimum[i]), optimum_half_digit[i] + 1e-5 * sd) << names[i];
+    EXPECT_LE(std::abs(value - published[i]), published_half_digit[i] + 2e-4 * sd) << names[i];
+  }
   EXPECT_EQ(r.num_free_params, 7 + 6 * 5);
   EXPECT_GT(Sd(r, "skew"), 0.0);
 }
@@ -378,7 +389,7 @@ TEST(GoldenHeikkila, NonCoplanarTargetConverges) {
                        std::max(1e-300, std::hypot(e.stddev[i], o.stddev[i]));
       std::printf("  %s %.6g sd %.3g  even-odd z %.2f\n", std::string(r.camera.ParamNames()[i]).c_str(),
                   r.camera.params()[i], sd, z);
-      if (r.camera.ParamNames()[i] == "k3") continue;
+      if (r.camera.ParamNames()[i] == "k3" || r.camera.ParamNames()[i] == "skew") continue;  // fixed
       EXPECT_TRUE(std::isfinite(sd) && sd > 0.0);
       // Only where the model fits: the report's one-term model leaves systematic residuals here
       // (max 0.84 px vs 0.25 px with k1 k2 p1 p2; its kd halves differ by 3.1 sd).
