@@ -248,15 +248,16 @@ void PrintSummary() {
     const int reps = s.views.size() > 100 ? 5 : 21;
     const double t_ours = MedianSeconds([&] { Ours(s, true); }, reps);
     std::printf("%-14s %6zu %12.1f", s.name.c_str(), s.views.size(), t_ours * 1e6);
-    if (!ours.IsUsable()) std::printf("  ours: %s", ours.message.c_str());
+    const std::string note = ours.IsUsable() ? "" : "  ours: " + ours.message;
 #ifdef EYEINHAND_HAVE_OPENCV
     if (s.views.size() > 100) {
-      std::printf(" %12s %8s %10.4f\n", "-", "-", ours.rms_px);
+      std::printf(" %12s %8s %10.4f%s\n", "-", "-", ours.rms_px, note.c_str());
       continue;
     }
     const CvResult cv = CvCalibrate(s);
     if (!cv.ok) {
-      std::printf(" %12s %8s %10.4f %10s  opencv failed: %s\n", "-", "-", ours.rms_px, "-", cv.error.c_str());
+      std::printf(" %12s %8s %10.4f %10s%s  opencv failed: %s\n", "-", "-", ours.rms_px, "-", note.c_str(),
+                  cv.error.c_str());
       continue;
     }
     const double t_cv = MedianSeconds([&] { CvCalibrate(s); }, reps);
@@ -268,10 +269,10 @@ void PrintSummary() {
       max_rel = std::max(max_rel, d / std::abs(ours.camera.params()[k]));
       max_z = std::max(max_z, d / ours.stddev[k]);
     }
-    std::printf(" %12.1f %7.1fx %10.4f %10.4f %12.2e %12.2e\n", t_cv * 1e6, t_cv / t_ours, ours.rms_px,
-                Rms(s, cv_cam, cv.poses), max_rel, max_z);
+    std::printf(" %12.1f %7.1fx %10.4f %10.4f %12.2e %12.2e%s\n", t_cv * 1e6, t_cv / t_ours, ours.rms_px,
+                Rms(s, cv_cam, cv.poses), max_rel, max_z, note.c_str());
 #else
-    std::printf("  (OpenCV not found)\n");
+    std::printf("%s  (OpenCV not found)\n", note.c_str());
 #endif
   }
   std::printf("ratio = opencv_us / ours_sd_us (> 1: ours faster; ours computes the standard deviations, "
