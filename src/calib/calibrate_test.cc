@@ -6,6 +6,8 @@
 #include <Eigen/LU>
 
 #include <algorithm>
+#include <map>
+#include <set>
 #include <random>
 
 #include "eyeinhand/geometry/rotation.h"
@@ -130,7 +132,7 @@ TEST(CalibrateCamera, FixedParametersAndEqualFocal) {
 TEST(CalibrateCamera, LastStepRuleChangesTheEstimateByFarLessThanItsSd) {
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> noise(-0.5, 0.5);
-  const Camera truth(CameraModelId::kOpenCv, 256, 256, {400, 500, 121, 141, -0.05, 0, 0, 0, 0});
+  const Camera truth(CameraModelId::kOpenCv, 256, 256, {400, 500, 121, 141, -0.05, 0, 0, 0, 0, 0});
   const auto pts = Grid(6, 8, 30.0, {0.0, 50.0, 100.0, 150.0, 200.0});
   const Rigid3 pose = RandomPose(rng, Eigen::Vector3d(75, 105, 100), 900, 0.3);
   auto obs = Observe(truth, pose, pts);
@@ -195,12 +197,25 @@ TEST(EstimatePose, ExactRecoveryWithDistortionBothMethods) {
 // different starts. Each last step is shorter than 0.01 sd (last_step_sd), and after it
 // Gauss-Newton's quadratic convergence leaves far less: the poses agree to 1e-3 sd, and so do the
 // standard deviations (relative; they come from the Jacobian before each last step).
+// One camera of every model for the 256 x 256 test scenes (k3 of the opencv one as given).
+std::vector<Camera> EveryModelCameras(double k3) {
+  return {Camera::Rr0994(387, 578, 120, 153, -4e-7, 256, 256),
+          Camera(CameraModelId::kOpenCv, 256, 256,
+                 {387, 578, 120, 153, -0.1, 0.05, 1e-3, -1e-3, k3, 0.0}),
+          Camera(CameraModelId::kOpenCv, 256, 256,
+                 {387, 578, 120, 153, -0.1, 0.05, 1e-3, -1e-3, k3, 0.7}),
+          Camera(CameraModelId::kRational, 256, 256,
+                 {387, 578, 120, 153, 0.5, 0.1, 1e-3, -1e-3, 0.01, 0.6, 0.1, 0.01, 1e-3, -1e-3, 2e-3,
+                  1e-3, 0.3}),
+          Camera(CameraModelId::kFisheye, 256, 256, {387, 578, 120, 153, 0.05, -0.02, 0.01, -0.002}),
+          Camera(CameraModelId::kDoubleSphere, 256, 256, {387, 578, 120, 153, -0.18, 0.59}),
+          Camera(CameraModelId::kEucm, 256, 256, {387, 578, 120, 153, 0.63, 1.05})};
+}
+
 TEST(EstimatePose, SameAsCalibrateCameraWithEveryIntrinsicFixed) {
   std::mt19937 rng(15);
   std::uniform_real_distribution<double> noise(-0.5, 0.5);
-  for (const Camera& cam : {Camera::Rr0994(387, 578, 120, 153, -4e-7, 256, 256),
-                            Camera(CameraModelId::kOpenCv, 256, 256,
-                                   {387, 578, 120, 153, -0.1, 0.05, 1e-3, -1e-3, 0.0})}) {
+  for (const Camera& cam : EveryModelCameras(0.0)) {
     const auto pts = Grid(6, 8, 32.0, {0.0, 50.0, 100.0, 150.0, 200.0});
     for (int trial = 0; trial < 5; ++trial) {
       const Rigid3 truth = RandomPose(rng, Eigen::Vector3d(112, 80, 100), 900, 0.5);
@@ -230,15 +245,14 @@ TEST(EstimatePose, SameAsCalibrateCameraWithEveryIntrinsicFixed) {
 // scalar code). Checked against an independent computation: at the returned pose the Gauss-Newton
 // step of C2, with the Jacobian by central differences through Rigid3 and Camera::Project, is
 // below 1e-3 sd (a stationary point), and the reported covariance is sigma^2 (J^T J)^-1 of that
-// Jacobian (relative 1e-5: the difference step's error). Both models, with distortion, every
-// remainder n % 4; a point behind the camera inside a group of four is refused.
+// Jacobian (relative 1e-5: the difference step's error). Every model (the kernel runs each
+// model's own Pixel template on four lanes), with distortion, every remainder n % 4; a point
+// behind the camera inside a group of four is refused.
 TEST(EstimatePose, VectorKernelAgreesWithNumericNormalEquations) {
   std::mt19937 rng(16);
   std::uniform_real_distribution<double> noise(-0.5, 0.5);
   const auto grid = Grid(6, 8, 32.0, {0.0, 50.0, 100.0, 150.0, 200.0});
-  for (const Camera& cam : {Camera::Rr0994(387, 578, 120, 153, -4e-7, 256, 256),
-                            Camera(CameraModelId::kOpenCv, 256, 256,
-                                   {387, 578, 120, 153, -0.1, 0.05, 1e-3, -1e-3, 0.01})}) {
+  for (const Camera& cam : EveryModelCameras(0.01)) {
     for (int n : {240, 237, 238, 239, 7}) {
       const Rigid3 truth = RandomPose(rng, Eigen::Vector3d(112, 80, 100), 900, 0.5);
       auto obs = Observe(cam, truth, grid);
@@ -246,7 +260,12 @@ TEST(EstimatePose, VectorKernelAgreesWithNumericNormalEquations) {
       std::shuffle(obs.begin(), obs.end(), rng);  // (the first 7 of the grid are collinear)
       obs.resize(n);
       for (auto& o : obs) o.image += Eigen::Vector2d(noise(rng), noise(rng));
-      const PoseResult r = EstimatePose(cam, obs);
+      // Without the statistical stopping rule (last_step_sd = 0) the covariance comes from the
+      // Jacobian at the returned pose itself, not at one up to 0.01 sd before it (with 7 points
+      // that moves the sd by ~1e-5).
+      PoseOptions exact_stop;
+      exact_stop.last_step_sd = 0.0;
+      const PoseResult r = EstimatePose(cam, obs, exact_stop);
       ASSERT_TRUE(r.IsUsable()) << r.message;
       Vector6d p0;
       p0 << r.cam_from_object.RotationVector(), r.cam_from_object.translation;
@@ -288,6 +307,92 @@ TEST(EstimatePose, VectorKernelAgreesWithNumericNormalEquations) {
     EXPECT_FALSE(r.IsUsable());
     EXPECT_NE(r.message.find("behind"), std::string::npos) << r.message;
   }
+}
+
+struct RecoveryCase {
+  Camera truth;
+  std::set<std::string> freed;
+  std::map<std::string, double> fixed;
+  // The parameters lie along a curved valley of C2 where the linearised sd does not describe
+  // their spread (the double sphere within 90 degrees of the axis: fx, xi and alpha trade off, and
+  // the valley has several minima a fraction of sigma^2 apart); only the C2 test applies.
+  bool valley = false;
+};
+
+// Calibrates each case from 8 planar views of a 9 x 12 board (pitch 30) at `depth`, tilted up to
+// `tilt` rad, every point inside the image and at most `max_angle` rad off the optical axis, with
+// 0.2 px Gaussian noise: each free parameter within 4.5 sd of the truth (sd from the covariance),
+// and the noise level recovered (sigma within 10%: dof ~1700, relative sd of sigma ~1.7%). The
+// optimum is the one the truth leads to: C2 at most sigma^2 above the calibration started from the
+// truth (a likelihood-ratio statistic below 1: no worse than that optimum by what the data can tell).
+void ExpectRecovery(const std::vector<RecoveryCase>& cases, double depth, double tilt,
+                    double max_angle, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, 0.2);
+  const auto board = Grid(9, 12, 30.0, {0.0});
+  for (const RecoveryCase& c : cases) {
+    const std::string name(CameraModelName(c.truth.model()));
+    const int w = c.truth.width(), h = c.truth.height();
+    std::vector<View> views;
+    while (views.size() < 8) {
+      const Rigid3 pose = RandomPose(rng, Eigen::Vector3d(165, 120, 0), depth, tilt);
+      auto obs = Observe(c.truth, pose, board);
+      int inside = 0;
+      for (const auto& o : obs) {
+        const Eigen::Vector3d x = pose * o.object;
+        inside += o.image.x() > 0 && o.image.y() > 0 && o.image.x() < w - 1 && o.image.y() < h - 1 &&
+                  std::atan2(x.head<2>().norm(), x.z()) < max_angle;
+      }
+      if (obs.size() != board.size() || inside != static_cast<int>(obs.size())) continue;
+      for (auto& o : obs) o.image += Eigen::Vector2d(noise(rng), noise(rng));
+      views.push_back(View{"v" + std::to_string(views.size()), obs});
+    }
+    CalibrationOptions options;
+    options.model = c.truth.model();
+    options.freed = c.freed;
+    options.fixed = c.fixed;
+    const CalibrationResult r = CalibrateCamera(views, w, h, options);
+    ASSERT_TRUE(r.IsUsable()) << name << ": " << r.message;
+    EXPECT_NEAR(r.sigma_px, 0.2, 0.02) << name;
+    CalibrationOptions from_truth = options;
+    from_truth.initial_camera = c.truth;
+    const CalibrationResult t = CalibrateCamera(views, w, h, from_truth);
+    ASSERT_TRUE(t.IsUsable()) << name << ": " << t.message;
+    EXPECT_LE(r.c2, t.c2 + 0.2 * 0.2) << name;
+    if (c.valley) continue;
+    for (int i = 0; i < r.camera.NumParams(); ++i) {
+      if (r.stddev[i] == 0.0) continue;  // fixed
+      EXPECT_LE(std::abs(r.camera.params()[i] - c.truth.params()[i]), 4.5 * r.stddev[i])
+          << name << " " << r.camera.ParamNames()[i] << " = " << r.camera.params()[i] << " truth "
+          << c.truth.params()[i] << " sd " << r.stddev[i];
+    }
+  }
+}
+
+// Every model from planar views at 500 mm; the wide-angle cameras see the board up to ~60
+// degrees off the axis.
+TEST(CalibrateCamera, EveryModelRecoversItsParametersFromPlanarViews) {
+  ExpectRecovery(
+      {{Camera(CameraModelId::kOpenCv, 640, 480, {520, 522, 318, 243, -0.25, 0.1, 1e-3, -5e-4, 0, 0.4}),
+        {"skew"}, {{"k3", 0.0}}},
+       {Camera(CameraModelId::kRational, 640, 480,
+               {520, 522, 318, 243, 0.3, 0.02, 1e-3, -5e-4, 0.0, 0.55, 0.05, 0.0, 0, 0, 0, 0, 0}),
+        {}, {{"k3", 0.0}, {"k6", 0.0}}},
+       {Camera(CameraModelId::kFisheye, 640, 480, {300, 301, 322, 238, 0.02, -0.01, 0.005, -0.001}), {}, {}},
+       {Camera(CameraModelId::kDoubleSphere, 640, 480, {250, 251, 322, 238, -0.15, 0.58}), {}, {}},
+       {Camera(CameraModelId::kEucm, 640, 480, {300, 301, 322, 238, 0.6, 1.1}), {}, {}}},
+      500.0, 0.6, M_PI / 2, 21);
+}
+
+// Wide-angle lenses seen as they are used: the board close to the lens (170 mm) and up to 85
+// degrees off the axis; from the generic ray model start (wide_angle_init.cc) every wide-angle model
+// reaches the truth's optimum.
+TEST(CalibrateCamera, WideAngleModelsConvergeOnWideViews) {
+  ExpectRecovery(
+      {{Camera(CameraModelId::kFisheye, 1280, 960, {230, 231, 642, 478, 0.03, -0.01, 0.004, -0.001}), {}, {}},
+       {Camera(CameraModelId::kDoubleSphere, 1280, 960, {180, 181, 642, 478, -0.2, 0.6}), {}, {}, true},
+       {Camera(CameraModelId::kEucm, 1280, 960, {230, 231, 642, 478, 0.62, 1.05}), {}, {}}},
+      170.0, 0.7, 85.0 * M_PI / 180.0, 22);
 }
 
 TEST(CalibrateCamera, BadInputAndDegenerateData) {

@@ -143,6 +143,44 @@ TEST(GoldenZhang, ReproducesPublishedResult) {
   EXPECT_NEAR(r.rms_px, 0.337, 0.0015 + s.rms_px);
 }
 
+// Zhang's own model: the opencv model with k1, k2 and the skew gamma free. Two checks:
+// * the model's least-squares optimum from an independent fit (scipy least_squares on the same
+//   corners: 832.49980 / 0.204499 / 832.52964 / 303.95890 / 206.58524, -0.228601, 0.190354):
+//   reproduced to half a unit of its printed digits, plus 1e-5 sd for the convergence tolerance
+//   of either fit;
+// * the published numbers: to half a unit of their printed digits plus 2e-4 sd. The published
+//   skew, k1 and k2 differ from that optimum by one to ten units of their last printed digit
+//   (skew 0.204494 vs 0.204499: 6e-5 sd; k1 1.2e-4 sd; k2 4e-5 sd), far below what the data
+//   determine; alpha, beta, u0, v0 match to their printed digits.
+TEST(GoldenZhang, ReproducesPublishedResultWithSkew) {
+  SKIP_WITHOUT("zhang1998_imagingbook");
+  const fs::path dir = SharedData("zhang1998_imagingbook");
+  std::vector<fs::path> data;
+  for (int i = 1; i <= 5; ++i) data.push_back(dir / ("data" + std::to_string(i) + ".txt"));
+  const std::vector<View> views = ReadZhangDataset(dir / "Model.txt", data);
+  CalibrationOptions options;
+  options.model = CameraModelId::kOpenCv;
+  options.fixed = {{"p1", 0.0}, {"p2", 0.0}, {"k3", 0.0}};
+  options.freed = {"skew"};
+  const CalibrationResult r = CalibrateCamera(views, 640, 480, options);
+  ASSERT_TRUE(r.IsUsable()) << r.message;
+  const std::vector<double> z = ReadNumbers(dir / "calibration-result-zhang-withdistortion.txt");
+  ASSERT_GE(z.size(), 7u);
+  const std::vector<std::string> names = {"fx", "skew", "fy", "cx", "cy", "k1", "k2"};
+  const std::vector<double> published(z.begin(), z.begin() + 7);  // alpha gamma beta u0 v0 k1 k2
+  PrintCompare("Zhang with skew, ours vs published", r, names, published);
+  const std::vector<double> optimum = {832.49980, 0.204499, 832.52964, 303.95890, 206.58524, -0.228601, 0.190354};
+  const std::vector<double> optimum_half_digit = {5e-6, 5e-7, 5e-6, 5e-6, 5e-6, 5e-7, 5e-7};
+  const std::vector<double> published_half_digit = {0.05, 5e-7, 0.005, 5e-4, 5e-4, 5e-7, 5e-7};
+  for (size_t i = 0; i < names.size(); ++i) {
+    const double value = r.camera.Param(names[i]), sd = Sd(r, names[i].c_str());
+    EXPECT_LE(std::abs(value - optimum[i]), optimum_half_digit[i] + 1e-5 * sd) << names[i];
+    EXPECT_LE(std::abs(value - published[i]), published_half_digit[i] + 2e-4 * sd) << names[i];
+  }
+  EXPECT_EQ(r.num_free_params, 7 + 6 * 5);
+  EXPECT_GT(Sd(r, "skew"), 0.0);
+}
+
 // ---------------------------------------------------------------------------------------------
 // OpenCV's calib1.dat (7 views, Bouguet's model k1 k2 p1 p2).
 
@@ -351,7 +389,7 @@ TEST(GoldenHeikkila, NonCoplanarTargetConverges) {
                        std::max(1e-300, std::hypot(e.stddev[i], o.stddev[i]));
       std::printf("  %s %.6g sd %.3g  even-odd z %.2f\n", std::string(r.camera.ParamNames()[i]).c_str(),
                   r.camera.params()[i], sd, z);
-      if (r.camera.ParamNames()[i] == "k3") continue;
+      if (r.camera.ParamNames()[i] == "k3" || r.camera.ParamNames()[i] == "skew") continue;  // fixed
       EXPECT_TRUE(std::isfinite(sd) && sd > 0.0);
       // Only where the model fits: the report's one-term model leaves systematic residuals here
       // (max 0.84 px vs 0.25 px with k1 k2 p1 p2; its kd halves differ by 3.1 sd).

@@ -46,6 +46,17 @@ TEST(StrictSchema, UnknownCameraKeyNamesTheNearestKnownOne) {
   EXPECT_EQ(CameraError("{" + base + R"(, "k1": -0.2})"), "");
 }
 
+TEST(StrictSchema, AParameterOfAnotherModelIsNamedAsSuch) {
+  // "xi" is a double-sphere parameter: in an eucm camera it is refused, with the model's own list.
+  const std::string eucm = R"("model": "eucm", "fx": 460, "fy": 459, "cx": 365, "cy": 249, "alpha": 0.63,
+                              "beta": 1.05, "image_size": [752, 480])";
+  EXPECT_EQ(CameraError("{" + eucm + "}"), "");
+  const std::string e = CameraError("{" + eucm + R"(, "xi": 0.1})");
+  EXPECT_NE(e.find("'xi'"), std::string::npos) << e;
+  EXPECT_NE(e.find("not a parameter of model eucm"), std::string::npos) << e;
+  EXPECT_NE(e.find("alpha, beta"), std::string::npos) << e;
+}
+
 TEST(StrictSchema, UnknownKeysInEveryReader) {
   auto parse = [](const std::string& text) { return ParseJsonText(text, "f.json"); };
   const json obs = parse(R"({"image_size": [100, 100], "views": [{"name": "a", "points": [
