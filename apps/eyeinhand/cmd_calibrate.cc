@@ -183,7 +183,7 @@ int RunCalibrate(const CalibrateArgs& a) {
       }
     }
 
-    nlohmann::json j = CalibrationResultToJson(result, options);
+    nlohmann::json j = CalibrationResultToJson(result, options, obs.views);
     j["observations"] = a.obs_path;
     if (!a.out.empty()) {
       // RESULT.json, or the camera alone in another tool's format (an error, and no file, when the

@@ -20,6 +20,7 @@
 #include "eyeinhand/io/observations_json.h"
 #include "eyeinhand/io/robot_json.h"
 #include "eyeinhand/sim/demo.h"
+#include "report/html_report.h"
 
 namespace eyeinhand::cli {
 namespace {
@@ -173,7 +174,14 @@ std::vector<std::string> WriteOutputs(const DemoResult& r, const DemoArgs& a) {
   obs.height = cam.height();
   obs.views = {r.camera.raw_view};
   write("OBS.json", ObservationsToJson(obs).dump(1) + "\n");
-  write("RESULT.json", CalibrationResultToJson(r.camera.calibration.corrected, CalibrationOptions{}).dump(1) + "\n");
+  // The JSON files, kept for the report page built from the same content.
+  std::vector<JsonDocument> stages;
+  auto write_json = [&](const std::string& name, nlohmann::json j) {
+    write(name, j.dump(1) + "\n");
+    stages.push_back({name, std::move(j)});
+  };
+  write_json("RESULT.json", CalibrationResultToJson(r.camera.calibration.corrected, CalibrationOptions{},
+                                                    r.camera.calibration.corrected_views));
   write("CAMERA.json", CameraToJson(cam).dump(1) + "\n");
   Observations hobs;
   hobs.width = cam.width();
@@ -181,16 +189,24 @@ std::vector<std::string> WriteOutputs(const DemoResult& r, const DemoArgs& a) {
   for (const ViewDetection& d : r.handeye.detections) hobs.views.push_back(d.view);
   write("HANDEYE_OBS.json", hobs.views.empty() ? "{}\n" : ObservationsToJson(hobs).dump(1) + "\n");
   write("DATA.json", HandEyeDataToJson(r.handeye.handeye_poses, &cam).dump(1) + "\n");
-  write("X.json", HandEyeResultToJson(r.handeye.refined).dump(1) + "\n");
+  write_json("X.json", HandEyeResultToJson(r.handeye.refined));
   nlohmann::json zeros = ZeroReportJson(r.zeros.report, r.zeros.nominal, r.zeros.truth);
   zeros["robot"] = RobotToJson(r.zeros.identified_model);
-  write("zeros.json", zeros.dump(1) + "\n");
-  write("validation.json", nlohmann::json({{"chain", ChainValidationToJson(r.validation.chain)},
-                                           {"cross_validation", CrossValidationToJson(r.validation.cross)}})
-                               .dump(1) + "\n");
+  write_json("zeros.json", std::move(zeros));
+  write_json("validation.json", nlohmann::json({{"chain", ChainValidationToJson(r.validation.chain)},
+                                                {"cross_validation", CrossValidationToJson(r.validation.cross)}}));
+  // demo.json lists every file, itself and report.html included.
   files.push_back((dir / "demo.json").string());
-  write("demo.json", SummaryJson(r, a, files).dump(1) + "\n");
-  files.pop_back();  // pushed twice (before and by write)
+  files.push_back((dir / "report.html").string());
+  JsonDocument summary{"demo.json", SummaryJson(r, a, files)};
+  files.resize(files.size() - 2);
+  write("demo.json", summary.json.dump(1) + "\n");
+  // The report: the summary, then the stages in the order the demo runs them.
+  std::vector<JsonDocument> page = {summary};
+  for (const char* name : {"zeros.json", "RESULT.json", "X.json", "validation.json"})
+    for (const JsonDocument& d : stages)
+      if (d.file == name) page.push_back(d);
+  write("report.html", report::ReportPage("eyeinhand demo", page));
   return files;
 }
 

@@ -69,12 +69,17 @@ nlohmann::json TableToJson(const StudyTable& t) {
     jb["trials"] = b.trials;
     jb["failures"] = b.failures;
     jb["params"] = nlohmann::json::array();
-    for (const ParameterSummary& p : b.params) {
+    for (std::size_t k = 0; k < b.params.size(); ++k) {
+      const ParameterSummary& p = b.params[k];
       nlohmann::json jp = {{"name", p.name}, {"truth", p.truth}, {"mean", p.mean}, {"sd", p.sd},
                            {"min", p.min},   {"max", p.max},     {"crlb_sd", p.crlb_sd}};
       if (p.mean_reported_sd >= 0.0) jp["reported_sd"] = p.mean_reported_sd;
       if (const ReportRow* r = FindReportRow(t.id, b.eps, p.name))
         jp["report"] = {{"mean", r->mean}, {"sd", r->sd}, {"min", r->min}, {"max", r->max}};
+      // The estimate of every successful trial (the report's histograms against the CRLB).
+      nlohmann::json samples = nlohmann::json::array();
+      for (const std::vector<double>& trial : b.samples) samples.push_back(trial[k]);
+      jp["samples"] = std::move(samples);
       jb["params"].push_back(jp);
     }
     jt["blocks"].push_back(jb);

@@ -268,6 +268,26 @@ json CalibrationResultToJson(const CalibrationResult& result, const CalibrationO
   return j;
 }
 
+json CalibrationResultToJson(const CalibrationResult& result, const CalibrationOptions& options,
+                             std::span<const View> views) {
+  EYEINHAND_CHECK(views.size() == result.views.size(), "one view per calibrated view");
+  json j = CalibrationResultToJson(result, options);
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    EYEINHAND_CHECK(views[i].name == result.views[i].name, "the views the result was calibrated on, in order");
+    const Rigid3& cam_from_object = result.views[i].cam_from_object;
+    json points = json::array();
+    for (const PointObservation& p : views[i].points) {
+      Eigen::Vector2d modelled;
+      const bool in_front = result.camera.Project(cam_from_object * p.object, &modelled);
+      const Eigen::Vector2d r = p.image - modelled;
+      points.push_back({JsonNumber(p.image.x()), JsonNumber(p.image.y()), in_front ? JsonNumber(r.x()) : json(nullptr),
+                        in_front ? JsonNumber(r.y()) : json(nullptr)});
+    }
+    j["views"][i]["residuals_px"] = std::move(points);
+  }
+  return j;
+}
+
 json PoseResultToJson(std::span<const View> views, std::span<const PoseResult> poses,
                       const PoseOptions& options) {
   EYEINHAND_CHECK(views.size() == poses.size(), "one pose per view");

@@ -72,6 +72,11 @@ std::string DescribePointBehindCamera(const View& view, const Rigid3& cam_from_o
 // C2, sigma, dof, iterations, status, message, fixed parameters, equal_focal, linear_only.
 nlohmann::json CalibrationResultToJson(const CalibrationResult& result,
                                        const CalibrationOptions& options);
+// The same, with each view's points as "residuals_px": [[u, v, du, dv], ...]: the measured pixel
+// and the residual measured - modelled (px) of every point of views[i], which must be the views the
+// result was calibrated on, in order (InvalidArgument otherwise).
+nlohmann::json CalibrationResultToJson(const CalibrationResult& result,
+                                       const CalibrationOptions& options, std::span<const View> views);
 
 // POSE.json: one entry per view (views[i] and poses[i] go together); for a single view the pose is
 // repeated at the top level ("rotation_vector_deg", "translation", "cam_from_object").
