@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages eyeinhand needs to build and test (run as root).
-#   scripts/install-deps.sh            library, CLI, tests, benchmarks (without peers)
+#   scripts/install-deps.sh            library, CLI, tests, benchmarks (without peers), and
+#                                      Chromium for the report's browser test
 #   scripts/install-deps.sh --peers    also the peers the benchmarks compare with (OpenCV 4.6,
 #                                      Ceres 2.1, Orocos KDL); the library never needs them
 set -euo pipefail
 packages=(build-essential cmake pkg-config libeigen3-dev libcli11-dev nlohmann-json3-dev libpng-dev libjpeg62-turbo-dev libtiff-dev
           libgtest-dev libgmock-dev libbenchmark-dev libapriltag-dev liburdfdom-dev ccache
-          libyaml-cpp-dev libtinyxml2-dev pybind11-dev python3-dev python3-numpy python3-pytest)
+          libyaml-cpp-dev libtinyxml2-dev pybind11-dev python3-dev python3-numpy python3-pytest
+          chromium fonts-dejavu-core)
 if [[ "${1:-}" == "--peers" ]]; then
   packages+=(libopencv-dev libceres-dev liborocos-kdl-dev)
 fi

@@ -3,6 +3,7 @@ add_test(NAME architecture.layering
          COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.cmake)
 if(EYEINHAND_BUILD_APPS)
   add_subdirectory(e2e)
+  add_subdirectory(browser)
 endif()
 
 # find_package(eyeinhand) from an installed tree (examples/find_package).
