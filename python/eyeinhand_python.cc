@@ -20,6 +20,10 @@
 #include "eyeinhand/io/image_json.h"
 #include "eyeinhand/io/json_util.h"
 #include "eyeinhand/io/observations_json.h"
+#include "eyeinhand/io/robot_json.h"
+#include "eyeinhand/io/urdf_robot.h"
+#include "eyeinhand/robot/inverse_kinematics.h"
+#include "eyeinhand/robot/robot_model.h"
 #include "eyeinhand/util/error.h"
 
 namespace py = pybind11;
@@ -31,6 +35,10 @@ using Points3 = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
 using Points2 = Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>;
 
 struct CalibrationError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+// No inverse-kinematics solution for a pose (Status::kUnreachable and kin).
+struct UnreachableError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
@@ -119,6 +127,48 @@ Rigid3 RigidFromMatrix(const Eigen::Matrix4d& m) {
   return Rigid3::FromMatrix(m);
 }
 
+// The robot model with its closed-form inverse (built on first use: only 6R arms have one).
+struct Robot {
+  RobotModel model;
+  mutable std::shared_ptr<const InverseKinematics> ik;
+
+  const InverseKinematics& Ik() const {
+    if (!ik) ik = std::make_shared<const InverseKinematics>(model);
+    if (!ik->ok()) throw InputError("robot " + model.name() + ": no closed-form inverse: " + OneLine(ik->why()));
+    return *ik;
+  }
+  // Joint readings (radians for revolute joints, length units for prismatic ones).
+  Eigen::VectorXd Readings(const Eigen::Ref<const Eigen::VectorXd>& q, const char* what) const {
+    if (q.size() != model.num_joints())
+      throw InputError(std::string(what) + ": robot " + model.name() + " has " + std::to_string(model.num_joints()) +
+                       " joints, got " + std::to_string(q.size()) + " values");
+    if (!q.allFinite()) throw InputError(std::string(what) + ": joint values must be finite");
+    return q;
+  }
+};
+
+using JointRows = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+py::array_t<double> StackMatrices(const std::vector<Eigen::Matrix4d>& ms) {
+  py::array_t<double> a({static_cast<py::ssize_t>(ms.size()), py::ssize_t{4}, py::ssize_t{4}});
+  double* out = a.mutable_data();
+  for (const Eigen::Matrix4d& m : ms)
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) *out++ = m(r, c);
+  return a;
+}
+
+Robot RobotFromUrdf(const std::string& xml, const std::string& file, const std::string& base_link,
+                    const std::string& tip_link, double length_scale, bool is_path) {
+  UrdfChainOptions o;
+  o.base_link = base_link;
+  o.tip_link = tip_link;
+  o.length_scale = length_scale;
+  std::string why;
+  if (!o.IsValid(&why)) throw InputError(file + ": " + OneLine(why));
+  return Robot{is_path ? ReadUrdfRobot(file, o) : RobotFromUrdfString(xml, file, o), nullptr};
+}
+
 py::array_t<uint16_t> ImageToNumpy(const GrayImage& image) {
   py::array_t<uint16_t> a({image.height, image.width});
   std::copy(image.pixels.begin(), image.pixels.end(), a.mutable_data());
@@ -131,6 +181,7 @@ PYBIND11_MODULE(eyeinhand, m) {
   m.doc() = "eyeinhand: calibrate a camera carried by a robot arm (after INRIA RR-0994)";
   static py::exception<InputError> input_error(m, "InputError", PyExc_ValueError);
   static py::exception<CalibrationError> calibration_error(m, "CalibrationError", PyExc_RuntimeError);
+  static py::exception<UnreachableError> unreachable_error(m, "UnreachableError", PyExc_RuntimeError);
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
@@ -138,6 +189,8 @@ PYBIND11_MODULE(eyeinhand, m) {
       PyErr_SetString(input_error.ptr(), e.what());
     } catch (const CalibrationError& e) {
       PyErr_SetString(calibration_error.ptr(), e.what());
+    } catch (const UnreachableError& e) {
+      PyErr_SetString(unreachable_error.ptr(), e.what());
     } catch (const InvalidArgument& e) {
       PyErr_SetString(PyExc_ValueError, e.what());
     }
@@ -220,6 +273,113 @@ PYBIND11_MODULE(eyeinhand, m) {
         const nlohmann::json j = CalibrationResultToJson(c.result, c.options);
         if (!j.contains(key)) throw py::key_error(key);
         return ToPython(j[key]);
+      });
+
+  py::class_<Robot>(m, "Robot",
+                    "A serial arm: presets, ROBOT.json or URDF; forward kinematics, Jacobian, closed-form "
+                    "inverse kinematics of 6R arms (RR-0994 (2.1), docs/robot.md)")
+      .def_static("preset", [](const std::string& name) {
+             std::optional<RobotModel> r = RobotModel::Preset(name);
+             if (!r) {
+               std::string names;
+               for (const std::string& n : RobotModel::PresetNames()) names += (names.empty() ? "" : ", ") + n;
+               throw InputError("unknown robot preset '" + name + "' (presets: " + names + ")");
+             }
+             return Robot{std::move(*r), nullptr};
+           }, py::arg("name"), "A preset arm: see Robot.presets()")
+      .def_static("presets", &RobotModel::PresetNames)
+      .def_static("load", [](const std::string& preset_or_path) { return Robot{ReadRobot(preset_or_path), nullptr}; },
+                  py::arg("preset_or_path"), "A preset name or a ROBOT.json file")
+      .def_static("from_dict", [](const py::object& d) {
+             const nlohmann::json j = FromPython(d, "robot");
+             return Robot{RobotFromJson(JsonField(j, "robot")), nullptr};
+           }, py::arg("robot"), "A ROBOT.json dict")
+      .def_static("from_urdf", [](const std::string& path, const std::string& base_link, const std::string& tip_link,
+                                  double length_scale) {
+             return RobotFromUrdf("", path, base_link, tip_link, length_scale, true);
+           }, py::arg("path"), py::arg("base_link"), py::arg("tip_link"), py::arg("length_scale") = 1.0,
+           "The chain base_link -> tip_link of a URDF file (lengths times length_scale: 1000 for mm)")
+      .def_static("from_urdf_string", [](const std::string& xml, const std::string& base_link,
+                                         const std::string& tip_link, double length_scale) {
+             return RobotFromUrdf(xml, "urdf", base_link, tip_link, length_scale, false);
+           }, py::arg("xml"), py::arg("base_link"), py::arg("tip_link"), py::arg("length_scale") = 1.0)
+      .def_property_readonly("name", [](const Robot& r) { return r.model.name(); })
+      .def_property_readonly("num_joints", [](const Robot& r) { return r.model.num_joints(); })
+      .def_property_readonly("joint_names", [](const Robot& r) {
+        std::vector<std::string> names;
+        for (const Joint& j : r.model.joints()) names.push_back(j.name);
+        return names;
+      })
+      .def_property_readonly("joint_types", [](const Robot& r) {
+        std::vector<std::string> types;
+        for (const Joint& j : r.model.joints()) types.push_back(j.type == JointType::kRevolute ? "revolute" : "prismatic");
+        return types;
+      })
+      .def_property("zeros", [](const Robot& r) { return Eigen::VectorXd(r.model.Zeros()); },
+                    [](Robot& r, const Eigen::VectorXd& q0) {
+                      r.model.SetZeros(r.Readings(q0, "zeros"));
+                      r.ik.reset();
+                    },
+                    "Joint zeros q0 (radians / length units): a reading q is the angle q - q0 from the rest pose")
+      .def_property_readonly("last_from_wrist", [](const Robot& r) { return r.model.last_from_wrist().ToMatrix(); })
+      .def("fk",
+           [](const Robot& r, const py::array_t<double, py::array::c_style | py::array::forcecast>& q) -> py::object {
+             if (q.ndim() == 1) {
+               const Eigen::Map<const Eigen::VectorXd> v(q.data(), q.shape(0));
+               return py::cast(Eigen::Matrix4d(r.model.BaseFromWrist(r.Readings(v, "q")).ToMatrix()));
+             }
+             if (q.ndim() != 2) throw InputError("q: expected n joint values or an N x n array");
+             std::vector<Eigen::Matrix4d> out;
+             for (py::ssize_t i = 0; i < q.shape(0); ++i) {
+               const Eigen::Map<const Eigen::VectorXd> v(q.data() + i * q.shape(1), q.shape(1));
+               out.push_back(r.model.BaseFromWrist(r.Readings(v, "q")).ToMatrix());
+             }
+             return StackMatrices(out);
+           },
+           py::arg("q"), "base_from_wrist (4 x 4) at readings q (n; or N x 4 x 4 for N x n)")
+      .def("frames",
+           [](const Robot& r, const Eigen::VectorXd& q) {
+             JointFrames f;
+             r.model.Frames(r.Readings(q, "q"), &f);
+             std::vector<Eigen::Matrix4d> out;
+             for (const Rigid3& t : f) out.push_back(t.ToMatrix());
+             return StackMatrices(out);
+           },
+           py::arg("q"), "base_from_joint_i for i = 0..n ((n+1) x 4 x 4; 0: the base)")
+      .def("jacobian",
+           [](const Robot& r, const Eigen::VectorXd& q) { return Eigen::MatrixXd(r.model.GeometricJacobian(r.Readings(q, "q"))); },
+           py::arg("q"), "Geometric Jacobian (6 x n) of the wrist in the base frame: rows (v; omega)")
+      .def("ik",
+           [](const Robot& r, const Eigen::Matrix4d& base_from_wrist) {
+             const InverseKinematics& ik = r.Ik();
+             const Rigid3 target = RigidFromMatrix(base_from_wrist);
+             IkResult res;
+             {
+               py::gil_scoped_release release;
+               res = ik.Solve(target);
+             }
+             if (res.status == Status::kInvalidInput) throw InputError(OneLine(res.message));
+             if (res.status != Status::kOk)
+               throw UnreachableError(std::string(StatusName(res.status)) + ": " + OneLine(res.message));
+             py::list out;
+             for (int k = 0; k < res.num_solutions; ++k) {
+               const IkSolution& s = res.solutions[k];
+               py::dict d;
+               d["q"] = Eigen::VectorXd(s.q);
+               d["configuration"] = s.configuration.Label();
+               d["shoulder_singular"] = s.shoulder_singular;
+               d["elbow_singular"] = s.elbow_singular;
+               d["wrist_singular"] = s.wrist_singular;
+               out.append(d);
+             }
+             return out;
+           },
+           py::arg("base_from_wrist"),
+           "Every closed-form solution (up to 8) of a 6R arm for a base_from_wrist 4 x 4: "
+           "[{'q', 'configuration', 'shoulder_singular', 'elbow_singular', 'wrist_singular'}]")
+      .def("to_dict", [](const Robot& r) { return ToPython(RobotToJson(r.model)); })
+      .def("__repr__", [](const Robot& r) {
+        return "Robot('" + r.model.name() + "', " + std::to_string(r.model.num_joints()) + " joints)";
       });
 
   m.def("read_camera", &ReadCameraFile, py::arg("path"),

@@ -136,3 +136,113 @@ def test_shared_opencv_file_reads():
         pytest.skip("shared data not present")
     cam = eyeinhand.read_camera(path)
     assert cam.params[0] == 535.91573396163199
+
+
+# --- robot model ---------------------------------------------------------------------------
+
+def test_robot_franka_zero_pose_is_the_published_flange():
+    # Franka's documented kinematics (modified DH, to the flange): at q = 0 the flange is at
+    # x = a4 + a5 + a7 = 82.5 - 82.5 + 88 mm, z = d1 + d3 + d5 - d_flange = 333 + 316 + 384 - 107 mm,
+    # pointing down (z of the flange = -z of the base).
+    r = eyeinhand.Robot.preset("franka-panda")
+    assert r.num_joints == 7 and r.joint_types == ["revolute"] * 7
+    m = r.fk(np.zeros(7))
+    np.testing.assert_allclose(m[:3, 3], [88.0, 0.0, 926.0], atol=1e-9)
+    np.testing.assert_allclose(m[:3, 2], [0.0, 0.0, -1.0], atol=1e-12)
+
+
+def test_robot_ik_recovers_the_readings_and_every_solution_maps_back():
+    r = eyeinhand.Robot.preset("kuka-kr6-r900")
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        q = rng.uniform(-1.2, 1.2, 6)
+        target = r.fk(q)
+        sols = r.ik(target)
+        assert 1 <= len(sols) <= 8
+        # Each solution reproduces the pose; one of them is q (angles modulo 2 pi).
+        for s in sols:
+            np.testing.assert_allclose(r.fk(s["q"]), target, atol=1e-8)
+        wrapped = [np.abs(np.angle(np.exp(1j * (s["q"] - q)))).max() for s in sols]
+        assert min(wrapped) < 1e-8
+
+
+def test_robot_fk_batch_frames_and_jacobian_agree():
+    r = eyeinhand.Robot.preset("aid-v5")
+    q = np.radians([10.0, -20.0, 35.0, 15.0, -40.0, 25.0])
+    qs = np.vstack([q, -q, 2 * q])
+    batch = r.fk(qs)
+    assert batch.shape == (3, 4, 4)
+    for k in range(3):
+        np.testing.assert_array_equal(batch[k], r.fk(qs[k]))
+    frames = r.frames(q)
+    assert frames.shape == (7, 4, 4)
+    np.testing.assert_allclose(frames[-1] @ r.last_from_wrist, r.fk(q), atol=1e-9)
+    # The geometric Jacobian's velocity rows against central differences of the wrist origin.
+    j = r.jacobian(q)
+    h = 1e-6
+    for i in range(6):
+        dq = np.zeros(6)
+        dq[i] = h
+        dp = (r.fk(q + dq)[:3, 3] - r.fk(q - dq)[:3, 3]) / (2 * h)
+        np.testing.assert_allclose(j[:3, i], dp, atol=1e-5 * max(1.0, np.abs(dp).max()))
+
+
+def test_robot_from_dict_round_trip_and_zeros():
+    r = eyeinhand.Robot.preset("kuka-kr6-r900")
+    q = np.radians([5.0, -60.0, 80.0, 10.0, 45.0, -30.0])
+    back = eyeinhand.Robot.from_dict(r.to_dict())
+    np.testing.assert_allclose(back.fk(q), r.fk(q), atol=1e-12)
+    # A zero offset q0 shifts the readings: fk(q + q0) with zeros q0 is fk(q) without.
+    q0 = np.radians([0.0, 1.2, -0.8, 1.5, -0.9, 0.0])
+    shifted = eyeinhand.Robot.from_dict(r.to_dict())
+    shifted.zeros = q0
+    np.testing.assert_allclose(shifted.zeros, q0)
+    np.testing.assert_allclose(shifted.fk(q + q0), r.fk(q), atol=1e-9)
+    sols = shifted.ik(r.fk(q))
+    assert min(np.abs(np.angle(np.exp(1j * (s["q"] - (q + q0))))).max() for s in sols) < 1e-8
+
+
+PLANAR_URDF = """<robot name="planar">
+  <link name="base"/><link name="l1"/><link name="l2"/><link name="tool"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
+    <origin xyz="0 0 0.1"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0.4 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="flange" type="fixed"><parent link="l2"/><child link="tool"/><origin xyz="0.3 0 0"/></joint>
+</robot>"""
+
+
+def test_robot_from_urdf_is_the_planar_two_link_arm(tmp_path):
+    path = tmp_path / "planar.urdf"
+    path.write_text(PLANAR_URDF)
+    for r in (eyeinhand.Robot.from_urdf(str(path), "base", "tool", length_scale=1000.0),
+              eyeinhand.Robot.from_urdf_string(PLANAR_URDF, "base", "tool", length_scale=1000.0)):
+        assert r.joint_names == ["j1", "j2"]
+        for q1, q2 in [(0.0, 0.0), (0.3, -1.1), (2.0, 0.7)]:
+            m = r.fk([q1, q2])
+            x = 400.0 * math.cos(q1) + 300.0 * math.cos(q1 + q2)
+            y = 400.0 * math.sin(q1) + 300.0 * math.sin(q1 + q2)
+            np.testing.assert_allclose(m[:3, 3], [x, y, 100.0], atol=1e-9)
+        # Not a 6R arm: forward kinematics only.
+        with pytest.raises(eyeinhand.InputError, match="no closed-form inverse"):
+            r.ik(np.eye(4))
+
+
+def test_robot_errors_carry_the_library_messages(tmp_path):
+    with pytest.raises(eyeinhand.InputError, match=r"unknown robot preset 'ur5' \(presets: aid-v5, kuka-kr6-r900"):
+        eyeinhand.Robot.preset("ur5")
+    r = eyeinhand.Robot.preset("kuka-kr6-r900")
+    with pytest.raises(eyeinhand.InputError, match="q: robot kuka-kr6-r900 has 6 joints, got 2 values"):
+        r.fk([0.0, 1.0])
+    with pytest.raises(eyeinhand.InputError, match="finite"):
+        r.fk([0.0, 0.0, math.nan, 0.0, 0.0, 0.0])
+    far = np.eye(4)
+    far[0, 3] = 1e5
+    with pytest.raises(eyeinhand.UnreachableError, match="unreachable"):
+        r.ik(far)
+    bad = tmp_path / "robot.json"
+    bad.write_text('{"joints": [{"axis": [0, 0, 1], "colour": 1}]}')
+    with pytest.raises(eyeinhand.InputError, match=r"robot.json: field 'joints\[0\]': unknown key 'colour'"):
+        eyeinhand.Robot.load(str(bad))
+    with pytest.raises(eyeinhand.InputError, match="no link 'nowhere'"):
+        eyeinhand.Robot.from_urdf_string(PLANAR_URDF, "base", "nowhere")
