@@ -103,6 +103,7 @@ CalibrationResult RunCalibration(const std::vector<View>& views, int width, int 
 struct Calibration {
   CalibrationResult result;
   CalibrationOptions options;
+  std::vector<View> views;  // the views calibrated on (RESULT.json's residuals_px)
 };
 
 Calibration Calibrate(const std::vector<std::pair<Points3, Points2>>& views, int width, int height,
@@ -110,9 +111,9 @@ Calibration Calibrate(const std::vector<std::pair<Points3, Points2>>& views, int
                       bool equal_focal) {
   Calibration c;
   c.options = MakeCalibrationOptions(model, fix, equal_focal);
-  std::vector<View> v = MakeViews(views);
+  c.views = MakeViews(views);
   py::gil_scoped_release release;
-  c.result = RunCalibration(v, width, height, c.options);
+  c.result = RunCalibration(c.views, width, height, c.options);
   return c;
 }
 
@@ -268,9 +269,9 @@ PYBIND11_MODULE(eyeinhand, m) {
       .def_property_readonly("c2", [](const Calibration& c) { return c.result.c2; })
       .def_property_readonly("dof", [](const Calibration& c) { return c.result.dof; })
       .def_property_readonly("iterations", [](const Calibration& c) { return c.result.iterations; })
-      .def("to_dict", [](const Calibration& c) { return ToPython(CalibrationResultToJson(c.result, c.options)); })
+      .def("to_dict", [](const Calibration& c) { return ToPython(CalibrationResultToJson(c.result, c.options, c.views)); })
       .def("__getitem__", [](const Calibration& c, const std::string& key) {
-        const nlohmann::json j = CalibrationResultToJson(c.result, c.options);
+        const nlohmann::json j = CalibrationResultToJson(c.result, c.options, c.views);
         if (!j.contains(key)) throw py::key_error(key);
         return ToPython(j[key]);
       });

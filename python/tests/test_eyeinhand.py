@@ -77,6 +77,12 @@ def test_calibrate_recovers_the_camera_within_its_sd():
     # The same dict as RESULT.json: a camera reads back from it.
     cam = eyeinhand.Camera.from_dict(r["camera"])
     assert cam.width == 256
+    # residuals_px: measured pixel and measured - modelled, whose RMS distance is the view's rms_px.
+    res = np.array(r["views"][0]["residuals_px"])
+    np.testing.assert_array_equal(res[:, :2], img)
+    np.testing.assert_allclose(res[:, 2:], img - cam.project(obj @ c.cam_from_object[0][:3, :3].T
+                                                               + c.cam_from_object[0][:3, 3]), atol=1e-9)
+    assert math.isclose(math.sqrt((res[:, 2:] ** 2).sum(axis=1).mean()), r["views"][0]["rms_px"], rel_tol=1e-12)
 
 
 def test_calibrate_bad_input():
