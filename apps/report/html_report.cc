@@ -743,8 +743,8 @@ const char kStyle[] = R"(body { font-family: sans-serif; margin: 24px; color: #2
 h1 { font-size: 22px; } h2 { font-size: 18px; border-bottom: 1px solid #ccc; padding-bottom: 4px; margin-top: 32px; }
 h3 { font-size: 15px; } .source { color: #666; font-size: 12px; margin-top: -8px; }
 .plots { display: flex; flex-wrap: wrap; gap: 12px; align-items: flex-start; }
-figure.plot { margin: 0; border: 1px solid #ddd; padding: 6px; background: #fff; }
-figure.plot figcaption { font-size: 12px; max-width: 420px; color: #333; }
+figure.plot { margin: 0; border: 1px solid #ddd; padding: 6px; background: #fff; width: min-content; }
+figure.plot figcaption { font-size: 12px; color: #333; }
 table { border-collapse: collapse; font-size: 12px; margin: 8px 0; }
 th, td { border: 1px solid #ddd; padding: 2px 6px; text-align: right; }
 th { background: #f4f4f4; text-align: left; } .note { color: #a33; }
