@@ -49,7 +49,7 @@ int RunReport(const ReportArgs& a) {
 
 EYEINHAND_REGISTER_COMMAND(kReportRegistered,
                            Command{"report",
-                                   "an HTML page with the plots of result files (calibrate, handeye, validate, "
+                                   "An HTML page with the plots of result files (calibrate, handeye, validate, "
                                    "zeros, simulate, demo)",
                                    [](CLI::App& sub) -> std::function<int()> {
                                      auto a = std::make_shared<ReportArgs>();

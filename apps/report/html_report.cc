@@ -388,6 +388,26 @@ std::string HandEyeSection(const JsonDocument& doc) {
                                           {"rotation_condition", "rotation condition", NumberOr(root, "rotation_condition")},
                                           {"translation_condition", "translation condition",
                                            NumberOr(root, "translation_condition")}});
+  // --method all: every solver's answer side by side.
+  if (const std::optional<JsonField> methods = root.Find("methods"); methods && methods->IsObject()) {
+    std::string mt = "<table class=\"methods\">" + Header({"method", "status", "rotation_vector_deg", "", "",
+                                                            "translation", "", "", "chain RMS rotation (deg)",
+                                                            "chain RMS translation"});
+    for (const std::string& name : methods->Keys()) {
+      const JsonField me = (*methods)[name];
+      const std::string status = me["status"].String();
+      if (status != "ok") {  // a solver the data does not suit: its reason
+        mt += "<tr data-method=\"" + HtmlEscape(name) + "\">" + TextCell(name) + TextCell(status) +
+              "<td colspan=\"8\">" + HtmlEscape(me["message"].String()) + "</td></tr>";
+        continue;
+      }
+      const Eigen::Vector3d mr = me["rotation_vector_deg"].Vector<3>(), mtr = me["translation"].Vector<3>();
+      mt += "<tr data-method=\"" + HtmlEscape(name) + "\">" + TextCell(name) + TextCell(status) + Cell(mr.x()) + Cell(mr.y()) +
+            Cell(mr.z()) + Cell(mtr.x()) + Cell(mtr.y()) + Cell(mtr.z()) + Cell(NumberOr(me, "rms_rotation_deg")) +
+            Cell(NumberOr(me, "rms_translation")) + "</tr>";
+    }
+    body += "<h3>Every solver (--method all)</h3>\n" + mt + "</table>\n";
+  }
   std::string figures;
   if (const std::optional<JsonField> res = root.Find("residuals"); res && !res->IsNull()) {
     std::vector<std::string> names;

@@ -208,6 +208,25 @@ TEST(Report, HandEyeChainSpreadAndLeaveOneOutPerPose) {
                                  x["stddev"]["translation"][2]}));
 }
 
+TEST(Report, HandEyeEverySolverSideBySide) {
+  const DemoResult& d = Demo();
+  ASSERT_TRUE(d.IsUsable()) << d.message;
+  json x = HandEyeResultToJson(d.handeye.refined);
+  x["methods"] = {{"refine", HandEyeResultToJson(d.handeye.refined)},
+                  {"tsai", HandEyeResultToJson(d.handeye.tsai)},
+                  {"translations", {{"method", "translations"}, {"status", "degenerate"}, {"message", "no pure translations"}}}};
+  const std::string html = ResultSection({"X.json", x});
+  EXPECT_NE(html.find("<td>degenerate</td><td colspan=\"8\">no pure translations</td>"), std::string::npos);
+  for (const char* m : {"refine", "tsai"}) {
+    const json& me = x["methods"][m];
+    EXPECT_EQ(RowValues(html, "data-method", m),
+              (std::vector<double>{me["rotation_vector_deg"][0], me["rotation_vector_deg"][1], me["rotation_vector_deg"][2],
+                                   me["translation"][0], me["translation"][1], me["translation"][2],
+                                   me["rms_rotation_deg"], me["rms_translation"]}))
+        << m;
+  }
+}
+
 TEST(Report, ValidationChainSpreadAndHeldOutFolds) {
   const DemoResult& d = Demo();
   ASSERT_TRUE(d.IsUsable()) << d.message;
