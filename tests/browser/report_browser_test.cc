@@ -77,32 +77,43 @@ class ReportInBrowser : public ::testing::Test {
     return Shell(cmd);
   }
 
-  // Runs every check on one page; returns the screenshot's path.
-  fs::path CheckPage(const fs::path& page, const std::string& tag) {
+  struct PageCheck {
+    fs::path screenshot;
+    std::vector<std::string> problems;  // one line each; empty: the page passed
+  };
+
+  // Runs every check on one page.
+  PageCheck CheckPage(const fs::path& page, const std::string& tag) {
+    PageCheck out;
+    auto problem = [&](bool bad, const std::string& what) {
+      if (bad) out.problems.push_back(tag + ": " + what);
+    };
     const std::string html = ReadFile(page);
     const int figures = Count(html, "<figure class=\"plot\"");
-    EXPECT_GT(figures, 0) << page;
+    problem(figures == 0, "no plot in the page");
 
     // 1. The page as written: no console message, and the browser's DOM keeps every plot.
     const fs::path dom = dir_ / (tag + ".dom"), log = dir_ / (tag + ".log");
-    EXPECT_EQ(Chromium("--enable-logging=stderr --v=0 --window-size=1400,900 --dump-dom file://" + page.string(), dom,
-                       log),
-              0)
-        << ReadFile(log);
+    problem(Chromium("--enable-logging=stderr --v=0 --window-size=1400,900 --dump-dom file://" + page.string(), dom,
+                     log) != 0,
+            "chromium failed: " + ReadFile(log));
     const std::string console = ReadFile(log);
     std::string messages;
     std::istringstream lines(console);
     for (std::string line; std::getline(lines, line);)
       if (line.find(":CONSOLE") != std::string::npos) messages += line + "\n";
-    EXPECT_EQ(messages, "") << page;
+    problem(!messages.empty(), "console: " + messages);
     const std::string dumped = ReadFile(dom);
-    EXPECT_EQ(Count(dumped, "<figure class=\"plot\""), figures);
-    EXPECT_NE(dumped.find("</html>"), std::string::npos);
+    problem(Count(dumped, "<figure class=\"plot\"") != figures, "the browser's DOM lost plots");
+    problem(dumped.find("</html>") == std::string::npos, "no DOM dumped");
 
     // 2. Layout, by a copy with a check script.
     std::string checked = html;
     const std::string csp = "default-src 'none'; style-src 'unsafe-inline'";
-    EXPECT_NE(checked.find(csp), std::string::npos);
+    if (checked.find(csp) == std::string::npos) {
+      problem(true, "no Content-Security-Policy");
+      return out;
+    }
     checked.replace(checked.find(csp), csp.size(), csp + "; script-src 'unsafe-inline'");
     const std::string script = R"(<pre id="layout-check" hidden></pre><script>
 (function () {
@@ -129,13 +140,14 @@ class ReportInBrowser : public ::testing::Test {
     const fs::path copy = dir_ / (tag + "_checked.html");
     std::ofstream(copy, std::ios::binary) << checked;
     const fs::path dom2 = dir_ / (tag + "_checked.dom"), log2 = dir_ / (tag + "_checked.log");
-    EXPECT_EQ(Chromium("--window-size=1400,900 --dump-dom file://" + copy.string(), dom2, log2), 0) << ReadFile(log2);
+    problem(Chromium("--window-size=1400,900 --dump-dom file://" + copy.string(), dom2, log2) != 0,
+            "chromium failed: " + ReadFile(log2));
     const std::string d2 = ReadFile(dom2);
     std::smatch m;
     const std::regex re("<pre id=\"layout-check\"[^>]*>([^<]*)</pre>");
     if (!std::regex_search(d2, m, re)) {
-      ADD_FAILURE() << "no layout result in " << dom2 << "\n" << ReadFile(log2);
-      return {};
+      problem(true, "no layout result: " + ReadFile(log2));
+      return out;
     }
     std::string text = m[1];
     for (auto [from, to] : {std::pair{"&quot;", "\""}, {"&lt;", "<"}, {"&gt;", ">"}, {"&amp;", "&"}}) {
@@ -143,42 +155,40 @@ class ReportInBrowser : public ::testing::Test {
         text.replace(p, std::string(from).size(), to);
     }
     const nlohmann::json layout = nlohmann::json::parse(text);
-    EXPECT_EQ(layout["resources"], 0) << "the page loaded something";
-    EXPECT_LE(layout["width"].get<int>(), 1400) << "wider than the window";
+    problem(layout["resources"] != 0, "the page loaded " + layout["resources"].dump() + " resources");
+    problem(layout["width"].get<int>() > 1400, "wider than the window");
     const auto& f = layout["figures"];
-    EXPECT_EQ(static_cast<int>(f.size()), figures);
+    problem(static_cast<int>(f.size()) != figures, "plots laid out: " + std::to_string(f.size()));
     for (std::size_t i = 0; i < f.size(); ++i) {
       const std::string what = tag + " plot " + std::to_string(i) + " (" + f[i]["kind"].get<std::string>() + ")";
-      EXPECT_GT(f[i]["w"].get<double>(), 100.0) << what;
-      EXPECT_GT(f[i]["h"].get<double>(), 100.0) << what;
-      EXPECT_GT(f[i]["marks"].get<int>(), 0) << what;
-      EXPECT_EQ(f[i]["marks"], f[i]["declared"]) << what;
-      EXPECT_EQ(f[i]["outside"], 0) << what << ": marks outside the plot";
-      EXPECT_EQ(f[i]["empty"], 0) << what << ": marks with an empty box";
+      problem(f[i]["w"].get<double>() <= 100.0 || f[i]["h"].get<double>() <= 100.0, what + ": box too small");
+      problem(f[i]["marks"].get<int>() == 0, what + ": no marks");
+      problem(f[i]["marks"] != f[i]["declared"], what + ": marks differ from data-marks");
+      problem(f[i]["outside"] != 0, what + ": marks outside the plot");
+      problem(f[i]["empty"] != 0, what + ": marks with an empty box");
       for (std::size_t k = 0; k < i; ++k) {
         const bool apart = f[i]["x"].get<double>() >= f[k]["x"].get<double>() + f[k]["w"].get<double>() ||
                            f[k]["x"].get<double>() >= f[i]["x"].get<double>() + f[i]["w"].get<double>() ||
                            f[i]["y"].get<double>() >= f[k]["y"].get<double>() + f[k]["h"].get<double>() ||
                            f[k]["y"].get<double>() >= f[i]["y"].get<double>() + f[i]["h"].get<double>();
-        EXPECT_TRUE(apart) << what << " overlaps plot " << k;
+        problem(!apart, what + " overlaps plot " + std::to_string(k));
       }
     }
 
     // 3. A screenshot of the whole page: its size, and ink in every plot's box.
     const int height = layout["height"].get<int>();
     const fs::path shot = dir_ / (tag + ".png"), log3 = dir_ / (tag + "_shot.log");
-    EXPECT_EQ(Chromium("--window-size=1400," + std::to_string(height) + " --screenshot=" + shot.string() +
-                           " file://" + copy.string(),
-                       dir_ / (tag + "_shot.out"), log3),
-              0)
-        << ReadFile(log3);
+    problem(Chromium("--window-size=1400," + std::to_string(height) + " --screenshot=" + shot.string() + " file://" +
+                         copy.string(),
+                     dir_ / (tag + "_shot.out"), log3) != 0,
+            "chromium failed: " + ReadFile(log3));
     const ImageReadResult img = ReadImage(shot.string());
     if (!img.IsUsable()) {
-      ADD_FAILURE() << img.message;
-      return {};
+      problem(true, img.message);
+      return out;
     }
-    EXPECT_EQ(img.image.width, 1400);
-    EXPECT_EQ(img.image.height, height);
+    problem(img.image.width != 1400 || img.image.height != height,
+            "screenshot " + std::to_string(img.image.width) + " x " + std::to_string(img.image.height));
     for (std::size_t i = 0; i < f.size(); ++i) {
       const int x0 = static_cast<int>(f[i]["x"].get<double>()), y0 = static_cast<int>(f[i]["y"].get<double>());
       const int x1 = std::min(img.image.width, x0 + static_cast<int>(f[i]["w"].get<double>()));
@@ -187,9 +197,10 @@ class ReportInBrowser : public ::testing::Test {
       for (int y = std::max(0, y0); y < y1; ++y)
         for (int x = std::max(0, x0); x < x1; ++x, ++total) ink += img.image(x, y) < 200;
       // Axes, ticks and labels alone are about 1 %; the marks add to it.
-      EXPECT_GT(ink, total / 100) << tag << " plot " << i << " (" << f[i]["kind"] << ") looks blank";
+      problem(ink <= total / 100, "plot " + std::to_string(i) + " (" + f[i]["kind"].get<std::string>() + ") looks blank");
     }
-    return shot;
+    out.screenshot = shot;
+    return out;
   }
 
   std::string chromium_;
@@ -200,16 +211,47 @@ class ReportInBrowser : public ::testing::Test {
 TEST_F(ReportInBrowser, DemoPageAndMonteCarloPage) {
   const fs::path demo = dir_ / "demo";
   ASSERT_EQ(Shell(std::string(EYEINHAND_CLI) + " demo --out " + demo.string() + " >/dev/null 2>&1"), 0);
-  const fs::path shot = CheckPage(demo / "report.html", "demo");
-  if (const char* keep = std::getenv("EYEINHAND_REPORT_SCREENSHOT"); keep && *keep && !shot.empty())
-    fs::copy_file(shot, keep, fs::copy_options::overwrite_existing);
+  const PageCheck d = CheckPage(demo / "report.html", "demo");
+  EXPECT_EQ(d.problems, std::vector<std::string>{});
+  if (const char* keep = std::getenv("EYEINHAND_REPORT_SCREENSHOT"); keep && *keep && !d.screenshot.empty())
+    fs::copy_file(d.screenshot, keep, fs::copy_options::overwrite_existing);
 
   const fs::path sim = dir_ / "sim.json", page = dir_ / "sim.html";
   ASSERT_EQ(Shell(std::string(EYEINHAND_CLI) + " simulate --table 3.1 --trials 40 --format json >" + sim.string() +
-                " 2>/dev/null"),
+                  " 2>/dev/null"),
             0);
-  ASSERT_EQ(Shell(std::string(EYEINHAND_CLI) + " report " + sim.string() + " --out " + page.string() + " 2>/dev/null"), 0);
-  CheckPage(page, "simulate");
+  ASSERT_EQ(Shell(std::string(EYEINHAND_CLI) + " report " + sim.string() + " --out " + page.string() + " 2>/dev/null"),
+            0);
+  EXPECT_EQ(CheckPage(page, "simulate").problems, std::vector<std::string>{});
+}
+
+// The checks catch what they look for: a calibration page with a blocked load, a mark moved out
+// of its plot and an empty plot added.
+TEST_F(ReportInBrowser, BrokenPageIsCaught) {
+  const fs::path demo = dir_ / "demo";
+  ASSERT_EQ(Shell(std::string(EYEINHAND_CLI) + " demo --out " + demo.string() + " >/dev/null 2>&1"), 0);
+  const fs::path page = dir_ / "broken.html";
+  ASSERT_EQ(Shell(std::string(EYEINHAND_CLI) + " report " + (demo / "RESULT.json").string() + " --out " + page.string() +
+                  " 2>/dev/null"),
+            0);
+  std::string html = ReadFile(page);
+  html.insert(html.find("<body>") + 6, "<img src=\"http://127.0.0.1:9/x.png\" alt=\"\">");
+  const std::string dot = "<circle class=\"mark\" cx=\"";
+  ASSERT_NE(html.find(dot), std::string::npos);
+  html.replace(html.find(dot), dot.size(), dot + "-9");
+  html.insert(html.rfind("</body>"), "<figure class=\"plot\" data-plot=\"blank\" data-marks=\"0\"><svg width=\"300\" "
+                                     "height=\"200\"></svg><figcaption>x</figcaption></figure>");
+  std::ofstream(page, std::ios::binary) << html;
+  const std::vector<std::string> problems = CheckPage(page, "broken").problems;
+  auto found = [&](const std::string& what) {
+    for (const std::string& p : problems)
+      if (p.find(what) != std::string::npos) return true;
+    return false;
+  };
+  EXPECT_TRUE(found("console: ")) << ::testing::PrintToString(problems);
+  EXPECT_TRUE(found("marks outside the plot")) << ::testing::PrintToString(problems);
+  EXPECT_TRUE(found("(blank): no marks")) << ::testing::PrintToString(problems);
+  EXPECT_TRUE(found("(blank) looks blank")) << ::testing::PrintToString(problems);
 }
 
 }  // namespace
