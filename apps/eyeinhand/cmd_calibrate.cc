@@ -119,14 +119,11 @@ CameraFormat OutFormat(const CalibrateArgs& a) {
 }
 
 int RunCalibrate(const CalibrateArgs& a) {
-  if (!a.out.empty() && IsSameFile(a.out, a.obs_path)) {
-    throw CommandError{kExitBadInput, "--out " + a.out + ": is the input file (refusing to overwrite it)"};
-  }
   if (!a.write_format.empty() && a.out.empty()) {
     throw CommandError{kExitBadInput, "--write-format needs --out"};
   }
   const CameraFormat out_format = a.out.empty() ? CameraFormat::kJson : OutFormat(a);
-  try {
+  {
     const CameraModelId model = *CameraModelFromName(a.model);
     CalibrationOptions options;
     options.model = model;
@@ -199,9 +196,6 @@ int RunCalibrate(const CalibrateArgs& a) {
       if (!a.out.empty()) std::cout << "\nwrote " << a.out << "\n";
     }
     return kExitOk;
-  } catch (...) {
-    RemoveStaleOutputFile(a.out);
-    throw;
   }
 }
 
@@ -223,9 +217,9 @@ Command MakeCalibrateCommand() {
                 ->delimiter(',')
                 ->allow_extra_args(false);
             sub.add_flag("--equal-focal", a->equal_focal, "One focal length: fx = fy");
-            sub.add_option("--out", a->out,
-                           "Write RESULT.json here (atomically); a .yml/.yaml/.xml name writes the "
-                           "camera as OpenCV FileStorage YAML/XML");
+            MarkOutput(sub.add_option("--out", a->out,
+                                      "Write RESULT.json here (atomically); a .yml/.yaml/.xml name writes the "
+                                      "camera as OpenCV FileStorage YAML/XML"));
             sub.add_option("--write-format", a->write_format,
                            "Format of --out: json (RESULT.json) or the camera alone as opencv-yaml, "
                            "opencv-xml, ros (camera_info), visp (vpXmlParserCamera), kalibr (camchain)")

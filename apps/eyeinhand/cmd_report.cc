@@ -7,6 +7,7 @@
 #include "cli_util.h"
 #include "command.h"
 #include "eyeinhand/io/json_util.h"
+#include "output_guard.h"
 #include "report/html_report.h"
 
 namespace eyeinhand::cli {
@@ -19,10 +20,6 @@ struct ReportArgs {
 };
 
 int RunReport(const ReportArgs& a) {
-  for (const std::string& in : a.inputs)
-    if (!a.out.empty() && IsSameFile(a.out, in))
-      throw CommandError{kExitBadInput, "--out " + a.out + ": is an input file (refusing to overwrite it)"};
-  if (!a.out.empty()) RemoveStaleOutputFile(a.out);
   std::vector<JsonDocument> docs;
   for (const std::string& in : a.inputs) {
     JsonDocument doc = ReadJsonFile(in);
@@ -30,7 +27,10 @@ int RunReport(const ReportArgs& a) {
     docs.push_back(std::move(doc));
     // A demo.json brings the stage files written beside it.
     if (kind == report::ResultKind::kDemo)
-      for (JsonDocument& stage : report::ReadDemoStageFiles(in)) docs.push_back(std::move(stage));
+      for (JsonDocument& stage : report::ReadDemoStageFiles(in)) {
+        Outputs().AddInput(stage.file);  // --out may not name a stage file either
+        docs.push_back(std::move(stage));
+      }
   }
   std::string title = a.title;
   if (title.empty()) {
@@ -38,6 +38,7 @@ int RunReport(const ReportArgs& a) {
     for (const std::string& in : a.inputs) title += " " + in;
   }
   const std::string html = report::ReportPage(title, docs);
+  // Both go through the output guard: the page (or stdout) appears only when the run succeeded.
   if (a.out.empty()) {
     std::cout << html;
   } else {
@@ -56,7 +57,7 @@ EYEINHAND_REGISTER_COMMAND(kReportRegistered,
                                      sub.add_option("RESULT.json", a->inputs,
                                                     "result files of eyeinhand, one section each")
                                          ->required();
-                                     sub.add_option("--out", a->out, "write the page here (default: stdout)");
+                                     MarkOutput(sub.add_option("--out", a->out, "write the page here (default: stdout)"));
                                      sub.add_option("--title", a->title, "title of the page");
                                      return [a] { return RunReport(*a); };
                                    }});
