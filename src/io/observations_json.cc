@@ -188,7 +188,7 @@ Rigid3 PoseFromJson(const JsonField& pose) {
   // other keys, and only those, are accepted beside it).
   pose.AllowOnly({"rotation_vector_deg", "translation", "cam_from_object", "views", "num_points", "c2", "rms_px",
                   "max_px", "linear_only", "camera", "observations", "name", "stddev", "sigma_px", "iterations",
-                  "status", "message"},
+                  "status", "message", "residuals_px"},
                  "pose");
   if (pose.Has("rotation_vector_deg") || pose.Has("translation")) {
     const Eigen::Vector3d r_deg = pose["rotation_vector_deg"].Vector<3>();
@@ -270,6 +270,26 @@ json CalibrationResultToJson(const CalibrationResult& result, const CalibrationO
   j["fixed"] = std::move(fixed);
   j["equal_focal"] = options.equal_focal;
   j["linear_only"] = result.linear_only;
+  return j;
+}
+
+json CalibrationResultToJson(const CalibrationResult& result, const CalibrationOptions& options,
+                             std::span<const View> views) {
+  EYEINHAND_CHECK(views.size() == result.views.size(), "one view per calibrated view");
+  json j = CalibrationResultToJson(result, options);
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    EYEINHAND_CHECK(views[i].name == result.views[i].name, "the views the result was calibrated on, in order");
+    const Rigid3& cam_from_object = result.views[i].cam_from_object;
+    json points = json::array();
+    for (const PointObservation& p : views[i].points) {
+      Eigen::Vector2d modelled;
+      const bool in_front = result.camera.Project(cam_from_object * p.object, &modelled);
+      const Eigen::Vector2d r = p.image - modelled;
+      points.push_back({JsonNumber(p.image.x()), JsonNumber(p.image.y()), in_front ? JsonNumber(r.x()) : json(nullptr),
+                        in_front ? JsonNumber(r.y()) : json(nullptr)});
+    }
+    j["views"][i]["residuals_px"] = std::move(points);
+  }
   return j;
 }
 
