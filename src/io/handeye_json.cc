@@ -274,7 +274,9 @@ HandEyeFile ReadHandEyeFile(const std::string& path) {
                   "base_from_object_rotation_vector_deg", "base_from_object_translation", "refined_on_points",
                   "rotation_condition", "translation_condition", "num_poses", "pairs_used", "pairs_dropped",
                   "rms_rotation_deg", "rms_translation", "rms_px", "iterations", "outliers", "residuals", "camera",
-                  "data", "methods", "poses_from_points", "max_pose_rms_px"},
+                  "data", "methods", "poses_from_points", "max_pose_rms_px", "mount", "base_from_cam",
+                  "wrist_from_object", "wrist_from_object_rotation_vector_deg", "wrist_from_object_translation",
+                  "noise"},
                  "a hand-eye result");
   HandEyeFile f;
   if (auto m = root.Find("mount")) {

@@ -141,6 +141,26 @@ TEST(HandEyeJson, ResultRoundTrip) {
   fs::remove(path);
 }
 
+// An eye-to-hand refine result (base_from_cam, wrist_from_object, noise) reads back under the
+// strict reader: every key the writer emits is allowed.
+TEST(HandEyeJson, EyeToHandRefineResultRoundTrip) {
+  HandEyeResult r;
+  r.status = Status::kOk;
+  r.method = HandEyeMethod::kRefine;
+  r.mount = HandEyeMount::kEyeToHand;
+  r.wrist_from_cam = Rigid3::FromRotationVector(Eigen::Vector3d(0.5, -1.0, 2.0), Eigen::Vector3d(900, 100, 700));
+  r.base_from_object = Rigid3::FromRotationVector(Eigen::Vector3d(0.1, 0, 0), Eigen::Vector3d(10, -20, 90));
+  r.noise.estimated = true;
+  r.noise.robot_rotation = 1e-3;
+  const std::string path = WriteTemp("x_eth.json", HandEyeResultToJson(r).dump());
+  const HandEyeFile f = ReadHandEyeFile(path);
+  EXPECT_EQ(f.mount, HandEyeMount::kEyeToHand);
+  EXPECT_LT(TranslationDistance(f.wrist_from_cam, r.wrist_from_cam), 1e-12);
+  ASSERT_TRUE(f.base_from_object);
+  EXPECT_LT(TranslationDistance(*f.base_from_object, r.base_from_object), 1e-12);
+  fs::remove(path);
+}
+
 TEST(HandEyeJson, VispPoseVector) {
   const std::string path =
       WriteTemp("p.yaml", "rows: 6\ncols: 1\ndata: \n  - [0.1]\n  - [0.2]\n  - [0.3]\n  - [0]\n  - [0]\n  - [1.5707963267948966]\n");
