@@ -10,30 +10,18 @@
 
 #include "eyeinhand/io/json_util.h"
 #include "eyeinhand/util/error.h"
+#include "io_test_util.h"
 
 namespace eyeinhand {
 namespace {
 
 using json = nlohmann::json;
-
-// The InputError message of f(), or "" when it does not throw.
-template <typename F>
-std::string ErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::CameraError;
+using testing::ErrorOf;
 
 // The error of parsing `text` as OBS.json named "obs.json" (or as a camera named "cam.json").
 std::string ObsError(const std::string& text) {
   return ErrorOf([&] { ObservationsFromJson(JsonField(ParseJsonText(text, "obs.json"), "obs.json")); });
-}
-
-std::string CameraError(const std::string& text) {
-  return ErrorOf([&] { CameraFromJson(JsonField(ParseJsonText(text, "cam.json"), "cam.json")); });
 }
 
 // A valid OBS with `num_views` views of `num_points` points (non-coplanar), as JSON.

@@ -14,25 +14,14 @@
 #include "eyeinhand/io/robot_json.h"
 #include "eyeinhand/robot/robot_model.h"
 #include "eyeinhand/util/error.h"
+#include "io_test_util.h"
 
 namespace eyeinhand {
 namespace {
 
 using json = nlohmann::json;
-
-template <typename F>
-std::string ErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
-
-std::string CameraError(const std::string& text) {
-  return ErrorOf([&] { CameraFromJson(JsonField(ParseJsonText(text, "cam.json"), "cam.json")); });
-}
+using testing::CameraError;
+using testing::ErrorOf;
 
 TEST(StrictSchema, UnknownCameraKeyNamesTheNearestKnownOne) {
   const std::string base = R"("model": "opencv", "fx": 400, "fy": 400, "cx": 320, "cy": 240, "image_size": [640, 480])";
