@@ -12,7 +12,7 @@ foreach(kind IN ITEMS test slowtest)
     continue()
   endif()
   add_executable(eyeinhand_e2e_${kind} ${files})
-  target_link_libraries(eyeinhand_e2e_${kind} PRIVATE eyeinhand::eyeinhand GTest::gtest GTest::gtest_main)
+  target_link_libraries(eyeinhand_e2e_${kind} PRIVATE eyeinhand::eyeinhand eyeinhand_test_support GTest::gtest GTest::gtest_main)
   target_compile_definitions(eyeinhand_e2e_${kind} PRIVATE
     EYEINHAND_CLI="$<TARGET_FILE:eyeinhand_cli>"
     EYEINHAND_SHARED_DATA_DIR="${EYEINHAND_SHARED_DATA_DIR}"

@@ -9,7 +9,7 @@
 
 #include "cli_runner.h"
 #include "eyeinhand/io/camera_formats.h"
-#include "eyeinhand/io/datasets.h"
+#include "support/datasets.h"
 #include "eyeinhand/io/handeye_formats.h"
 #include "eyeinhand/io/handeye_json.h"
 #include "eyeinhand/io/json_util.h"

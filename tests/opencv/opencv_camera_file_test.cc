@@ -11,7 +11,7 @@
 
 #include "eyeinhand/calib/calibrate.h"
 #include "eyeinhand/io/camera_formats.h"
-#include "eyeinhand/io/datasets.h"
+#include "support/datasets.h"
 
 namespace eyeinhand {
 namespace {

@@ -1,6 +1,6 @@
 // Golden tests on published calibration data (../shared/data, see its INDEX.md). Each test skips
 // when the data folder is absent; the data is never copied into the repository.
-#include "eyeinhand/io/datasets.h"
+#include "support/datasets.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "eyeinhand/io/datasets.h"
+#include "support/datasets.h"
 
 #include <Eigen/Geometry>
 #include <charconv>
