@@ -460,7 +460,8 @@ PYBIND11_MODULE(eyeinhand, m) {
   m.def("handeye",
         [](const py::object& data, const std::string& method) {
           const nlohmann::json j = FromPython(data, "data");
-          const HandEyeData d = HandEyeDataFromJson(JsonField(j, "data"));
+          HandEyeData d = HandEyeDataFromJson(JsonField(j, "data"));
+          EstimateMissingCamFromObject(&d);
           HandEyeOptions options;
           const auto me = HandEyeMethodFromName(method);
           if (!me) throw InputError("method '" + method + "': unknown hand-eye method");
@@ -478,7 +479,8 @@ PYBIND11_MODULE(eyeinhand, m) {
   m.def("validate",
         [](const py::object& data, const Eigen::Matrix4d& wrist_from_cam) {
           const nlohmann::json j = FromPython(data, "data");
-          const HandEyeData d = HandEyeDataFromJson(JsonField(j, "data"));
+          HandEyeData d = HandEyeDataFromJson(JsonField(j, "data"));
+          EstimateMissingCamFromObject(&d);
           const ChainValidation v = ValidateChain(d.poses, RigidFromMatrix(wrist_from_cam),
                                                   d.camera ? &*d.camera : nullptr);
           return ToPython(ChainValidationToJson(v));

@@ -6,7 +6,6 @@
 #include <set>
 #include <sstream>
 
-#include "eyeinhand/calib/calibrate.h"
 #include "eyeinhand/geometry/rotation.h"
 #include "eyeinhand/io/observations_json.h"
 #include "eyeinhand/robot/robot_model.h"
@@ -53,6 +52,7 @@ Rigid3 DataPoseFromJson(const JsonField& field) {
 HandEyeData HandEyeDataFromJson(const JsonField& root) {
   root.AllowOnly({"camera", "robot", "poses"}, "hand-eye data");
   HandEyeData data;
+  data.file = root.file();
   if (auto cam = root.Find("camera")) data.camera = CameraFromJson(*cam);
   std::optional<RobotModel> robot;
   if (auto r = root.Find("robot")) {
@@ -111,17 +111,10 @@ HandEyeData HandEyeDataFromJson(const JsonField& root) {
     if (auto pts = pf.Find("points")) {
       p.points = PointsFromJson(*pts);
       if (!data.camera) pts->Fail("image points need a top-level 'camera'");
-      if (!p.cam_from_object) {
-        if (static_cast<int>(p.points.size()) < kMinPointsPerView)
-          pts->Fail("expected at least " + std::to_string(kMinPointsPerView) + " points to estimate the pose");
-        const PoseResult pr = EstimatePose(*data.camera, p.points);
-        if (!pr.IsUsable()) pts->Fail("cannot estimate cam_from_object from the points: " + pr.message);
-        p.cam_from_object = pr.cam_from_object;
-        ++data.num_from_points;
-        data.max_pose_rms_px = std::max(data.max_pose_rms_px, pr.rms_px);
-      }
+      if (!p.cam_from_object && static_cast<int>(p.points.size()) < kMinPointsPerView)
+        pts->Fail("expected at least " + std::to_string(kMinPointsPerView) + " points to estimate the pose");
     }
-    if (!p.cam_from_object) pf.Fail("expected 'cam_from_object' or 'points'");
+    if (!p.cam_from_object && p.points.empty()) pf.Fail("expected 'cam_from_object' or 'points'");
     data.poses.push_back(std::move(p));
   }
   return data;
@@ -129,7 +122,9 @@ HandEyeData HandEyeDataFromJson(const JsonField& root) {
 
 HandEyeData ReadHandEyeData(const std::string& path) {
   const JsonDocument doc = ReadJsonFile(path);
-  return HandEyeDataFromJson(JsonField(doc.json, doc.file));
+  HandEyeData data = HandEyeDataFromJson(JsonField(doc.json, doc.file));
+  EstimateMissingCamFromObject(&data);
+  return data;
 }
 
 nlohmann::json HandEyeDataToJson(const std::vector<HandEyePose>& poses, const Camera* camera) {
@@ -267,7 +262,10 @@ nlohmann::json CrossValidationToJson(const CrossValidation& cv) {
 
 HandEyeFile ReadHandEyeFile(const std::string& path) {
   const JsonDocument doc = ReadJsonFile(path);
-  const JsonField root(doc.json, doc.file);
+  return HandEyeFileFromJson(JsonField(doc.json, doc.file));
+}
+
+HandEyeFile HandEyeFileFromJson(const JsonField& root) {
   // Every key HandEyeResultToJson and `eyeinhand handeye` write (X.json is an output read back).
   root.AllowOnly({"method", "status", "message", "wrist_from_cam", "rotation_vector_deg", "rotation_angle_deg",
                   "translation", "stddev", "covariance", "variance_factor", "base_from_object",

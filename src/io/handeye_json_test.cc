@@ -119,11 +119,34 @@ TEST(HandEyeJson, PointsGivePoseThroughEstimatePose) {
       p.points.push_back({x, px});
     }
   const nlohmann::json j = HandEyeDataToJson({p}, &cam);
-  const HandEyeData d = HandEyeDataFromJson(JsonField(j, "D.json"));
+  HandEyeData d = HandEyeDataFromJson(JsonField(j, "D.json"));
+  // The codec reads; the pose is a separate step.
+  ASSERT_EQ(d.num_from_points, 0);
+  EXPECT_FALSE(d.poses[0].cam_from_object);
+  EstimateMissingCamFromObject(&d);
   ASSERT_EQ(d.num_from_points, 1);
   ASSERT_TRUE(d.poses[0].cam_from_object);
   EXPECT_LT(TranslationDistance(*d.poses[0].cam_from_object, cam_from_object), 1e-6);
   EXPECT_EQ(d.poses[0].points.size(), 30u);
+}
+
+// Points from which no pose can be estimated (all on one line) fail in the estimation step, naming
+// the file and the pose's field; the codec alone accepts them.
+TEST(HandEyeJson, PointsOnALineFailInTheEstimationStepWithTheirField) {
+  const Camera cam = Camera::Rr0994(800, 800, 320, 240, 0, 640, 480);
+  HandEyePose p;
+  p.name = "v";
+  p.cam_from_object = std::nullopt;
+  for (int i = 0; i < 8; ++i) p.points.push_back({Eigen::Vector3d(10.0 * i, 0.0, 0.0), Eigen::Vector2d(300.0 + 5 * i, 240.0)});
+  const nlohmann::json j = HandEyeDataToJson({p}, &cam);
+  HandEyeData d = HandEyeDataFromJson(JsonField(j, "D.json"));
+  try {
+    EstimateMissingCamFromObject(&d);
+    ADD_FAILURE() << "collinear points accepted";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind("D.json: field 'poses[0].points': cannot estimate cam_from_object from the points", 0), 0u) << what;
+  }
 }
 
 TEST(HandEyeJson, ResultRoundTrip) {

@@ -38,6 +38,9 @@
 namespace eyeinhand {
 
 struct HandEyeData {
+  std::string file;            // where it was read from (error messages)
+  // Every pose has cam_from_object, or image points it can be estimated from (>= 6 points and a
+  // camera): see EstimateMissingCamFromObject.
   std::vector<HandEyePose> poses;
   std::optional<Camera> camera;
   std::string robot;           // preset name when joints were given
@@ -45,12 +48,18 @@ struct HandEyeData {
   double max_pose_rms_px = 0;  // worst EstimatePose RMS among them
 };
 
-// Reads and checks DATA.json. Throws InputError "FILE: field 'poses[2].joints': ...".
+// Reads and checks DATA.json (HandEyeDataFromJson), then estimates the missing cam_from_object
+// (EstimateMissingCamFromObject). Throws InputError "FILE: field 'poses[2].joints': ...".
 HandEyeData ReadHandEyeData(const std::string& path);
 // Most poses a DATA.json may hold: the solvers use every pair of poses (memory and time grow with
 // the square of the count).
 constexpr std::size_t kMaxHandEyePoses = 1000;
+// The JSON codec alone: poses given by image points only keep cam_from_object empty.
 HandEyeData HandEyeDataFromJson(const JsonField& root);
+// The pose of each view given by image points only, by EstimatePose with data->camera (not part of
+// the codec: a calibration step). Throws InputError "FILE: field 'poses[i].points': cannot estimate
+// cam_from_object from the points: ..." when one cannot be estimated.
+void EstimateMissingCamFromObject(HandEyeData* data);
 // DATA.json of poses (base_from_wrist, cam_from_object when present, points when present).
 nlohmann::json HandEyeDataToJson(const std::vector<HandEyePose>& poses, const Camera* camera = nullptr);
 
@@ -68,6 +77,7 @@ struct HandEyeFile {
   std::string method;
 };
 HandEyeFile ReadHandEyeFile(const std::string& path);
+HandEyeFile HandEyeFileFromJson(const JsonField& root);
 
 // ViSP vpPoseVector YAML ("rows: 6, cols: 1, data: - [tx] ... - [tuz]", metres and radians, theta-u
 // rotation): the transform it describes (translation in metres unless `scale` converts, e.g. 1000
