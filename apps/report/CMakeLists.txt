@@ -7,6 +7,6 @@ target_compile_options(eyeinhand_report PRIVATE -Wall -Wextra)
 
 if(EYEINHAND_BUILD_TESTS)
   add_executable(eyeinhand_report_test html_report_test.cc)
-  target_link_libraries(eyeinhand_report_test PRIVATE eyeinhand_report GTest::gtest GTest::gtest_main)
+  target_link_libraries(eyeinhand_report_test PRIVATE eyeinhand_report eyeinhand_demo GTest::gtest GTest::gtest_main)
   gtest_discover_tests(eyeinhand_report_test DISCOVERY_TIMEOUT 60)
 endif()

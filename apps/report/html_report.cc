@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "eyeinhand/camera/camera.h"
+#include "eyeinhand/io/handeye_json.h"
 #include "eyeinhand/io/observations_json.h"
 #include "eyeinhand/util/error.h"
 #include "report/svg_plot.h"
@@ -16,6 +17,51 @@ namespace {
 
 // ---------------------------------------------------------------------------------------------
 // Small helpers
+
+// The keys each writer of a result emits. The report reads its input as strictly as every other
+// reader: an unknown key is an error naming it and the nearest known one (a result of another
+// version or another tool is refused, not half-plotted). X.json goes through its own codec
+// (HandEyeFileFromJson).
+const std::initializer_list<std::string_view> kCalibrationKeys = {
+    "c2", "camera", "covariance", "dof", "equal_focal", "fixed", "iterations", "linear_only", "max_px", "message",
+    "num_free_params", "num_points", "observations", "rms_px", "sigma_px", "status", "stddev", "views"};
+const std::initializer_list<std::string_view> kCalibrationViewKeys = {
+    "cam_from_object", "max_px", "name", "num_points", "residuals_px", "rms_px", "rotation_vector_deg", "stddev",
+    "translation"};
+const std::initializer_list<std::string_view> kHandEyeResidualKeys = {
+    "loo_rotation_deg", "loo_translation", "name", "outlier", "rms_px", "rotation_deg", "translation", "used"};
+const std::initializer_list<std::string_view> kValidationKeys = {
+    "chain", "cross_validation", "data", "distance_to_calibrated_base_from_object", "handeye", "mount",
+    "predicted_rms_rotation_deg", "predicted_rms_translation_mm", "seconds"};
+const std::initializer_list<std::string_view> kChainKeys = {
+    "max_rotation_deg", "max_translation", "mean_base_from_object", "message", "poses", "rms_px", "rms_rotation_deg",
+    "rms_translation", "status"};
+const std::initializer_list<std::string_view> kChainPoseKeys = {"base_from_object", "name", "rms_px", "rotation_deg",
+                                                                "translation"};
+const std::initializer_list<std::string_view> kCrossValidationKeys = {"folds", "message", "rms_px", "rms_rotation_deg",
+                                                                      "rms_translation", "status"};
+const std::initializer_list<std::string_view> kFoldKeys = {"max_px", "rms_px", "rms_rotation_deg", "rms_translation",
+                                                           "status", "test", "train", "wrist_from_cam"};
+const std::initializer_list<std::string_view> kZerosKeys = {
+    "check_2_5", "defects", "defect_run", "errors_deg", "general_identification", "identified_zeros_deg", "images",
+    "moves", "noise_px", "nominal_zeros_deg", "note", "predicted_sd_deg", "procedures", "robot", "seconds", "seed",
+    "true_zeros_deg"};
+const std::initializer_list<std::string_view> kProcedureKeys = {
+    "discrepancy_max_px", "discrepancy_rms_px", "fitted_discrepancy_max_px", "images", "images_per_configuration",
+    "iterations", "joints", "message", "moves", "noise_px", "slopes_px_per_deg", "status", "upstream_zeros"};
+const std::initializer_list<std::string_view> kProcedureJointKeys = {
+    "error_deg", "identified_deg", "name", "predicted_sd_deg", "search_sd_deg", "true_deg"};
+const std::initializer_list<std::string_view> kSimulateKeys = {"elapsed_s", "noise_convention", "scene", "seed",
+                                                               "tables", "trials"};
+const std::initializer_list<std::string_view> kSimulateTableKeys = {"blocks", "id", "noise_convention", "title"};
+const std::initializer_list<std::string_view> kSimulateBlockKeys = {"eps", "failures", "noise_sigma", "params", "trials"};
+const std::initializer_list<std::string_view> kSimulateParamKeys = {
+    "crlb_sd", "max", "mean", "min", "name", "report", "reported_sd", "samples", "sd", "truth"};
+const std::initializer_list<std::string_view> kDemoKeys = {
+    "all_within", "camera", "estimates", "files", "handeye", "image_noise", "seconds", "seed", "status", "target",
+    "validation", "zeros", "zeros_noise_px"};
+const std::initializer_list<std::string_view> kDemoEstimateKeys = {
+    "checked", "estimate", "name", "report", "sd", "stage", "tolerance", "truth", "unit", "within"};
 
 // A number of the JSON, or NaN for null / absent.
 double NumberOr(const JsonField& parent, std::string_view key) {
@@ -110,6 +156,7 @@ struct ViewPoints {
 
 std::string CalibrationSection(const JsonDocument& doc) {
   const JsonField root(doc.json, doc.file);
+  root.AllowOnly(kCalibrationKeys, "a calibration result (RESULT.json)");
   const Camera camera = CameraFromJson(root["camera"]);
   const double w = camera.width(), h = camera.height();
   const double sigma = root["sigma_px"].Number();
@@ -134,6 +181,7 @@ std::string CalibrationSection(const JsonDocument& doc) {
   std::vector<ViewPoints> points;
   for (std::size_t i = 0; i < views.Size(); ++i) {
     const JsonField v = views[i];
+    v.AllowOnly(kCalibrationViewKeys, "a view");
     ViewPoints vp;
     vp.name = v["name"].String();
     if (const std::optional<JsonField> r = v.Find("residuals_px")) {
@@ -366,11 +414,14 @@ std::string CalibrationSection(const JsonDocument& doc) {
 
 std::string HandEyeSection(const JsonDocument& doc) {
   const JsonField root(doc.json, doc.file);
+  const HandEyeFile file = HandEyeFileFromJson(root);  // the X.json codec: keys, mount, transforms
+  const bool eye_to_hand = file.mount == HandEyeMount::kEyeToHand;
   std::string body;
   body += "<p class=\"summary\">method " + HtmlEscape(root["method"].String()) + " on " +
           std::to_string(root["num_poses"].Int()) + " poses: " + HtmlEscape(root["message"].String()) + "</p>\n";
   const Eigen::Vector3d r = root["rotation_vector_deg"].Vector<3>(), t = root["translation"].Vector<3>();
-  std::string pose = "<table class=\"handeye\">" + Header({"wrist_from_cam", "x", "y", "z"});
+  std::string pose =
+      "<table class=\"handeye\">" + Header({eye_to_hand ? "base_from_cam" : "wrist_from_cam", "x", "y", "z"});
   const std::optional<JsonField> sd = root.Find("stddev");
   const bool have_sd = sd && !sd->IsNull();
   const Eigen::Vector3d sr = have_sd ? (*sd)["rotation_deg"].Vector<3>() : Eigen::Vector3d::Constant(NAN);
@@ -415,6 +466,7 @@ std::string HandEyeSection(const JsonDocument& doc) {
     std::vector<bool> outlier;
     for (std::size_t i = 0; i < res->Size(); ++i) {
       const JsonField p = (*res)[i];
+      p.AllowOnly(kHandEyeResidualKeys, "a pose residual");
       names.push_back(p["name"].String());
       rot.push_back(p["rotation_deg"].Number());
       tr.push_back(p["translation"].Number());
@@ -425,8 +477,10 @@ std::string HandEyeSection(const JsonDocument& doc) {
     }
     const std::string which = " per pose (red: flagged outlier; dots: leave-one-out)";
     figures += BarPlot("chain-spread-rotation", names, rot, outlier, "rotation (deg)",
-                       "Chain spread: rotation of each pose's base_from_wrist * wrist_from_cam * cam_from_object "
-                       "from base_from_object" + which, loo_rot, NAN, "leave-one-out");
+                       (eye_to_hand ? "Chain spread: rotation of each pose's wrist_from_base * base_from_cam * "
+                                      "cam_from_object from wrist_from_object"
+                                    : "Chain spread: rotation of each pose's base_from_wrist * wrist_from_cam * "
+                                      "cam_from_object from base_from_object") + which, loo_rot, NAN, "leave-one-out");
     figures += BarPlot("chain-spread-translation", names, tr, outlier, "translation",
                        "Chain spread: translation of each pose's chain from base_from_object" + which, loo_tr, NAN,
                        "leave-one-out");
@@ -454,7 +508,9 @@ std::string HandEyeSection(const JsonDocument& doc) {
 
 std::string ValidationSection(const JsonDocument& doc) {
   const JsonField root(doc.json, doc.file);
+  root.AllowOnly(kValidationKeys, "a validation result");
   const JsonField chain = root["chain"];
+  chain.AllowOnly(kChainKeys, "the chain validation");
   std::string body = "<p class=\"summary\">RR-0994 (5.1): " + HtmlEscape(chain["message"].String()) + "</p>\n";
   body += KeyValueTable("summary-table", {{"chain.rms_rotation_deg", "chain RMS rotation (deg)", chain["rms_rotation_deg"].Number()},
                                           {"chain.rms_translation", "chain RMS translation", chain["rms_translation"].Number()},
@@ -467,6 +523,7 @@ std::string ValidationSection(const JsonDocument& doc) {
   std::vector<double> rot, tr, dx, dy, dz;
   for (std::size_t i = 0; i < poses.Size(); ++i) {
     const JsonField p = poses[i];
+    p.AllowOnly(kChainPoseKeys, "a pose of the chain");
     names.push_back(p["name"].String());
     rot.push_back(p["rotation_deg"].Number());
     tr.push_back(p["translation"].Number());
@@ -506,6 +563,7 @@ std::string ValidationSection(const JsonDocument& doc) {
 
   std::string cv_html;
   if (const std::optional<JsonField> cv = root.Find("cross_validation"); cv && !cv->IsNull()) {
+    cv->AllowOnly(kCrossValidationKeys, "the cross-validation");
     const JsonField folds = (*cv)["folds"];
     std::vector<std::string> fold_names;
     std::vector<double> frot, ftr, fpx;
@@ -513,6 +571,7 @@ std::string ValidationSection(const JsonDocument& doc) {
                                                          "RMS translation", "RMS (px)"});
     for (std::size_t i = 0; i < folds.Size(); ++i) {
       const JsonField f = folds[i];
+      f.AllowOnly(kFoldKeys, "a cross-validation fold");
       fold_names.push_back("fold " + std::to_string(i + 1));
       frot.push_back(f["rms_rotation_deg"].Number());
       ftr.push_back(f["rms_translation"].Number());
@@ -545,6 +604,7 @@ std::string ValidationSection(const JsonDocument& doc) {
 
 std::string ZerosSection(const JsonDocument& doc) {
   const JsonField root(doc.json, doc.file);
+  root.AllowOnly(kZerosKeys, "a joint-zero result");
   std::string body;
   std::vector<std::string> names;
   std::vector<double> ident, truth, err, sd;
@@ -552,9 +612,11 @@ std::string ZerosSection(const JsonDocument& doc) {
                                                           "error (deg)", "predicted sd (deg)"});
   const JsonField procs = root["procedures"];
   for (const std::string& proc : procs.Keys()) {
+    procs[proc].AllowOnly(kProcedureKeys, "a procedure");
     const JsonField joints = procs[proc]["joints"];
     for (std::size_t i = 0; i < joints.Size(); ++i) {
       const JsonField j = joints[i];
+      j.AllowOnly(kProcedureJointKeys, "a joint");
       names.push_back(j["name"].String());
       ident.push_back(j["identified_deg"].Number());
       truth.push_back(NumberOr(j, "true_deg"));
@@ -634,6 +696,7 @@ std::string ZerosSection(const JsonDocument& doc) {
 
 std::string SimulateSection(const JsonDocument& doc) {
   const JsonField root(doc.json, doc.file);
+  root.AllowOnly(kSimulateKeys, "a simulate result");
   std::string body = "<p class=\"summary\">" + std::to_string(root["trials"].Int()) +
                      " trials per noise level, seed " + Num(root["seed"].Number()) + ", noise convention " +
                      HtmlEscape(root["noise_convention"].String()) +
@@ -642,6 +705,7 @@ std::string SimulateSection(const JsonDocument& doc) {
   const JsonField tables = root["tables"];
   for (std::size_t t = 0; t < tables.Size(); ++t) {
     const JsonField table = tables[t];
+    table.AllowOnly(kSimulateTableKeys, "a table");
     std::string figures;
     std::string rows = "<table class=\"montecarlo\">" + Header({"eps (px)", "parameter", "truth", "mean", "sd",
                                                                  "CRLB sd", "sd / CRLB", "reported sd", "trials",
@@ -649,10 +713,12 @@ std::string SimulateSection(const JsonDocument& doc) {
     const JsonField blocks = table["blocks"];
     for (std::size_t b = 0; b < blocks.Size(); ++b) {
       const JsonField block = blocks[b];
+      block.AllowOnly(kSimulateBlockKeys, "a noise level");
       const double eps = block["eps"].Number();
       const JsonField params = block["params"];
       for (std::size_t p = 0; p < params.Size(); ++p) {
         const JsonField par = params[p];
+        par.AllowOnly(kSimulateParamKeys, "a parameter");
         const std::string name = par["name"].String();
         const double truth = par["truth"].Number(), crlb = par["crlb_sd"].Number(), sd = par["sd"].Number();
         const double mean = par["mean"].Number();
@@ -702,6 +768,7 @@ std::string SimulateSection(const JsonDocument& doc) {
 
 std::string DemoSection(const JsonDocument& doc) {
   const JsonField root(doc.json, doc.file);
+  root.AllowOnly(kDemoKeys, "a demo summary (demo.json)");
   std::string body = "<p class=\"summary\">Simulated cell, seed " + Num(root["seed"].Number()) + ": " +
                      (root["all_within"].Bool() ? "every checked estimate is within 3 sd of the truth"
                                                 : "some checked estimate is NOT within 3 sd of the truth") +
@@ -714,6 +781,7 @@ std::string DemoSection(const JsonDocument& doc) {
   std::vector<bool> within;
   for (std::size_t i = 0; i < est.Size(); ++i) {
     const JsonField e = est[i];
+    e.AllowOnly(kDemoEstimateKeys, "an estimate");
     const double truth = NumberOr(e, "truth"), value = e["estimate"].Number(), sd = NumberOr(e, "sd");
     const bool checked = e["checked"].Bool();
     const double zi = sd > 0.0 ? (value - truth) / sd : NAN;
@@ -791,7 +859,7 @@ ResultKind DetectResultKind(const JsonDocument& doc) {
   if (j.contains("tables") && j.contains("trials")) return ResultKind::kSimulate;
   if (j.contains("procedures")) return ResultKind::kZeros;
   if (j.contains("chain")) return ResultKind::kValidation;
-  if (j.contains("wrist_from_cam")) return ResultKind::kHandEye;
+  if (j.contains("wrist_from_cam") || j.contains("base_from_cam")) return ResultKind::kHandEye;
   if (j.contains("camera") && j.contains("views") && j.contains("c2")) return ResultKind::kCalibration;
   JsonField(j, doc.file)
       .Fail("not a result of eyeinhand (RESULT.json of calibrate, X.json of handeye, the JSON of validate, zeros, "

@@ -13,7 +13,7 @@
 #include "eyeinhand/calib/calibrate.h"
 #include "eyeinhand/io/handeye_json.h"
 #include "eyeinhand/io/observations_json.h"
-#include "eyeinhand/sim/demo.h"
+#include "demo/demo.h"
 #include "eyeinhand/sim/rr0994_study.h"
 #include "eyeinhand/util/error.h"
 #include "report/svg_plot.h"
@@ -285,6 +285,59 @@ TEST(Report, NotAResultOrAMissingFieldNamesFileAndField) {
   } catch (const InputError& e) {
     EXPECT_EQ(std::string(e.what()), "r.json: field 'views[0].residuals_px[3]': expected [u, v, du, dv]");
   }
+}
+
+// The report reads results as strictly as every reader: a key no writer emits (a typo, another
+// version, another tool) is an error naming it and the nearest known key, at every level it reads.
+TEST(Report, UnknownKeysAreErrorsAtEveryLevel) {
+  const DemoResult& d = Demo();
+  ASSERT_TRUE(d.IsUsable()) << d.message;
+  auto error_of = [](const std::string& file, const json& j) -> std::string {
+    try {
+      ResultSection({file, j});
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  json j = NoisyCalibration().j;
+  ASSERT_EQ(error_of("r.json", j), "no error");
+  j["rms_pix"] = 0.1;
+  EXPECT_EQ(error_of("r.json", j).rfind("r.json: top level: unknown key 'rms_pix' in a calibration result (RESULT.json) "
+                                        "(did you mean 'rms_px'?)", 0), 0u) << error_of("r.json", j);
+  j = NoisyCalibration().j;
+  j["views"][0]["nam"] = "v";
+  EXPECT_NE(error_of("r.json", j).find("field 'views[0]': unknown key 'nam' in a view (did you mean 'name'?)"),
+            std::string::npos) << error_of("r.json", j);
+  json x = HandEyeResultToJson(d.handeye.refined);
+  x["residuals"][1]["loo_rotation"] = 0.0;
+  EXPECT_NE(error_of("X.json", x).find("field 'residuals[1]': unknown key 'loo_rotation'"), std::string::npos)
+      << error_of("X.json", x);
+  x = HandEyeResultToJson(d.handeye.refined);
+  x["wrist_from_camera"] = x["wrist_from_cam"];
+  EXPECT_NE(error_of("X.json", x).find("unknown key 'wrist_from_camera'"), std::string::npos) << error_of("X.json", x);
+  json v = {{"chain", ChainValidationToJson(d.validation.chain)},
+            {"cross_validation", CrossValidationToJson(d.validation.cross)}};
+  v["cross_validation"]["folds"][0]["rms_pixels"] = 1.0;
+  EXPECT_NE(error_of("v.json", v).find("field 'cross_validation.folds[0]': unknown key 'rms_pixels'"), std::string::npos)
+      << error_of("v.json", v);
+}
+
+// An eye-to-hand X.json (base_from_cam, wrist_from_object) is a hand-eye result too: the table names
+// base_from_cam and the chain plots name the eye-to-hand chain.
+TEST(Report, EyeToHandResultNamesItsTransforms) {
+  const DemoResult& d = Demo();
+  ASSERT_TRUE(d.IsUsable()) << d.message;
+  HandEyeResult r = d.handeye.refined;
+  r.mount = HandEyeMount::kEyeToHand;
+  const json x = HandEyeResultToJson(r);
+  ASSERT_TRUE(x.contains("base_from_cam"));
+  ASSERT_FALSE(x.contains("wrist_from_cam"));
+  ASSERT_EQ(DetectResultKind({"X.json", x}), ResultKind::kHandEye);
+  const std::string html = ResultSection({"X.json", x});
+  EXPECT_NE(html.find("<th>base_from_cam</th>"), std::string::npos);
+  EXPECT_NE(html.find("wrist_from_base * base_from_cam * cam_from_object"), std::string::npos);
+  EXPECT_EQ(html.find("<th>wrist_from_cam</th>"), std::string::npos);
 }
 
 TEST(SvgPlot, MapsTheDataRangeOntoThePlotArea) {
