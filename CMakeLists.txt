@@ -55,6 +55,7 @@ add_subdirectory(src)
 
 if(EYEINHAND_BUILD_APPS)
   find_package(CLI11 REQUIRED)
+  add_subdirectory(apps/demo)
   add_subdirectory(apps/report)
   add_subdirectory(apps/eyeinhand)
 endif()

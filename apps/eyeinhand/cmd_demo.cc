@@ -1,7 +1,7 @@
-// eyeinhand demo [--out DIR]: RR-0994 end to end on a simulated cell, through rendered images and
-// disk detection: joint zeros (ch. 2), camera calibration from the 5 stage images (ch. 3), hand-eye
+// eyeinhand demo [--target disks|chessboard] [--out DIR]: RR-0994 end to end on a simulated cell,
+// through rendered images and detection: joint zeros (ch. 2), camera calibration from the 5 stage images (ch. 3), hand-eye
 // from wrist rotations (ch. 4), validation (ch. 5); every estimate beside the simulated truth and the
-// report's figure (sim/demo.h, docs/demo.md). Progress lines go to stderr, the summary to stdout.
+// report's figure (demo/demo.h, docs/demo.md). Progress lines go to stderr, the summary to stdout.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -19,7 +19,7 @@
 #include "eyeinhand/io/json_util.h"
 #include "eyeinhand/io/observations_json.h"
 #include "eyeinhand/io/robot_json.h"
-#include "eyeinhand/sim/demo.h"
+#include "demo/demo.h"
 #include "report/html_report.h"
 #include "zeros_json.h"
 
@@ -29,6 +29,7 @@ namespace {
 struct DemoArgs {
   std::string out;
   std::string format = "text";
+  std::string target = "disks";
   uint64_t seed = 1;
   double noise = 2.0;
   double zeros_noise = 0.1;
@@ -38,6 +39,12 @@ struct DemoArgs {
   bool no_defect_run = false;
   bool quiet = false;
 };
+
+size_t NumPoints(const std::vector<View>& views) {
+  size_t n = 0;
+  for (const View& v : views) n += v.points.size();
+  return n;
+}
 
 nlohmann::json DegArray(const JointVector& q) {
   nlohmann::json a = nlohmann::json::array();
@@ -70,6 +77,7 @@ nlohmann::json SummaryJson(const DemoResult& r, const DemoArgs& a, const std::ve
   nlohmann::json j;
   j["status"] = std::string(StatusName(r.status));
   j["seed"] = a.seed;
+  j["target"] = a.target;
   j["image_noise"] = a.noise;
   j["zeros_noise_px"] = a.zeros_noise;
   j["seconds"] = JsonNumber(r.seconds);
@@ -84,8 +92,8 @@ nlohmann::json SummaryJson(const DemoResult& r, const DemoArgs& a, const std::ve
   const DemoCameraStage& c = r.camera;
   nlohmann::json missing = nlohmann::json::array();
   for (const auto& m : c.missing) missing.push_back({{"stage", m.stage}, {"row", m.row}, {"col", m.col}});
-  j["camera"] = {{"images", c.images.size()},
-                 {"points", c.raw_view.points.size()},
+  j["camera"] = {{"images", c.NumImages()},
+                 {"points", NumPoints(c.raw_views)},
                  {"missing", missing},
                  {"raw_c2", JsonNumber(c.calibration.raw.c2)},
                  {"c2", JsonNumber(c.calibration.corrected.c2)},
@@ -138,12 +146,14 @@ std::vector<std::string> WriteOutputs(const DemoResult& r, const DemoArgs& a) {
     write(name, enc.bytes);
   };
   for (size_t k = 0; k < r.camera.images.size(); ++k) write_image("stage" + std::to_string(k) + ".png", r.camera.images[k].image);
-  for (size_t i = 0; i < r.handeye.images.size(); ++i) write_image("pose" + std::to_string(i + 1) + ".png", r.handeye.images[i].image);
+  for (size_t k = 0; k < r.camera.board_images.size(); ++k)
+    write_image(r.camera.raw_views.at(k).name + ".png", r.camera.board_images[k].image);
+  for (size_t i = 0; i < r.handeye.images.size(); ++i) write_image("pose" + std::to_string(i + 1) + ".png", r.handeye.images[i]);
   const Camera& cam = r.camera.calibration.corrected.camera;
   Observations obs;
   obs.width = cam.width();
   obs.height = cam.height();
-  obs.views = {r.camera.raw_view};
+  obs.views = r.camera.raw_views;
   write("OBS.json", ObservationsToJson(obs).dump(1) + "\n");
   // The JSON files, kept for the report page built from the same content.
   std::vector<JsonDocument> stages;
@@ -151,13 +161,13 @@ std::vector<std::string> WriteOutputs(const DemoResult& r, const DemoArgs& a) {
     write(name, j.dump(1) + "\n");
     stages.push_back({name, std::move(j)});
   };
-  write_json("RESULT.json", CalibrationResultToJson(r.camera.calibration.corrected, CalibrationOptions{},
+  write_json("RESULT.json", CalibrationResultToJson(r.camera.calibration.corrected, r.camera.calibration_options,
                                                     r.camera.calibration.corrected_views));
   write("CAMERA.json", CameraToJson(cam).dump(1) + "\n");
   Observations hobs;
   hobs.width = cam.width();
   hobs.height = cam.height();
-  for (const ViewDetection& d : r.handeye.detections) hobs.views.push_back(d.view);
+  hobs.views = r.handeye.views;
   write("HANDEYE_OBS.json", hobs.views.empty() ? "{}\n" : ObservationsToJson(hobs).dump(1) + "\n");
   write("DATA.json", HandEyeDataToJson(r.handeye.handeye_poses, &cam).dump(1) + "\n");
   write_json("X.json", HandEyeResultToJson(r.handeye.refined));
@@ -197,11 +207,18 @@ void PrintText(const DemoResult& r, const std::vector<std::string>& files) {
     std::printf("  (report: q0_5 exact, ~1 px for q0_2/q0_3)\n");
   }
   const DemoCameraStage& c = r.camera;
-  std::printf("== 2. camera (ch. 3): %zu images, %zu points (%zu disks missing: cut by the image border or not found); C2 raw %.4g -> bias-corrected %.4g px^2 (%d rounds, bias RMS %.3g px, "
-              "max %.3g px); centre error vs truth %.4f -> %.4f px RMS\n",
-              c.images.size(), c.raw_view.points.size(), c.missing.size(), c.calibration.raw.c2, c.calibration.corrected.c2,
-              c.calibration.iterations, c.calibration.rms_bias_px, c.calibration.max_bias_px, c.raw_centroid_rms_px,
-              c.corrected_centroid_rms_px);
+  if (!c.board_images.empty()) {
+    std::printf("== 2. camera (ch. 3): %d images of the %dx%d chessboard, %zu corners; C2 %.4g px^2, sigma %.4f px; "
+                "corner error vs truth %.4f px RMS\n",
+                c.NumImages(), c.board.rows, c.board.cols, NumPoints(c.raw_views), c.calibration.corrected.c2,
+                c.calibration.corrected.sigma_px, c.raw_centroid_rms_px);
+  } else {
+    std::printf("== 2. camera (ch. 3): %zu images, %zu points (%zu disks missing: cut by the image border or not found); C2 raw %.4g -> bias-corrected %.4g px^2 (%d rounds, bias RMS %.3g px, "
+                "max %.3g px); centre error vs truth %.4f -> %.4f px RMS\n",
+                static_cast<size_t>(c.NumImages()), NumPoints(c.raw_views), c.missing.size(), c.calibration.raw.c2, c.calibration.corrected.c2,
+                c.calibration.iterations, c.calibration.rms_bias_px, c.calibration.max_bias_px, c.raw_centroid_rms_px,
+                c.corrected_centroid_rms_px);
+  }
   const DemoHandEyeStage& h = r.handeye;
   std::printf("== 3. hand-eye (ch. 4): %zu poses (wrist rotations); refined %.3g px RMS, %d pairs used; sd = refinement "
               "(camera exact: %.3g %.3g %.3g mm) + calibrated camera propagated -> %.3g %.3g %.3g mm\n",
@@ -241,6 +258,7 @@ void PrintText(const DemoResult& r, const std::vector<std::string>& files) {
 int RunDemoCommand(const DemoArgs& a) {
   DemoOptions o;
   o.seed = a.seed;
+  o.target = a.target == "chessboard" ? DemoTarget::kChessboard : DemoTarget::kDisks;
   o.image_noise = a.noise;
   o.zeros_noise_px = a.zeros_noise;
   o.handeye_poses = a.poses;
@@ -286,6 +304,11 @@ Command MakeDemoCommand() {
             MarkOutput(sub.add_option("--out", a->out, "Folder for the images (PNG), OBS.json, RESULT.json, CAMERA.json, X.json, "
                                             "DATA.json, zeros.json, validation.json, demo.json"),
                        /*folder=*/true);
+            sub.add_option("--target", a->target,
+                           "Calibration target of stages 2-4: the report's disk grid, or a 9x6 chessboard seen by a "
+                           "640x480 camera with distortion")
+                ->check(CLI::IsMember({"disks", "chessboard"}))
+                ->capture_default_str();
             sub.add_option("--seed", a->seed, "Random seed (sensor noise)")->capture_default_str();
             sub.add_option("--noise", a->noise, "Sensor noise of the rendered images, sd in grey levels (8-bit)")
                 ->capture_default_str();

@@ -177,25 +177,17 @@ int RunChessboardDetect(const DetectArgs& a, const TargetSpec& spec) {
   for (size_t i = 0; i < a.images.size(); ++i) {
     const std::string& path = a.images[i];
     const GrayImage image = ReadSameSizeImage(path, i, &obs);
-    const ChessboardDetection d = DetectChessboard(image, target, o);
+    const std::string name = UniqueViewName(path, i, obs);
+    ChessboardViewDetection dv = DetectChessboardView(image, target, name, o);
+    const ChessboardDetection& d = dv.detection;
     nlohmann::json summary = ChessboardDetectionToJson(d, target);
     summary["image"] = path;
-    const std::string name = UniqueViewName(path, i, obs);
     if (d.IsUsable() && static_cast<int>(d.corners.size()) < kMinPointsPerView) {
       summary["status"] = "degenerate";
       summary["reason"] = "only " + std::to_string(d.corners.size()) + " corners (need " + std::to_string(kMinPointsPerView) + ")";
     } else if (d.IsUsable()) {
-      View v;
-      v.name = name;
-      for (const ChessboardCorner& c : d.corners) {
-        PointObservation p;
-        p.object = target.Corner(c.row, c.col);
-        p.image = c.px;
-        if (c.refined) p.image_cov = c.covariance;
-        v.points.push_back(p);
-      }
       summary["view"] = name;
-      obs.views.push_back(std::move(v));
+      obs.views.push_back(std::move(dv.view));
     }
     per_image.push_back(summary);
     if (!a.draw_dir.empty()) {

@@ -28,4 +28,22 @@ ViewDetection DetectTargetView(const GrayImage& image, const DiskGridTarget& tar
   return out;
 }
 
+ChessboardViewDetection DetectChessboardView(const GrayImage& image, const ChessboardTarget& target,
+                                             const std::string& name, const ChessboardDetectorOptions& options) {
+  ChessboardViewDetection out;
+  out.view.name = name;
+  out.detection = DetectChessboard(image, target, options);
+  out.status = out.detection.status;
+  out.message = out.detection.message;
+  if (!out.detection.IsUsable()) return out;
+  for (const ChessboardCorner& c : out.detection.corners) {
+    PointObservation p;
+    p.object = target.Corner(c.row, c.col);
+    p.image = c.px;
+    if (c.refined) p.image_cov = c.covariance;
+    out.view.points.push_back(p);
+  }
+  return out;
+}
+
 }  // namespace eyeinhand

@@ -1,1 +1,1 @@
-eyeinhand_add_module(sim DEPS robot handeye detect)
+eyeinhand_add_module(sim DEPS robot handeye calib)

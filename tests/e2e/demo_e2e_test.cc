@@ -105,6 +105,36 @@ TEST(DemoE2e, DefaultRunWithinPredictedSdTextAndFilesAgree) {
   }
 }
 
+// The chessboard path through the CLI: 12 board images and their corners in OBS.json; `calibrate`
+// on that OBS.json with the demo's model gives the demo's camera (the same solver on the same
+// points: to its convergence tolerance, far below 1e-3 sd).
+TEST(DemoE2e, ChessboardPathWritesTheBoardImagesAndAnObsJsonThatCalibrateReproduces) {
+  Dir d;
+  const std::string out = (d.dir / "out").string();
+  auto path = [&](const std::string& name) { return (fs::path(out) / name).string(); };
+  const CliResult r = RunCli("demo --quiet --target chessboard --no-defect-run --format json --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  const nlohmann::json summary = nlohmann::json::parse(r.out);
+  EXPECT_EQ(summary["target"], "chessboard");
+  EXPECT_TRUE(summary["all_within"].get<bool>());
+  for (int k = 1; k <= 12; ++k) EXPECT_TRUE(fs::exists(path("board" + std::to_string(k) + ".png"))) << k;
+  EXPECT_FALSE(fs::exists(path("stage0.png")));
+  const Observations obs = ReadObservations(path("OBS.json"));
+  ASSERT_EQ(obs.views.size(), 12u);
+  for (const View& v : obs.views) EXPECT_EQ(v.points.size(), 54u) << v.name;
+  const std::string again = (d.dir / "again.json").string();
+  const CliResult c = RunCli("calibrate --model opencv --fix k3 --out " + again + " " + path("OBS.json"));
+  ASSERT_EQ(c.exit_code, 0) << c.err << c.out;
+  const nlohmann::json a = nlohmann::json::parse(ReadFile(path("RESULT.json")));
+  const nlohmann::json b = nlohmann::json::parse(ReadFile(again));
+  ASSERT_EQ(a["camera"]["model"], "opencv");
+  for (const char* p : {"fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2"}) {
+    const double sd = a["stddev"][p].get<double>();
+    ASSERT_GT(sd, 0.0) << p;
+    EXPECT_NEAR(b["camera"][p].get<double>(), a["camera"][p].get<double>(), 1e-3 * sd) << p;
+  }
+}
+
 TEST(DemoE2e, BadOptionsExit2) {
   Dir d;
   EXPECT_EQ(RunCli("demo --poses 3").exit_code, 2);

@@ -7,8 +7,10 @@
 #include <utility>
 #include <vector>
 
+#include "eyeinhand/image/chessboard_detector.h"
 #include "eyeinhand/image/disk_detector.h"
 #include "eyeinhand/image/gray_image.h"
+#include "eyeinhand/target/chessboard.h"
 #include "eyeinhand/target/disk_grid.h"
 #include "eyeinhand/target/view.h"
 #include "eyeinhand/util/status.h"
@@ -29,5 +31,20 @@ struct ViewDetection {
 // stage position `stage` (target.Centre(stage, row, col)).
 ViewDetection DetectTargetView(const GrayImage& image, const DiskGridTarget& target, int stage,
                                const std::string& name, const DiskDetectorOptions& options = {});
+
+// ---- chessboard (target/chessboard.h, image/chessboard_detector.h) ----
+struct ChessboardViewDetection {
+  Status status = Status::kInvalidInput;
+  std::string message;
+  View view;                      // the labelled corners, row-major; image_cov from the local fit
+  ChessboardDetection detection;  // the detector's full output
+  bool IsUsable() const { return status == Status::kOk; }
+};
+
+// Detects the board; object points are target.Corner(row, col). A corner whose subpixel fit did
+// not converge keeps its saddle estimate without image_cov.
+ChessboardViewDetection DetectChessboardView(const GrayImage& image, const ChessboardTarget& target,
+                                             const std::string& name,
+                                             const ChessboardDetectorOptions& options = {});
 
 }  // namespace eyeinhand

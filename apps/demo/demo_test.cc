@@ -1,5 +1,5 @@
-// RunDemo (sim/demo.h): the four stages on the simulated cell, progress lines, failures by stage.
-#include "eyeinhand/sim/demo.h"
+// RunDemo (demo/demo.h): the four stages on the simulated cell, progress lines, failures by stage.
+#include "demo/demo.h"
 
 #include <gtest/gtest.h>
 
@@ -42,7 +42,8 @@ TEST(Demo, AllStagesRunAndEveryCheckedEstimateIsWithinThreeSd) {
   // 240 (2-D Gaussian error: P(|e| > 4 RMS) = exp(-16); a partial background ring makes it at most
   // ~1.5x noisier, still < 1e-3 per disk).
   const DemoCameraStage& c = r.camera;
-  EXPECT_EQ(c.raw_view.points.size(), 240u);
+  ASSERT_EQ(c.raw_views.size(), 1u);
+  EXPECT_EQ(c.raw_views[0].points.size(), 240u);
   EXPECT_TRUE(c.missing.empty());
   std::vector<std::pair<double, double>> err_margin;  // (error to the area centroid, centre's margin)
   for (size_t k = 0; k < c.images.size(); ++k)
@@ -92,6 +93,38 @@ TEST(Demo, NoiseFreeZerosAreExactAndTheDefectShowsInTwoThreeOnly) {
   EXPECT_LT(exact.zeros.defect_report.q5.discrepancy_max_px, 1e-6);
   EXPECT_GT(exact.zeros.defect_report.q23.discrepancy_max_px, 0.1);
 
+}
+
+// The chessboard path: 12 board views through the corner detector, a multi-view calibration with
+// the OpenCV model, the same hand-eye and validation stages.
+TEST(Demo, ChessboardPathRunsEveryStageAndEveryCheckedEstimateIsWithinThreeSd) {
+  DemoOptions o;
+  o.target = DemoTarget::kChessboard;
+  o.defect_run = false;
+  const DemoResult r = RunDemo(o);
+  ASSERT_TRUE(r.IsUsable()) << r.failed_stage << ": " << r.message;
+  EXPECT_TRUE(r.all_within) << r.message;
+  const DemoCameraStage& c = r.camera;
+  ASSERT_EQ(c.raw_views.size(), 12u);
+  for (const View& v : c.raw_views) EXPECT_EQ(v.points.size(), 54u) << v.name;
+  EXPECT_EQ(c.calibration.corrected.camera.model(), CameraModelId::kOpenCv);
+  // Every free camera parameter (fx, fy, cx, cy, k1, k2, p1, p2), the zeros q0_2..q0_5, the
+  // hand-eye rotation and translation, the two chain RMS rows.
+  int checked = 0, camera_rows = 0;
+  for (const DemoEstimate& e : r.estimates) {
+    checked += e.checked;
+    camera_rows += e.checked && e.stage == "camera";
+  }
+  EXPECT_EQ(camera_rows, 8);
+  EXPECT_EQ(checked, 20);
+  // The fitted noise is the corners' true error: sigma_px^2 = C2 / (2N - p) estimates the variance
+  // of one coordinate, the RMS distance to the truth sqrt(2) times its sd. With 1296 residuals the
+  // relative sd of sigma is 2 %, of the RMS over 648 corners another 2 %: within 12 % (4 sd of the
+  // difference).
+  ASSERT_GT(c.raw_centroid_rms_px, 0.0);
+  EXPECT_NEAR(std::sqrt(2.0) * c.calibration.corrected.sigma_px / c.raw_centroid_rms_px, 1.0, 0.12);
+  ASSERT_EQ(r.handeye.views.size(), 8u);
+  for (const View& v : r.handeye.views) EXPECT_EQ(v.points.size(), 54u) << v.name;
 }
 
 TEST(Demo, InvalidOptionsFailBeforeAnyStage) {

@@ -1,5 +1,6 @@
 // The whole of RR-0994 end to end on a simulated cell, through rendered images and detection
-// (`eyeinhand demo`, docs/demo.md):
+// (`eyeinhand demo`, docs/demo.md). An application of the library (apps/), not part of it: one
+// function per stage (demo_zeros.cc, demo_camera.cc, demo_handeye.cc, demo_validation.cc).
 //
 //  1. Joint zeros (ch. 2): a simulated A.I.D. V5 cell (sim/robot_cell.h) whose true zeros differ
 //     from the nominal ones; the three procedures (2.2), (2.3), (2.4)-(2.6) and the check of sec. 2.5
@@ -9,12 +10,16 @@
 //     (sim/rr0994_study.h) rendered with sensor noise, disks detected (DetectTargetView), one view of
 //     240 points, CalibrateCamera (Lagrange + nonlinear (3.15)) iterated with the centroid-bias
 //     correction (detect/centroid_bias.h).
+//     With DemoTarget::kChessboard instead: a 9 x 6 chessboard seen in 12 views by a 640 x 480
+//     camera with radial distortion (OpenCV model, k3 fixed), corners detected (DetectChessboardView),
+//     a multi-view calibration; chessboard corners have no centroid bias, so raw = corrected.
 //  3. Hand-eye (ch. 4): wrist rotations only (joints 4-6 about a central configuration), one rendered
 //     image of the grid per pose, detection, EstimatePose with the calibrated camera (bias corrected),
 //     base_from_wrist from the robot model with the identified zeros; Tsai-Lenz (4.9) and the joint
 //     refinement on the image points.
 //  4. Validation (ch. 5): ValidateChain (5.1) and the two-fold cross-validation.
 //
+//     (The chessboard path: the same wrist rotations, the board seen by its camera, EstimatePose.)
 // Truth of the hand-eye stage: the camera is mounted at HandEyeStudyWristFromCam() on the TRUE wrist. The
 // model's wrist frame differs from the true one by the zeros the camera cannot identify (q0_1 is a
 // rotation of the base frame, absorbed by base_from_object; q0_6 a rotation about the flange,
@@ -40,14 +45,22 @@
 #include "eyeinhand/image/render.h"
 #include "eyeinhand/robot/joint_zeros.h"
 #include "eyeinhand/robot/robot_model.h"
+#include "eyeinhand/target/chessboard.h"
 #include "eyeinhand/target/disk_grid.h"
 #include "eyeinhand/target/view.h"
 #include "eyeinhand/util/status.h"
 
 namespace eyeinhand {
 
+// The calibration target of stages 2-4.
+enum class DemoTarget {
+  kDisks,       // the report's 6 x 8 disk grid on its 5-position stage, 256 x 256 camera
+  kChessboard,  // a 9 x 6 (inner corners) chessboard of 25 mm squares, 640 x 480 camera
+};
+
 struct DemoOptions {
   uint64_t seed = 1;
+  DemoTarget target = DemoTarget::kDisks;
   // Sensor noise of the rendered images, standard deviation in grey levels (8-bit).
   double image_noise = 2.0;
   // Gaussian noise (px, sd) on the image points of the ch. 2 cell (0: noise-free searches).
@@ -90,19 +103,29 @@ struct DemoZerosStage {
 
 struct DemoCameraStage {
   Camera true_camera;
+  std::vector<View> raw_views;  // detected points: disks one view (the stages share the pose), chessboard one per image
+  CalibrationOptions calibration_options;  // the model and fixed parameters used
+  BiasCorrectedCalibration calibration;    // chessboard: corrected = raw, no correction rounds
+  double raw_centroid_rms_px = 0.0;        // detected vs true projected point
+  double corrected_centroid_rms_px = 0.0;  // after the final bias correction (chessboard: = raw)
+  double seconds = 0.0;
+  // Disks (DemoTarget::kDisks): the 5 stage images and their detections.
   Rigid3 true_cam_from_object;
   DiskGridTarget target;
   std::vector<RenderResult> images;       // one per stage position
   std::vector<ViewDetection> detections;  // one per image
-  View raw_view;                          // the detected points of all images, one view
   struct MissingDisk {
     int stage = 0, row = 0, col = 0;
   };
   std::vector<MissingDisk> missing;       // disks not detected (cut by the image border, or not found)
-  BiasCorrectedCalibration calibration;
-  double raw_centroid_rms_px = 0.0;        // detected vs true projected centre
-  double corrected_centroid_rms_px = 0.0;  // after the final bias correction
-  double seconds = 0.0;
+  // Chessboard (DemoTarget::kChessboard): one image and detection per board pose.
+  ChessboardTarget board;
+  std::vector<Rigid3> true_cam_from_board;
+  std::vector<ChessboardRenderResult> board_images;
+  std::vector<ChessboardViewDetection> board_detections;
+
+  int NumImages() const { return static_cast<int>(images.size() + board_images.size()); }
+  const GrayImage& Image(int k) const;  // k < NumImages(): disk stages, then board images
 };
 
 struct DemoHandEyeStage {
@@ -111,9 +134,9 @@ struct DemoHandEyeStage {
   Rigid3 true_base_from_object;
   std::vector<JointVector> joints;   // readings of each pose
   std::vector<Rigid3> true_cam_from_object;
-  std::vector<RenderResult> images;
-  std::vector<ViewDetection> detections;
-  std::vector<BiasCorrectedPose> poses;
+  std::vector<GrayImage> images;     // one rendered image per pose
+  std::vector<View> views;           // its detected points (raw: before any bias correction)
+  std::vector<BiasCorrectedPose> poses;    // chessboard: corrected = raw, no correction rounds
   std::vector<HandEyePose> handeye_poses;  // model base_from_wrist, estimated cam_from_object, points
   HandEyeResult tsai;
   HandEyeResult refined;
