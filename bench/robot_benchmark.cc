@@ -42,7 +42,7 @@ BENCHMARK(BM_Fk);
 
 void BM_IkAllSolutions(benchmark::State& state) {
   const RobotModel robot = RobotModel::AidV5();
-  const InverseKinematics ik(robot);
+  const InverseKinematics ik = InverseKinematics::Create(robot).solver.value();
   std::vector<Rigid3> poses;
   for (const auto& q : RandomJoints(256)) poses.push_back(robot.BaseFromWrist(q));
   size_t k = 0;
@@ -244,7 +244,7 @@ double NsPerCall(int n, F&& f) {
 
 void PrintRatios() {
   const RobotModel robot = RobotModel::AidV5();
-  const InverseKinematics ik(robot);
+  const InverseKinematics ik = InverseKinematics::Create(robot).solver.value();
   const auto qs = RandomJoints(256);
   std::vector<Rigid3> poses;
   for (const auto& q : qs) poses.push_back(robot.BaseFromWrist(q));

@@ -131,12 +131,12 @@ Rigid3 RigidFromMatrix(const Eigen::Matrix4d& m) {
 // The robot model with its closed-form inverse (built on first use: only 6R arms have one).
 struct Robot {
   RobotModel model;
-  mutable std::shared_ptr<const InverseKinematics> ik;
+  mutable std::shared_ptr<const InverseKinematicsResult> ik;
 
   const InverseKinematics& Ik() const {
-    if (!ik) ik = std::make_shared<const InverseKinematics>(model);
-    if (!ik->ok()) throw InputError("robot " + model.name() + ": no closed-form inverse: " + OneLine(ik->why()));
-    return *ik;
+    if (!ik) ik = std::make_shared<const InverseKinematicsResult>(InverseKinematics::Create(model));
+    if (!ik->IsUsable()) throw InputError("robot " + model.name() + ": no closed-form inverse: " + OneLine(ik->message));
+    return *ik->solver;
   }
   // Joint readings (radians for revolute joints, length units for prismatic ones).
   Eigen::VectorXd Readings(const Eigen::Ref<const Eigen::VectorXd>& q, const char* what) const {

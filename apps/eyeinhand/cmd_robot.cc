@@ -65,9 +65,9 @@ int RunIk(const RobotArgs& a) {
   const std::vector<double> v = ParseNumberList(a.pose, 6, "--pose");
   const Rigid3 target = Rigid3::FromRotationVector(
       Eigen::Vector3d(RadFromDeg(v[3]), RadFromDeg(v[4]), RadFromDeg(v[5])), Eigen::Vector3d(v[0], v[1], v[2]));
-  const InverseKinematics ik(robot);
-  if (!ik.ok()) throw CommandError{kExitBadInput, a.source.robot + ": no closed-form inverse: " + ik.why()};
-  const IkResult r = ik.Solve(target);
+  const InverseKinematicsResult ik = InverseKinematics::Create(robot);
+  if (!ik.IsUsable()) throw CommandError{kExitBadInput, a.source.robot + ": no closed-form inverse: " + ik.message};
+  const IkResult r = ik.solver->Solve(target);
   if (r.status != Status::kOk)
     throw CommandError{r.status == Status::kInvalidInput ? kExitBadInput : kExitFailed,
                        "pose " + a.pose + " " + std::string(StatusName(r.status)) + ": " + r.message};

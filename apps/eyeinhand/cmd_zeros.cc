@@ -63,8 +63,9 @@ int RunZeros(const ZerosArgs& a) {
   RobotCellOptions o;
   o.nominal = LoadRobotOption(a.robot);
   {
-    const InverseKinematics ik(o.nominal);
-    if (!ik.ok()) throw CommandError{kExitBadInput, a.robot + ": the procedures need a concurrent wrist: " + ik.why()};
+    const InverseKinematicsResult ik = InverseKinematics::Create(o.nominal);
+    if (!ik.IsUsable())
+      throw CommandError{kExitBadInput, a.robot + ": the procedures need a concurrent wrist: " + ik.message};
   }
   if (!a.true_offsets.empty()) {
     const auto v = ParseNumberList(a.true_offsets, kNumJoints, "--true-offsets-deg");

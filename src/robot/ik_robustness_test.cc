@@ -14,8 +14,9 @@ namespace eyeinhand {
 namespace {
 
 TEST(IkRobustness, NonFinitePoseIsInvalidInput) {
-  const InverseKinematics ik(*RobotModel::Preset("aid-v5"));
-  ASSERT_TRUE(ik.ok());
+  const InverseKinematicsResult setup = InverseKinematics::Create(*RobotModel::Preset("aid-v5"));
+  ASSERT_TRUE(setup.IsUsable()) << setup.message;
+  const InverseKinematics& ik = *setup.solver;
   // --pose 500,0,800,0,1e308,0: the rotation vector's norm overflows; NaN joints were returned as ok.
   const Rigid3 target = Rigid3::FromRotationVector(Eigen::Vector3d(0, RadFromDeg(1e308), 0), Eigen::Vector3d(500, 0, 800));
   const IkResult r = ik.Solve(target);
@@ -32,8 +33,9 @@ TEST(IkRobustness, NonFinitePoseIsInvalidInput) {
 TEST(IkRobustness, SolutionsAreFiniteOverRandomAndExtremePoses) {
   for (const std::string& name : RobotModel::PresetNames()) {
     const RobotModel robot = *RobotModel::Preset(name);
-    const InverseKinematics ik(robot);
-    if (!ik.ok()) continue;
+    const InverseKinematicsResult setup = InverseKinematics::Create(robot);
+    if (!setup.IsUsable()) continue;
+    const InverseKinematics& ik = *setup.solver;
     std::mt19937 rng(7);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     for (int i = 0; i < 2000; ++i) {

@@ -113,6 +113,18 @@ inline double Wrap(double a) {
 
 }  // namespace
 
+InverseKinematicsResult InverseKinematics::Create(const RobotModel& model, double tolerance) {
+  InverseKinematicsResult r;
+  InverseKinematics ik(model, tolerance);
+  if (!ik.why_.empty()) {
+    r.message = ik.why_;
+    return r;
+  }
+  r.status = Status::kOk;
+  r.solver = std::move(ik);
+  return r;
+}
+
 InverseKinematics::InverseKinematics(const RobotModel& model, double tolerance) : model_(model) {
   if (!model_.Is6R()) {
     why_ = "closed-form inverse kinematics is for six revolute joints; this arm has " +
@@ -183,14 +195,12 @@ InverseKinematics::InverseKinematics(const RobotModel& model, double tolerance) 
   c45_ = w4.dot(w5);
   w45_sq_ = w4_x_w5_.squaredNorm();
   flip_symmetric_wrist_ = std::abs(c45_) < 1e-12 && std::abs(w5_dot_w6_) < 1e-12 && w4.cross(w6).norm() < 1e-12;
-  ok_ = true;
 }
 
 // The rotations are never formed: every angle is carried as (cos, sin) from the equation that gives
 // it, the vectors that later steps need are rotated back by Rodrigues' formula, and atan2 is called
 // once per output angle. No heap, no libm sin/cos except at a singular shoulder or wrist (hints).
 IkResult InverseKinematics::Solve(const Rigid3& base_from_wrist, const IkOptions& options) const {
-  EYEINHAND_CHECK(ok_, "inverse kinematics not available: " << why_);
   IkResult result;
   if (!base_from_wrist.rotation.allFinite() || !base_from_wrist.translation.allFinite()) {
     result.status = Status::kInvalidInput;

@@ -350,11 +350,12 @@ namespace {
 // RR-0994 (2.4)-(2.5): readings placing O_6 on the base axis at height h with z_6 = z_0, from the
 // inverse kinematics of `model` (whose zeros carry the candidate q0_4).
 bool VerticalWristJoints(const RobotModel& model, double fraction, JointVector* q, std::string* why) {
-  const InverseKinematics ik(model);
-  if (!ik.ok()) {
-    *why = ik.why();
+  const InverseKinematicsResult ik_setup = InverseKinematics::Create(model);
+  if (!ik_setup.IsUsable()) {
+    *why = ik_setup.message;
     return false;
   }
+  const InverseKinematics& ik = *ik_setup.solver;
   JointFrames frames;
   model.Frames(model.Zeros(), &frames);
   const Rigid3 zero_pose = frames[kNumJoints] * model.last_from_wrist();
@@ -443,12 +444,13 @@ ZeroSearchResult FindZeroQ4(CameraRobot& robot, const RobotModel& model, const J
 
 IkCheckResult CheckIkSolutions(CameraRobot& robot, const RobotModel& model, const Rigid3& base_from_wrist) {
   IkCheckResult out;
-  const InverseKinematics ik(model);
-  if (!ik.ok()) {
+  const InverseKinematicsResult ik_setup = InverseKinematics::Create(model);
+  if (!ik_setup.IsUsable()) {
     out.status = Status::kDegenerate;
-    out.message = ik.why();
+    out.message = ik_setup.message;
     return out;
   }
+  const InverseKinematics& ik = *ik_setup.solver;
   IkOptions opt;
   opt.hint_q1 = model.joint(0).zero;
   opt.hint_q4 = model.joint(3).zero;

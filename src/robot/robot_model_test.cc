@@ -207,21 +207,23 @@ TEST(RobotModel, PrismaticJointTranslatesAlongItsAxis) {
 }
 
 TEST(InverseKinematics, RefusesArmsThatAreNotSixRevolute) {
-  const InverseKinematics panda(RobotModel::FrankaPanda());
-  EXPECT_FALSE(panda.ok());
-  EXPECT_NE(panda.why().find("7 joints"), std::string::npos) << panda.why();
+  const InverseKinematicsResult panda = InverseKinematics::Create(RobotModel::FrankaPanda());
+  EXPECT_EQ(panda.status, Status::kInvalidInput);
+  EXPECT_FALSE(panda.solver);
+  EXPECT_NE(panda.message.find("7 joints"), std::string::npos) << panda.message;
   std::vector<Joint> j = RobotModel::KukaKr6R900().joints();
   j[0].type = JointType::kPrismatic;
-  const InverseKinematics prismatic(RobotModel("p", j));
-  EXPECT_FALSE(prismatic.ok());
-  EXPECT_NE(prismatic.why().find("not all revolute"), std::string::npos);
+  const InverseKinematicsResult prismatic = InverseKinematics::Create(RobotModel("p", j));
+  EXPECT_EQ(prismatic.status, Status::kInvalidInput);
+  EXPECT_NE(prismatic.message.find("not all revolute"), std::string::npos);
 }
 
 // fk(ik(M)) = M for all returned solutions; the solution that produced M is among them.
 void CheckRoundTrip(const RobotModel& robot, const JointVector& q, double tol_mm, double tol_rad,
                     int* total_solutions = nullptr, bool expect_original = true) {
-  const InverseKinematics ik(robot);
-  ASSERT_TRUE(ik.ok()) << ik.why();
+  const InverseKinematicsResult setup = InverseKinematics::Create(robot);
+  ASSERT_TRUE(setup.IsUsable()) << setup.message;
+  const InverseKinematics& ik = *setup.solver;
   const Rigid3 m = robot.BaseFromWrist(q);
   IkOptions opt;
   opt.hint_q1 = q[0];
@@ -295,7 +297,7 @@ TEST(InverseKinematics, ExtendedArmGivesOneElbowSolutionLabelledUp) {
   JointVector q0;
   q0 << 0.01, -0.02, 0.03, -0.04, 0.05, -0.06;
   robot.SetZeros(q0);
-  const InverseKinematics ik(robot);
+  const InverseKinematics ik = InverseKinematics::Create(robot).solver.value();
   std::mt19937 rng(8);
   for (int trial = 0; trial < 50; ++trial) {
     for (const double th3 : {0.0, 1e-9}) {
@@ -324,7 +326,7 @@ TEST(InverseKinematics, ExtendedArmGivesOneElbowSolutionLabelledUp) {
 TEST(InverseKinematics, WristSingularityIsLabelledNoflip) {
   // theta_5 = 0: axes 4 and 6 aligned, only theta_4 + theta_6 determined; theta_4 = hint.
   const RobotModel robot = RobotModel::AidV5();
-  const InverseKinematics ik(robot);
+  const InverseKinematics ik = InverseKinematics::Create(robot).solver.value();
   std::mt19937 rng(9);
   for (int trial = 0; trial < 50; ++trial) {
     JointVector q = RandomJoints(rng);
@@ -373,7 +375,8 @@ TEST(InverseKinematics, OrthogonalWristShortcutMatchesTheGeneralSolution) {
   // O(1e-10) times the conditioning (|sin theta_5| > 0.2 here): below 1e-8.
   const RobotModel robot = RobotModel::AidV5();
   const RobotModel skewed = SkewedWrist(1e-10, 0.0);
-  const InverseKinematics ik(robot), ik_skewed(skewed);
+  const InverseKinematics ik = InverseKinematics::Create(robot).solver.value();
+  const InverseKinematics ik_skewed = InverseKinematics::Create(skewed).solver.value();
   std::mt19937 rng(11);
   for (int trial = 0; trial < 200; ++trial) {
     JointVector q = RandomJoints(rng);
@@ -395,7 +398,7 @@ TEST(InverseKinematics, OrthogonalWristShortcutMatchesTheGeneralSolution) {
 TEST(InverseKinematics, VerticalWristConfigurationIsShoulderSingular) {
   // RR-0994 (2.4): wrist centre on the base axis at height h < L1 + L2 + L3, z6 = z0.
   const RobotModel robot = RobotModel::AidV5();
-  const InverseKinematics ik(robot);
+  const InverseKinematics ik = InverseKinematics::Create(robot).solver.value();
   const Rigid3 target(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, 1100));
   const IkResult r = ik.Solve(target);
   ASSERT_EQ(r.status, Status::kOk);
@@ -409,7 +412,7 @@ TEST(InverseKinematics, VerticalWristConfigurationIsShoulderSingular) {
 
 TEST(InverseKinematics, UnreachablePosesAreReported) {
   const RobotModel robot = RobotModel::AidV5();
-  const InverseKinematics ik(robot);
+  const InverseKinematics ik = InverseKinematics::Create(robot).solver.value();
   const IkResult far = ik.Solve(Rigid3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(2000, 0, 500)));
   EXPECT_EQ(far.status, Status::kUnreachable);
   EXPECT_FALSE(far.message.empty());
@@ -423,9 +426,10 @@ TEST(InverseKinematics, RejectsArmsWithoutConcurrentWrist) {
   Rigid3 t = robot.joint(4).prev_from_joint_rest;
   t.translation.x() += 0.3;  // axis 5 misses axis 4 by 0.3 mm
   robot.SetPrevFromJointRest(4, t);
-  const InverseKinematics ik(robot);
-  EXPECT_FALSE(ik.ok());
-  EXPECT_NE(ik.why().find("concurrent"), std::string::npos);
+  const InverseKinematicsResult ik = InverseKinematics::Create(robot);
+  EXPECT_EQ(ik.status, Status::kInvalidInput);
+  EXPECT_FALSE(ik.solver);
+  EXPECT_NE(ik.message.find("concurrent"), std::string::npos);
 }
 
 }  // namespace

@@ -155,13 +155,14 @@ Rigid3 DefaultCheckPose(const RobotModel& nominal) {
   return pose;
 }
 
-std::vector<JointVector> RandomVisibleConfigurations(const SimulatedRobotCell& cell, int n, unsigned seed,
+std::vector<JointVector> RandomVisibleConfigurations(const SimulatedRobotCell& cell, int n, Seed seed,
                                                      double spread_rad) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   const RobotModel& nominal = cell.nominal();
-  const InverseKinematics ik(nominal);
-  EYEINHAND_CHECK(ik.ok(), "the nominal robot has no closed-form inverse: " << ik.why());
+  const InverseKinematicsResult ik_setup = InverseKinematics::Create(nominal);
+  EYEINHAND_CHECK(ik_setup.IsUsable(), "the nominal robot has no closed-form inverse: " << ik_setup.message);
+  const InverseKinematics& ik = *ik_setup.solver;
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   for (const auto& x : cell.scene_points()) centre += cell.base_from_object() * x;
   centre /= static_cast<double>(cell.scene_points().size());
@@ -200,7 +201,7 @@ std::vector<JointVector> RandomVisibleConfigurations(const SimulatedRobotCell& c
   return out;
 }
 
-IdentificationProblem SimulateIdentificationProblem(SimulatedRobotCell& cell, int n, unsigned seed,
+IdentificationProblem SimulateIdentificationProblem(SimulatedRobotCell& cell, int n, Seed seed,
                                                     double initial_error_deg, double initial_error_mm) {
   IdentificationProblem p;
   p.robot = cell.nominal();

@@ -24,6 +24,7 @@
 #pragma once
 
 #include <array>
+#include <optional>
 #include <string>
 
 #include "eyeinhand/robot/robot_model.h"
@@ -67,23 +68,25 @@ struct IkResult {
   std::array<IkSolution, 8> solutions;
 };
 
+struct InverseKinematicsResult;
+
 // Geometry of the chain at the zero configuration, precomputed once per model and zeros.
 class InverseKinematics {
  public:
-  // Fails (ok() false, reason in why()) when the model is not six revolute joints (arms of other
-  // joint counts or with prismatic joints have forward kinematics only), or does not have parallel
-  // axes 2-3 and a concurrent wrist within `tolerance` (length units / radians).
-  explicit InverseKinematics(const RobotModel& model, double tolerance = 1e-9);
-  bool ok() const { return ok_; }
-  const std::string& why() const { return why_; }
+  // The solver of a model, or kInvalidInput with the reason when the model is not six revolute
+  // joints (arms of other joint counts or with prismatic joints have forward kinematics only), or
+  // does not have parallel axes 2-3 and a concurrent wrist within `tolerance` (length units /
+  // radians).
+  static InverseKinematicsResult Create(const RobotModel& model, double tolerance = 1e-9);
   const RobotModel& model() const { return model_; }
 
-  // All solutions for a wanted base_from_wrist. Requires ok() (checked).
+  // All solutions for a wanted base_from_wrist.
   IkResult Solve(const Rigid3& base_from_wrist, const IkOptions& options = {}) const;
 
  private:
+  // The precomputation; leaves why_ non-empty when the model does not qualify.
+  InverseKinematics(const RobotModel& model, double tolerance);
   RobotModel model_;
-  bool ok_ = false;
   std::string why_;
   // Axes (unit) and points in the base frame at theta = 0.
   std::array<Eigen::Vector3d, kNumJoints> w_;
@@ -112,6 +115,13 @@ class InverseKinematics {
   double c45_ = 0.0, w45_sq_ = 1.0, w5_dot_w6_ = 0.0, w56_sq_ = 1.0;
   // w4 _|_ w5 _|_ w6 and w6 = +-w4 at zero: the second wrist solution follows from the first.
   bool flip_symmetric_wrist_ = false;
+};
+
+struct InverseKinematicsResult {
+  Status status = Status::kInvalidInput;
+  std::string message;
+  std::optional<InverseKinematics> solver;  // set when status is kOk
+  bool IsUsable() const { return status == Status::kOk; }
 };
 
 }  // namespace eyeinhand
