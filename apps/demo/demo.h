@@ -49,6 +49,7 @@
 #include "eyeinhand/target/disk_grid.h"
 #include "eyeinhand/target/view.h"
 #include "eyeinhand/util/status.h"
+#include "eyeinhand/util/random.h"
 
 namespace eyeinhand {
 
@@ -59,7 +60,7 @@ enum class DemoTarget {
 };
 
 struct DemoOptions {
-  uint64_t seed = 1;
+  Seed seed = 1;
   DemoTarget target = DemoTarget::kDisks;
   // Sensor noise of the rendered images, standard deviation in grey levels (8-bit).
   double image_noise = 2.0;

@@ -19,7 +19,7 @@ Status RunZerosStage(const StageContext& ctx, DemoResult* result) {
   DemoZerosStage& s = result->zeros;
   RobotCellOptions co;
   co.noise_sigma_px = ctx.options.zeros_noise_px;
-  co.seed = static_cast<unsigned>(ctx.options.seed);
+  co.seed = ctx.options.seed;
   SimulatedRobotCell cell(co);
   s.nominal = cell.nominal().Zeros();
   s.truth = cell.TrueZeros();

@@ -30,6 +30,7 @@
 #include "eyeinhand/target/chessboard.h"
 #include "eyeinhand/target/disk_grid.h"
 #include "eyeinhand/util/status.h"
+#include "eyeinhand/util/random.h"
 
 namespace eyeinhand {
 
@@ -46,7 +47,7 @@ struct RenderOptions {
   Eigen::Vector2d gradient = Eigen::Vector2d::Zero();
   double blur_sigma_px = 0.0;  // Gaussian blur (0 = none)
   double noise_sigma = 0.0;    // sensor noise, standard deviation in grey levels of the output
-  uint64_t seed = 1;
+  Seed seed = 1;
   double max_chord_error_px = 1e-4;
 
   bool IsValid(std::string* why = nullptr) const;

@@ -15,6 +15,7 @@
 #include "eyeinhand/geometry/rigid3.h"
 #include "eyeinhand/handeye/handeye.h"
 #include "eyeinhand/target/rr0994_setups.h"
+#include "eyeinhand/util/random.h"
 
 namespace eyeinhand {
 
@@ -39,7 +40,7 @@ struct HandEyeSimOptions {
   double pixel_sd = 0.0;
   bool uniform_pixel_noise = false;
   Rigid3 wrist_from_cam = HandEyeStudyWristFromCam();
-  uint32_t seed = 1;
+  Seed seed = 1;
 };
 
 struct HandEyeSimScene {

@@ -23,6 +23,7 @@
 #include "eyeinhand/robot/joint_zeros.h"
 #include "eyeinhand/robot/robot_model.h"
 #include "eyeinhand/target/rr0994_setups.h"
+#include "eyeinhand/util/random.h"
 
 namespace eyeinhand {
 
@@ -55,7 +56,7 @@ struct RobotCellOptions {
   Rigid3 base_from_object;
   bool default_scene = true;  // build the default scene and base_from_object from the nominal arm
   double noise_sigma_px = 0.0;  // Gaussian noise on each image coordinate (px)
-  unsigned seed = 1;
+  Seed seed = 1;
   // When true, an observation fails as soon as a point leaves the image. Off by default: the coarse
   // scans of the procedures (+-5 deg) swing the 256x256 field of view by up to ~100 px, which a
   // real cell would avoid by a manual placement first; the simulated sensor is unbounded (a point
@@ -103,7 +104,7 @@ Rigid3 DefaultCheckPose(const RobotModel& nominal);
 
 // N random configurations around the straight-up pose in which every scene point is seen (for the
 // general identification), drawn with the cell's scene; deterministic in `seed`.
-std::vector<JointVector> RandomVisibleConfigurations(const SimulatedRobotCell& cell, int n, unsigned seed,
+std::vector<JointVector> RandomVisibleConfigurations(const SimulatedRobotCell& cell, int n, Seed seed,
                                                      double spread_rad = 0.35);
 
 // An identification problem observed by the cell: `n` configurations from
@@ -111,7 +112,7 @@ std::vector<JointVector> RandomVisibleConfigurations(const SimulatedRobotCell& c
 // the nominal robot, and initial wrist_from_cam / base_from_object = the true ones perturbed by
 // `initial_error_deg` degrees and `initial_error_mm` mm (a hand-eye and a target placement known
 // roughly, e.g. from RR-0994 ch. 4 and 5).
-IdentificationProblem SimulateIdentificationProblem(SimulatedRobotCell& cell, int n, unsigned seed,
+IdentificationProblem SimulateIdentificationProblem(SimulatedRobotCell& cell, int n, Seed seed,
                                                     double initial_error_deg = 1.0,
                                                     double initial_error_mm = 5.0);
 

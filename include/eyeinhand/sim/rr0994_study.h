@@ -22,6 +22,7 @@
 #include "eyeinhand/target/disk_grid.h"
 #include "eyeinhand/target/view.h"
 #include "eyeinhand/util/progress.h"
+#include "eyeinhand/util/random.h"
 
 namespace eyeinhand {
 
@@ -64,7 +65,7 @@ Rr0994Scene DefaultRr0994Scene();
 
 struct StudyOptions {
   int trials = 100;
-  std::uint64_t seed = 1;
+  Seed seed = 1;
   std::vector<double> eps = {0.5, 1.0, 1.5, 2.0};
   NoiseConvention noise = NoiseConvention::kPlusMinusHalfEps;
   // Called after each trial: done = trials finished over all noise levels, total = trials * levels.
