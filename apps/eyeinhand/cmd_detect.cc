@@ -168,7 +168,7 @@ int RunChessboardDetect(const DetectArgs& a, const TargetSpec& spec) {
   if (!a.draw_dir.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(a.draw_dir, ec);
-    if (ec || !std::filesystem::is_directory(a.draw_dir))
+    if (ec || !std::filesystem::is_directory(a.draw_dir, ec))
       throw CommandError{kExitBadInput, "--draw: cannot create directory " + a.draw_dir};
   }
   Observations obs;
@@ -198,7 +198,7 @@ int RunChessboardDetect(const DetectArgs& a, const TargetSpec& spec) {
       std::string out = (std::filesystem::path(a.draw_dir) / (name + "_detect.png")).string();
       for (const std::string& in : a.images) {
         std::error_code ec;
-        if (std::filesystem::exists(out) && std::filesystem::equivalent(in, out, ec))
+        if (std::filesystem::exists(out, ec) && std::filesystem::equivalent(in, out, ec))
           throw CommandError{kExitBadInput, "--draw: " + out + " is an input image; choose another directory"};
       }
       drawings.emplace_back(out, png.bytes);

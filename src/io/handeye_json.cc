@@ -67,7 +67,8 @@ HandEyeData HandEyeDataFromJson(const JsonField& root) {
         std::filesystem::path path(name);
         if (path.is_relative() && !r->file().empty())
           path = std::filesystem::path(r->file()).parent_path() / path;
-        if (std::filesystem::is_regular_file(path)) {
+        std::error_code ec;  // the throwing overload fails on a name too long for the system
+        if (std::filesystem::is_regular_file(path, ec)) {
           robot = ReadRobot(path.string());
         } else {
           std::string list;

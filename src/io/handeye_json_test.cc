@@ -149,6 +149,21 @@ TEST(HandEyeJson, PointsOnALineFailInTheEstimationStepWithTheirField) {
   }
 }
 
+// A robot name longer than a file name may be (fuzz finding: std::filesystem threw ENAMETOOLONG
+// past the reader) is an unknown robot, reported like any other.
+TEST(HandEyeJson, RobotNameLongerThanAFileNameIsAnUnknownRobot) {
+  const std::string name(300, 'a');
+  const nlohmann::json j = {{"robot", name},
+                            {"poses", {{{"joints", {0, 0, 0, 0, 0, 0}},
+                                        {"cam_from_object", {{"rotation_vector", {0, 0, 0}}, {"translation", {0, 0, 1}}}}}}}};
+  try {
+    HandEyeDataFromJson(JsonField(j, "D.json"));
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("D.json: field 'robot': unknown robot '" + name + "'", 0), 0u) << e.what();
+  }
+}
+
 TEST(HandEyeJson, ResultRoundTrip) {
   HandEyeResult r;
   r.status = Status::kOk;

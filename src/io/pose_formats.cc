@@ -216,9 +216,13 @@ std::vector<std::string> NumberedFiles(const std::string& pattern, const std::st
   if (at == std::string::npos || pattern.find("%d", at + 1) != std::string::npos)
     throw InputError(option + ": expected a file pattern with one %d (e.g. dir/pose_fPe_%d.yaml), got '" + pattern + "'");
   auto name = [&](int i) { return pattern.substr(0, at) + std::to_string(i) + pattern.substr(at + 2); };
-  int i = std::filesystem::exists(name(0)) ? 0 : 1;
+  auto exists = [](const std::string& f) {
+    std::error_code ec;  // the throwing overload fails on a name too long for the system
+    return std::filesystem::exists(f, ec);
+  };
+  int i = exists(name(0)) ? 0 : 1;
   std::vector<std::string> out;
-  for (; std::filesystem::exists(name(i)) && out.size() < 100000; ++i) out.push_back(name(i));
+  for (; exists(name(i)) && out.size() < 100000; ++i) out.push_back(name(i));
   if (out.empty()) throw InputError(option + ": no file matches '" + pattern + "' (tried " + name(1) + ")");
   return out;
 }

@@ -120,9 +120,10 @@ RobotModel RobotFromJson(const JsonField& root) {
 
 RobotModel ReadRobot(const std::string& preset_or_path) {
   if (auto p = RobotModel::Preset(preset_or_path)) return *p;
+  std::error_code ec;  // the throwing overload fails on a name too long for the system
   const bool looks_like_file = preset_or_path.find(".json") != std::string::npos ||
                                preset_or_path.find('/') != std::string::npos ||
-                               std::filesystem::exists(preset_or_path);
+                               std::filesystem::exists(preset_or_path, ec);
   if (!looks_like_file) {
     std::string names;
     for (const auto& n : RobotModel::PresetNames()) names += (names.empty() ? "" : ", ") + n;
