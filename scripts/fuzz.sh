@@ -3,8 +3,10 @@
 # ./build-asan). Each starts from the seed corpus fuzz/corpus/<kind> (files the demo writes) plus
 # what earlier runs found (build-asan/fuzz-corpus/<kind>), with the dictionary of its kind.
 #   scripts/fuzz.sh [SECONDS_PER_HARNESS] [HARNESS...]     default 60 s, every harness
-#   FUZZ_JOBS=N (default 2) harnesses run side by side; FUZZ_NICE=19 runs them at idle priority.
-# A crash, a sanitizer report, a leak, a timeout (> 10 s for one input) or an out-of-memory (> 2 GB)
+#   FUZZ_JOBS=N (default 2) harnesses run side by side; FUZZ_NICE=19 runs them at idle priority;
+#   FUZZ_TIMEOUT=S (default 10) the wall-clock time one input may take (raise it at idle priority
+#   on a busy machine: a starved process is not a hang).
+# A crash, a sanitizer report, a leak, a timeout (> FUZZ_TIMEOUT s for one input) or an out-of-memory (> 2 GB)
 # stops that harness, leaves the input in build-asan/fuzz-artifacts/ and makes the script exit 1.
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -34,7 +36,7 @@ run_one() {
   [[ "$h" == fuzz_image ]] && dict=fuzz/image.dict
   log=build-asan/fuzz-artifacts/$h.log
   nice -n "${FUZZ_NICE:-0}" build-asan/fuzz/"$h" "$corpus" $seeds -dict="$dict" -max_total_time="$seconds" \
-    -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
+    -timeout="${FUZZ_TIMEOUT:-10}" -rss_limit_mb=2048 -malloc_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
     -artifact_prefix=build-asan/fuzz-artifacts/"$h"- >"$log" 2>&1
   rc=$?
   runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1)
