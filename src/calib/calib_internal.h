@@ -1,4 +1,4 @@
-// Private helpers of the calib module shared by point_set.cc, linear.cc and homography.cc
+// Private helpers of the calib module shared by its source files
 // (not installed, not part of the public API).
 #pragma once
 
@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "eyeinhand/calib/calibrate.h"
 #include "eyeinhand/calib/linear.h"
 #include "eyeinhand/calib/point_set.h"
 #include "eyeinhand/geometry/rigid3.h"
@@ -55,5 +56,18 @@ struct WideAngleStart {
 };
 WideAngleStart InitializeWideAngleFromPlanarViews(const std::vector<View>& views, CameraModelId model,
                                                   int width, int height);
+
+// The linear initial estimate of CalibrateCamera (calibrate_init.cc): checks the views, then
+// Lagrange (3.6)-(3.14) when some view has >= 6 non-coplanar points, otherwise (planar views) the
+// generic ray model for the wide-angle models or Zhang's homography method; then every view's pose
+// by the linear pose method (3.16) with those intrinsics. Fixed values and equal_focal applied.
+struct CalibrationStart {
+  Status status = Status::kOk;
+  std::string message;
+  Camera camera;
+  std::vector<Rigid3> cam_from_object;
+};
+CalibrationStart InitializeCalibration(const std::vector<View>& views, int width, int height,
+                                       const CalibrationOptions& options);
 
 }  // namespace eyeinhand::internal

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "calib_internal.h"
+#include "eyeinhand/geometry/homography_dlt.h"
 #include "eyeinhand/geometry/rotation.h"
 #include "eyeinhand/util/error.h"
 
@@ -17,20 +18,6 @@ namespace {
 
 using Vector9d = Eigen::Matrix<double, 9, 1>;
 using Matrix9d = Eigen::Matrix<double, 9, 9>;
-
-// Hartley's normalisation: centroid to the origin, mean distance sqrt(2). x_n = T x.
-bool NormalizingTransform(std::span<const Eigen::Vector2d> pts, Eigen::Matrix3d* T) {
-  Eigen::Vector2d c = Eigen::Vector2d::Zero();
-  for (const auto& p : pts) c += p;
-  c /= static_cast<double>(pts.size());
-  double mean = 0.0;
-  for (const auto& p : pts) mean += (p - c).norm();
-  mean /= static_cast<double>(pts.size());
-  if (!(mean > 0.0) || !std::isfinite(mean)) return false;
-  const double s = std::sqrt(2.0) / mean;
-  *T << s, 0.0, -s * c.x(), 0.0, s, -s * c.y(), 0.0, 0.0, 1.0;
-  return true;
-}
 
 Eigen::Vector2d Apply(const Eigen::Matrix3d& T, const Eigen::Vector2d& p) {
   const Eigen::Vector3d q = T * p.homogeneous();
@@ -96,7 +83,7 @@ HomographyResult EstimateHomography(std::span<const Eigen::Vector2d> plane_point
   }
   result.status = Status::kDegenerate;
   Eigen::Matrix3d Tx, Tu;
-  if (!NormalizingTransform(plane_points, &Tx) || !NormalizingTransform(pixels, &Tu)) {
+  if (!HartleyNormalization(plane_points, &Tx) || !HartleyNormalization(pixels, &Tu)) {
     result.message = "homography: all points coincide";
     return result;
   }
@@ -126,25 +113,14 @@ HomographyResult EstimateHomography(std::span<const Eigen::Vector2d> plane_point
                             : "homography: the points are collinear";
     return result;
   }
-  // DLT: rows [x y 1 0 0 0 -u x -u y -u], [0 0 0 x y 1 -v x -v y -v] on normalised data.
-  Matrix9d M = Matrix9d::Zero();
-  for (int i = 0; i < n; ++i) {
-    Vector9d r1, r2;
-    const double X = x[i].x(), Y = x[i].y(), U = u[i].x(), V = u[i].y();
-    r1 << X, Y, 1.0, 0.0, 0.0, 0.0, -U * X, -U * Y, -U;
-    r2 << 0.0, 0.0, 0.0, X, Y, 1.0, -V * X, -V * Y, -V;
-    M.selfadjointView<Eigen::Upper>().rankUpdate(r1);
-    M.selfadjointView<Eigen::Upper>().rankUpdate(r2);
-  }
-  M = M.selfadjointView<Eigen::Upper>();
-  const Eigen::SelfAdjointEigenSolver<Matrix9d> eig(M);
-  const Eigen::Matrix<double, 9, 1> ev = eig.eigenvalues();
-  if (eig.info() != Eigen::Success || !(ev(1) > 1e-12 * ev(8))) {
+  // DLT on the normalised data (geometry/homography_dlt.h).
+  const HomographyDltSolution dlt = SolveNormalizedHomographyDlt(x, u);
+  if (!(dlt.conditioning > 1e-12)) {
     result.message = "homography: the points do not determine a unique homography (degenerate "
                      "configuration)";
     return result;
   }
-  Vector9d h = eig.eigenvectors().col(0).normalized();
+  Vector9d h = dlt.h;
   // Sign: the points map with w > 0 (in front of the camera).
   int positive = 0;
   for (int i = 0; i < n; ++i) positive += (h(6) * x[i].x() + h(7) * x[i].y() + h(8)) > 0.0;

@@ -1,5 +1,7 @@
 #include "eyeinhand/image/disk_detector.h"
 
+#include "eyeinhand/geometry/homography_dlt.h"
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <array>
@@ -455,37 +457,10 @@ bool WeightedCentroid(const GrayImage& img, const std::vector<BlobEllipse>& elli
   return true;
 }
 
-// Normalised DLT homography lattice (i, j) -> pixel.
+// Normalised DLT homography lattice (i, j) -> pixel (geometry/homography_dlt.h).
 bool FitHomography(const std::vector<Eigen::Vector2d>& from, const std::vector<Eigen::Vector2d>& to,
                    Eigen::Matrix3d* H) {
-  const int n = static_cast<int>(from.size());
-  if (n < 4) return false;
-  auto normaliser = [](const std::vector<Eigen::Vector2d>& p) {
-    Eigen::Vector2d m = Eigen::Vector2d::Zero();
-    for (const auto& q : p) m += q;
-    m /= p.size();
-    double d = 0.0;
-    for (const auto& q : p) d += (q - m).norm();
-    d /= p.size();
-    const double s = d > 0 ? std::sqrt(2.0) / d : 1.0;
-    Eigen::Matrix3d T;
-    T << s, 0, -s * m.x(), 0, s, -s * m.y(), 0, 0, 1;
-    return T;
-  };
-  const Eigen::Matrix3d Ta = normaliser(from), Tb = normaliser(to);
-  Eigen::MatrixXd A(2 * n, 9);
-  for (int k = 0; k < n; ++k) {
-    const Eigen::Vector3d a = Ta * from[k].homogeneous(), b = Tb * to[k].homogeneous();
-    A.row(2 * k) << 0, 0, 0, -a.transpose(), b.y() * a.transpose();
-    A.row(2 * k + 1) << a.transpose(), 0, 0, 0, -b.x() * a.transpose();
-  }
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
-  const Eigen::VectorXd h = svd.matrixV().col(8);
-  if (svd.singularValues()(7) < 1e-9 * svd.singularValues()(0)) return false;
-  Eigen::Matrix3d Hn;
-  Hn << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), h(8);
-  *H = Tb.inverse() * Hn * Ta;
-  return H->allFinite();
+  return EstimateHomographyDlt(from, to, H);
 }
 
 Eigen::Vector2d Apply(const Eigen::Matrix3d& H, const Eigen::Vector2d& p) {

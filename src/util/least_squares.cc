@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "eyeinhand/util/error.h"
+#include "eyeinhand/util/levenberg_marquardt.h"
 
 namespace eyeinhand {
 
@@ -21,6 +22,70 @@ bool LeastSquaresOptions::IsValid(std::string* why) const {
   return true;
 }
 
+namespace {
+
+// The dense linear system for the driver (util/levenberg_marquardt.h): J^T J formed and factored.
+struct DenseProblem {
+  struct State {
+    Eigen::VectorXd x;
+  };
+  struct Linearization {
+    Eigen::VectorXd r;
+    Eigen::MatrixXd J;
+    Eigen::MatrixXd JtJ;
+    Eigen::VectorXd g;  // J^T r
+    double c2 = 0.0;
+  };
+  using Step = Eigen::VectorXd;
+
+  const ResidualFunction& f;
+  const PlusFunction& plus;
+  double parameter_tolerance = 0.0;
+  mutable double mean_diag = -1.0;  // mean of diag(J^T J) at the start (damping floor)
+
+  bool Linearize(const State& s, Linearization* lin) const {
+    if (!f(s.x, &lin->r, &lin->J) || !lin->r.allFinite() || !lin->J.allFinite()) return false;
+    lin->JtJ = lin->J.transpose() * lin->J;
+    lin->g = lin->J.transpose() * lin->r;
+    lin->c2 = lin->r.squaredNorm();
+    if (mean_diag < 0.0)
+      mean_diag = lin->JtJ.rows() > 0 ? std::max(lin->JtJ.diagonal().mean(), 1e-300) : 1.0;
+    return true;
+  }
+  double C2(const Linearization& lin) const { return lin.c2; }
+  double GradientMaxNorm(const Linearization& lin) const {
+    return lin.g.size() > 0 ? lin.g.lpNorm<Eigen::Infinity>() : 0.0;
+  }
+  // Marquardt: J^T J + lambda diag(J^T J), the diagonal floored at 1e-12 of its starting mean.
+  bool Solve(const Linearization& lin, double lambda, Step* dx) const {
+    Eigen::MatrixXd A = lin.JtJ;
+    A.diagonal() += lambda * lin.JtJ.diagonal().cwiseMax(1e-12 * mean_diag);
+    *dx = Eigen::LDLT<Eigen::MatrixXd>(A).solve(-lin.g);
+    return dx->allFinite();
+  }
+  double PredictedDecrease(const Linearization& lin, const Step& dx) const {
+    return -(2.0 * lin.g.dot(dx) + dx.dot(lin.JtJ * dx));
+  }
+  // |dx| / (|x| + parameter_tolerance): the step test |dx| <= tol (|x| + tol).
+  double Apply(const State& from, const Step& dx, State* to) const {
+    to->x = from.x;
+    if (plus)
+      plus(dx, &to->x);
+    else
+      to->x += dx;
+    return dx.norm() / (from.x.norm() + parameter_tolerance);
+  }
+  bool AcceptWithoutDerivatives(const State& s, Linearization* lin) const {
+    Eigen::VectorXd r;
+    if (!f(s.x, &r, nullptr) || !r.allFinite() || !(r.squaredNorm() <= lin->c2)) return false;
+    lin->r.swap(r);
+    lin->c2 = lin->r.squaredNorm();
+    return true;
+  }
+};
+
+}  // namespace
+
 LeastSquaresSummary SolveLeastSquares(const ResidualFunction& f, Eigen::VectorXd* x,
                                       const LeastSquaresOptions& options, const PlusFunction& plus) {
   EYEINHAND_CHECK(x != nullptr, "x must not be null");
@@ -30,90 +95,31 @@ LeastSquaresSummary SolveLeastSquares(const ResidualFunction& f, Eigen::VectorXd
   const int n = static_cast<int>(x->size());
   summary.num_parameters = n;
 
-  Eigen::VectorXd r;
-  Eigen::MatrixXd J;
-  if (!f(*x, &r, &J) || !r.allFinite() || !J.allFinite()) {
+  const DenseProblem problem{f, plus, options.parameter_tolerance};
+  LevenbergMarquardtOptions lm;
+  lm.max_iterations = options.max_iterations;
+  lm.function_tolerance = options.function_tolerance;
+  lm.parameter_tolerance = options.parameter_tolerance;
+  lm.gradient_tolerance = options.gradient_tolerance;
+  lm.initial_lambda = options.initial_lambda;
+  lm.progress = options.progress;
+  DenseProblem::State state{*x};
+  DenseProblem::Linearization lin;
+  const LevenbergMarquardtOutcome outcome = RunLevenbergMarquardt(problem, &state, &lin, lm);
+  if (outcome.start_invalid) {
     summary.status = Status::kInvalidInput;
     summary.message = "the residuals are not defined at the initial estimate";
     return summary;
   }
-  const int m = static_cast<int>(r.size());
-  summary.num_residuals = m;
-  double c2 = r.squaredNorm();
-  summary.initial_c2 = c2;
-
-  auto apply = [&](const Eigen::VectorXd& dx, const Eigen::VectorXd& from) {
-    Eigen::VectorXd out = from;
-    if (plus)
-      plus(dx, &out);
-    else
-      out += dx;
-    return out;
-  };
-
-  Eigen::MatrixXd JtJ = J.transpose() * J;
-  Eigen::VectorXd g = J.transpose() * r;
-  const double mean_diag = n > 0 ? std::max(JtJ.diagonal().mean(), 1e-300) : 1.0;
-  double lambda = options.initial_lambda;  // dimensionless: scales diag(J^T J) (Marquardt)
-  double nu = 2.0;
-  bool converged = n == 0 || g.lpNorm<Eigen::Infinity>() <= options.gradient_tolerance;
-  std::string reason = converged ? "gradient below tolerance" : "";
-  Eigen::VectorXd r_new;
-  Eigen::MatrixXd J_new;
-  int it = 0;
-  for (; it < options.max_iterations && !converged; ++it) {
-    Eigen::MatrixXd A = JtJ;
-    A.diagonal() += lambda * JtJ.diagonal().cwiseMax(1e-12 * mean_diag);
-    Eigen::LDLT<Eigen::MatrixXd> ldlt(A);
-    const Eigen::VectorXd dx = ldlt.solve(-g);
-    if (!dx.allFinite()) {
-      lambda *= nu;
-      nu *= 2.0;
-      continue;
-    }
-    const Eigen::VectorXd x_new = apply(dx, *x);
-    const bool valid = f(x_new, &r_new, &J_new) && r_new.allFinite() && J_new.allFinite();
-    const double c2_new = valid ? r_new.squaredNorm() : INFINITY;
-    // Gain ratio: actual / predicted decrease of C2.
-    const double predicted = -(2.0 * g.dot(dx) + dx.dot(JtJ * dx));
-    if (valid && c2_new < c2) {
-      const double rho = predicted > 0.0 ? (c2 - c2_new) / predicted : 1.0;
-      const double rel_decrease = (c2 - c2_new) / std::max(c2, 1e-300);
-      *x = x_new;
-      r.swap(r_new);
-      J.swap(J_new);
-      c2 = c2_new;
-      JtJ = J.transpose() * J;
-      g = J.transpose() * r;
-      lambda *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
-      nu = 2.0;
-      if (rel_decrease <= options.function_tolerance) {
-        converged = true;
-        reason = "relative decrease of C2 below tolerance";
-      } else if (dx.norm() <= options.parameter_tolerance * (x->norm() + options.parameter_tolerance)) {
-        converged = true;
-        reason = "step below tolerance";
-      } else if (g.lpNorm<Eigen::Infinity>() <= options.gradient_tolerance) {
-        converged = true;
-        reason = "gradient below tolerance";
-      }
-    } else {
-      if (dx.norm() <= options.parameter_tolerance * (x->norm() + options.parameter_tolerance)) {
-        converged = true;  // no further progress possible at machine precision
-        reason = "step below tolerance";
-        break;
-      }
-      lambda *= nu;
-      nu *= 2.0;
-      if (!std::isfinite(lambda) || lambda > 1e30) {
-        converged = c2 == 0.0;
-        reason = "no further decrease possible";
-        break;
-      }
-    }
-  }
+  *x = state.x;
+  summary.num_residuals = static_cast<int>(lin.r.size());
+  const bool converged = outcome.status == Status::kOk;
+  const std::string& reason = outcome.reason;
+  const int it = outcome.iterations;
   summary.iterations = it;
-  summary.final_c2 = c2;
+  summary.initial_c2 = outcome.initial_c2;
+  summary.final_c2 = lin.c2;
+  const Eigen::MatrixXd& J = lin.J;
 
   // Conditioning and covariance at the solution.
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, options.compute_covariance ? Eigen::ComputeThinV : 0);

@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include "eyeinhand/util/error.h"
 
@@ -94,6 +96,47 @@ TEST(SolveLeastSquares, RankDeficiencyAndDomainErrors) {
   LeastSquaresOptions bad;
   bad.initial_lambda = 0.0;
   EXPECT_THROW(SolveLeastSquares(f, &x, bad), InvalidArgument);
+}
+
+// Rosenbrock's valley, r = (10 (x1 - x0^2), 1 - x0), from (-1.2, 1): Levenberg-Marquardt needs
+// many iterations. The progress callback is called once per iteration with (iteration,
+// max_iterations); a limit below what the problem needs stops it without convergence.
+TEST(SolveLeastSquares, ProgressOncePerIterationAndTheIterationLimit) {
+  auto f = [](const Eigen::VectorXd& x, Eigen::VectorXd* r, Eigen::MatrixXd* J) {
+    r->resize(2);
+    (*r) << 10.0 * (x(1) - x(0) * x(0)), 1.0 - x(0);
+    if (J) {
+      J->resize(2, 2);
+      *J << -20.0 * x(0), 10.0, -1.0, 0.0;
+    }
+    return true;
+  };
+  std::vector<std::pair<long, long>> calls;
+  LeastSquaresOptions options;
+  options.progress = [&](long done, long total) { calls.emplace_back(done, total); };
+  Eigen::VectorXd x(2);
+  x << -1.2, 1.0;
+  const LeastSquaresSummary s = SolveLeastSquares(f, &x, options);
+  ASSERT_TRUE(s.IsSolutionUsable()) << s.message;
+  EXPECT_NEAR(x(0), 1.0, 1e-10);
+  EXPECT_NEAR(x(1), 1.0, 1e-10);
+  ASSERT_GT(s.iterations, 5);
+  ASSERT_EQ(static_cast<int>(calls.size()), s.iterations);
+  for (int i = 0; i < s.iterations; ++i) {
+    EXPECT_EQ(calls[i].first, i + 1);
+    EXPECT_EQ(calls[i].second, options.max_iterations);
+  }
+
+  calls.clear();
+  options.max_iterations = 3;
+  x << -1.2, 1.0;
+  const LeastSquaresSummary limited = SolveLeastSquares(f, &x, options);
+  EXPECT_EQ(limited.status, Status::kNoConvergence);
+  EXPECT_EQ(limited.iterations, 3);
+  EXPECT_EQ(calls.size(), 3u);
+  EXPECT_NE(limited.message.find("no convergence after 3 iterations"), std::string::npos)
+      << limited.message;
+  EXPECT_LE(limited.final_c2, limited.initial_c2);  // (a step is taken only when C2 decreases)
 }
 
 }  // namespace

@@ -22,6 +22,7 @@
 #include "eyeinhand/camera/camera.h"
 #include "eyeinhand/geometry/rigid3.h"
 #include "eyeinhand/target/view.h"
+#include "eyeinhand/util/progress.h"
 #include "eyeinhand/util/status.h"
 
 namespace eyeinhand {
@@ -56,6 +57,8 @@ struct CalibrationOptions {
   // of the covariance, is also the last one (taken after the C2 check; Gauss-Newton's quadratic
   // convergence leaves the result far closer than that). 0: function_tolerance alone.
   double last_step_sd = 0.01;
+  // Called once per Levenberg-Marquardt iteration with (iteration, max_iterations).
+  ProgressCallback progress;
 
   // Checks the names of fixed and freed parameters against the model; the reason on failure.
   bool IsValid(std::string* why = nullptr) const;

@@ -5,9 +5,11 @@
 // [NAG 84]; Levenberg-Marquardt is Gauss-Newton with a trust-region safeguard (lambda -> 0 near the
 // solution, so the final iterations are Gauss-Newton steps).
 //
-// The problem supplies residuals and an analytic Jacobian. The camera calibration itself uses a
-// structured solver (calib/), which eliminates the per-view poses by a Schur complement; this one is
-// for robot identification, hand-eye refinement and other small dense problems.
+// The problem supplies residuals and an analytic Jacobian; the iteration and its stopping rule are
+// the library's one Levenberg-Marquardt driver (util/levenberg_marquardt.h) with a dense linear
+// system. The camera calibration runs the same driver on a structured system (calib/), which
+// eliminates the per-view poses by a Schur complement; this one is for robot identification and
+// other small dense problems.
 // Why not Ceres: see docs/math.md (measured in bench/calibration_benchmark.cc).
 #pragma once
 
@@ -15,6 +17,7 @@
 #include <functional>
 #include <string>
 
+#include "eyeinhand/util/progress.h"
 #include "eyeinhand/util/status.h"
 
 namespace eyeinhand {
@@ -29,6 +32,8 @@ struct LeastSquaresOptions {
   double gradient_tolerance = 1e-14;
   double initial_lambda = 1e-4;  // Marquardt damping: J^T J + lambda diag(J^T J)
   bool compute_covariance = true;
+  // Called once per iteration with (iteration, max_iterations).
+  ProgressCallback progress;
 
   bool IsValid(std::string* why = nullptr) const;
 };
