@@ -5,6 +5,7 @@
 
 #include "cli_util.h"
 #include "command.h"
+#include "progress_line.h"
 #include "eyeinhand/geometry/rotation.h"
 #include "eyeinhand/io/robot_json.h"
 #include "eyeinhand/robot/identification.h"
@@ -20,6 +21,7 @@ struct IdentifyArgs {
   double pixel_sigma = 0.0;
   std::string out;
   std::string format = "text";
+  bool quiet = false;
 };
 
 int RunIdentify(const IdentifyArgs& a) {
@@ -34,7 +36,10 @@ int RunIdentify(const IdentifyArgs& a) {
     std::string item;
     while (std::getline(ss, item, ',')) o.required.push_back(item);
   }
+  ProgressLine progress("identify", a.quiet);
+  o.progress = progress.Callback();
   const IdentificationResult r = IdentifyKinematics(d.problem, o);
+  progress.Finish();
   if (r.status == Status::kInvalidInput) throw CommandError{kExitBadInput, a.data + ": " + r.message};
   if (r.status != Status::kOk) throw CommandError{kExitFailed, a.data + ": " + std::string(StatusName(r.status)) + ": " + r.message};
   nlohmann::json j = IdentificationResultToJson(r);
@@ -69,6 +74,7 @@ Command MakeIdentifyCommand() {
                 ->capture_default_str();
             sub.add_option("--pixel-sigma", a->pixel_sigma, "Known pixel noise sigma (px); default: the file's, else a posteriori");
             MarkOutput(sub.add_option("--out", a->out, "Write the result JSON here (atomically)"));
+            sub.add_flag("--quiet", a->quiet, "No progress line on stderr (shown only on a terminal)");
             AddFormatOption(sub, &a->format);
             return [a] { return RunIdentify(*a); };
           }};

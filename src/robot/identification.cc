@@ -366,6 +366,9 @@ IdentificationResult IdentifyKinematics(const IdentificationProblem& problem, co
   Eigen::VectorXd x = Eigen::VectorXd::Zero(static_cast<int>(free.size()));
   LeastSquaresOptions lso;
   lso.max_iterations = options.max_iterations;
+  const long progress_total = options.max_iterations + static_cast<long>(problem.configurations.size());
+  if (options.progress)
+    lso.progress = [&](long done, long) { options.progress(std::min<long>(done, options.max_iterations), progress_total); };
   const LeastSquaresSummary sum = SolveLeastSquares(residuals, &x, lso, plus);
   const State s = state_of(x);
   result.iterations = sum.iterations;
@@ -453,6 +456,7 @@ IdentificationResult IdentifyKinematics(const IdentificationProblem& problem, co
     const Eigen::MatrixXd A = Jf.transpose() * Jf;
     const double ld = LogDet(A);
     for (size_t j = 0; j < problem.configurations.size(); ++j) {
+      if (options.progress) options.progress(options.max_iterations + static_cast<long>(j), progress_total);
       const int b = ev.row_begin[j], e = ev.row_begin[j + 1];
       const Eigen::MatrixXd Jj = Jf.middleRows(b, e - b);
       const Eigen::MatrixXd Aj = A - Jj.transpose() * Jj;

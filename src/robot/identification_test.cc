@@ -61,6 +61,38 @@ TEST(Identification, SevenJointArmRecoversInjectedZerosWithoutNoise) {
   }
 }
 
+// Progress: the iterations, then one unit per configuration; never backwards, within the total,
+// the same result as without a callback.
+TEST(Identification, ProgressCountsIterationsThenConfigurations) {
+  const RobotModel nominal = RobotModel::FrankaPanda();
+  RobotModel truth = nominal;
+  JointValues offsets(7);
+  offsets << 0.01, -0.02, 0.015, 0.03, -0.012, 0.02, -0.025;
+  truth.SetZeros(nominal.Zeros() + offsets);
+  const Rigid3 wrist_from_cam = Rigid3::FromRotationVector(Eigen::Vector3d(0.1, -0.05, 1.5), Eigen::Vector3d(50, -10, 40));
+  const Rigid3 base_from_object = Rigid3::FromRotationVector(Eigen::Vector3d(3.0, 0.1, 0), Eigen::Vector3d(600, 0, 0));
+  const IdentificationProblem problem = PoseProblem(nominal, truth, 30, 5, wrist_from_cam, base_from_object);
+  IdentificationOptions o;
+  std::vector<std::pair<long, long>> calls;
+  o.progress = [&](long done, long total) { calls.emplace_back(done, total); };
+  const IdentificationResult r = IdentifyKinematics(problem, o);
+  ASSERT_EQ(r.status, Status::kOk) << r.message;
+  const long total = o.max_iterations + 30;
+  ASSERT_GE(calls.size(), 31u);
+  int iterations = 0;
+  for (size_t k = 0; k < calls.size(); ++k) {
+    EXPECT_EQ(calls[k].second, total) << k;
+    EXPECT_GE(calls[k].first, 0) << k;
+    EXPECT_LT(calls[k].first, total) << k;
+    if (k > 0) EXPECT_GE(calls[k].first, calls[k - 1].first) << k;
+    iterations += calls[k].first < o.max_iterations;
+  }
+  EXPECT_EQ(calls.back().first, total - 1);
+  EXPECT_GE(iterations, 1);
+  const IdentificationResult quiet = IdentifyKinematics(problem);
+  for (size_t i = 0; i < r.zeros.size(); ++i) EXPECT_EQ(r.zeros[i].value, quiet.zeros[i].value) << i;
+}
+
 TEST(Identification, PrismaticJointZeroIsIdentified) {
   // A rail (prismatic, along base x) carrying the Panda: the rail's zero is a length.
   std::vector<Joint> j = RobotModel::FrankaPanda().joints();

@@ -28,6 +28,7 @@
 #include "eyeinhand/camera/camera.h"
 #include "eyeinhand/geometry/rigid3.h"
 #include "eyeinhand/robot/robot_model.h"
+#include "eyeinhand/util/progress.h"
 #include "eyeinhand/util/status.h"
 
 namespace eyeinhand {
@@ -62,6 +63,10 @@ struct IdentificationOptions {
   double rank_tolerance = 1e-7;  // relative, on unit-norm columns
   std::vector<std::string> required;  // parameter names that must be identifiable
   int max_iterations = 50;
+  // Called from the calling thread with (done, total): the Levenberg-Marquardt iterations, then one
+  // unit per configuration of the information analysis (total = max_iterations + configurations;
+  // the count jumps to max_iterations when the fit converges earlier).
+  ProgressCallback progress;
   bool IsValid(std::string* why = nullptr) const;
 };
 
