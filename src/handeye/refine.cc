@@ -17,11 +17,16 @@
 //   target rotation about its origin (R_B <- Exp(n) R_B)          G = [R_A'X; 0],
 //   translation (robot and camera: the same G = [0; R], not separable)  G = [0; I].
 // theta_k not given are estimated by REML (restricted maximum likelihood): at the weighted
-// least-squares solution e, with W_i = C_i^-1, N = sum J^T W J and P = W - W J N^-1 J^T W, the
-// estimating equations e^T W Q_k W e = tr(P Q_k) (Q_k = G_k G_k^T) are solved by the fixed-point
-// iteration theta_k <- theta_k e^T W Q_k W e / tr(P Q_k) (Foerstner), one Gauss-Newton step of
-// (X, Z) per iteration. F_kl = tr(P Q_k P Q_l) is twice the Fisher information of theta. N^-1 at the solution is the covariance, inflated for the error of the
-// estimated variances by the second-order mean of e^T C_hat^-1 e over 6:
+// least-squares solution, with W_i = C_i^-1, N = sum J^T W J and P = W - W J N^-1 J^T W, the
+// estimating equations are e^T W Q_k W e = tr(P Q_k) (Q_k = G_k G_k^T, e the residual after the
+// step). Each iteration linearises once and takes one Gauss-Newton step of (X, Z) and one
+// projected Fisher-scoring step of theta, theta + F^-1 (e^T W Q W e - tr(P Q)), F_kl =
+// tr(P Q_k P Q_l) (twice the Fisher information), halved until the REML likelihood of the
+// linearised model rises (Foerstner's fixed point theta_k e^T W Q_k W e / tr(P Q_k) as the fallback):
+// nearly collinear components (robot and target rotation with a short lever) converge in a few
+// steps where the fixed point creeps. Everything is accumulated pose by pose, O(n) time and memory.
+// N^-1 at the solution is the covariance, inflated for the error of the estimated variances by the
+// second-order mean of e^T C_hat^-1 e over 6:
 //   1 + (1/12) sum_kl Cov(theta_k, theta_l) tr(C_X d^2(C_X^-1) / dtheta_k dtheta_l),  Cov = 2 F^-1.
 //
 // --- On the points ------------------------------------------------------------------------------
@@ -125,79 +130,240 @@ double LengthScale(std::span<const HandEyePose> poses) {
   return std::max(s / (2.0 * poses.size()), 1e-12);
 }
 
-// REML quantities of the free pose components at one linearisation (N^-1 = ninv):
-//   F_kl = tr(P Q_k P Q_l) (the Fisher information of theta is F / 2), score_k = e^T W Q_k W e - tr(P Q_k),
-//   T_kl = tr(C_X d^2 M_X / dtheta_k dtheta_l), M_X = C_X^-1 the information of X after eliminating Z.
-// With B_i,k = G_k^T W_i J_i and A_k = sum_i B_i,k^T B_i,k = -dN/dtheta_k:
-//   tr(P Q_k P Q_l) = sum_i |G_k^T W_i G_l|^2 - 2 sum_i tr(N^-1 B_l^T G_l^T W G_k B_k) + tr(N^-1 A_k N^-1 A_l),
-//   d^2 N / dtheta_k dtheta_l = sum_i (B_k^T G_k^T W G_l B_l + its transpose),
-// and with S = E N^-1 E^T (= C_X, E the X rows): d^2 M = M dS_k M dS_l M + (k <-> l) - M d^2S M.
-// All O(n) in the poses.
-struct PoseReml {
-  Eigen::MatrixXd f, t;
-  Eigen::VectorXd score;
+// One pose at one linearisation: residual, Jacobian in (X, Z) and the noise directions G_k
+// (columns 3k..3k+2).
+using Matrix6x12 = Eigen::Matrix<double, 6, 12>;
+struct PoseLinear {
+  Vector6d e;
+  Matrix6x12 j, g;
 };
 
-PoseReml PoseRemlTerms(const std::vector<PoseNoiseGeometry>& geo, const std::vector<Matrix6d>& weight,
-                       const std::vector<Vector6d>& res, const std::vector<Eigen::Matrix<double, 6, 12>>& jac,
-                       const Matrix12d& ninv, const std::vector<int>& comps) {
-  const int kc = static_cast<int>(comps.size());
-  PoseReml r;
-  r.f = Eigen::MatrixXd::Zero(kc, kc);
-  r.t = Eigen::MatrixXd::Zero(kc, kc);
-  r.score = Eigen::VectorXd::Zero(kc);
-  std::vector<Matrix12d> a(kc, Matrix12d::Zero());
-  std::vector<Matrix12d> d2n(kc * kc, Matrix12d::Zero());
-  std::vector<Eigen::Matrix<double, 3, 12>> b(kc);
-  for (size_t i = 0; i < geo.size(); ++i) {
-    const Eigen::Matrix<double, 6, 12> wj = weight[i] * jac[i];
-    const Vector6d we = weight[i] * res[i];
-    const Matrix6d p = weight[i] - wj * ninv * wj.transpose();
-    for (int k = 0; k < kc; ++k) {
-      const Matrix63d& gk = geo[i].g[comps[k]];
-      b[k] = gk.transpose() * wj;
-      a[k].noalias() += b[k].transpose() * b[k];
-      r.score(k) += (gk.transpose() * we).squaredNorm() - (gk.transpose() * p * gk).trace();
-    }
-    for (int k = 0; k < kc; ++k)
-      for (int l = 0; l < kc; ++l) {
-        const Eigen::Matrix3d gwg = geo[i].g[comps[k]].transpose() * weight[i] * geo[i].g[comps[l]];
-        r.f(k, l) += gwg.squaredNorm() - 2.0 * (ninv * b[l].transpose() * gwg.transpose() * b[k]).trace();
-        const Matrix12d m = b[k].transpose() * gwg * b[l];
-        d2n[k * kc + l] += m + m.transpose();
-      }
+void Linearise(std::span<const HandEyePose> poses, const Rigid3& x, const Rigid3& z, bool eye_to_hand,
+               std::vector<PoseLinear>* lin) {
+  lin->resize(poses.size());
+  for (size_t i = 0; i < poses.size(); ++i) {
+    const HandEyePose& p = poses[i];
+    PoseLinear& l = (*lin)[i];
+    l.e = PoseResidual(p.base_from_wrist, *p.cam_from_object, x, z, &l.j);
+    const PoseNoiseGeometry geo = NoiseGeometry(p.base_from_wrist, *p.cam_from_object, x, eye_to_hand);
+    for (int k = 0; k < kNumPoseComponents; ++k) l.g.middleCols<3>(3 * k) = geo.g[k];
   }
-  for (int k = 0; k < kc; ++k)
-    for (int l = 0; l < kc; ++l) r.f(k, l) += (ninv * a[k] * ninv * a[l]).trace();
-  // Second derivatives of M_X. dN_k = -A_k; dS_k = E N^-1 A_k N^-1 E^T.
-  const Matrix6d s = ninv.topLeftCorner<6, 6>();
+}
+
+// W = C^-1 and log det C of a symmetric positive definite 6 x 6 C (Cholesky); false when C is not.
+bool InverseSpd6(const Matrix6d& c, Matrix6d* w, double* log_det) {
+  double l[6][6] = {}, m[6][6] = {};
+  double prod = 1.0;
+  for (int j = 0; j < 6; ++j) {
+    double s = c(j, j);
+    for (int k = 0; k < j; ++k) s -= l[j][k] * l[j][k];
+    if (!(s > 0.0)) return false;
+    l[j][j] = std::sqrt(s);
+    prod *= s;
+    for (int i = j + 1; i < 6; ++i) {
+      double t = c(i, j);
+      for (int k = 0; k < j; ++k) t -= l[i][k] * l[j][k];
+      l[i][j] = t / l[j][j];
+    }
+  }
+  for (int j = 0; j < 6; ++j) {  // M = L^-1 (lower)
+    m[j][j] = 1.0 / l[j][j];
+    for (int i = j + 1; i < 6; ++i) {
+      double t = 0.0;
+      for (int k = j; k < i; ++k) t -= l[i][k] * m[k][j];
+      m[i][j] = t / l[i][i];
+    }
+  }
+  for (int i = 0; i < 6; ++i)  // W = M^T M
+    for (int j = i; j < 6; ++j) {
+      double t = 0.0;
+      for (int k = j; k < 6; ++k) t += m[k][i] * m[k][j];
+      (*w)(i, j) = (*w)(j, i) = t;
+    }
+  *log_det = std::log(prod);
+  return std::isfinite(*log_det);
+}
+
+// The weighted least-squares system of the linearised poses at variance components theta, and the
+// REML quantities of the components (all O(n)):
+//   ll       REML log-likelihood -1/2 (sum log det C_i + log det N + r^T W r), r the residual after
+//            the Gauss-Newton step dx = -N^-1 grad;
+//   d_k      tr(P Q_k) = sum_i tr(G_k^T W_i G_k) - tr(N^-1 A_k);
+//   s_k      r^T W Q_k W r = sum_i |G_k^T W_i r_i|^2;
+//   f_kl     tr(P Q_k P Q_l) (twice the Fisher information of theta), with B_i = G^T W_i J_i,
+//            H_i = G^T W_i G, V_i = B_i N^-1 B_i^T (its 3 x 3 blocks kl):
+//            sum_i (|H_kl - V_kl|^2 - |V_kl|^2) + tr(N^-1 A_k N^-1 A_l),  A_k = sum_i B_k^T B_k.
+// The REML estimating equations are s_k = d_k; the score is (s - d) / 2.
+struct PosePass {
+  bool ok = false;
+  Matrix12d n, ninv;
+  Vector12d grad, dx;
+  double c2 = 0.0, ll = 0.0;
+  Eigen::Matrix4d f = Eigen::Matrix4d::Zero();
+  Eigen::Vector4d d = Eigen::Vector4d::Zero(), s = Eigen::Vector4d::Zero(), share = Eigen::Vector4d::Zero();
+  Matrix12d a[kNumPoseComponents];
+  std::vector<Matrix12d> b, h;  // per pose (full passes)
+};
+
+void RunPosePass(const std::vector<PoseLinear>& lin, const double theta_eff[kNumPoseComponents],
+                 const Vector6d& floor, bool full, PosePass* p) {
+  const size_t n = lin.size();
+  p->ok = false;
+  p->n.setZero();
+  p->grad.setZero();
+  p->c2 = 0.0;
+  double log_det_c = 0.0;
+  if (full) {
+    p->b.resize(n);
+    p->h.resize(n);
+  }
+  std::vector<Eigen::Matrix<double, 12, 1>> av(full ? n : 0);
+  Matrix6d w;
+  for (size_t i = 0; i < n; ++i) {
+    const PoseLinear& l = lin[i];
+    Matrix6x12 gs = l.g;
+    for (int k = 0; k < kNumPoseComponents; ++k) gs.middleCols<3>(3 * k) *= theta_eff[k];
+    Matrix6d c = gs.lazyProduct(l.g.transpose());
+    c.diagonal() += floor;
+    double ld = 0.0;
+    if (!InverseSpd6(c, &w, &ld)) return;
+    log_det_c += ld;
+    const Matrix6x12 wj = w.lazyProduct(l.j);
+    const Vector6d we = w * l.e;
+    p->n.noalias() += l.j.transpose().lazyProduct(wj);
+    p->grad.noalias() += l.j.transpose() * we;
+    p->c2 += l.e.dot(we);
+    if (full) {
+      p->b[i] = l.g.transpose().lazyProduct(wj);
+      p->h[i] = l.g.transpose().lazyProduct(w.lazyProduct(l.g));
+      av[i] = l.g.transpose() * we;
+    }
+  }
+  const Eigen::LLT<Matrix12d> llt(p->n);
+  if (llt.info() != Eigen::Success) return;
+  p->ninv = llt.solve(Matrix12d::Identity());
+  p->dx = -(p->ninv * p->grad);
+  double log_det_n = 0.0;
+  for (int k = 0; k < 12; ++k) log_det_n += 2.0 * std::log(llt.matrixLLT()(k, k));
+  p->ll = -0.5 * (log_det_c + log_det_n + p->c2 + p->grad.dot(p->dx));
+  p->ok = std::isfinite(p->ll);
+  if (!full || !p->ok) return;
+  p->f.setZero();
+  p->d.setZero();
+  p->s.setZero();
+  p->share.setZero();
+  for (Matrix12d& a : p->a) a.setZero();
+  for (size_t i = 0; i < n; ++i) {
+    const Matrix12d& b = p->b[i];
+    const Matrix12d& h = p->h[i];
+    const Matrix12d v = b.lazyProduct(p->ninv).lazyProduct(b.transpose());
+    const Eigen::Matrix<double, 12, 1> r = av[i] + b * p->dx;
+    for (int k = 0; k < kNumPoseComponents; ++k) {
+      const auto bk = b.middleRows<3>(3 * k);
+      p->share(k) += h.block<3, 3>(3 * k, 3 * k).trace();
+      p->d(k) += h.block<3, 3>(3 * k, 3 * k).trace() - v.block<3, 3>(3 * k, 3 * k).trace();
+      p->s(k) += r.segment<3>(3 * k).squaredNorm();
+      p->a[k].noalias() += bk.transpose().lazyProduct(bk);
+      for (int l = k; l < kNumPoseComponents; ++l) {
+        const Eigen::Matrix3d vkl = v.block<3, 3>(3 * k, 3 * l);
+        p->f(k, l) += (h.block<3, 3>(3 * k, 3 * l) - vkl).squaredNorm() - vkl.squaredNorm();
+      }
+    }
+  }
+  Matrix12d na[kNumPoseComponents];
+  for (int k = 0; k < kNumPoseComponents; ++k) na[k] = p->ninv * p->a[k];
+  for (int k = 0; k < kNumPoseComponents; ++k)
+    for (int l = k; l < kNumPoseComponents; ++l) {
+      p->f(k, l) += (na[k].array() * na[l].transpose().array()).sum();
+      p->f(l, k) = p->f(k, l);
+    }
+}
+
+// T_kl = tr(C_X d^2 M_X / dtheta_k dtheta_l) over `comps` at a full pass, M_X = C_X^-1 the
+// information of X after eliminating Z. With S = E N^-1 E^T (= C_X, E the X rows), dN_k = -A_k and
+// d^2 N / dtheta_k dtheta_l = sum_i (B_k^T H_kl B_l + its transpose):
+//   tr(S d^2M) = 2 tr(dS_k M dS_l M) - tr(d^2S M),  dS_k = E N^-1 A_k N^-1 E^T,
+//   d^2S = E (N^-1 A_k N^-1 A_l N^-1 + (k <-> l) - N^-1 d^2N N^-1) E^T,
+// and tr(E N^-1 d^2N N^-1 E^T M) = <d^2N, Omega>, Omega = N^-1 E^T M E N^-1, = 2 sum_i <H_kl, Y_kl>
+// with Y_i = B_i Omega B_i^T.
+Eigen::MatrixXd PoseSecondDerivatives(const PosePass& p, const std::vector<int>& comps) {
+  const int kc = static_cast<int>(comps.size());
+  const Matrix6d s = p.ninv.topLeftCorner<6, 6>();
   const Matrix6d m = s.inverse();
+  const Matrix12d omega = p.ninv.leftCols<6>() * m * p.ninv.topRows<6>();
+  Eigen::MatrixXd d2 = Eigen::MatrixXd::Zero(kc, kc);  // <d^2 N_kl, Omega>
+  for (size_t i = 0; i < p.b.size(); ++i) {
+    const Matrix12d y = p.b[i].lazyProduct(omega).lazyProduct(p.b[i].transpose());
+    for (int k = 0; k < kc; ++k)
+      for (int l = 0; l < kc; ++l)
+        d2(k, l) += 2.0 * (p.h[i].block<3, 3>(3 * comps[k], 3 * comps[l]).array() *
+                           y.block<3, 3>(3 * comps[k], 3 * comps[l]).array()).sum();
+  }
   std::vector<Matrix12d> na(kc);
   std::vector<Matrix6d> ds(kc);
   for (int k = 0; k < kc; ++k) {
-    na[k] = ninv * a[k];
-    ds[k] = (na[k] * ninv).topLeftCorner<6, 6>();
+    na[k] = p.ninv * p.a[comps[k]];
+    ds[k] = (na[k] * p.ninv).topLeftCorner<6, 6>();
   }
+  Eigen::MatrixXd t(kc, kc);
   for (int k = 0; k < kc; ++k)
     for (int l = 0; l < kc; ++l) {
-      // d^2 N^-1 = N^-1 dN_k N^-1 dN_l N^-1 + (k <-> l) - N^-1 d^2N N^-1, dN = -A.
-      const Matrix12d d2ninv = na[k] * na[l] * ninv + na[l] * na[k] * ninv - ninv * d2n[k * kc + l] * ninv;
-      const Matrix6d d2s = d2ninv.topLeftCorner<6, 6>();
-      // tr(S d^2M) with M = S^-1: 2 tr(dS_k M dS_l M) - tr(d^2S M).
-      r.t(k, l) = 2.0 * (ds[k] * m * ds[l] * m).trace() - (d2s * m).trace();
+      const Matrix6d d2s_a = (na[k] * na[l] * p.ninv + na[l] * na[k] * p.ninv).topLeftCorner<6, 6>();
+      t(k, l) = 2.0 * (ds[k] * m * ds[l] * m).trace() - ((d2s_a * m).trace() - d2(k, l));
     }
-  return r;
+  return t;
 }
 
-// Pseudo-inverse of a symmetric matrix (eigenvalues below 1e-10 of the largest dropped).
+// Pseudo-inverse of a symmetric positive semi-definite matrix, equilibrated first (D^-1/2 A D^-1/2,
+// D = diag(A): the components' scales differ by many orders); eigenvalues below 1e-10 of the
+// largest dropped.
 Eigen::MatrixXd SymmetricPseudoInverse(const Eigen::MatrixXd& a) {
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(a);
+  Eigen::VectorXd sc(a.rows());
+  for (int k = 0; k < a.rows(); ++k) sc(k) = a(k, k) > 0.0 ? 1.0 / std::sqrt(a(k, k)) : 0.0;
+  const Eigen::MatrixXd e = sc.asDiagonal() * a * sc.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(e);
   const Eigen::VectorXd ev = es.eigenvalues();
   const double cut = 1e-10 * std::max(ev.cwiseAbs().maxCoeff(), 1e-300);
   Eigen::VectorXd inv = Eigen::VectorXd::Zero(ev.size());
   for (int k = 0; k < ev.size(); ++k)
     if (ev(k) > cut) inv(k) = 1.0 / ev(k);
-  return es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
+  return sc.asDiagonal() * (es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose()) * sc.asDiagonal();
+}
+
+// Projected Fisher-scoring step of the free components: theta + F^-1 (s - d) on the free set;
+// components that would fall to their floor or below are set to the floor and the step of the others
+// re-solved with that change. False when F is singular on the remaining set.
+template <typename Floor>
+bool ScoringStep(const PosePass& p, const double* theta, const std::vector<int>& free_list, Floor&& floor_of,
+                 double* out) {
+  for (int k = 0; k < kNumPoseComponents; ++k) out[k] = theta[k];
+  std::vector<int> set = free_list, clamped;
+  for (int round = 0; round <= kNumPoseComponents && !set.empty(); ++round) {
+    const int m = static_cast<int>(set.size());
+    Eigen::MatrixXd ff(m, m);
+    Eigen::VectorXd rhs(m);
+    for (int a = 0; a < m; ++a) {
+      rhs(a) = p.s(set[a]) - p.d(set[a]);
+      for (int c : clamped) rhs(a) -= p.f(set[a], c) * (floor_of(c) - theta[c]);
+      for (int b = 0; b < m; ++b) ff(a, b) = p.f(set[a], set[b]);
+    }
+    const Eigen::VectorXd step = SymmetricPseudoInverse(ff) * rhs;
+    if (!step.allFinite()) return false;
+    std::vector<int> keep;
+    for (int a = 0; a < m; ++a) {
+      const int k = set[a];
+      if (theta[k] + step(a) <= floor_of(k)) {
+        clamped.push_back(k);
+        out[k] = floor_of(k);
+      } else {
+        keep.push_back(k);
+        out[k] = theta[k] + step(a);
+      }
+    }
+    if (keep.size() == set.size()) return true;
+    set = keep;
+  }
+  return true;
 }
 
 // ---- pose-only ---------------------------------------------------------------------------------
@@ -249,70 +415,76 @@ HandEyeResult RefineOnPoses(std::span<const HandEyePose> poses, const HandEyeRes
   }
   // Floors keep C_i positive definite when a source is absent.
   const double floor_rot = 1e-24, floor_trans = 1e-24 * length * length;
+  const Vector6d floor_diag(floor_rot, floor_rot, floor_rot, floor_trans, floor_trans, floor_trans);
+  auto floor_of = [&](int k) { return k == kTrans ? floor_trans : floor_rot; };
+  auto effective = [&](const double* th, double* out) {
+    for (int k = 0; k < kNumPoseComponents; ++k) out[k] = th[k];
+    if (trans_free) out[kTrans] += trans_fixed;
+  };
 
-  std::vector<PoseNoiseGeometry> geo(n);
-  std::vector<Matrix6d> weight(n);
-  std::vector<Vector6d> res(n);
-  std::vector<Eigen::Matrix<double, 6, 12>> jac(n);
-  Matrix12d nm;
-  Vector12d g;
-  Eigen::LDLT<Matrix12d> ldlt;
+  std::vector<PoseLinear> lin;
+  PosePass pass, trial;
   int iterations = 0;
   bool converged = false;
-  double c2 = 0.0, last_step_sd2 = 1e300;
+  double last_step_sd2 = 1e300;
   const int max_iter = std::max(options.max_iterations, 1);
   for (int it = 0; it < max_iter; ++it) {
     ++iterations;
-    nm.setZero();
-    g.setZero();
-    c2 = 0.0;
-    for (int i = 0; i < n; ++i) {
-      const HandEyePose& p = poses[i];
-      geo[i] = NoiseGeometry(p.base_from_wrist, *p.cam_from_object, x, eth);
-      Matrix6d c = Matrix6d::Zero();
-      for (int k = 0; k < 3; ++k) c += theta[k] * geo[i].g[k] * geo[i].g[k].transpose();
-      const double t = theta[kTrans] + (trans_free ? trans_fixed : 0.0);
-      c.diagonal() += Vector6d(floor_rot, floor_rot, floor_rot, t + floor_trans, t + floor_trans, t + floor_trans);
-      weight[i] = c.llt().solve(Matrix6d::Identity());
-      res[i] = PoseResidual(p.base_from_wrist, *p.cam_from_object, x, z, &jac[i]);
-      const Eigen::Matrix<double, 12, 6> jtw = jac[i].transpose() * weight[i];
-      nm.noalias() += jtw * jac[i];
-      g.noalias() += jtw * res[i];
-      c2 += res[i].dot(weight[i] * res[i]);
-    }
-    ldlt.compute(nm);
-    if (ldlt.info() != Eigen::Success) break;
-    const Vector12d dx = -ldlt.solve(g);
-    // Variance components at this linearisation.
+    Linearise(poses, x, z, eth, &lin);
+    double th_eff[kNumPoseComponents];
+    effective(theta, th_eff);
+    RunPosePass(lin, th_eff, floor_diag, any_free, &pass);
+    if (!pass.ok) break;
+    const Vector12d dx = pass.dx;
+    // Variance components at this linearisation: a projected Fisher-scoring step on the REML
+    // likelihood (theta + F^-1 (s - d); a component that would drop below its floor is set there and
+    // the others re-solved), halved until it raises the likelihood; failing that, Foerstner's
+    // fixed-point step theta_k s_k / d_k if it raises the likelihood, else no change. A step that
+    // changes no component's share of the covariance by more than 1e-4 is taken unchecked.
     double max_change = 0.0;
     if (any_free) {
-      const Matrix12d ninv = ldlt.solve(Matrix12d::Identity());
-      double num[kNumPoseComponents] = {}, den[kNumPoseComponents] = {}, share[kNumPoseComponents] = {};
-      for (int i = 0; i < n; ++i) {
-        const Vector6d we = weight[i] * res[i];
-        const Eigen::Matrix<double, 6, 12> wj = weight[i] * jac[i];
-        const Matrix6d p = weight[i] - wj * ninv * wj.transpose();
-        for (int k = 0; k < kNumPoseComponents; ++k) {
-          if (!free[k]) continue;
-          const Matrix63d& gk = geo[i].g[k];
-          num[k] += (gk.transpose() * we).squaredNorm();
-          den[k] += (gk.transpose() * p * gk).trace();
-          share[k] += (gk.transpose() * weight[i] * gk).trace();
+      auto fraction = [&](const double* cand) {
+        double f = 0.0;
+        for (int k : free_list) f = std::max(f, std::abs(cand[k] - theta[k]) * pass.share(k) / (6.0 * n));
+        return f;
+      };
+      auto raises = [&](const double* cand) {
+        if (fraction(cand) < 1e-4) return true;
+        double cand_eff[kNumPoseComponents];
+        effective(cand, cand_eff);
+        RunPosePass(lin, cand_eff, floor_diag, false, &trial);
+        return trial.ok && trial.ll > pass.ll;
+      };
+      double scored[kNumPoseComponents], next[kNumPoseComponents];
+      for (int k = 0; k < kNumPoseComponents; ++k) next[k] = theta[k];
+      bool accept = false;
+      if (ScoringStep(pass, theta, free_list, floor_of, scored)) {
+        for (double alpha = 1.0; alpha > 0.05 && !accept; alpha *= 0.5) {
+          double cand[kNumPoseComponents];
+          for (int k = 0; k < kNumPoseComponents; ++k)
+            cand[k] = std::max(theta[k] + alpha * (scored[k] - theta[k]), floor_of(k));
+          if (raises(cand)) {
+            accept = true;
+            for (int k = 0; k < kNumPoseComponents; ++k) next[k] = cand[k];
+          }
         }
       }
-      for (int k = 0; k < kNumPoseComponents; ++k) {
-        if (!free[k] || !(den[k] > 0.0)) continue;
-        const double updated = std::max(theta[k] * num[k] / den[k], k == kTrans ? floor_trans : floor_rot);
-        // Change measured by its share of the whitened covariance (tr(W Q_k) / 6n per unit theta).
-        max_change = std::max(max_change, std::abs(updated - theta[k]) * share[k] / (6.0 * n));
-        theta[k] = updated;
+      if (!accept) {
+        double cand[kNumPoseComponents];
+        for (int k = 0; k < kNumPoseComponents; ++k) cand[k] = theta[k];
+        for (int k : free_list)
+          if (pass.d(k) > 0.0) cand[k] = std::max(theta[k] * pass.s(k) / pass.d(k), floor_of(k));
+        if (raises(cand))
+          for (int k = 0; k < kNumPoseComponents; ++k) next[k] = cand[k];
       }
+      max_change = fraction(next);
+      for (int k = 0; k < kNumPoseComponents; ++k) theta[k] = next[k];
     }
     LeftUpdate(dx.segment<3>(0), dx.segment<3>(3), &x);
     LeftUpdate(dx.segment<3>(6), dx.segment<3>(9), &z);
     // Stop when the step is far below its sd and the variances are stable (a component that has
     // collapsed to its floor counts as stable).
-    const double step_sd2 = -dx.dot(g);  // dx^T N dx
+    const double step_sd2 = -dx.dot(pass.grad);  // dx^T N dx
     // Exact data: the step is at rounding level of the parameters.
     const double tiny = 1e-13;
     const bool rounding = dx.segment<3>(0).norm() + dx.segment<3>(6).norm() < tiny &&
@@ -330,10 +502,9 @@ HandEyeResult RefineOnPoses(std::span<const HandEyePose> poses, const HandEyeRes
   result.base_from_object = z;
   result.iterations = iterations;
   result.refined_on_points = false;
-  if (options.compute_covariance && ldlt.info() == Eigen::Success) {
-    // N at the final estimate (the last step is negligible at convergence).
-    const Matrix12d ninv = ldlt.solve(Matrix12d::Identity());
-    result.covariance = ninv.topLeftCorner<6, 6>();
+  if (options.compute_covariance && pass.ok) {
+    // N at the last linearisation (the last step is negligible at convergence).
+    result.covariance = pass.ninv.topLeftCorner<6, 6>();
     if (any_free) {
       // Estimated variances carry their own error: with C_hat = C_X(theta_hat), to second order
       // E[e^T C_hat^-1 e] = 6 + 1/2 sum_kl Cov(theta_k, theta_l) tr(C_X d^2 M_X / dtheta_k dtheta_l),
@@ -341,16 +512,21 @@ HandEyeResult RefineOnPoses(std::span<const HandEyePose> poses, const HandEyeRes
       // their floor (an absent source) are held there and left out.
       std::vector<int> active;
       for (int k : free_list)
-        if (theta[k] > 1e3 * (k == kTrans ? floor_trans : floor_rot)) active.push_back(k);
+        if (theta[k] > 1e3 * floor_of(k)) active.push_back(k);
       if (!active.empty()) {
-        const PoseReml reml = PoseRemlTerms(geo, weight, res, jac, ninv, active);
-        const Eigen::MatrixXd cov = 2.0 * SymmetricPseudoInverse(reml.f);
-        const double extra = 0.5 * (cov.array() * reml.t.array()).sum();
+        const int ka = static_cast<int>(active.size());
+        Eigen::MatrixXd fa(ka, ka);
+        for (int a = 0; a < ka; ++a)
+          for (int b = 0; b < ka; ++b) fa(a, b) = pass.f(active[a], active[b]);
+        const Eigen::MatrixXd cov = 2.0 * SymmetricPseudoInverse(fa);
+        const Eigen::MatrixXd t = PoseSecondDerivatives(pass, active);
+        const double extra = 0.5 * (cov.array() * t.array()).sum();
         result.covariance *= 1.0 + std::max(extra, 0.0) / 6.0;
       }
     }
     FillSd(&result);
   }
+  const double c2 = pass.c2;
   const int dof = 6 * n - 12;
   result.variance_factor = dof > 0 ? c2 / dof : 0.0;
   HandEyeNoiseEstimate& ne = result.noise;

@@ -300,8 +300,12 @@ void ShahSums::Add(const HandEyePose& p, double sign) {
 }
 
 void ShahRotations(const ShahSums& sums, Eigen::Matrix3d* rotation_x, Eigen::Matrix3d* rotation_z) {
-  Eigen::JacobiSVD<Eigen::Matrix<double, 9, 9>> svd(sums.k, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Eigen::Matrix<double, 9, 1> u = svd.matrixU().col(0), v = svd.matrixV().col(0);
+  // Top singular pair from the symmetric eigenproblem of K K^T (u), then v = K^T u / |K^T u|.
+  const Eigen::Matrix<double, 9, 9> kkt = sums.k * sums.k.transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 9, 9>> es(kkt);
+  const Eigen::Matrix<double, 9, 1> u = es.eigenvectors().col(8);
+  Eigen::Matrix<double, 9, 1> v = sums.k.transpose() * u;
+  v /= std::max(v.norm(), 1e-300);
   Eigen::Matrix3d mx = Eigen::Map<const Eigen::Matrix3d>(u.data());
   Eigen::Matrix3d mz = Eigen::Map<const Eigen::Matrix3d>(v.data());
   if (mx.determinant() < 0.0) {
