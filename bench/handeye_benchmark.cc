@@ -10,10 +10,10 @@
 // eye-in-hand and eye-to-hand (OpenCV gets inverted robot poses for eye-to-hand, its documented
 // use). Printed: median rotation / translation error of X over the trials, per method, and the
 // ratio best OpenCV / eyeinhand default ("refine", every noise level estimated).
-// Part 2, time (median of repeated calls, wall clock) for 10, 100, 1,000, 10,000 poses, pose-only,
+// Part 2, time (median of repeated calls, CPU time of the thread) for 10, 100, 1,000, 10,000 poses, pose-only,
 // about-camera noise; and the points refinement of 10 poses x 54 corners.
 //
-// Run: handeye_benchmark [trials]   (a plain main(); Google Benchmark is linked but not needed).
+// Run: handeye_benchmark [trials]   (a plain main(); trials 0: timing only).
 // OpenCV is timed up to 1,000 poses (it solves on all pairs).
 #include <algorithm>
 #include <chrono>
@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "../src/handeye/handeye_test_util.h"
+#include "bench_timing.h"
 #include "eyeinhand/calib/calibrate.h"
 #include "eyeinhand/geometry/rotation.h"
 #include "eyeinhand/handeye/handeye.h"
@@ -46,14 +47,15 @@ double Median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+// Median CPU time of this thread per call (us) over 5 batches of `reps` calls: on a shared machine
+// the CPU time is what one free core would take.
 template <typename F>
 double TimeUs(F&& f, int reps) {
   std::vector<double> t;
   for (int b = 0; b < 5; ++b) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = bench::ThreadCpuSeconds();
     for (int r = 0; r < reps; ++r) f();
-    const auto t1 = std::chrono::steady_clock::now();
-    t.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count() / reps);
+    t.push_back(1e6 * (bench::ThreadCpuSeconds() - t0) / reps);
   }
   return Median(t);
 }
@@ -243,12 +245,44 @@ void Timing() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 2 && std::string(argv[1]) == "mc") {  // TEMPORARY
+    std::mt19937 rng(std::atoi(argv[2]));
+    for (int t = 0; t < 300; ++t) {
+      for (HandEyeMount mount : {HandEyeMount::kEyeInHand, HandEyeMount::kEyeToHand}) {
+        for (CameraNoise cn : {CameraNoise::kAboutCamera, CameraNoise::kAboutTarget}) {
+          Scene s = MakeScene(rng, mount, 10, false);
+          AddNoise(&s.poses, {0.05, 0.1, 0.1, 0.5, cn}, rng);
+          HandEyeOptions o;
+          o.mount = mount;
+          o.detect_outliers = false;
+          const HandEyeResult r = CalibrateHandEye(s.poses, o);
+          if (!r.IsUsable()) {
+            std::printf("trial %d mount %d cn %d: %s\n", t, (int)mount, (int)cn, r.message.c_str());
+            if (argc > 3) { setenv("HE_DBG", "1", 1); CalibrateHandEye(s.poses, o); return 0; }
+          }
+        }
+      }
+    }
+    return 0;
+  }
+  if (argc > 3 && std::string(argv[1]) == "profile") {  // TEMPORARY
+    const int n = std::atoi(argv[2]), reps = std::atoi(argv[3]);
+    std::mt19937 rng(7);
+    Scene s = MakeViewingScene(rng, n, 40.0, false);
+    AddNoise(&s.poses, {0.05, 0.1, 0.1, 0.5, CameraNoise::kAboutCamera}, rng);
+    HandEyeOptions o;
+    o.detect_outliers = false;
+    HandEyeResult r;
+    const double us = TimeUs([&] { r = CalibrateHandEye(s.poses, o); }, reps);
+    std::printf("%d poses: %.1f us, iterations %d, %s\n", n, us, r.iterations, r.message.c_str());
+    return 0;
+  }
   const int trials = argc > 1 ? std::atoi(argv[1]) : 100;
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
 #ifndef EYEINHAND_HAVE_OPENCV
   std::printf("(OpenCV not found: eyeinhand only)\n");
 #endif
-  Accuracy(trials);
+  if (trials > 0) Accuracy(trials);
   Timing();
   return 0;
 }

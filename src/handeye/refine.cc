@@ -92,27 +92,57 @@ Vector6d PoseResidual(const Rigid3& a, const Rigid3& b, const Rigid3& x, const R
 // Variance components of the pose refinement.
 enum PoseComponent { kRobotRot, kCamRot, kTargetRot, kTrans, kNumPoseComponents };
 
-// G_k of each component (the translation one is [0; I]) for a pose in chain form.
-struct PoseNoiseGeometry {
-  Matrix63d g[kNumPoseComponents];
+// Lever vectors of the noise directions of a pose in chain form: G_robot = [I; -As(v)],
+// G_camera = [I; -As(u)] R_A'X, G_target = [I; 0] R_A'X, G_translation = [0; I]. Every quantity of
+// the refinement is invariant to a rotation of one component's three columns (C_i = sum theta G G^T,
+// traces and norms of G^T (.) G blocks), so the factor R_A'X is dropped below.
+struct PoseLevers {
+  Eigen::Vector3d v, u;
 };
 
-PoseNoiseGeometry NoiseGeometry(const Rigid3& a_chain, const Rigid3& b, const Rigid3& x, bool eye_to_hand) {
-  PoseNoiseGeometry n;
-  const Eigen::Matrix3d rax = a_chain.rotation * x.rotation;
-  Eigen::Vector3d v;
+PoseLevers NoiseLevers(const Rigid3& a_chain, const Rigid3& b, const Rigid3& x, bool eye_to_hand) {
+  PoseLevers n;
   if (!eye_to_hand) {
-    v = a_chain.rotation * (x.rotation * b.translation + x.translation);  // T_W - T_A
+    n.v = a_chain.rotation * (x.rotation * b.translation + x.translation);  // T_W - T_A
   } else {
     const Rigid3 a = a_chain.Inverse();  // base_from_wrist
-    v = a.rotation.transpose() * ((x * b).translation - a.translation);
+    n.v = a.rotation.transpose() * ((x * b).translation - a.translation);
   }
-  const Eigen::Vector3d u = rax * b.translation;
-  n.g[kRobotRot] << Eigen::Matrix3d::Identity(), -Skew(v);
-  n.g[kCamRot] << rax, -Skew(u) * rax;
-  n.g[kTargetRot] << rax, Eigen::Matrix3d::Zero();
-  n.g[kTrans] << Eigen::Matrix3d::Zero(), Eigen::Matrix3d::Identity();
+  n.u = a_chain.rotation * (x.rotation * b.translation);
   return n;
+}
+
+// G^T M for the stacked G = [G_robot G_camera G_target G_translation] (rotation factors dropped):
+// rows [M1 + As(v) M2; M1 + As(u) M2; M1; M2] for M = [M1; M2].
+template <int C>
+Eigen::Matrix<double, 12, C> GtM(const PoseLevers& l, const Eigen::Matrix<double, 6, C>& m) {
+  Eigen::Matrix<double, 12, C> out;
+  const auto m1 = m.template topRows<3>();
+  const auto m2 = m.template bottomRows<3>();
+  out.template middleRows<3>(0) = m1 + Skew(l.v).lazyProduct(m2);
+  out.template middleRows<3>(3) = m1 + Skew(l.u).lazyProduct(m2);
+  out.template middleRows<3>(6) = m1;
+  out.template middleRows<3>(9) = m2;
+  return out;
+}
+
+// C = sum_k theta_k G_k G_k^T (+ the floor on the diagonal).
+Matrix6d PoseCovariance(const PoseLevers& l, const double* theta, const Vector6d& floor) {
+  Matrix6d c = Matrix6d::Zero();
+  auto add_lever = [&](const Eigen::Vector3d& v, double t) {
+    // [I; -As(v)] [I, As(v)] = [[I, As(v)], [-As(v), |v|^2 I - v v^T]].
+    const Eigen::Matrix3d s = Skew(v);
+    c.topLeftCorner<3, 3>().diagonal().array() += t;
+    c.topRightCorner<3, 3>() += t * s;
+    c.bottomLeftCorner<3, 3>() -= t * s;
+    c.bottomRightCorner<3, 3>() += t * (v.squaredNorm() * Eigen::Matrix3d::Identity() - v * v.transpose());
+  };
+  add_lever(l.v, theta[kRobotRot]);
+  add_lever(l.u, theta[kCamRot]);
+  c.topLeftCorner<3, 3>().diagonal().array() += theta[kTargetRot];
+  c.bottomRightCorner<3, 3>().diagonal().array() += theta[kTrans];
+  c.diagonal() += floor;
+  return c;
 }
 
 void FillSd(HandEyeResult* result) {
@@ -135,7 +165,8 @@ double LengthScale(std::span<const HandEyePose> poses) {
 using Matrix6x12 = Eigen::Matrix<double, 6, 12>;
 struct PoseLinear {
   Vector6d e;
-  Matrix6x12 j, g;
+  Matrix6x12 j;
+  PoseLevers g;
 };
 
 void Linearise(std::span<const HandEyePose> poses, const Rigid3& x, const Rigid3& z, bool eye_to_hand,
@@ -145,8 +176,7 @@ void Linearise(std::span<const HandEyePose> poses, const Rigid3& x, const Rigid3
     const HandEyePose& p = poses[i];
     PoseLinear& l = (*lin)[i];
     l.e = PoseResidual(p.base_from_wrist, *p.cam_from_object, x, z, &l.j);
-    const PoseNoiseGeometry geo = NoiseGeometry(p.base_from_wrist, *p.cam_from_object, x, eye_to_hand);
-    for (int k = 0; k < kNumPoseComponents; ++k) l.g.middleCols<3>(3 * k) = geo.g[k];
+    l.g = NoiseLevers(p.base_from_wrist, *p.cam_from_object, x, eye_to_hand);
   }
 }
 
@@ -202,8 +232,17 @@ struct PosePass {
   Eigen::Matrix4d f = Eigen::Matrix4d::Zero();
   Eigen::Vector4d d = Eigen::Vector4d::Zero(), s = Eigen::Vector4d::Zero(), share = Eigen::Vector4d::Zero();
   Matrix12d a[kNumPoseComponents];
-  std::vector<Matrix12d> b, h;  // per pose (full passes)
+  std::vector<Matrix6d> w;      // per pose (full passes)
+  std::vector<Matrix6x12> wj;
+  std::vector<Vector6d> we;
 };
+
+// B_i = G^T W_i J_i and H_i = G^T W_i G of a full pass.
+void PoseBlocks(const PoseLinear& l, const Matrix6d& w, const Matrix6x12& wj, Matrix12d* b, Matrix12d* h) {
+  *b = GtM<12>(l.g, wj);
+  const Eigen::Matrix<double, 12, 6> gw = GtM<6>(l.g, w);  // G^T W
+  *h = GtM<12>(l.g, Matrix6x12(gw.transpose())).transpose();
+}
 
 void RunPosePass(const std::vector<PoseLinear>& lin, const double theta_eff[kNumPoseComponents],
                  const Vector6d& floor, bool full, PosePass* p) {
@@ -214,19 +253,15 @@ void RunPosePass(const std::vector<PoseLinear>& lin, const double theta_eff[kNum
   p->c2 = 0.0;
   double log_det_c = 0.0;
   if (full) {
-    p->b.resize(n);
-    p->h.resize(n);
+    p->w.resize(n);
+    p->wj.resize(n);
+    p->we.resize(n);
   }
-  std::vector<Eigen::Matrix<double, 12, 1>> av(full ? n : 0);
   Matrix6d w;
   for (size_t i = 0; i < n; ++i) {
     const PoseLinear& l = lin[i];
-    Matrix6x12 gs = l.g;
-    for (int k = 0; k < kNumPoseComponents; ++k) gs.middleCols<3>(3 * k) *= theta_eff[k];
-    Matrix6d c = gs.lazyProduct(l.g.transpose());
-    c.diagonal() += floor;
     double ld = 0.0;
-    if (!InverseSpd6(c, &w, &ld)) return;
+    if (!InverseSpd6(PoseCovariance(l.g, theta_eff, floor), &w, &ld)) return;
     log_det_c += ld;
     const Matrix6x12 wj = w.lazyProduct(l.j);
     const Vector6d we = w * l.e;
@@ -234,9 +269,9 @@ void RunPosePass(const std::vector<PoseLinear>& lin, const double theta_eff[kNum
     p->grad.noalias() += l.j.transpose() * we;
     p->c2 += l.e.dot(we);
     if (full) {
-      p->b[i] = l.g.transpose().lazyProduct(wj);
-      p->h[i] = l.g.transpose().lazyProduct(w.lazyProduct(l.g));
-      av[i] = l.g.transpose() * we;
+      p->w[i] = w;
+      p->wj[i] = wj;
+      p->we[i] = we;
     }
   }
   const Eigen::LLT<Matrix12d> llt(p->n);
@@ -253,11 +288,14 @@ void RunPosePass(const std::vector<PoseLinear>& lin, const double theta_eff[kNum
   p->s.setZero();
   p->share.setZero();
   for (Matrix12d& a : p->a) a.setZero();
+  Matrix12d b, h;
   for (size_t i = 0; i < n; ++i) {
-    const Matrix12d& b = p->b[i];
-    const Matrix12d& h = p->h[i];
-    const Matrix12d v = b.lazyProduct(p->ninv).lazyProduct(b.transpose());
-    const Eigen::Matrix<double, 12, 1> r = av[i] + b * p->dx;
+    PoseBlocks(lin[i], p->w[i], p->wj[i], &b, &h);
+    // V = B N^-1 B^T = G^T U G with U = W J N^-1 J^T W.
+    const Matrix6d u = p->wj[i].lazyProduct(p->ninv).lazyProduct(p->wj[i].transpose());
+    const Eigen::Matrix<double, 12, 6> gu = GtM<6>(lin[i].g, u);
+    const Matrix12d v = GtM<12>(lin[i].g, Matrix6x12(gu.transpose())).transpose();
+    const Eigen::Matrix<double, 12, 1> r = GtM<1>(lin[i].g, Vector6d(p->we[i] + p->wj[i] * p->dx));
     for (int k = 0; k < kNumPoseComponents; ++k) {
       const auto bk = b.middleRows<3>(3 * k);
       p->share(k) += h.block<3, 3>(3 * k, 3 * k).trace();
@@ -285,18 +323,23 @@ void RunPosePass(const std::vector<PoseLinear>& lin, const double theta_eff[kNum
 //   tr(S d^2M) = 2 tr(dS_k M dS_l M) - tr(d^2S M),  dS_k = E N^-1 A_k N^-1 E^T,
 //   d^2S = E (N^-1 A_k N^-1 A_l N^-1 + (k <-> l) - N^-1 d^2N N^-1) E^T,
 // and tr(E N^-1 d^2N N^-1 E^T M) = <d^2N, Omega>, Omega = N^-1 E^T M E N^-1, = 2 sum_i <H_kl, Y_kl>
-// with Y_i = B_i Omega B_i^T.
-Eigen::MatrixXd PoseSecondDerivatives(const PosePass& p, const std::vector<int>& comps) {
+// with Y_i = B_i Omega B_i^T = G^T (W J Omega J^T W) G.
+Eigen::MatrixXd PoseSecondDerivatives(const std::vector<PoseLinear>& lin, const PosePass& p,
+                                      const std::vector<int>& comps) {
   const int kc = static_cast<int>(comps.size());
   const Matrix6d s = p.ninv.topLeftCorner<6, 6>();
   const Matrix6d m = s.inverse();
   const Matrix12d omega = p.ninv.leftCols<6>() * m * p.ninv.topRows<6>();
   Eigen::MatrixXd d2 = Eigen::MatrixXd::Zero(kc, kc);  // <d^2 N_kl, Omega>
-  for (size_t i = 0; i < p.b.size(); ++i) {
-    const Matrix12d y = p.b[i].lazyProduct(omega).lazyProduct(p.b[i].transpose());
+  Matrix12d b, h;
+  for (size_t i = 0; i < lin.size(); ++i) {
+    PoseBlocks(lin[i], p.w[i], p.wj[i], &b, &h);
+    const Matrix6d u = p.wj[i].lazyProduct(omega).lazyProduct(p.wj[i].transpose());
+    const Eigen::Matrix<double, 12, 6> gu = GtM<6>(lin[i].g, u);
+    const Matrix12d y = GtM<12>(lin[i].g, Matrix6x12(gu.transpose())).transpose();
     for (int k = 0; k < kc; ++k)
       for (int l = 0; l < kc; ++l)
-        d2(k, l) += 2.0 * (p.h[i].block<3, 3>(3 * comps[k], 3 * comps[l]).array() *
+        d2(k, l) += 2.0 * (h.block<3, 3>(3 * comps[k], 3 * comps[l]).array() *
                            y.block<3, 3>(3 * comps[k], 3 * comps[l]).array()).sum();
   }
   std::vector<Matrix12d> na(kc);
@@ -519,7 +562,7 @@ HandEyeResult RefineOnPoses(std::span<const HandEyePose> poses, const HandEyeRes
         for (int a = 0; a < ka; ++a)
           for (int b = 0; b < ka; ++b) fa(a, b) = pass.f(active[a], active[b]);
         const Eigen::MatrixXd cov = 2.0 * SymmetricPseudoInverse(fa);
-        const Eigen::MatrixXd t = PoseSecondDerivatives(pass, active);
+        const Eigen::MatrixXd t = PoseSecondDerivatives(lin, pass, active);
         const double extra = 0.5 * (cov.array() * t.array()).sum();
         result.covariance *= 1.0 + std::max(extra, 0.0) / 6.0;
       }
