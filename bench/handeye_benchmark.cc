@@ -16,7 +16,6 @@
 // Run: handeye_benchmark [trials]   (a plain main(); trials 0: timing only).
 // OpenCV is timed up to 1,000 poses (it solves on all pairs).
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
@@ -221,7 +220,10 @@ void Timing() {
 #endif
     std::printf("\n");
   }
-  // Points: 10 poses x 54 corners (a 9 x 6 grid, pitch 25).
+}
+
+// Points: 10 poses x 54 corners (a 9 x 6 grid, pitch 25).
+void TimingPoints() {
   std::mt19937 rng(8);
   Scene s = MakeViewingScene(rng, 10, 35.0, false);
   for (HandEyePose& p : s.poses) {
@@ -245,38 +247,6 @@ void Timing() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc > 2 && std::string(argv[1]) == "mc") {  // TEMPORARY
-    std::mt19937 rng(std::atoi(argv[2]));
-    for (int t = 0; t < 300; ++t) {
-      for (HandEyeMount mount : {HandEyeMount::kEyeInHand, HandEyeMount::kEyeToHand}) {
-        for (CameraNoise cn : {CameraNoise::kAboutCamera, CameraNoise::kAboutTarget}) {
-          Scene s = MakeScene(rng, mount, 10, false);
-          AddNoise(&s.poses, {0.05, 0.1, 0.1, 0.5, cn}, rng);
-          HandEyeOptions o;
-          o.mount = mount;
-          o.detect_outliers = false;
-          const HandEyeResult r = CalibrateHandEye(s.poses, o);
-          if (!r.IsUsable()) {
-            std::printf("trial %d mount %d cn %d: %s\n", t, (int)mount, (int)cn, r.message.c_str());
-            if (argc > 3) { setenv("HE_DBG", "1", 1); CalibrateHandEye(s.poses, o); return 0; }
-          }
-        }
-      }
-    }
-    return 0;
-  }
-  if (argc > 3 && std::string(argv[1]) == "profile") {  // TEMPORARY
-    const int n = std::atoi(argv[2]), reps = std::atoi(argv[3]);
-    std::mt19937 rng(7);
-    Scene s = MakeViewingScene(rng, n, 40.0, false);
-    AddNoise(&s.poses, {0.05, 0.1, 0.1, 0.5, CameraNoise::kAboutCamera}, rng);
-    HandEyeOptions o;
-    o.detect_outliers = false;
-    HandEyeResult r;
-    const double us = TimeUs([&] { r = CalibrateHandEye(s.poses, o); }, reps);
-    std::printf("%d poses: %.1f us, iterations %d, %s\n", n, us, r.iterations, r.message.c_str());
-    return 0;
-  }
   const int trials = argc > 1 ? std::atoi(argv[1]) : 100;
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
 #ifndef EYEINHAND_HAVE_OPENCV
@@ -284,5 +254,6 @@ int main(int argc, char** argv) {
 #endif
   if (trials > 0) Accuracy(trials);
   Timing();
+  TimingPoints();
   return 0;
 }
