@@ -2,6 +2,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -232,6 +233,14 @@ CLI::App* Setup(CLI::App& sub, HandEyeArgs* a) {
   sub.add_flag("--transpose-robot-rotations", a->fix.transpose_robot, "transpose the robot rotation blocks");
   sub.add_flag("--transpose-camera-rotations", a->fix.transpose_camera, "transpose the camera rotation blocks");
   sub.add_option("--robot-scale", a->fix.robot_scale, "multiply the robot translations (e.g. 1000: m to mm)");
+  const std::map<std::string, QuaternionMisread> misread = {{"xyzw", QuaternionMisread::kXyzwReadAsWxyz},
+                                                            {"wxyz", QuaternionMisread::kWxyzReadAsXyzw}};
+  sub.add_option("--robot-quaternions-misread", a->fix.robot_quaternion,
+                 "the robot quaternions were stored in this order (xyzw or wxyz) and read in the other: re-read them")
+      ->transform(CLI::CheckedTransformer(misread));
+  sub.add_option("--camera-quaternions-misread", a->fix.camera_quaternion,
+                 "the camera quaternions were stored in this order (xyzw or wxyz) and read in the other: re-read them")
+      ->transform(CLI::CheckedTransformer(misread));
   sub.add_flag("--no-convention-check", a->no_convention_check,
                "do not try the usual convention mistakes on an inconsistent chain");
   AddFormatOption(sub, &a->format);

@@ -1,4 +1,5 @@
 // Convention checks: the usual input mistakes tried on an inconsistent chain (handeye.h).
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -62,6 +63,14 @@ ConventionCheck CheckConventions(std::span<const HandEyePose> poses, const HandE
       {"the camera rotation blocks look transposed", "--transpose-camera-rotations", {.transpose_camera = true}},
       {"the robot translations look 1000x too small (m vs mm)", "--robot-scale 1000", {.robot_scale = 1000.0}},
       {"the robot translations look 1000x too large (mm vs m)", "--robot-scale 0.001", {.robot_scale = 0.001}},
+      {"the robot quaternions look stored x y z w and read as w x y z", "--robot-quaternions-misread xyzw",
+       {.robot_quaternion = QuaternionMisread::kXyzwReadAsWxyz}},
+      {"the robot quaternions look stored w x y z and read as x y z w", "--robot-quaternions-misread wxyz",
+       {.robot_quaternion = QuaternionMisread::kWxyzReadAsXyzw}},
+      {"the camera quaternions look stored x y z w and read as w x y z", "--camera-quaternions-misread xyzw",
+       {.camera_quaternion = QuaternionMisread::kXyzwReadAsWxyz}},
+      {"the camera quaternions look stored w x y z and read as x y z w", "--camera-quaternions-misread wxyz",
+       {.camera_quaternion = QuaternionMisread::kWxyzReadAsXyzw}},
   };
   // Score: the larger of the two figures over its consistent limit (<= 1: consistent).
   const double given = std::max(c.rotation_deg / 2.0, rel / 0.05);
@@ -95,9 +104,23 @@ ConventionCheck CheckConventions(std::span<const HandEyePose> poses, const HandE
   return c;
 }
 
+Eigen::Matrix3d RereadQuaternion(const Eigen::Matrix3d& as_read, QuaternionMisread misread) {
+  if (misread == QuaternionMisread::kNone) return as_read;
+  const Eigen::Quaterniond q(as_read);  // (w, x, y, z) as read; the sign of q does not matter
+  Eigen::Quaterniond stored;
+  if (misread == QuaternionMisread::kXyzwReadAsWxyz)
+    stored = Eigen::Quaterniond(q.z(), q.w(), q.x(), q.y());  // file [x y z w] = read [w x y z]
+  else
+    stored = Eigen::Quaterniond(q.x(), q.y(), q.z(), q.w());  // file [w x y z] = read [x y z w]
+  return stored.normalized().toRotationMatrix();
+}
+
 std::vector<HandEyePose> ApplyInputFix(std::span<const HandEyePose> poses, const HandEyeInputFix& fix) {
   std::vector<HandEyePose> out(poses.begin(), poses.end());
   for (HandEyePose& p : out) {
+    p.base_from_wrist.rotation = RereadQuaternion(p.base_from_wrist.rotation, fix.robot_quaternion);
+    if (p.cam_from_object)
+      p.cam_from_object->rotation = RereadQuaternion(p.cam_from_object->rotation, fix.camera_quaternion);
     if (fix.transpose_robot) p.base_from_wrist.rotation.transposeInPlace();
     if (fix.robot_scale != 1.0) p.base_from_wrist.translation *= fix.robot_scale;
     if (fix.invert_robot) p.base_from_wrist = p.base_from_wrist.Inverse();

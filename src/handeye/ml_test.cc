@@ -306,6 +306,40 @@ TEST(HandEyeConventions, UsualMistakesNamed) {
     // The named fix restores a consistent chain.
     EXPECT_FALSE(CheckConventions(ApplyInputFix(wrong, *k.likely_fix)).inconsistent) << c.option;
   }
+  // Quaternions stored in one order and read in the other (simulated here by hand: the rotation's
+  // quaternion (w, x, y, z) written in one order and taken in the other).
+  auto misread = [](const Eigen::Matrix3d& r, bool xyzw_as_wxyz) {
+    const Eigen::Quaterniond q(r);
+    const Eigen::Vector4d file = xyzw_as_wxyz ? Eigen::Vector4d(q.x(), q.y(), q.z(), q.w())
+                                              : Eigen::Vector4d(q.w(), q.x(), q.y(), q.z());
+    const Eigen::Quaterniond read = xyzw_as_wxyz ? Eigen::Quaterniond(file(0), file(1), file(2), file(3))
+                                                 : Eigen::Quaterniond(file(3), file(0), file(1), file(2));
+    return read.normalized().toRotationMatrix();
+  };
+  const struct {
+    bool robot, xyzw_as_wxyz;
+    const char* option;
+  } quaternion_cases[] = {{true, true, "--robot-quaternions-misread xyzw"},
+                          {true, false, "--robot-quaternions-misread wxyz"},
+                          {false, true, "--camera-quaternions-misread xyzw"},
+                          {false, false, "--camera-quaternions-misread wxyz"}};
+  for (const auto& c : quaternion_cases) {
+    std::vector<HandEyePose> wrong = s.poses;
+    for (HandEyePose& p : wrong) {
+      Eigen::Matrix3d& r = c.robot ? p.base_from_wrist.rotation : p.cam_from_object->rotation;
+      r = misread(r, c.xyzw_as_wxyz);
+    }
+    const ConventionCheck k = CheckConventions(wrong);
+    EXPECT_TRUE(k.inconsistent) << c.option;
+    ASSERT_TRUE(k.likely_fix.has_value()) << c.option << ": " << k.message;
+    EXPECT_NE(k.message.find(c.option), std::string::npos) << k.message;
+    // The named fix gives back the rotations (to rounding: two quaternion conversions).
+    const std::vector<HandEyePose> fixed = ApplyInputFix(wrong, *k.likely_fix);
+    for (size_t i = 0; i < fixed.size(); ++i) {
+      EXPECT_LT(AngleBetween(fixed[i].base_from_wrist.rotation, s.poses[i].base_from_wrist.rotation), 1e-9);
+      EXPECT_LT(AngleBetween(fixed[i].cam_from_object->rotation, s.poses[i].cam_from_object->rotation), 1e-9);
+    }
+  }
   // Eye-to-hand data calibrated as eye-in-hand: one pose list looks inverted (either inversion
   // closes the chain, with X and Z swapped), and the message names the other mount.
   std::mt19937 rng2(42);

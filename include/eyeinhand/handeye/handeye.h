@@ -220,13 +220,21 @@ HandEyeResult RefineHandEye(std::span<const HandEyePose> poses, const HandEyeRes
                             const HandEyeOptions& options = {}, const Camera* camera = nullptr);
 
 // --- convention checks --------------------------------------------------------------------------
-// Usual input mistakes, applied in this order: rotation blocks transposed, robot translations
-// scaled, poses inverted.
+// A quaternion stored in one order and read in the other: kXyzwReadAsWxyz, the file holds
+// [x y z w] and the reader took it as [w x y z] (the reverse for kWxyzReadAsXyzw). The fix takes the
+// quaternion of each rotation as read and re-reads its four numbers in the stored order.
+enum class QuaternionMisread { kNone, kXyzwReadAsWxyz, kWxyzReadAsXyzw };
+
+// Usual input mistakes, applied in this order: quaternions re-read, rotation blocks transposed,
+// robot translations scaled, poses inverted.
 struct HandEyeInputFix {
   bool invert_robot = false, invert_camera = false;
   bool transpose_robot = false, transpose_camera = false;
   double robot_scale = 1.0;
+  QuaternionMisread robot_quaternion = QuaternionMisread::kNone, camera_quaternion = QuaternionMisread::kNone;
 };
+// The rotation whose quaternion, read as `misread` says, gave `as_read`.
+Eigen::Matrix3d RereadQuaternion(const Eigen::Matrix3d& as_read, QuaternionMisread misread);
 std::vector<HandEyePose> ApplyInputFix(std::span<const HandEyePose> poses, const HandEyeInputFix& fix);
 
 struct ConventionCheck {
