@@ -35,16 +35,22 @@ struct HandEyeArgs {
   bool no_convention_check = false;
   std::string write_format = "json";
   std::string units = "mm";
-  std::string parent_frame = "tool0", child_frame = "camera_optical_frame";
+  std::optional<std::string> parent_frame;  // default: DefaultParentFrame(mount)
+  std::string child_frame = "camera_optical_frame";
   PoseInputOptions pose_input;  // --poses-format instead of DATA.json
 };
+
+std::string ParentFrame(const HandEyeArgs& a) {
+  if (a.parent_frame) return *a.parent_frame;
+  return DefaultParentFrame(HandEyeMountFromName(a.mount).value_or(HandEyeMount::kEyeInHand));
+}
 
 // The file --out receives: X.json, or wrist_from_cam for ROS (static transform + URDF joint) or
 // ViSP (vpPoseVector YAML), in metres (docs/formats.md).
 std::string OutText(const HandEyeArgs& a, const nlohmann::json& j, const Rigid3& wrist_from_cam) {
   const HandEyeFormat f = *HandEyeFormatFromName(a.write_format);
   const double metres = *MetresPerUnit(a.units);
-  if (f == HandEyeFormat::kRos) return RosStaticTransformText(wrist_from_cam, metres, a.parent_frame, a.child_frame);
+  if (f == HandEyeFormat::kRos) return RosStaticTransformText(wrist_from_cam, metres, ParentFrame(a), a.child_frame);
   if (f == HandEyeFormat::kVisp) return VispPoseVectorYaml(wrist_from_cam, metres);
   return j.dump(2) + "\n";
 }
@@ -69,7 +75,7 @@ void PrintResult(const HandEyeResult& r) {
 
 int RunHandEye(const HandEyeArgs& a) {
   if (a.write_format != "json" && a.out.empty()) throw CommandError{kExitBadInput, "--write-format needs --out"};
-  RosStaticTransformText(Rigid3(), 1.0, a.parent_frame, a.child_frame);  // checks the frame names now
+  RosStaticTransformText(Rigid3(), 1.0, ParentFrame(a), a.child_frame);  // checks the frame names now
   HandEyeOptions options;
   const bool all = a.method == "all";
   if (!all) options.method = *HandEyeMethodFromName(a.method);
@@ -208,7 +214,8 @@ CLI::App* Setup(CLI::App& sub, HandEyeArgs* a) {
   sub.add_option("--units", a->units, "length unit of the data, for the metres of --write-format ros/visp")
       ->check(CLI::IsMember({"m", "cm", "mm", "um", "in"}))
       ->capture_default_str();
-  sub.add_option("--parent-frame", a->parent_frame, "ROS parent frame (the wrist/flange)")->capture_default_str();
+  sub.add_option("--parent-frame", a->parent_frame,
+                 "ROS parent frame (default: tool0, the flange, eye-in-hand; base_link eye-to-hand)");
   sub.add_option("--child-frame", a->child_frame, "ROS child frame (the camera, optical convention)")
       ->capture_default_str();
   sub.add_flag("--reject-outliers", a->reject_outliers, "remove flagged outlier poses and solve again");

@@ -43,6 +43,10 @@ std::optional<HandEyeFormat> HandEyeFormatFromName(std::string_view name) {
   return std::nullopt;
 }
 
+std::string DefaultParentFrame(HandEyeMount mount) {
+  return mount == HandEyeMount::kEyeToHand ? "base_link" : "tool0";
+}
+
 std::optional<double> MetresPerUnit(std::string_view unit) {
   if (unit == "m") return 1.0;
   if (unit == "cm") return 0.01;

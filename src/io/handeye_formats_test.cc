@@ -97,6 +97,18 @@ TEST(HandEyeFormats, VispPoseVectorOfThePublishedFrankaResult) {
   EXPECT_DOUBLE_EQ(mm["data"][2][0].as<double>(), 0.03);
 }
 
+// Eye-to-hand X is base_from_cam: its ROS transform hangs from the base, not from the flange.
+TEST(HandEyeFormats, DefaultParentFrameFollowsTheMount) {
+  EXPECT_EQ(DefaultParentFrame(HandEyeMount::kEyeInHand), "tool0");
+  EXPECT_EQ(DefaultParentFrame(HandEyeMount::kEyeToHand), "base_link");
+  const std::string text =
+      RosStaticTransformText(Rigid3(), 0.001, DefaultParentFrame(HandEyeMount::kEyeToHand), "camera_optical_frame");
+  const std::vector<std::string> ros1 = LineTokens(text, "rosrun tf2_ros static_transform_publisher ");
+  ASSERT_EQ(ros1.size(), 9u) << text;
+  EXPECT_EQ(ros1[7], "base_link");
+  EXPECT_NE(text.find("<parent link=\"base_link\"/>"), std::string::npos) << text;
+}
+
 TEST(HandEyeFormats, NamesAndUnits) {
   EXPECT_EQ(HandEyeFormatFromName("ros"), HandEyeFormat::kRos);
   EXPECT_EQ(HandEyeFormatFromName("visp"), HandEyeFormat::kVisp);

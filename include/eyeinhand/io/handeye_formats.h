@@ -16,6 +16,7 @@
 #include <string_view>
 
 #include "eyeinhand/geometry/rigid3.h"
+#include "eyeinhand/handeye/handeye.h"
 
 namespace eyeinhand {
 
@@ -31,6 +32,10 @@ Eigen::Matrix3d RotationFromRollPitchYaw(const Eigen::Vector3d& rpy);
 std::string RosStaticTransformText(const Rigid3& parent_from_child, double metres_per_unit,
                                    const std::string& parent_frame, const std::string& child_frame);
 std::string VispPoseVectorYaml(const Rigid3& parent_from_child, double metres_per_unit);
+
+// Parent frame of the hand-eye transform when none is named: the flange "tool0" eye-in-hand
+// (wrist_from_cam), the robot base "base_link" eye-to-hand (base_from_cam).
+std::string DefaultParentFrame(HandEyeMount mount);
 
 // Metres per unit for "m", "cm", "mm", "um", "in"; nullopt otherwise.
 std::optional<double> MetresPerUnit(std::string_view unit);
