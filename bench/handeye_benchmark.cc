@@ -7,6 +7,8 @@
 //   about-target  the same with the camera rotation about the target origin
 //   robot-dom     robot 0.2 deg / 1 mm, camera 0.02 deg / 0.05 mm (about the target)
 //   points        robot 0.1 deg / 0.5 mm, 0.3 px on 35 points per image (camera poses from the points)
+//   joint-noise   (eye-in-hand) robot noise from 0.02 degree joint noise through a Franka Panda
+//                 (SimulateHandEyeJointNoise), camera 0.05 deg / 0.2 mm about the target
 // eye-in-hand and eye-to-hand (OpenCV gets inverted robot poses for eye-to-hand, its documented
 // use). Printed: median rotation / translation error of X over the trials, per method, and the
 // ratio best OpenCV / eyeinhand default ("refine", every noise level estimated).
@@ -27,6 +29,7 @@
 #include "eyeinhand/calib/calibrate.h"
 #include "eyeinhand/geometry/rotation.h"
 #include "eyeinhand/handeye/handeye.h"
+#include "eyeinhand/sim/handeye_sim.h"
 
 #ifdef EYEINHAND_HAVE_OPENCV
 #include <opencv2/calib3d.hpp>
@@ -189,6 +192,38 @@ void Accuracy(int trials) {
       std::printf("\n");
     }
   }
+  // Robot noise from the joints: Franka Panda (7 joints) about its ready pose, joints +-20 degrees,
+  // joint readings 0.02 degree sd; camera 0.05 deg / 0.2 mm about the target (sim/handeye_sim.h).
+  const RobotModel panda = RobotModel::FrankaPanda();
+  HandEyeJointNoiseOptions jo;
+  jo.q_nominal.resize(7);
+  jo.q_nominal << 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785;
+  std::vector<std::vector<double>> rot(entries.size()), tr(entries.size());
+  std::mt19937 rng(2024);
+  for (int t = 0; t < trials; ++t) {
+    jo.wrist_from_cam = Rigid3(RandomRotation(rng, RadFromDeg(30.0)), Eigen::Vector3d(30, -50, 80));
+    const HandEyeSimScene sim = SimulateHandEyeJointNoise(panda, jo, rng);
+    Scene s;
+    s.wrist_from_cam = sim.wrist_from_cam;
+    s.poses = sim.poses;
+    for (size_t e = 0; e < entries.size(); ++e) {
+      Rigid3 x;
+      const bool ok = entries[e].solve(s, HandEyeMount::kEyeInHand, &x);
+      rot[e].push_back(ok ? RotErrDeg(x, s.wrist_from_cam) : 180.0);
+      tr[e].push_back(ok ? TransErr(x, s.wrist_from_cam) : 1e9);
+    }
+  }
+  std::printf("%-12s %-12s", "eye-in-hand", "joint-noise");
+  double best_rot = 1e9, best_tr = 1e9;
+  for (size_t e = 0; e < entries.size(); ++e) {
+    std::printf(" %11.4f / %6.3f", Median(rot[e]), Median(tr[e]));
+    if (entries[e].opencv) {
+      best_rot = std::min(best_rot, Median(rot[e]));
+      best_tr = std::min(best_tr, Median(tr[e]));
+    }
+  }
+  if (best_rot < 1e9) std::printf(" %6.2f / %5.2f", best_rot / Median(rot[0]), best_tr / Median(tr[0]));
+  std::printf("\n");
 }
 
 void Timing() {

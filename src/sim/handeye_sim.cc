@@ -100,4 +100,36 @@ HandEyeSimScene SimulateHandEye(const HandEyeSimOptions& o) {
   return s;
 }
 
+HandEyeSimScene SimulateHandEyeJointNoise(const RobotModel& robot, const HandEyeJointNoiseOptions& o,
+                                          std::mt19937& rng) {
+  const int nj = robot.num_joints();
+  const Eigen::VectorXd q0 = o.q_nominal.size() == 0 ? robot.Zeros() : o.q_nominal;
+  EYEINHAND_CHECK(q0.size() == nj, "q_nominal must have one value per joint");
+  HandEyeSimScene s;
+  s.wrist_from_cam = o.wrist_from_cam;
+  s.base_from_object =
+      robot.BaseFromWrist(q0) * o.wrist_from_cam * Rigid3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, o.target_distance));
+  std::uniform_real_distribution<double> u(-RadFromDeg(o.joint_spread_deg), RadFromDeg(o.joint_spread_deg));
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (int i = 0; i < o.num_poses; ++i) {
+    Eigen::VectorXd q = q0, dq(nj);
+    for (int j = 0; j < nj; ++j) {
+      q(j) += u(rng);
+      dq(j) = RadFromDeg(o.joint_sd_deg) * g(rng);
+    }
+    HandEyePose p;
+    p.name = "j" + std::to_string(i);
+    const Rigid3 cam_from_object = (robot.BaseFromWrist(q) * o.wrist_from_cam).Inverse() * s.base_from_object;
+    s.true_cam_from_object.push_back(cam_from_object);
+    p.base_from_wrist = robot.BaseFromWrist(q + dq);
+    const Eigen::Vector3d w(g(rng), g(rng), g(rng)), d(g(rng), g(rng), g(rng));
+    const Eigen::Matrix3d e = RotationFromVector(RadFromDeg(o.camera_rotation_sd_deg) * w);
+    const Eigen::Vector3d t = o.camera_noise_about_centre ? Eigen::Vector3d(e * cam_from_object.translation)
+                                                          : cam_from_object.translation;
+    p.cam_from_object = Rigid3(e * cam_from_object.rotation, t + o.camera_translation_sd * d);
+    s.poses.push_back(p);
+  }
+  return s;
+}
+
 }  // namespace eyeinhand

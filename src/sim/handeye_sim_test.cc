@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -127,6 +129,86 @@ TEST(HandEyeSim, PureTranslationsLessPrecise) {
   // A 50 mm move measured to ~0.4 mm gives a direction to ~0.4/50 rad = 0.5 degree; the rotations
   // give ~0.05 degree. Expect at least a factor 2 in RMS.
   EXPECT_GT(std::sqrt(err_trans / trials), 2.0 * std::sqrt(err_tsai / trials));
+}
+
+// Robot pose noise from joint-angle noise through a 7-joint arm (Franka Panda; anisotropic,
+// correlated rotation / translation, pose dependent), not the refinement's isotropic robot model:
+// the default method stays at or below the best closed form (the benchmark compares OpenCV) and its
+// covariance stays honest. Over T trials of a right covariance, sum e^T C^-1 e is chi-square with 6T
+// dof: the mean over 6 is asserted within the issue's [0.8, 1.25] widened by 3 sampling sd
+// sqrt(2 / (6T)); medians to 3 paired-bootstrap sd of their difference.
+TEST(HandEyeSim, JointSpaceRobotNoiseSevenJoints) {
+  const RobotModel robot = RobotModel::FrankaPanda();
+  HandEyeJointNoiseOptions o;
+  o.q_nominal.resize(7);
+  o.q_nominal << 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785;  // Franka's "ready" pose
+  o.joint_sd_deg = 0.02;
+  o.camera_rotation_sd_deg = 0.05;
+  o.camera_translation_sd = 0.2;
+  o.wrist_from_cam = Rigid3(RotationFromVector(Eigen::Vector3d(0.1, -0.05, 0.2)), Eigen::Vector3d(30, -50, 80));
+  std::mt19937 rng(11);
+  const int trials = 200;
+  double chi2 = 0.0;
+  std::vector<double> ours_r, ours_t;
+  std::vector<std::vector<double>> lin_r(4), lin_t(4);
+  const HandEyeMethod linear[] = {HandEyeMethod::kTsai, HandEyeMethod::kParkMartin, HandEyeMethod::kDaniilidis,
+                                  HandEyeMethod::kShah};
+  for (int t = 0; t < trials; ++t) {
+    const HandEyeSimScene s = SimulateHandEyeJointNoise(robot, o, rng);
+    HandEyeOptions ho;
+    ho.detect_outliers = false;
+    const HandEyeResult r = CalibrateHandEye(s.poses, ho);
+    ASSERT_TRUE(r.IsUsable()) << r.message;
+    ASSERT_TRUE(r.has_covariance);
+    Eigen::Matrix<double, 6, 1> e;
+    e << VectorFromRotation(r.wrist_from_cam.rotation * s.wrist_from_cam.rotation.transpose()),
+        r.wrist_from_cam.translation - s.wrist_from_cam.translation;
+    chi2 += e.dot(r.covariance.ldlt().solve(e));
+    ours_r.push_back(DegFromRad(RotationDistance(r.wrist_from_cam, s.wrist_from_cam)));
+    ours_t.push_back(TranslationDistance(r.wrist_from_cam, s.wrist_from_cam));
+    for (int k = 0; k < 4; ++k) {
+      ho.method = linear[k];
+      const HandEyeResult l = CalibrateHandEye(s.poses, ho);
+      ASSERT_TRUE(l.IsUsable()) << l.message;
+      lin_r[k].push_back(DegFromRad(RotationDistance(l.wrist_from_cam, s.wrist_from_cam)));
+      lin_t[k].push_back(TranslationDistance(l.wrist_from_cam, s.wrist_from_cam));
+    }
+  }
+  const double mean = chi2 / (6.0 * trials), mc_sd = std::sqrt(2.0 / (6.0 * trials));
+  auto median_of = [](const std::vector<double>& v, const std::vector<int>& idx) {
+    std::vector<double> w;
+    for (int i : idx) w.push_back(v[i]);
+    std::nth_element(w.begin(), w.begin() + w.size() / 2, w.end());
+    return w[w.size() / 2];
+  };
+  // Default's median minus the best closed form's, over the trials in idx.
+  auto gap = [&](const std::vector<double>& ours, const std::vector<std::vector<double>>& lin,
+                 const std::vector<int>& idx, double* best) {
+    *best = 1e300;
+    for (const auto& l : lin) *best = std::min(*best, median_of(l, idx));
+    return median_of(ours, idx) - *best;
+  };
+  std::vector<int> all(trials);
+  for (int i = 0; i < trials; ++i) all[i] = i;
+  double best_r = 0.0, best_t = 0.0, unused = 0.0;
+  const double gap_r = gap(ours_r, lin_r, all, &best_r), gap_t = gap(ours_t, lin_t, all, &best_t);
+  std::mt19937 brng(7);
+  std::uniform_int_distribution<int> pick(0, trials - 1);
+  double s_r = 0.0, s_t = 0.0;
+  for (int b = 0; b < 200; ++b) {
+    std::vector<int> idx(trials);
+    for (int& i : idx) i = pick(brng);
+    s_r += std::pow(gap(ours_r, lin_r, idx, &unused) - gap_r, 2);
+    s_t += std::pow(gap(ours_t, lin_t, idx, &unused) - gap_t, 2);
+  }
+  const double sd_r = std::sqrt(s_r / 200), sd_t = std::sqrt(s_t / 200);
+  std::printf("joint noise 0.02 deg (Panda), camera 0.05 deg / 0.2 mm: mean chi2 / 6 %.3f (sampling sd %.3f), "
+              "median %.4f deg %.3f mm, best closed form %.4f deg %.3f mm (gap sd %.4f deg %.3f mm)\n",
+              mean, mc_sd, median_of(ours_r, all), median_of(ours_t, all), best_r, best_t, sd_r, sd_t);
+  EXPECT_GT(mean, 0.8 - 3.0 * mc_sd);
+  EXPECT_LT(mean, 1.25 + 3.0 * mc_sd);
+  EXPECT_LE(gap_r, 3.0 * sd_r);
+  EXPECT_LE(gap_t, 3.0 * sd_t);
 }
 
 }  // namespace

@@ -9,11 +9,13 @@
 #pragma once
 
 #include <cstdint>
+#include <random>
 #include <vector>
 
 #include "eyeinhand/camera/camera.h"
 #include "eyeinhand/geometry/rigid3.h"
 #include "eyeinhand/handeye/handeye.h"
+#include "eyeinhand/robot/robot_model.h"
 #include "eyeinhand/target/rr0994_setups.h"
 
 namespace eyeinhand {
@@ -50,5 +52,27 @@ struct HandEyeSimScene {
 };
 
 HandEyeSimScene SimulateHandEye(const HandEyeSimOptions& options);
+
+// Robot pose noise that comes from the joints: a serial arm (any number of joints) at joint readings
+// q_i = q_nominal + u_i (u_i uniform in [-spread, spread] per joint); the measured
+// base_from_wrist is FK(q_i + dq_i), dq_i ~ N(0, joint_sd^2 I): the pose error is the Jacobian image
+// of the joint noise (anisotropic, correlated between rotation and translation, pose dependent),
+// not the isotropic flange-frame noise of HandEyeNoise. The target sits `target_distance` in front
+// of the camera at q_nominal; cam_from_object follows from the true chain, with camera noise as
+// HandEyeSimOptions (rotation about the target origin, or about the camera centre).
+struct HandEyeJointNoiseOptions {
+  int num_poses = 10;
+  Eigen::VectorXd q_nominal;        // size num_joints (empty: the robot's zeros)
+  double joint_spread_deg = 20.0;
+  double joint_sd_deg = 0.02;
+  double camera_rotation_sd_deg = 0.05, camera_translation_sd = 0.2;
+  bool camera_noise_about_centre = false;
+  double target_distance = 600.0;
+  Rigid3 wrist_from_cam;
+};
+// The joint readings, true and measured robot poses are returned through the scene (poses hold the
+// measured ones). `rng` advances.
+HandEyeSimScene SimulateHandEyeJointNoise(const RobotModel& robot, const HandEyeJointNoiseOptions& options,
+                                          std::mt19937& rng);
 
 }  // namespace eyeinhand
