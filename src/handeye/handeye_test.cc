@@ -5,6 +5,8 @@
 #include <Eigen/Cholesky>
 
 #include <cmath>
+#include <cstdio>
+#include <iterator>
 #include <random>
 
 #include "eyeinhand/geometry/rotation.h"
@@ -287,7 +289,7 @@ TEST(HandEyeRefine, PoseNoiseErrorsWithinPredictedSd) {
   // Mean of chi2 with 6 dof is 6, its sd over `trials` is sqrt(12 / trials) ~ 0.28.
   const double mean = chi2 / trials;
   EXPECT_GT(mean, 6.0 - 4.0 * std::sqrt(12.0 / trials));
-  EXPECT_LT(mean, 6.0 + 4.0 * std::sqrt(12.0 / trials) + 0.6);  // + first-order model error
+  EXPECT_LT(mean, 6.0 + 4.0 * std::sqrt(12.0 / trials));
 }
 
 // Monte-Carlo: pixel noise, refinement on points; errors vs predicted sd.
@@ -315,16 +317,43 @@ TEST(HandEyeRefine, PixelNoiseErrorsWithinPredictedSd) {
   EXPECT_LT(mean, 6.0 + 4.0 * std::sqrt(12.0 / trials));
 }
 
-// Under noise all linear solvers stay close; general motions with a 40 degree view spread.
-TEST(HandEyeNoise, LinearSolversReasonable) {
+// Under noise the linear solvers stay within a small factor of the Cramer-Rao bound, the
+// covariance of the maximum likelihood with the true noise given (checked honest above): over the
+// trials, RMS error / RMS predicted sd below 3 in rotation and translation (1.0-1.5 here), on one
+// geometry with a 40 degree view spread.
+TEST(HandEyeNoise, LinearSolversNearTheBound) {
   std::mt19937 rng(17);
-  Scene s = MakeViewingScene(rng, 10, 40.0, false);
-  AddPoseNoise(&s, 0.05, 0.1, 0.1, 0.5, rng);
-  for (HandEyeMethod m : kAllLinear) {
-    const HandEyeResult r = Solve(s, m);
+  const Scene base = MakeViewingScene(rng, 10, 40.0, false);
+  HandEyeOptions ml;
+  ml.detect_outliers = false;
+  ml.noise.robot_rotation = RadFromDeg(0.05);
+  ml.noise.robot_translation = 0.1;
+  ml.noise.camera_rotation = 0.0;
+  ml.noise.target_rotation = RadFromDeg(0.1);
+  ml.noise.camera_translation = 0.5;
+  const int trials = 50;
+  double bound_r = 0.0, bound_t = 0.0;
+  std::vector<double> err_r(std::size(kAllLinear), 0.0), err_t(std::size(kAllLinear), 0.0);
+  for (int t = 0; t < trials; ++t) {
+    Scene s = base;
+    AddPoseNoise(&s, 0.05, 0.1, 0.1, 0.5, rng);
+    const HandEyeResult r = CalibrateHandEye(s.poses, ml);
     ASSERT_TRUE(r.IsUsable()) << r.message;
-    EXPECT_LT(RotErrDeg(r.wrist_from_cam, s.wrist_from_cam), 0.5) << HandEyeMethodName(m);
-    EXPECT_LT(TransErr(r.wrist_from_cam, s.wrist_from_cam), 10.0) << HandEyeMethodName(m);
+    bound_r += r.covariance.topLeftCorner<3, 3>().trace();
+    bound_t += r.covariance.bottomRightCorner<3, 3>().trace();
+    for (size_t k = 0; k < std::size(kAllLinear); ++k) {
+      const HandEyeResult l = Solve(s, kAllLinear[k]);
+      ASSERT_TRUE(l.IsUsable()) << l.message;
+      err_r[k] += std::pow(RadFromDeg(RotErrDeg(l.wrist_from_cam, s.wrist_from_cam)), 2);
+      err_t[k] += std::pow(TransErr(l.wrist_from_cam, s.wrist_from_cam), 2);
+    }
+  }
+  for (size_t k = 0; k < std::size(kAllLinear); ++k) {
+    const double ratio_r = std::sqrt(err_r[k] / bound_r), ratio_t = std::sqrt(err_t[k] / bound_t);
+    std::printf("%-12s RMS error / bound: rotation %.2f, translation %.2f\n",
+                std::string(HandEyeMethodName(kAllLinear[k])).c_str(), ratio_r, ratio_t);
+    EXPECT_LT(ratio_r, 3.0) << HandEyeMethodName(kAllLinear[k]);
+    EXPECT_LT(ratio_t, 3.0) << HandEyeMethodName(kAllLinear[k]);
   }
 }
 

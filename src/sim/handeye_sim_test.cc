@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <random>
 
+#include "eyeinhand/calib/calibrate.h"
 #include "eyeinhand/geometry/rotation.h"
 #include "eyeinhand/handeye/validation.h"
 
@@ -20,9 +21,13 @@ TEST(HandEyeSim, ReportTruthIsTheReportsResult) {
   EXPECT_DOUBLE_EQ(x.translation.z(), 189.0);
 }
 
-// RR-0994 §5.1: three poses; on exact data the chain (5.1) is exactly constant, with the report's
-// 0.5 px uniform noise its spread stays at the report's level (1-3 mm, 0.2 degree) and within 4
-// predicted sd of the pose estimates.
+// RR-0994 §5.1: three poses; on exact data the chain (5.1) is exactly constant. With the report's
+// 0.5 px uniform noise and the true M_p^c, the chain M_r^o(i) = M_r^p(i) M_p^c M_c^o(i) only carries
+// the error of each camera pose: its translation is R T_c^o(i) + const, so the distance of pose i to
+// the mean of the three has E|d_i|^2 = (4/9) tr C_i + (1/9) sum_{j != i} tr C_j (C: covariance of the
+// pose's translation, resp. of its rotation as a left perturbation), and over the poses
+// RMS d = sqrt(2/3 mean tr C). Asserted over 20 seeds to 3 sampling sd of the RMS (120 squared
+// components: sd ~ 1 / sqrt(2 * 120)).
 TEST(HandEyeSim, ReportValidationThreePoses) {
   HandEyeSimOptions o;
   o.protocol = HandEyeProtocol::kReportValidation;
@@ -42,7 +47,8 @@ TEST(HandEyeSim, ReportValidationThreePoses) {
 
   o.pixel_sd = 0.5;
   o.uniform_pixel_noise = true;
-  double worst_t = 0.0, worst_r = 0.0;
+  double worst_t = 0.0, worst_r = 0.0, sum_t2 = 0.0, sum_r2 = 0.0, pred_t = 0.0, pred_r = 0.0;
+  int count = 0;
   for (uint32_t seed = 1; seed <= 20; ++seed) {
     o.seed = seed;
     const HandEyeSimScene s = SimulateHandEye(o);
@@ -50,11 +56,26 @@ TEST(HandEyeSim, ReportValidationThreePoses) {
     ASSERT_TRUE(v.IsUsable());
     worst_t = std::max(worst_t, v.max_translation);
     worst_r = std::max(worst_r, v.max_rotation_deg);
+    for (size_t i = 0; i < s.poses.size(); ++i) {
+      sum_t2 += v.poses[i].translation * v.poses[i].translation;
+      sum_r2 += std::pow(RadFromDeg(v.poses[i].rotation_deg), 2);
+      // The camera pose's covariance from its points (rotation vector -> left perturbation).
+      const PoseResult pr = EstimatePose(s.camera, s.poses[i].points);
+      ASSERT_TRUE(pr.IsUsable()) << pr.message;
+      const Eigen::Matrix3d jl = LeftJacobianSO3(pr.cam_from_object.RotationVector());
+      pred_r += (jl * pr.covariance.topLeftCorner<3, 3>() * jl.transpose()).trace();
+      pred_t += pr.covariance.bottomRightCorner<3, 3>().trace();
+      ++count;
+    }
   }
-  std::printf("RR-0994 5.1 simulated, 20 seeds, 0.5 px uniform: worst spread %.3f mm, %.4f deg\n", worst_t, worst_r);
-  EXPECT_GT(worst_t, 0.05);
-  EXPECT_LT(worst_t, 6.0);  // the report: 1-3 mm
-  EXPECT_LT(worst_r, 0.5);  // the report: 0.2 degree
+  const double rms_t = std::sqrt(sum_t2 / count), rms_r = std::sqrt(sum_r2 / count);
+  const double want_t = std::sqrt(2.0 / 3.0 * pred_t / count), want_r = std::sqrt(2.0 / 3.0 * pred_r / count);
+  std::printf("RR-0994 5.1 simulated, 20 seeds, 0.5 px uniform: worst spread %.3f mm, %.4f deg; RMS %.3f mm "
+              "(predicted %.3f), %.4f deg (predicted %.4f)\n",
+              worst_t, worst_r, rms_t, want_t, DegFromRad(rms_r), DegFromRad(want_r));
+  const double sd = 1.0 / std::sqrt(2.0 * 2.0 * count);  // relative sd of an RMS of 2 dof x 3 per pose
+  EXPECT_NEAR(rms_t / want_t, 1.0, 3.0 * sd);
+  EXPECT_NEAR(rms_r / want_r, 1.0, 3.0 * sd);
 }
 
 // RR-0994 §4.2 protocol: wrist rotations only; Tsai and the refinement recover the report's M_p^c.
