@@ -1,0 +1,230 @@
+// Hand-eye on real data: ViSP's Franka eye-in-hand set (8 chessboard images, robot poses, the
+// intrinsics ViSP used; ../shared/data/INDEX.md section 11), leave-one-out. For each image, every
+// method is solved on the other 7 stations and predicts the held-out image's 54 corners:
+// cam_from_object = (base_from_wrist * wrist_from_cam)^-1 * base_from_object, base_from_object the
+// method's own (eyeinhand refine, shah) or the mean chain over the 7 training stations (the other
+// closed forms and OpenCV's, which return X only). Printed: RMS of the predicted corners against the
+// detected ones over the 8 held-out images, and the median image RMS. Then the uncertainty: the
+// jackknife sd of X over the 8 leave-one-out refine solutions, sqrt((n-1)/n sum (x_i - mean)^2),
+// against the sd refine reports on all 8 stations.
+//
+// Run: handeye_franka_benchmark [DATA_DIR]   (default ../shared/data, from the repository root).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "eyeinhand/calib/calibrate.h"
+#include "eyeinhand/geometry/rotation.h"
+#include "eyeinhand/handeye/handeye.h"
+#include "eyeinhand/image/chessboard_detector.h"
+#include "eyeinhand/image/image_io.h"
+#include "eyeinhand/io/camera_formats.h"
+#include "eyeinhand/io/pose_formats.h"
+
+#ifdef EYEINHAND_HAVE_OPENCV
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
+#endif
+
+using namespace eyeinhand;
+
+namespace {
+
+// X and Z of a method solved on `poses`; false on failure.
+using Solver = std::function<bool(const std::vector<HandEyePose>&, const Camera&, Rigid3*, Rigid3*)>;
+
+Rigid3 MeanChain(const std::vector<HandEyePose>& poses, const Rigid3& x) {
+  std::vector<Rigid3> chain;
+  for (const HandEyePose& p : poses) chain.push_back(p.base_from_wrist * x * *p.cam_from_object);
+  return MeanRigid(chain);
+}
+
+Solver Ours(HandEyeMethod m) {
+  return [m](const std::vector<HandEyePose>& poses, const Camera& camera, Rigid3* x, Rigid3* z) {
+    HandEyeOptions o;
+    o.method = m;
+    o.detect_outliers = false;
+    const HandEyeResult r = CalibrateHandEye(poses, o, m == HandEyeMethod::kRefine ? &camera : nullptr);
+    *x = r.wrist_from_cam;
+    *z = r.base_from_object;
+    return r.IsUsable();
+  };
+}
+
+#ifdef EYEINHAND_HAVE_OPENCV
+Solver OpenCv(cv::HandEyeCalibrationMethod method) {
+  return [method](const std::vector<HandEyePose>& poses, const Camera&, Rigid3* x, Rigid3* z) {
+    std::vector<cv::Mat> rg, tg, rc, tc;
+    for (const HandEyePose& p : poses) {
+      cv::Mat m;
+      cv::eigen2cv(p.base_from_wrist.rotation, m);
+      rg.push_back(m.clone());
+      cv::eigen2cv(p.base_from_wrist.translation, m);
+      tg.push_back(m.clone());
+      cv::eigen2cv(p.cam_from_object->rotation, m);
+      rc.push_back(m.clone());
+      cv::eigen2cv(p.cam_from_object->translation, m);
+      tc.push_back(m.clone());
+    }
+    cv::Mat r, t;
+    try {
+      cv::calibrateHandEye(rg, tg, rc, tc, r, t, method);
+    } catch (const cv::Exception&) {
+      return false;
+    }
+    Eigen::Matrix3d rr;
+    Eigen::Vector3d tt;
+    cv::cv2eigen(r, rr);
+    cv::cv2eigen(t, tt);
+    *x = Rigid3(rr, tt);
+    if (!IsRigid(x->rotation, 1e-6)) return false;
+    *z = MeanChain(poses, *x);
+    return true;
+  };
+}
+#endif
+
+Solver ClosedForm(HandEyeMethod m) {
+  const Solver ours = Ours(m);
+  return [ours, m](const std::vector<HandEyePose>& poses, const Camera& camera, Rigid3* x, Rigid3* z) {
+    if (!ours(poses, camera, x, z)) return false;
+    if (m != HandEyeMethod::kShah) *z = MeanChain(poses, *x);
+    return true;
+  };
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::filesystem::path dir =
+      std::filesystem::path(argc > 1 ? argv[1] : "../shared/data") / "visp_handeye_eye_in_hand_franka";
+  if (!std::filesystem::exists(dir)) {
+    std::printf("%s: not found (the data sets of ../shared/data)\n", dir.string().c_str());
+    return 2;
+  }
+  const Camera camera = ReadCameraFile((dir / "franka_camera.xml").string());
+  const ChessboardTarget target{6, 9, 23.6};  // mm (chessboard-data.txt: 0.0236 m)
+  std::vector<HandEyePose> poses;
+  for (int i = 1; i <= 8; ++i) {
+    const std::string k = std::to_string(i);
+    const ImageReadResult img = ReadImage((dir / ("franka_image-" + k + ".png")).string());
+    if (!img.IsUsable()) {
+      std::printf("image %d: %s\n", i, img.message.c_str());
+      return 2;
+    }
+    const ChessboardDetection d = DetectChessboard(img.image, target);
+    if (!d.IsUsable() || static_cast<int>(d.corners.size()) != target.NumCorners()) {
+      std::printf("image %d: chessboard not found whole: %s\n", i, d.message.c_str());
+      return 3;
+    }
+    HandEyePose p;
+    p.name = "franka_image-" + k;
+    for (const ChessboardCorner& c : d.corners) p.points.push_back({target.Corner(c.row, c.col), c.px});
+    p.base_from_wrist = ReadVispPoseYaml((dir / ("franka_pose_rPe_" + k + ".yaml")).string(), 1000.0);
+    const PoseResult pr = EstimatePose(camera, p.points);
+    if (!pr.IsUsable()) {
+      std::printf("image %d: pose: %s\n", i, pr.message.c_str());
+      return 3;
+    }
+    p.cam_from_object = pr.cam_from_object;
+    poses.push_back(p);
+  }
+
+  struct Entry {
+    const char* name;
+    Solver solve;
+  };
+  std::vector<Entry> entries = {{"eyeinhand refine", Ours(HandEyeMethod::kRefine)},
+                                {"eyeinhand tsai", ClosedForm(HandEyeMethod::kTsai)},
+                                {"eyeinhand park", ClosedForm(HandEyeMethod::kParkMartin)},
+                                {"eyeinhand daniilidis", ClosedForm(HandEyeMethod::kDaniilidis)},
+                                {"eyeinhand shah", ClosedForm(HandEyeMethod::kShah)}};
+#ifdef EYEINHAND_HAVE_OPENCV
+  entries.push_back({"opencv TSAI", OpenCv(cv::CALIB_HAND_EYE_TSAI)});
+  entries.push_back({"opencv PARK", OpenCv(cv::CALIB_HAND_EYE_PARK)});
+  entries.push_back({"opencv HORAUD", OpenCv(cv::CALIB_HAND_EYE_HORAUD)});
+  entries.push_back({"opencv ANDREFF", OpenCv(cv::CALIB_HAND_EYE_ANDREFF)});
+  entries.push_back({"opencv DANIILIDIS", OpenCv(cv::CALIB_HAND_EYE_DANIILIDIS)});
+#else
+  std::printf("(OpenCV not found: eyeinhand only)\n");
+#endif
+  const int n = static_cast<int>(poses.size());
+  std::printf("leave-one-out corner prediction, %d stations x %d corners (px)\n", n, target.NumCorners());
+  std::printf("%-22s %10s %12s %10s\n", "method", "RMS", "median img", "worst img");
+  std::vector<Rigid3> loo_refine;
+  for (const Entry& e : entries) {
+    double s2 = 0.0;
+    int count = 0;
+    std::vector<double> per_image;
+    bool ok = true;
+    for (int i = 0; i < n && ok; ++i) {
+      std::vector<HandEyePose> train;
+      for (int j = 0; j < n; ++j)
+        if (j != i) train.push_back(poses[j]);
+      Rigid3 x, z;
+      if (!e.solve(train, camera, &x, &z)) {
+        ok = false;
+        break;
+      }
+      if (e.name == entries.front().name) loo_refine.push_back(x);
+      const Rigid3 cam_from_object = (poses[i].base_from_wrist * x).Inverse() * z;
+      double si = 0.0;
+      for (const PointObservation& o : poses[i].points) {
+        Eigen::Vector2d px;
+        if (!camera.Project(cam_from_object * o.object, &px)) px = Eigen::Vector2d(1e9, 1e9);
+        si += (px - o.image).squaredNorm();
+      }
+      s2 += si;
+      count += static_cast<int>(poses[i].points.size());
+      per_image.push_back(std::sqrt(si / poses[i].points.size()));
+    }
+    if (!ok) {
+      std::printf("%-22s %10s\n", e.name, "failed");
+      continue;
+    }
+    std::vector<double> sorted = per_image;
+    std::sort(sorted.begin(), sorted.end());
+    std::printf("%-22s %10.3f %12.3f %10.3f\n", e.name, std::sqrt(s2 / count),
+                0.5 * (sorted[n / 2 - 1] + sorted[n / 2]), sorted.back());
+  }
+
+  // Uncertainty: reported sd on all stations vs the jackknife sd of the leave-one-out solutions.
+  HandEyeOptions o;
+  o.detect_outliers = false;
+  const HandEyeResult full = CalibrateHandEye(poses, o, &camera);
+  if (!full.IsUsable() || static_cast<int>(loo_refine.size()) != n) {
+    std::printf("refine on all stations: %s\n", full.message.c_str());
+    return 3;
+  }
+  Eigen::Vector3d mean_t = Eigen::Vector3d::Zero();
+  for (const Rigid3& x : loo_refine) mean_t += x.translation / n;
+  std::vector<Rigid3> xs(loo_refine.begin(), loo_refine.end());
+  const Rigid3 mean_x = MeanRigid(xs);
+  Eigen::Vector3d var_t = Eigen::Vector3d::Zero(), var_r = Eigen::Vector3d::Zero();
+  for (const Rigid3& x : loo_refine) {
+    var_t += (x.translation - mean_t).cwiseAbs2();
+    var_r += VectorFromRotation(x.rotation * mean_x.rotation.transpose()).cwiseAbs2();
+  }
+  const double f = (n - 1.0) / n;
+  const Eigen::Vector3d jk_t = (f * var_t).cwiseSqrt();
+  const Eigen::Vector3d jk_r = (f * var_r).cwiseSqrt() * DegFromRad(1.0);
+  std::printf("\nrefine on all %d stations: %s\n", n, full.message.c_str());
+  // ViSP's published eMc (INDEX.md section 11), m and theta-u.
+  const Rigid3 visp = Rigid3::FromRotationVector(Eigen::Vector3d(0.001783530191, 0.009173747947, 1.581782359),
+                                                 Eigen::Vector3d(57.71519632, -33.92488515, -42.27690244));
+  std::printf("wrist_from_cam translation (%.2f %.2f %.2f) mm; ViSP's published result %.2f mm / %.3f deg away\n",
+              full.wrist_from_cam.translation.x(), full.wrist_from_cam.translation.y(),
+              full.wrist_from_cam.translation.z(), TranslationDistance(full.wrist_from_cam, visp),
+              DegFromRad(RotationDistance(full.wrist_from_cam, visp)));
+  std::printf("%-28s %8s %8s %8s %10s %10s %10s\n", "sd", "tx mm", "ty mm", "tz mm", "rx deg", "ry deg", "rz deg");
+  std::printf("%-28s %8.3f %8.3f %8.3f %10.4f %10.4f %10.4f\n", "reported (all stations)", full.translation_sd.x(),
+              full.translation_sd.y(), full.translation_sd.z(), full.rotation_sd_deg.x(), full.rotation_sd_deg.y(),
+              full.rotation_sd_deg.z());
+  std::printf("%-28s %8.3f %8.3f %8.3f %10.4f %10.4f %10.4f\n", "jackknife (leave-one-out)", jk_t.x(), jk_t.y(),
+              jk_t.z(), jk_r.x(), jk_r.y(), jk_r.z());
+  return 0;
+}
