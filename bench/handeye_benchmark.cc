@@ -7,16 +7,17 @@
 //   about-target  the same with the camera rotation about the target origin
 //   robot-dom     robot 0.2 deg / 1 mm, camera 0.02 deg / 0.05 mm (about the target)
 //   points        robot 0.1 deg / 0.5 mm, 0.3 px on 35 points per image (camera poses from the points)
+//   joint-noise   (eye-in-hand) robot noise from 0.02 degree joint noise through a Franka Panda
+//                 (SimulateHandEyeJointNoise), camera 0.05 deg / 0.2 mm about the target
 // eye-in-hand and eye-to-hand (OpenCV gets inverted robot poses for eye-to-hand, its documented
 // use). Printed: median rotation / translation error of X over the trials, per method, and the
 // ratio best OpenCV / eyeinhand default ("refine", every noise level estimated).
-// Part 2, time (median of repeated calls, wall clock) for 10, 100, 1,000, 10,000 poses, pose-only,
+// Part 2, time (median of repeated calls, CPU time of the thread) for 10, 100, 1,000, 10,000 poses, pose-only,
 // about-camera noise; and the points refinement of 10 poses x 54 corners.
 //
-// Run: handeye_benchmark [trials]   (a plain main(); Google Benchmark is linked but not needed).
+// Run: handeye_benchmark [trials]   (a plain main(); trials 0: timing only).
 // OpenCV is timed up to 1,000 poses (it solves on all pairs).
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
@@ -24,9 +25,11 @@
 #include <vector>
 
 #include "../src/handeye/handeye_test_util.h"
+#include "bench_timing.h"
 #include "eyeinhand/calib/calibrate.h"
 #include "eyeinhand/geometry/rotation.h"
 #include "eyeinhand/handeye/handeye.h"
+#include "eyeinhand/sim/handeye_sim.h"
 
 #ifdef EYEINHAND_HAVE_OPENCV
 #include <opencv2/calib3d.hpp>
@@ -46,14 +49,15 @@ double Median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+// Median CPU time of this thread per call (us) over 5 batches of `reps` calls: on a shared machine
+// the CPU time is what one free core would take.
 template <typename F>
 double TimeUs(F&& f, int reps) {
   std::vector<double> t;
   for (int b = 0; b < 5; ++b) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = bench::ThreadCpuSeconds();
     for (int r = 0; r < reps; ++r) f();
-    const auto t1 = std::chrono::steady_clock::now();
-    t.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count() / reps);
+    t.push_back(1e6 * (bench::ThreadCpuSeconds() - t0) / reps);
   }
   return Median(t);
 }
@@ -188,6 +192,38 @@ void Accuracy(int trials) {
       std::printf("\n");
     }
   }
+  // Robot noise from the joints: Franka Panda (7 joints) about its ready pose, joints +-20 degrees,
+  // joint readings 0.02 degree sd; camera 0.05 deg / 0.2 mm about the target (sim/handeye_sim.h).
+  const RobotModel panda = RobotModel::FrankaPanda();
+  HandEyeJointNoiseOptions jo;
+  jo.q_nominal.resize(7);
+  jo.q_nominal << 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785;
+  std::vector<std::vector<double>> rot(entries.size()), tr(entries.size());
+  std::mt19937 rng(2024);
+  for (int t = 0; t < trials; ++t) {
+    jo.wrist_from_cam = Rigid3(RandomRotation(rng, RadFromDeg(30.0)), Eigen::Vector3d(30, -50, 80));
+    const HandEyeSimScene sim = SimulateHandEyeJointNoise(panda, jo, rng);
+    Scene s;
+    s.wrist_from_cam = sim.wrist_from_cam;
+    s.poses = sim.poses;
+    for (size_t e = 0; e < entries.size(); ++e) {
+      Rigid3 x;
+      const bool ok = entries[e].solve(s, HandEyeMount::kEyeInHand, &x);
+      rot[e].push_back(ok ? RotErrDeg(x, s.wrist_from_cam) : 180.0);
+      tr[e].push_back(ok ? TransErr(x, s.wrist_from_cam) : 1e9);
+    }
+  }
+  std::printf("%-12s %-12s", "eye-in-hand", "joint-noise");
+  double best_rot = 1e9, best_tr = 1e9;
+  for (size_t e = 0; e < entries.size(); ++e) {
+    std::printf(" %11.4f / %6.3f", Median(rot[e]), Median(tr[e]));
+    if (entries[e].opencv) {
+      best_rot = std::min(best_rot, Median(rot[e]));
+      best_tr = std::min(best_tr, Median(tr[e]));
+    }
+  }
+  if (best_rot < 1e9) std::printf(" %6.2f / %5.2f", best_rot / Median(rot[0]), best_tr / Median(tr[0]));
+  std::printf("\n");
 }
 
 void Timing() {
@@ -219,7 +255,10 @@ void Timing() {
 #endif
     std::printf("\n");
   }
-  // Points: 10 poses x 54 corners (a 9 x 6 grid, pitch 25).
+}
+
+// Points: 10 poses x 54 corners (a 9 x 6 grid, pitch 25).
+void TimingPoints() {
   std::mt19937 rng(8);
   Scene s = MakeViewingScene(rng, 10, 35.0, false);
   for (HandEyePose& p : s.poses) {
@@ -248,7 +287,8 @@ int main(int argc, char** argv) {
 #ifndef EYEINHAND_HAVE_OPENCV
   std::printf("(OpenCV not found: eyeinhand only)\n");
 #endif
-  Accuracy(trials);
+  if (trials > 0) Accuracy(trials);
   Timing();
+  TimingPoints();
   return 0;
 }

@@ -2,6 +2,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -34,16 +35,22 @@ struct HandEyeArgs {
   bool no_convention_check = false;
   std::string write_format = "json";
   std::string units = "mm";
-  std::string parent_frame = "tool0", child_frame = "camera_optical_frame";
+  std::optional<std::string> parent_frame;  // default: DefaultParentFrame(mount)
+  std::string child_frame = "camera_optical_frame";
   PoseInputOptions pose_input;  // --poses-format instead of DATA.json
 };
+
+std::string ParentFrame(const HandEyeArgs& a) {
+  if (a.parent_frame) return *a.parent_frame;
+  return DefaultParentFrame(HandEyeMountFromName(a.mount).value_or(HandEyeMount::kEyeInHand));
+}
 
 // The file --out receives: X.json, or wrist_from_cam for ROS (static transform + URDF joint) or
 // ViSP (vpPoseVector YAML), in metres (docs/formats.md).
 std::string OutText(const HandEyeArgs& a, const nlohmann::json& j, const Rigid3& wrist_from_cam) {
   const HandEyeFormat f = *HandEyeFormatFromName(a.write_format);
   const double metres = *MetresPerUnit(a.units);
-  if (f == HandEyeFormat::kRos) return RosStaticTransformText(wrist_from_cam, metres, a.parent_frame, a.child_frame);
+  if (f == HandEyeFormat::kRos) return RosStaticTransformText(wrist_from_cam, metres, ParentFrame(a), a.child_frame);
   if (f == HandEyeFormat::kVisp) return VispPoseVectorYaml(wrist_from_cam, metres);
   return j.dump(2) + "\n";
 }
@@ -68,7 +75,7 @@ void PrintResult(const HandEyeResult& r) {
 
 int RunHandEye(const HandEyeArgs& a) {
   if (a.write_format != "json" && a.out.empty()) throw CommandError{kExitBadInput, "--write-format needs --out"};
-  RosStaticTransformText(Rigid3(), 1.0, a.parent_frame, a.child_frame);  // checks the frame names now
+  RosStaticTransformText(Rigid3(), 1.0, ParentFrame(a), a.child_frame);  // checks the frame names now
   HandEyeOptions options;
   const bool all = a.method == "all";
   if (!all) options.method = *HandEyeMethodFromName(a.method);
@@ -207,7 +214,8 @@ CLI::App* Setup(CLI::App& sub, HandEyeArgs* a) {
   sub.add_option("--units", a->units, "length unit of the data, for the metres of --write-format ros/visp")
       ->check(CLI::IsMember({"m", "cm", "mm", "um", "in"}))
       ->capture_default_str();
-  sub.add_option("--parent-frame", a->parent_frame, "ROS parent frame (the wrist/flange)")->capture_default_str();
+  sub.add_option("--parent-frame", a->parent_frame,
+                 "ROS parent frame (default: tool0, the flange, eye-in-hand; base_link eye-to-hand)");
   sub.add_option("--child-frame", a->child_frame, "ROS child frame (the camera, optical convention)")
       ->capture_default_str();
   sub.add_flag("--reject-outliers", a->reject_outliers, "remove flagged outlier poses and solve again");
@@ -232,6 +240,14 @@ CLI::App* Setup(CLI::App& sub, HandEyeArgs* a) {
   sub.add_flag("--transpose-robot-rotations", a->fix.transpose_robot, "transpose the robot rotation blocks");
   sub.add_flag("--transpose-camera-rotations", a->fix.transpose_camera, "transpose the camera rotation blocks");
   sub.add_option("--robot-scale", a->fix.robot_scale, "multiply the robot translations (e.g. 1000: m to mm)");
+  const std::map<std::string, QuaternionMisread> misread = {{"xyzw", QuaternionMisread::kXyzwReadAsWxyz},
+                                                            {"wxyz", QuaternionMisread::kWxyzReadAsXyzw}};
+  sub.add_option("--robot-quaternions-misread", a->fix.robot_quaternion,
+                 "the robot quaternions were stored in this order (xyzw or wxyz) and read in the other: re-read them")
+      ->transform(CLI::CheckedTransformer(misread));
+  sub.add_option("--camera-quaternions-misread", a->fix.camera_quaternion,
+                 "the camera quaternions were stored in this order (xyzw or wxyz) and read in the other: re-read them")
+      ->transform(CLI::CheckedTransformer(misread));
   sub.add_flag("--no-convention-check", a->no_convention_check,
                "do not try the usual convention mistakes on an inconsistent chain");
   AddFormatOption(sub, &a->format);
