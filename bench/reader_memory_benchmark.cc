@@ -1,0 +1,71 @@
+// Peak memory of each reader against what its content needs (issue: no input may make the tool
+// allocate far beyond its content). One reader per process run:
+//
+//   build/bench/reader_memory_benchmark KIND FILE
+//
+// KIND: image (ReadImage), observations (ReadObservations, OBS.json), handeye_data (ReadHandEyeData,
+// DATA.json). Prints one line: kind, file bytes, content bytes, peak resident growth during the read
+// (getrusage), peak / content. "Content" is the decoded data the reader returns, in the library's
+// representation: GrayImage samples (2 bytes each), PointObservation (80 bytes) per point plus the
+// view and pose records. bench/reader_memory.sh makes valid inputs of a few sizes and runs each.
+#include <sys/resource.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "eyeinhand/image/image_io.h"
+#include "eyeinhand/io/handeye_json.h"
+#include "eyeinhand/io/observations_json.h"
+#include "eyeinhand/util/error.h"
+
+namespace {
+
+long PeakRssKiB() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace eyeinhand;
+  if (argc != 3) {
+    std::fprintf(stderr, "usage: reader_memory_benchmark image|observations|handeye_data FILE\n");
+    return 2;
+  }
+  const std::string kind = argv[1], file = argv[2];
+  std::error_code ec;
+  const auto file_bytes = std::filesystem::file_size(file, ec);
+  if (ec) {
+    std::fprintf(stderr, "%s: %s\n", file.c_str(), ec.message().c_str());
+    return 2;
+  }
+  const long before = PeakRssKiB();
+  double content = 0.0;
+  try {
+    if (kind == "image") {
+      const ImageReadResult r = ReadImage(file);
+      if (!r.IsUsable()) throw InputError(r.message);
+      content = static_cast<double>(r.image.pixels.size()) * sizeof(uint16_t);
+    } else if (kind == "observations") {
+      const Observations o = ReadObservations(file);
+      for (const View& v : o.views) content += sizeof(View) + v.name.size() + v.points.size() * sizeof(PointObservation);
+    } else if (kind == "handeye_data") {
+      const HandEyeData d = ReadHandEyeData(file);
+      for (const HandEyePose& p : d.poses)
+        content += sizeof(HandEyePose) + p.name.size() + p.points.size() * sizeof(PointObservation);
+    } else {
+      std::fprintf(stderr, "unknown kind '%s'\n", kind.c_str());
+      return 2;
+    }
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  }
+  const double peak = (PeakRssKiB() - before) * 1024.0;
+  std::printf("%-13s %12.0f %12.0f %12.0f %6.2f  %s\n", kind.c_str(), static_cast<double>(file_bytes), content, peak,
+              peak / content, std::filesystem::path(file).filename().c_str());
+  return 0;
+}
