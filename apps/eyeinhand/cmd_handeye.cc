@@ -9,6 +9,7 @@
 
 #include "cli_util.h"
 #include "command.h"
+#include "progress_line.h"
 #include "eyeinhand/geometry/rotation.h"
 #include "eyeinhand/handeye/handeye.h"
 #include "eyeinhand/io/handeye_formats.h"
@@ -38,6 +39,7 @@ struct HandEyeArgs {
   std::optional<std::string> parent_frame;  // default: DefaultParentFrame(mount)
   std::string child_frame = "camera_optical_frame";
   PoseInputOptions pose_input;  // --poses-format instead of DATA.json
+  bool quiet = false;
 };
 
 std::string ParentFrame(const HandEyeArgs& a) {
@@ -74,6 +76,8 @@ void PrintResult(const HandEyeResult& r) {
 }
 
 int RunHandEye(const HandEyeArgs& a) {
+  // From the start: reading and estimating the poses of a large set also takes time.
+  ProgressLine progress("handeye", a.quiet);
   if (a.write_format != "json" && a.out.empty()) throw CommandError{kExitBadInput, "--write-format needs --out"};
   RosStaticTransformText(Rigid3(), 1.0, ParentFrame(a), a.child_frame);  // checks the frame names now
   HandEyeOptions options;
@@ -118,6 +122,7 @@ int RunHandEye(const HandEyeArgs& a) {
     throw CommandError{kExitBadInput, source + ": --refine-intrinsics needs 'points' and a 'camera'"};
 
   std::vector<HandEyeResult> results;
+  options.progress = progress.Callback();
   if (all) {
     for (HandEyeMethod m : {HandEyeMethod::kTsai, HandEyeMethod::kTranslations, HandEyeMethod::kParkMartin,
                             HandEyeMethod::kDaniilidis, HandEyeMethod::kShah, HandEyeMethod::kRefine}) {
@@ -128,6 +133,7 @@ int RunHandEye(const HandEyeArgs& a) {
   } else {
     results.push_back(CalibrateHandEye(data.poses, options, camera));
   }
+  progress.Finish();
   const HandEyeResult& primary = results.back();
   // On failure: one line on stderr, nothing on stdout, no output file.
   if (!primary.IsUsable()) {
@@ -218,6 +224,7 @@ CLI::App* Setup(CLI::App& sub, HandEyeArgs* a) {
                  "ROS parent frame (default: tool0, the flange, eye-in-hand; base_link eye-to-hand)");
   sub.add_option("--child-frame", a->child_frame, "ROS child frame (the camera, optical convention)")
       ->capture_default_str();
+  sub.add_flag("--quiet", a->quiet, "No progress line on stderr (shown only on a terminal)");
   sub.add_flag("--reject-outliers", a->reject_outliers, "remove flagged outlier poses and solve again");
   sub.add_flag("--no-points", a->no_points, "refine on the poses even when points are given");
   sub.add_flag("--refine-intrinsics", a->refine_intrinsics, "refine the camera parameters too (points)");

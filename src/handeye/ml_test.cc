@@ -356,3 +356,26 @@ TEST(HandEyeConventions, UsualMistakesNamed) {
 
 }  // namespace
 }  // namespace eyeinhand
+
+namespace eyeinhand {
+namespace {
+
+// Progress: once per refinement iteration, (iteration, max_iterations), counting up; the result is
+// the one without a callback.
+TEST(HandEyeML, ProgressOncePerIterationWithTheSameResult) {
+  std::mt19937 rng(41);
+  Scene s = MakeViewingScene(rng, 10, 40.0, false);
+  AddNoise(&s.poses, kAboutCamera, rng);
+  HandEyeOptions o;
+  std::vector<std::pair<long, long>> calls;
+  o.progress = [&](long done, long total) { calls.emplace_back(done, total); };
+  const HandEyeResult r = CalibrateHandEye(s.poses, o);
+  ASSERT_TRUE(r.IsUsable()) << r.message;
+  ASSERT_EQ(static_cast<int>(calls.size()), r.iterations);
+  for (size_t k = 0; k < calls.size(); ++k) EXPECT_EQ(calls[k], std::make_pair(static_cast<long>(k), 100L)) << k;
+  const HandEyeResult quiet = CalibrateHandEye(s.poses, HandEyeOptions{});
+  EXPECT_EQ(r.wrist_from_cam.translation, quiet.wrist_from_cam.translation);
+}
+
+}  // namespace
+}  // namespace eyeinhand

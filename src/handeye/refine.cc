@@ -473,6 +473,7 @@ HandEyeResult RefineOnPoses(std::span<const HandEyePose> poses, const HandEyeRes
   const int max_iter = std::max(options.max_iterations, 1);
   for (int it = 0; it < max_iter; ++it) {
     ++iterations;
+    if (options.progress) options.progress(it, max_iter);
     Linearise(poses, x, z, eth, &lin);
     double th_eff[kNumPoseComponents];
     effective(theta, th_eff);
@@ -783,6 +784,7 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
   Eigen::LDLT<Eigen::MatrixXd> sldlt;
   for (int it = 0; it < max_iter; ++it) {
     ++iterations;
+    if (options.progress) options.progress(it, max_iter);
     build(true, &sys);
     if (!sys.ok) break;
     const double c0 = cost(sys);

@@ -67,6 +67,7 @@
 #include "eyeinhand/camera/camera.h"
 #include "eyeinhand/geometry/rigid3.h"
 #include "eyeinhand/target/view.h"
+#include "eyeinhand/util/progress.h"
 #include "eyeinhand/util/status.h"
 
 namespace eyeinhand {
@@ -120,6 +121,9 @@ struct HandEyeOptions {
   bool refine_intrinsics = false;  // also the camera parameters (the distortion too)
   int max_iterations = 100;
   bool compute_covariance = true;
+  // Called from the calling thread once per iteration of the refinement (on poses or on points)
+  // with (iteration, max_iterations); may be empty.
+  ProgressCallback progress;
 
   // Outliers: a pose whose leave-one-out rotation or translation residual exceeds
   // outlier_threshold robust standard deviations (1.4826 MAD) is flagged; removed when
