@@ -86,6 +86,9 @@ void PrintText(const std::string& obs_path, const CalibrationResult& r,
   }
   std::printf("\nrms %.6g px, max %.6g px, C2 %.6g px^2, sigma %.6g px, dof %d\n", r.rms_px,
               r.max_px, r.c2, r.sigma_px, r.dof);
+  if (r.weighted)
+    std::printf("weighted by image_cov: C2_w %.6g, sigma_w %.6g (the factor on image_cov)\n",
+                r.weighted_c2, r.weighted_sigma);
   std::printf("\n%-16s %7s %10s %10s  %-36s %s\n", "view", "points", "rms_px", "max_px",
               "rotation_vector_deg", "translation");
   for (const ViewCalibration& v : r.views) {

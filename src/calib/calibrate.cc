@@ -212,19 +212,31 @@ IntrinsicsMap MakeMap(const Camera& camera, const CalibrationOptions& options) {
   return map;
 }
 
-// Per-view and global residual statistics of the model.
+// Per-view and global residual statistics of the model: the pixel distances (c2, rms_px, max_px)
+// and the criterion minimised (weighted_c2: sum r^T C^-1 r over the points with an image_cov C,
+// |r|^2 for the others; equal to c2 without image_cov).
 template <typename Model>
-void FillResiduals(const std::vector<View>& views, const Camera& camera, CalibrationResult* result) {
-  double c2 = 0.0, max_px = 0.0;
+void FillResiduals(const std::vector<View>& views, const StructuredSolver<Model>& solver,
+                   const Camera& camera, CalibrationResult* result) {
+  double c2 = 0.0, max_px = 0.0, weighted_c2 = 0.0;
   int n = 0;
   for (size_t j = 0; j < views.size(); ++j) {
     ViewCalibration& vc = result->views[j];
     double view_c2 = 0.0, view_max = 0.0;
-    for (const PointObservation& obs : views[j].points) {
+    const Eigen::Vector3d* whitening = solver.Whitening(j);
+    for (size_t i = 0; i < views[j].points.size(); ++i) {
+      const PointObservation& obs = views[j].points[i];
       const Eigen::Vector3d x = vc.cam_from_object * obs.object;
-      const double e = (ProjectWithModel<Model>(camera.params().data(), x) - obs.image).norm();
+      Eigen::Vector2d r = ProjectWithModel<Model>(camera.params().data(), x) - obs.image;
+      const double e = r.norm();
       view_c2 += e * e;
       view_max = std::max(view_max, e);
+      if (whitening != nullptr) {
+        internal::Whiten(whitening[i], &r);
+        weighted_c2 += r.squaredNorm();
+      } else {
+        weighted_c2 += e * e;
+      }
     }
     vc.num_points = static_cast<int>(views[j].points.size());
     vc.rms_px = std::sqrt(view_c2 / std::max(1, vc.num_points));
@@ -237,6 +249,20 @@ void FillResiduals(const std::vector<View>& views, const Camera& camera, Calibra
   result->num_points = n;
   result->rms_px = std::sqrt(c2 / std::max(1, n));
   result->max_px = max_px;
+  result->weighted = solver.Weighted();
+  result->weighted_c2 = result->weighted ? weighted_c2 : c2;
+}
+
+// "view 'name' point i: image_cov ..." for the first point whose image_cov is given (not zero) but
+// is not a positive definite covariance; empty when every one is usable.
+std::string CheckImageCovariances(std::span<const PointObservation> points, const std::string& label) {
+  for (size_t i = 0; i < points.size(); ++i) {
+    Eigen::Vector3d w;
+    if (!points[i].image_cov.isZero() && !internal::WhiteningOf(points[i].image_cov, &w))
+      return label + " point " + std::to_string(i) +
+             ": image_cov is not a finite positive definite covariance";
+  }
+  return "";
 }
 
 template <typename Model>
@@ -269,17 +295,18 @@ CalibrationResult CalibrateWithModel(const std::vector<View>& views, int width, 
                      std::to_string(result.num_free_params) + " unknowns: add points or views";
     return result;
   }
+  std::vector<std::span<const PointObservation>> view_points;
+  for (const View& v : views) view_points.emplace_back(v.points);
+  const StructuredSolver<Model> solver(view_points, map);
   if (options.linear_only) {
-    FillResiduals<Model>(views, result.camera, &result);
+    FillResiduals<Model>(views, solver, result.camera, &result);
     result.status = Status::kOk;
     result.sigma_px = std::sqrt(result.c2 / result.dof);
+    result.weighted_sigma = std::sqrt(result.weighted_c2 / result.dof);
     result.message = "linear estimate only (no standard deviations)";
     return result;
   }
 
-  std::vector<std::span<const PointObservation>> view_points;
-  for (const View& v : views) view_points.emplace_back(v.points);
-  const StructuredSolver<Model> solver(view_points, map);
   std::vector<Vector6d> poses;
   for (const Rigid3& pose : init.cam_from_object) poses.push_back(ParamsFromPose(pose));
   std::vector<double> params = init.camera.params();
@@ -290,8 +317,9 @@ CalibrationResult CalibrateWithModel(const std::vector<View>& views, int width, 
   result.iterations = outcome.iterations;
   result.camera = Camera(options.model, width, height, params);
   for (size_t j = 0; j < views.size(); ++j) result.views[j].cam_from_object = PoseFromParams(poses[j]);
-  FillResiduals<Model>(views, result.camera, &result);
+  FillResiduals<Model>(views, solver, result.camera, &result);
   result.sigma_px = std::sqrt(result.c2 / result.dof);
+  result.weighted_sigma = std::sqrt(result.weighted_c2 / result.dof);
   result.status = outcome.status;
   result.message = outcome.message;
   if (outcome.status != Status::kOk) return result;
@@ -310,7 +338,9 @@ CalibrationResult CalibrateWithModel(const std::vector<View>& views, int width, 
     return result;
   }
   if (options.compute_covariance) {
-    const double s2 = result.sigma_px * result.sigma_px;
+    // sigma^2 (J^T J)^-1 with J the (whitened) Jacobian of the criterion and sigma^2 its value
+    // over the degrees of freedom.
+    const double s2 = result.weighted_sigma * result.weighted_sigma;
     const int k = result.camera.NumParams();
     result.covariance = Eigen::MatrixXd::Zero(k, k);
     for (int a = 0; a < k; ++a)
@@ -323,6 +353,7 @@ CalibrationResult CalibrateWithModel(const std::vector<View>& views, int width, 
   }
   std::ostringstream msg;
   msg << "converged in " << result.iterations << " iterations, RMS " << result.rms_px << " px";
+  if (result.weighted) msg << " (points weighted by their image_cov)";
   result.message = msg.str();
   return result;
 }
@@ -343,6 +374,17 @@ CalibrationResult CalibrateCamera(const std::vector<View>& views, int width, int
     result.status = Status::kInvalidInput;
     result.message = "image size must be positive";
     return result;
+  }
+  for (size_t j = 0; j < views.size(); ++j) {
+    const std::string bad = CheckImageCovariances(
+        views[j].points,
+        views[j].name.empty() ? "view " + std::to_string(j) : "view '" + views[j].name + "'");
+    if (!bad.empty()) {
+      CalibrationResult result;
+      result.status = Status::kInvalidInput;
+      result.message = bad;
+      return result;
+    }
   }
   return VisitCameraModel(options.model, [&](auto model) {
     return CalibrateWithModel<decltype(model)>(views, width, height, options);
@@ -376,6 +418,11 @@ PoseResult EstimatePose(const Camera& camera, std::span<const PointObservation> 
   }
   result.linear_cam_from_object = linear.cam_from_object;
   result.cam_from_object = linear.cam_from_object;
+  if (const std::string bad = CheckImageCovariances(points, "pose"); !bad.empty()) {
+    result.status = Status::kInvalidInput;
+    result.message = bad;
+    return result;
+  }
   const int n = static_cast<int>(points.size());
   const int dof = 2 * n - 6;
   return VisitCameraModel(camera.model(), [&](auto model) {
@@ -424,8 +471,9 @@ PoseResult EstimatePose(const Camera& camera, std::span<const PointObservation> 
         result.message = linear.message;
       }
     }
-    if (outcome.status != Status::kOk) {
-      residuals(result.cam_from_object);
+    result.weighted = solver.Weighted();
+    if (outcome.status != Status::kOk || result.weighted) {
+      residuals(result.cam_from_object);  // (the pixel figures; lin holds the weighted criterion)
     } else {
       result.c2 = outcome.lin.c2;
       result.rms_px = std::sqrt(outcome.lin.c2 / std::max(1, n));
@@ -441,8 +489,9 @@ PoseResult EstimatePose(const Camera& camera, std::span<const PointObservation> 
       result.message = why;
       return result;
     }
+    result.weighted_sigma = std::sqrt(outcome.lin.c2 / dof);
     if (options.compute_covariance) {
-      result.covariance = result.sigma_px * result.sigma_px * cov_p[0];
+      result.covariance = result.weighted_sigma * result.weighted_sigma * cov_p[0];
       result.stddev = result.covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
     }
     std::ostringstream msg;

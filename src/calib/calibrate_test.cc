@@ -6,6 +6,8 @@
 #include <Eigen/LU>
 
 #include <algorithm>
+#include <cstdio>
+#include <functional>
 #include <map>
 #include <set>
 #include <random>
@@ -248,6 +250,32 @@ TEST(EstimatePose, SameAsCalibrateCameraWithEveryIntrinsicFixed) {
 // Jacobian (relative 1e-5: the difference step's error). Every model (the kernel runs each
 // model's own Pixel template on four lanes), with distortion, every remainder n % 4; a point
 // behind the camera inside a group of four is refused.
+// Checks a pose estimate p0 against the normal equations of `residuals` formed by central
+// differences at p0: a Gauss-Newton step below 1e-3 sd (p0 is the optimum) and the reported sd
+// equal to sqrt(sigma^2 (J^T J)^-1) to 1e-5. Returns sigma^2 = |r|^2 / (m - 6).
+double ExpectPoseOptimumOf(const std::function<Eigen::VectorXd(const Vector6d&)>& residuals,
+                           const Vector6d& p0, const Vector6d& stddev, const std::string& what) {
+  const Eigen::VectorXd res = residuals(p0);
+  Eigen::MatrixXd J(res.size(), 6);
+  for (int k = 0; k < 6; ++k) {
+    const double h = k < 3 ? 1e-6 : 1e-4;
+    Vector6d a = p0, b = p0;
+    a[k] += h;
+    b[k] -= h;
+    J.col(k) = (residuals(a) - residuals(b)) / (2.0 * h);
+  }
+  const Matrix6d JtJ = J.transpose() * J;
+  const Vector6d step = JtJ.ldlt().solve(J.transpose() * res);
+  const double sigma2 = res.squaredNorm() / (res.size() - 6);
+  const Matrix6d cov = sigma2 * JtJ.inverse();
+  for (int k = 0; k < 6; ++k) {
+    const double sd = std::sqrt(cov(k, k));
+    EXPECT_LE(std::abs(step[k]), 1e-3 * sd) << what << " k " << k;
+    EXPECT_NEAR(stddev[k] / sd, 1.0, 1e-5) << what << " k " << k;
+  }
+  return sigma2;
+}
+
 TEST(EstimatePose, VectorKernelAgreesWithNumericNormalEquations) {
   std::mt19937 rng(16);
   std::uniform_real_distribution<double> noise(-0.5, 0.5);
@@ -279,25 +307,9 @@ TEST(EstimatePose, VectorKernelAgreesWithNumericNormalEquations) {
         }
         return res;
       };
-      Eigen::MatrixXd J(2 * n, 6);
-      for (int k = 0; k < 6; ++k) {
-        const double h = k < 3 ? 1e-6 : 1e-4;
-        Vector6d a = p0, b = p0;
-        a[k] += h;
-        b[k] -= h;
-        J.col(k) = (residuals(a) - residuals(b)) / (2.0 * h);
-      }
-      const Eigen::VectorXd res = residuals(p0);
-      const Matrix6d JtJ = J.transpose() * J;
-      const Vector6d step = JtJ.ldlt().solve(J.transpose() * res);
-      const double sigma2 = res.squaredNorm() / (2 * n - 6);
-      const Matrix6d cov = sigma2 * JtJ.inverse();
-      EXPECT_NEAR(r.c2, res.squaredNorm(), 1e-12 * res.squaredNorm());
-      for (int k = 0; k < 6; ++k) {
-        const double sd = std::sqrt(cov(k, k));
-        EXPECT_LE(std::abs(step[k]), 1e-3 * sd) << CameraModelName(cam.model()) << " n " << n << " k " << k;
-        EXPECT_NEAR(r.stddev[k] / sd, 1.0, 1e-5) << CameraModelName(cam.model()) << " n " << n << " k " << k;
-      }
+      const std::string what = std::string(CameraModelName(cam.model())) + " n " + std::to_string(n);
+      ExpectPoseOptimumOf(residuals, p0, r.stddev, what);
+      EXPECT_NEAR(r.c2, residuals(p0).squaredNorm(), 1e-12 * r.c2);
     }
     // A point far behind the camera, second of the first group of four.
     const Rigid3 truth = RandomPose(rng, Eigen::Vector3d(112, 80, 100), 900, 0.5);
@@ -473,6 +485,202 @@ TEST(CalibrateCamera, ReportedStddevMatchesMonteCarloSpread) {
     EXPECT_NEAR(crlb.camera_stddev[i] / sd, 1.0, 0.15) << truth.ParamNames()[i];
     EXPECT_LT(std::abs(mean - truth.params()[i]), 4.0 * sd / std::sqrt(trials)) << truth.ParamNames()[i];
   }
+}
+
+// A covariance with principal standard deviations (s_major, s_minor) along a random direction.
+Eigen::Matrix2d RandomCovariance(std::mt19937& rng, double s_major, double s_minor) {
+  std::uniform_real_distribution<double> angle(0.0, kPi);
+  const double a = angle(rng);
+  Eigen::Matrix2d R;
+  R << std::cos(a), -std::sin(a), std::sin(a), std::cos(a);
+  return R * Eigen::Vector2d(s_major * s_major, s_minor * s_minor).asDiagonal() * R.transpose();
+}
+
+// A draw of N(0, cov).
+Eigen::Vector2d DrawFrom(std::mt19937& rng, const Eigen::Matrix2d& cov) {
+  std::normal_distribution<double> n01(0.0, 1.0);
+  const Eigen::Matrix2d L = cov.llt().matrixL();
+  return L * Eigen::Vector2d(n01(rng), n01(rng));
+}
+
+// image_cov = s^2 I on every point scales the criterion by 1 / s^2: the same estimate, the same
+// covariance (weighted_sigma = sigma_px / s), the same pixel figures. Checked for the calibration
+// (free intrinsics, scalar kernel) and for the pose (vector kernel: 237 points = 59 groups of four
+// and a remainder of one).
+TEST(CalibrateCamera, UniformImageCovarianceGivesTheUnweightedEstimate) {
+  std::mt19937 rng(21);
+  std::normal_distribution<double> noise(0.0, 0.3);
+  const Camera truth = Camera::OpenCv(800, 805, 322, 236, -0.2, 0.08, 0, 0, 0, 640, 480);
+  const auto pts = Grid(7, 10, 25.0, {0.0});
+  std::vector<View> plain, uniform;
+  for (int v = 0; v < 5; ++v) {
+    plain.push_back(View{"v", Observe(truth, RandomPose(rng, Eigen::Vector3d(112, 75, 0), 420, 0.6), pts)});
+    for (auto& p : plain.back().points) p.image += Eigen::Vector2d(noise(rng), noise(rng));
+  }
+  const double s = 0.3;
+  uniform = plain;
+  for (auto& v : uniform)
+    for (auto& p : v.points) p.image_cov = s * s * Eigen::Matrix2d::Identity();
+  CalibrationOptions options;
+  options.model = CameraModelId::kOpenCv;
+  options.fixed = {{"p1", 0.0}, {"p2", 0.0}, {"k3", 0.0}};
+  const CalibrationResult a = CalibrateCamera(plain, 640, 480, options);
+  const CalibrationResult b = CalibrateCamera(uniform, 640, 480, options);
+  ASSERT_TRUE(a.IsUsable()) << a.message;
+  ASSERT_TRUE(b.IsUsable()) << b.message;
+  EXPECT_FALSE(a.weighted);
+  EXPECT_TRUE(b.weighted);
+  for (int i = 0; i < truth.NumParams(); ++i) {
+    // (the two runs differ by rounding only: the estimate is far closer than its sd, ~1e-3)
+    EXPECT_NEAR(b.camera.params()[i], a.camera.params()[i], 1e-9 * std::max(1.0, std::abs(a.camera.params()[i])))
+        << truth.ParamNames()[i];
+    EXPECT_NEAR(b.stddev[i], a.stddev[i], 1e-6 * a.stddev[i] + 1e-300) << truth.ParamNames()[i];
+  }
+  EXPECT_NEAR(b.rms_px, a.rms_px, 1e-9 * a.rms_px);
+  EXPECT_NEAR(b.sigma_px, a.sigma_px, 1e-9 * a.sigma_px);
+  EXPECT_NEAR(b.weighted_sigma, a.sigma_px / s, 1e-9 * a.sigma_px / s);
+  EXPECT_EQ(a.weighted_sigma, a.sigma_px);
+  EXPECT_EQ(a.weighted_c2, a.c2);
+
+  const auto grid = Grid(6, 8, 32.0, {0.0, 50.0, 100.0, 150.0, 200.0});
+  auto obs = Observe(truth, RandomPose(rng, Eigen::Vector3d(112, 80, 100), 900, 0.5), grid);
+  obs.resize(237);
+  for (auto& o : obs) o.image += Eigen::Vector2d(noise(rng), noise(rng));
+  auto obs_cov = obs;
+  for (auto& o : obs_cov) o.image_cov = s * s * Eigen::Matrix2d::Identity();
+  const PoseResult pa = EstimatePose(truth, obs), pb = EstimatePose(truth, obs_cov);
+  ASSERT_TRUE(pa.IsUsable()) << pa.message;
+  ASSERT_TRUE(pb.IsUsable()) << pb.message;
+  EXPECT_TRUE(pb.weighted);
+  EXPECT_LT(RotationDistance(pa.cam_from_object, pb.cam_from_object), 1e-12);
+  EXPECT_LT(TranslationDistance(pa.cam_from_object, pb.cam_from_object), 1e-9);
+  for (int k = 0; k < 6; ++k) EXPECT_NEAR(pb.stddev[k], pa.stddev[k], 1e-6 * pa.stddev[k]);
+  EXPECT_NEAR(pb.rms_px, pa.rms_px, 1e-9 * pa.rms_px);
+}
+
+// The weighted pose against the normal equations of the whitened residuals L^-1 r (C = L L^T),
+// formed by central differences through Camera::Project: the optimum (a Gauss-Newton step of the
+// numeric system is < 1e-3 sd) and the covariance weighted_sigma^2 (J^T C^-1 J)^-1 (to 1e-5), for
+// every model, through the vector kernel (n % 4 = 0..3) with anisotropic covariances.
+TEST(EstimatePose, WeightedKernelAgreesWithNumericWhitenedNormalEquations) {
+  std::mt19937 rng(22);
+  const auto grid = Grid(6, 8, 32.0, {0.0, 50.0, 100.0, 150.0, 200.0});
+  for (const Camera& cam : EveryModelCameras(0.01)) {
+    for (int n : {240, 237, 238, 239, 15}) {
+      const Rigid3 truth = RandomPose(rng, Eigen::Vector3d(112, 80, 100), 900, 0.5);
+      auto obs = Observe(cam, truth, grid);
+      ASSERT_GE(static_cast<int>(obs.size()), n);
+      std::shuffle(obs.begin(), obs.end(), rng);
+      obs.resize(n);
+      std::vector<Eigen::Matrix2d> L_inv(n);
+      for (int i = 0; i < n; ++i) {
+        // a third without image_cov (unit weight), the others anisotropic, some 10x larger
+        if (i % 3 == 0) {
+          obs[i].image += DrawFrom(rng, 0.09 * Eigen::Matrix2d::Identity());
+          L_inv[i].setIdentity();
+          continue;
+        }
+        const Eigen::Matrix2d cov = RandomCovariance(rng, i % 3 == 1 ? 0.15 : 1.5, 0.1);
+        obs[i].image_cov = cov;
+        obs[i].image += DrawFrom(rng, cov);
+        L_inv[i] = Eigen::Matrix2d(cov.llt().matrixL()).inverse();
+      }
+      PoseOptions exact_stop;
+      exact_stop.last_step_sd = 0.0;
+      const PoseResult r = EstimatePose(cam, obs, exact_stop);
+      ASSERT_TRUE(r.IsUsable()) << CameraModelName(cam.model()) << " n " << n << ": " << r.message;
+      ASSERT_TRUE(r.weighted);
+      Vector6d p0;
+      p0 << r.cam_from_object.RotationVector(), r.cam_from_object.translation;
+      auto residuals = [&](const Vector6d& p, bool whiten) {
+        const Rigid3 pose = Rigid3::FromRotationVector(p.head<3>(), p.tail<3>());
+        Eigen::VectorXd res(2 * n);
+        for (int i = 0; i < n; ++i) {
+          Eigen::Vector2d px;
+          EXPECT_TRUE(cam.Project(pose * obs[i].object, &px));
+          res.segment<2>(2 * i) = whiten ? Eigen::Vector2d(L_inv[i] * (px - obs[i].image))
+                                         : Eigen::Vector2d(px - obs[i].image);
+        }
+        return res;
+      };
+      const std::string what = std::string(CameraModelName(cam.model())) + " n " + std::to_string(n);
+      const double s2 = ExpectPoseOptimumOf([&](const Vector6d& p) { return residuals(p, true); }, p0,
+                                            r.stddev, what);
+      EXPECT_NEAR(r.weighted_sigma * r.weighted_sigma, s2, 1e-10 * s2);
+      EXPECT_NEAR(r.c2, residuals(p0, false).squaredNorm(), 1e-9 * r.c2);  // (pixel C2)
+    }
+  }
+}
+
+// Simulated planar views where a third of the points have 10x the noise along a random direction
+// (image_cov = the covariance they are drawn from, 0.2 px isotropic for the others): over the
+// trials, the weighted calibration's error is below the unweighted one for every free intrinsic,
+// and its reported sd matches the spread of its estimates. With T trials the empirical sd has a
+// relative standard error of 1 / sqrt(2 (T - 1)) (4.1% for T = 300): the 16% tolerance is 4 of
+// them. weighted_sigma estimates the factor on image_cov (1 here): per trial within 5 / sqrt(2 dof).
+TEST(CalibrateCamera, ImageCovarianceWeightingBeatsUnweightedAndItsSdMatchesTheSpread) {
+  std::mt19937 rng(23);
+  const Camera truth = Camera::OpenCv(800, 805, 322, 236, -0.2, 0.08, 0, 0, 0, 640, 480);
+  const auto pts = Grid(7, 10, 25.0, {0.0});
+  std::vector<View> exact;
+  for (int v = 0; v < 5; ++v)
+    exact.push_back(View{"v", Observe(truth, RandomPose(rng, Eigen::Vector3d(112, 75, 0), 420, 0.6), pts)});
+  CalibrationOptions options;
+  options.model = CameraModelId::kOpenCv;
+  options.fixed = {{"p1", 0.0}, {"p2", 0.0}, {"k3", 0.0}};
+  const int trials = 300, k = 6;  // fx fy cx cy k1 k2
+  std::vector<std::vector<double>> weighted_est, plain_est;
+  std::vector<double> reported(k, 0.0);
+  for (int t = 0; t < trials; ++t) {
+    std::vector<View> views = exact, plain;
+    for (auto& v : views)
+      for (size_t i = 0; i < v.points.size(); ++i) {
+        auto& p = v.points[i];
+        p.image_cov = i % 3 == 0 ? RandomCovariance(rng, 2.0, 0.2) : 0.04 * Eigen::Matrix2d::Identity();
+        p.image += DrawFrom(rng, p.image_cov);
+      }
+    plain = views;
+    for (auto& v : plain)
+      for (auto& p : v.points) p.image_cov.setZero();
+    const CalibrationResult w = CalibrateCamera(views, 640, 480, options);
+    const CalibrationResult u = CalibrateCamera(plain, 640, 480, options);
+    ASSERT_TRUE(w.IsUsable()) << w.message;
+    ASSERT_TRUE(u.IsUsable()) << u.message;
+    ASSERT_TRUE(w.weighted);
+    EXPECT_NEAR(w.weighted_sigma, 1.0, 5.0 / std::sqrt(2.0 * w.dof));
+    weighted_est.push_back(w.camera.params());
+    plain_est.push_back(u.camera.params());
+    for (int i = 0; i < k; ++i) reported[i] += w.stddev[i] / trials;
+  }
+  for (int i = 0; i < k; ++i) {
+    double mse_w = 0, mse_u = 0, mean = 0, ss = 0;
+    for (int t = 0; t < trials; ++t) {
+      mse_w += std::pow(weighted_est[t][i] - truth.params()[i], 2) / trials;
+      mse_u += std::pow(plain_est[t][i] - truth.params()[i], 2) / trials;
+      mean += weighted_est[t][i] / trials;
+    }
+    for (int t = 0; t < trials; ++t) ss += std::pow(weighted_est[t][i] - mean, 2);
+    const double sd = std::sqrt(ss / (trials - 1));
+    std::printf("%s: rms error weighted / unweighted %.3f, reported sd / spread %.3f\n",
+                std::string(truth.ParamNames()[i]).c_str(), std::sqrt(mse_w / mse_u), reported[i] / sd);
+    EXPECT_LT(mse_w, mse_u) << truth.ParamNames()[i];
+    EXPECT_NEAR(reported[i] / sd, 1.0, 0.16) << truth.ParamNames()[i];
+  }
+}
+
+TEST(CalibrateCamera, ImageCovarianceThatIsNotPositiveDefiniteIsRefused) {
+  std::mt19937 rng(24);
+  const Camera truth = Camera::OpenCv(800, 805, 322, 236, -0.2, 0.08, 0, 0, 0, 640, 480);
+  const auto pts = Grid(7, 10, 25.0, {0.0});
+  std::vector<View> views;
+  for (int v = 0; v < 3; ++v)
+    views.push_back(View{"v" + std::to_string(v), Observe(truth, RandomPose(rng, Eigen::Vector3d(112, 75, 0), 420, 0.6), pts)});
+  views[1].points[4].image_cov << 1.0, 2.0, 2.0, 1.0;  // eigenvalues 3 and -1
+  const CalibrationResult r = CalibrateCamera(views, 640, 480);
+  EXPECT_EQ(r.status, Status::kInvalidInput);
+  EXPECT_EQ(r.message, "view 'v1' point 4: image_cov is not a finite positive definite covariance");
+  const PoseResult p = EstimatePose(truth, views[1].points);
+  EXPECT_EQ(p.status, Status::kInvalidInput);
 }
 
 }  // namespace

@@ -64,21 +64,63 @@ struct ViewSums {
 // The arithmetic is AccumulateView's, point for point; only the order of the sums differs.
 // Timed in docs/benchmarks.md.
 
+// Per-point weighting by the image covariance C = image_cov of a point (target/view.h): its
+// residual and Jacobian rows are multiplied by L^-1, C = L L^T (Cholesky), so that the criterion
+// sums |L^-1 r|^2 = r^T C^-1 r: RR-0994 (3.15) with a covariance per point, the maximum-likelihood
+// criterion for Gaussian noise of that covariance. L^-1 = (w00 0; w10 w11) is stored as
+// (w00, w10, w11); a point without image_cov (zero) keeps the identity.
+inline bool WhiteningOf(const Eigen::Matrix2d& cov, Eigen::Vector3d* w) {
+  const double a = cov(0, 0), b = 0.5 * (cov(0, 1) + cov(1, 0)), c = cov(1, 1);
+  if (!(a > 0.0) || !std::isfinite(a) || !std::isfinite(b) || !std::isfinite(c)) return false;
+  const double l00 = std::sqrt(a), l10 = b / l00, d = c - l10 * l10;
+  if (!(d > 0.0)) return false;
+  const double l11 = std::sqrt(d);
+  *w = Eigen::Vector3d(1.0 / l00, -l10 / (l00 * l11), 1.0 / l11);
+  return w->allFinite();
+}
+
+// The whitening of each point of a view; empty when no point has an image_cov (the unweighted
+// criterion). Points whose image_cov is not positive definite get the identity (CalibrateCamera
+// and EstimatePose refuse them before).
+inline std::vector<Eigen::Vector3d> ViewWhitening(std::span<const PointObservation> points) {
+  std::vector<Eigen::Vector3d> w;
+  bool any = false;
+  for (const PointObservation& p : points) any = any || !p.image_cov.isZero();
+  if (!any) return w;
+  w.assign(points.size(), Eigen::Vector3d(1.0, 0.0, 1.0));
+  for (size_t i = 0; i < points.size(); ++i)
+    if (!points[i].image_cov.isZero() && !WhiteningOf(points[i].image_cov, &w[i]))
+      w[i] = Eigen::Vector3d(1.0, 0.0, 1.0);
+  return w;
+}
+
+// Applies a whitening (w00, w10, w11) to the two rows of a residual or Jacobian.
+template <typename Rows>
+inline void Whiten(const Eigen::Vector3d& w, Rows* m) {
+  m->row(1) = w(1) * m->row(0) + w(2) * m->row(1);
+  m->row(0) *= w(0);
+}
+
 // The pixel and J_pixel_m of every camera model on Lanes come from the model's own Pixel<T>
 // template (camera/camera_models.h): the vector kernel and the scalar path share the formulas.
 // The points of a view as five arrays (object x, y, z, image u, v) of the first
 // floor(n / 4) * 4 points, for vector loads (building Lanes from the interleaved points
-// goes through the stack and stalls on store forwarding).
+// goes through the stack and stalls on store forwarding); three more (w00, w10, w11) when the
+// view is weighted (`whitening` of ViewWhitening not empty).
 struct PointLanes {
   int num_grouped = 0;
-  std::vector<double> data;  // 5 rows of num_grouped values (no alignment assumed: loadu)
-  explicit PointLanes(std::span<const PointObservation> points)
+  bool weighted = false;
+  std::vector<double> data;  // 5 or 8 rows of num_grouped values (no alignment assumed: loadu)
+  PointLanes(std::span<const PointObservation> points, const std::vector<Eigen::Vector3d>& whitening)
       : num_grouped(static_cast<int>(points.size()) / kLanes * kLanes),
-        data(5 * static_cast<size_t>(num_grouped)) {
+        weighted(!whitening.empty()),
+        data((weighted ? 8 : 5) * static_cast<size_t>(num_grouped)) {
     for (int i = 0; i < num_grouped; ++i) {
       const PointObservation& p = points[i];
       const double v[5] = {p.object.x(), p.object.y(), p.object.z(), p.image.x(), p.image.y()};
       for (int r = 0; r < 5; ++r) data[static_cast<size_t>(r) * num_grouped + i] = v[r];
+      if (weighted)
+        for (int r = 0; r < 3; ++r) data[static_cast<size_t>(5 + r) * num_grouped + i] = whitening[i](r);
     }
   }
   [[gnu::always_inline]] Lanes Load(int row, int i) const {
@@ -92,7 +134,8 @@ struct PointLanes {
 // returns the number of points done (-1: a point is not in front of the camera). Compiled twice on
 // x86-64 with GCC or Clang (AccumulatePoseLanes picks at run time): the default SSE2 build and an
 // AVX2 + FMA one (one instruction per Lanes operation instead of two; results differ by rounding).
-template <typename Model>
+// kWeighted: the residuals and J_pixel_m rows whitened by each point's (w00, w10, w11).
+template <typename Model, bool kWeighted>
 [[gnu::always_inline]] inline int AccumulatePoseLanesBody(const double* params, const PointLanes& soa,
                                                  const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
                                                  double max_r2, Matrix6d* H, Vector6d* g,
@@ -114,7 +157,16 @@ template <typename Model>
     valid &= Model::Radius2(params, mx, my) < max_r2;  // the model's validity region
     Lanes u, v, j00, j01, j10, j11;
     Model::Pixel(params, mx, my, &u, &v, &j00, &j01, &j10, &j11);
-    const Lanes r0 = u - iu, r1 = v - iv;
+    Lanes r0 = u - iu, r1 = v - iv;
+    if constexpr (kWeighted) {
+      const Lanes w00 = soa.Load(5, i), w10 = soa.Load(6, i), w11 = soa.Load(7, i);
+      r1 = w10 * r0 + w11 * r1;
+      r0 = w00 * r0;
+      j10 = w10 * j00 + w11 * j10;
+      j11 = w10 * j01 + w11 * j11;
+      j00 = w00 * j00;
+      j01 = w00 * j01;
+    }
     const Lanes e2 = r0 * r0 + r1 * r1;
     c2v += e2;
     max2v = e2 > max2v ? e2 : max2v;
@@ -143,13 +195,13 @@ template <typename Model>
 }
 
 #if EYEINHAND_HAVE_AVX2_BUILD
-template <typename Model>
+template <typename Model, bool kWeighted>
 EYEINHAND_AVX2_TARGET int AccumulatePoseLanesAvx2(const double* params, const PointLanes& soa,
                                                       const Eigen::Matrix3d& R,
                                                       const Eigen::Vector3d& t, double max_r2,
                                                       Matrix6d* H, Vector6d* g, double* c2,
                                                       double* max2) {
-  return AccumulatePoseLanesBody<Model>(params, soa, R, t, max_r2, H, g, c2, max2);
+  return AccumulatePoseLanesBody<Model, kWeighted>(params, soa, R, t, max_r2, H, g, c2, max2);
 }
 #endif
 
@@ -159,15 +211,20 @@ int AccumulatePoseLanes(const double* params, const PointLanes& soa, const Eigen
                         double* c2, double* max2) {
 #if EYEINHAND_HAVE_AVX2_BUILD
   if (CpuHasAvx2Fma())
-    return AccumulatePoseLanesAvx2<Model>(params, soa, R, t, max_r2, H, g, c2, max2);
+    return soa.weighted
+               ? AccumulatePoseLanesAvx2<Model, true>(params, soa, R, t, max_r2, H, g, c2, max2)
+               : AccumulatePoseLanesAvx2<Model, false>(params, soa, R, t, max_r2, H, g, c2, max2);
 #endif
-  return AccumulatePoseLanesBody<Model>(params, soa, R, t, max_r2, H, g, c2, max2);
+  return soa.weighted
+             ? AccumulatePoseLanesBody<Model, true>(params, soa, R, t, max_r2, H, g, c2, max2)
+             : AccumulatePoseLanesBody<Model, false>(params, soa, R, t, max_r2, H, g, c2, max2);
 }
 
+// `whitening`: one (w00, w10, w11) per point of `points` (ViewWhitening), or nullptr (unweighted).
 template <typename Model, int K>
 bool AccumulateView(const double* params, double max_r2, std::span<const PointObservation> points,
                     const Vector6d& pose, const int* free_of_full, ViewSums<K>* sums,
-                    const PointLanes* lanes = nullptr) {
+                    const PointLanes* lanes = nullptr, const Eigen::Vector3d* whitening = nullptr) {
   constexpr int N = K + 6;
   const Eigen::Vector3d v = pose.head<3>();
   const Eigen::Vector3d t = pose.tail<3>();
@@ -180,21 +237,28 @@ bool AccumulateView(const double* params, double max_r2, std::span<const PointOb
       const int done = AccumulatePoseLanes<Model>(params, *lanes, R, t, max_r2, &H, &g, &c2, &max2);
       if (done < 0) return false;
       points = points.subspan(done);  // the remaining n % 4 points below
+      if (whitening != nullptr) whitening += done;
     }
   }
   Eigen::Matrix2d J_pm;
   typename Model::ParamJacobian J_params;
   Eigen::Matrix<double, N, 2> Jt;  // J^T of the point
-  for (const PointObservation& obs : points) {
+  for (size_t i = 0; i < points.size(); ++i) {
+    const PointObservation& obs = points[i];
     const Eigen::Vector3d y = R * obs.object;
     const Eigen::Vector3d x = y + t;
     if (!(x.z() > 0.0)) return false;
     const double inv_z = 1.0 / x.z();
     const Eigen::Vector2d m(x.x() * inv_z, x.y() * inv_z);
     if (!InValidRegion<Model>(params, m, max_r2)) return false;
-    const Eigen::Vector2d r =
+    Eigen::Vector2d r =
         ImageFromNormalizedWithModel<Model>(params, m, &J_pm, K > 0 ? &J_params : nullptr) -
         obs.image;
+    if (whitening != nullptr) {
+      Whiten(whitening[i], &r);
+      Whiten(whitening[i], &J_pm);
+      if constexpr (K > 0) Whiten(whitening[i], &J_params);
+    }
     const double e2 = r.squaredNorm();
     c2 += e2;
     max2 = std::max(max2, e2);

@@ -47,6 +47,14 @@ struct Linearization {
   std::vector<ViewBlocks> views;
   double c2 = 0.0;
   double max2 = 0.0;  // largest squared point distance (fixed-size path only)
+
+  void Reset(int num_free, size_t num_views) {
+    U.setZero(num_free, num_free);
+    g.setZero(num_free);
+    views.resize(num_views);
+    c2 = 0.0;
+    max2 = 0.0;
+  }
 };
 
 // Parameterisation of the intrinsics: full parameter i is free parameter free_of_full[i], or fixed
@@ -62,8 +70,12 @@ class StructuredSolver {
   StructuredSolver(const std::vector<std::span<const PointObservation>>& views,
                    const IntrinsicsMap& map)
       : views_(views), map_(map) {
+    for (const auto& view : views) {
+      whitening_.push_back(ViewWhitening(view));
+      weighted_ = weighted_ || !whitening_.back().empty();
+    }
     if (map.num_free == 0)
-      for (const auto& view : views) lanes_.emplace_back(view);
+      for (size_t j = 0; j < views.size(); ++j) lanes_.emplace_back(views[j], whitening_[j]);
   }
 
   // MaxValidRadius2 of the model at params, cached for the last parameters seen (the pose-only
@@ -94,16 +106,13 @@ class StructuredSolver {
     bool identity = K == Model::kNumParams;
     for (int i = 0; i < Model::kNumParams && identity; ++i) identity = map_.free_of_full[i] == i;
     const int* free_of_full = identity ? nullptr : map_.free_of_full.data();
-    lin->U.setZero(K, K);
-    lin->g.setZero(K);
-    lin->views.resize(views_.size());
-    lin->c2 = 0.0;
-    lin->max2 = 0.0;
+    lin->Reset(K, views_.size());
     const double max_r2 = MaxRadius2(params);
     ViewSums<K> sums;
     for (size_t j = 0; j < views_.size(); ++j) {
       const PointLanes* lanes = j < lanes_.size() ? &lanes_[j] : nullptr;
-      if (!AccumulateView<Model, K>(params, max_r2, views_[j], poses[j], free_of_full, &sums, lanes))
+      if (!AccumulateView<Model, K>(params, max_r2, views_[j], poses[j], free_of_full, &sums, lanes,
+                                    Whitening(j)))
         return false;
       ViewBlocks& b = lin->views[j];
       b.V = sums.H.template bottomRightCorner<6, 6>();
@@ -124,11 +133,7 @@ class StructuredSolver {
   bool LinearizeGeneral(const double* params, const std::vector<Vector6d>& poses,
                         Linearization* lin) const {
     const int nf = map_.num_free;
-    lin->U.setZero(nf, nf);
-    lin->g.setZero(nf);
-    lin->views.resize(views_.size());
-    lin->c2 = 0.0;
-    lin->max2 = 0.0;
+    lin->Reset(nf, views_.size());
     const double max_r2 = MaxRadius2(params);
     typename Model::ParamJacobian J_params;
     Eigen::Matrix<double, 2, 3> J_point;
@@ -143,13 +148,20 @@ class StructuredSolver {
       const Eigen::Vector3d t = poses[j].tail<3>();
       const Eigen::Matrix3d R = RotationFromVector(v);
       const Eigen::Matrix3d Jl = LeftJacobianSO3(v);
-      for (const PointObservation& obs : views_[j]) {
+      const Eigen::Vector3d* whitening = Whitening(j);
+      for (size_t i = 0; i < views_[j].size(); ++i) {
+        const PointObservation& obs = views_[j][i];
         const Eigen::Vector3d rx = R * obs.object;
         const Eigen::Vector3d x_in_cam = rx + t;
         if (!(x_in_cam.z() > 0.0)) return false;
         if (!InValidRegion<Model>(params, x_in_cam.head<2>() / x_in_cam.z(), max_r2)) return false;
         const Eigen::Vector2d pixel = ProjectWithModel<Model>(params, x_in_cam, &J_point, &J_params);
-        const Eigen::Vector2d r = pixel - obs.image;
+        Eigen::Vector2d r = pixel - obs.image;
+        if (whitening != nullptr) {
+          Whiten(whitening[i], &r);
+          Whiten(whitening[i], &J_point);
+          Whiten(whitening[i], &J_params);
+        }
         lin->c2 += r.squaredNorm();
         lin->max2 = std::max(lin->max2, r.squaredNorm());
         J_p.leftCols<3>() = -(J_point * Skew(rx)) * Jl;
@@ -257,11 +269,15 @@ class StructuredSolver {
     for (size_t j = 0; j < views_.size(); ++j) {
       const Eigen::Matrix3d R = RotationFromVector(poses[j].head<3>());
       const Eigen::Vector3d t = poses[j].tail<3>();
-      for (const PointObservation& obs : views_[j]) {
+      const Eigen::Vector3d* whitening = Whitening(j);
+      for (size_t i = 0; i < views_[j].size(); ++i) {
+        const PointObservation& obs = views_[j][i];
         const Eigen::Vector3d x = R * obs.object + t;
         if (!(x.z() > 0.0)) return false;
         if (!InValidRegion<Model>(params, x.head<2>() / x.z(), max_r2)) return false;
-        const double e2 = (ProjectWithModel<Model>(params, x) - obs.image).squaredNorm();
+        Eigen::Vector2d r = ProjectWithModel<Model>(params, x) - obs.image;
+        if (whitening != nullptr) Whiten(whitening[i], &r);
+        const double e2 = r.squaredNorm();
         sum += e2;
         largest = std::max(largest, e2);
       }
@@ -269,6 +285,13 @@ class StructuredSolver {
     *c2 = sum;
     if (max2 != nullptr) *max2 = largest;
     return std::isfinite(sum);
+  }
+
+  // True when some point carries an image_cov: C2 is then sum r^T C^-1 r (pose_kernel.h).
+  bool Weighted() const { return weighted_; }
+  // The whitening of view j's points, nullptr when the view is unweighted.
+  const Eigen::Vector3d* Whitening(size_t j) const {
+    return whitening_[j].empty() ? nullptr : whitening_[j].data();
   }
 
   size_t NumPoints() const {
@@ -281,6 +304,8 @@ class StructuredSolver {
   const std::vector<std::span<const PointObservation>>& views_;
   const IntrinsicsMap& map_;
   std::vector<PointLanes> lanes_;  // pose only (no free intrinsic), for the vector kernel
+  std::vector<std::vector<Eigen::Vector3d>> whitening_;  // per view (ViewWhitening)
+  bool weighted_ = false;
   mutable std::array<double, Model::kNumParams> cached_params_ = MakeNanArray();
   mutable double cached_max_r2_ = 0.0;
   static std::array<double, Model::kNumParams> MakeNanArray() {

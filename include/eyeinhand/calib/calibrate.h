@@ -9,6 +9,9 @@
 //
 // Uncertainty: covariance = sigma^2 (J^T J)^-1 at the solution, with the noise variance estimated
 // from the residuals, sigma^2 = C2 / (2 N - p), N points and p free parameters.
+// Points that carry an image covariance C (image_cov, from the detector) are weighted by it: each
+// term of C2 becomes r^T C^-1 r (the maximum-likelihood criterion for Gaussian noise of covariance
+// C), see CalibrationResult::weighted.
 #pragma once
 
 #include <Eigen/Core>
@@ -92,6 +95,15 @@ struct CalibrationResult {
   int dof = 0;           // 2N - p
   int iterations = 0;
   bool linear_only = false;
+  // Points with an image_cov C (PointObservation::image_cov) are weighted: the criterion minimised
+  // is weighted_c2 = sum r^T C^-1 r (|r|^2 for the points without one), and the covariance is
+  // weighted_sigma^2 (J^T C^-1 J)^-1 with weighted_sigma = sqrt(weighted_c2 / dof), the factor on
+  // the image_cov that the residuals support (about 1 when the covariances are right). c2, rms_px,
+  // max_px and sigma_px stay the unweighted pixel figures. Without image_cov: weighted is false,
+  // weighted_c2 = c2 and weighted_sigma = sigma_px.
+  bool weighted = false;
+  double weighted_c2 = 0.0;
+  double weighted_sigma = 0.0;
 
   bool IsUsable() const { return status == Status::kOk; }
 };
@@ -121,6 +133,10 @@ struct PoseResult {
   double max_px = 0.0;
   double sigma_px = 0.0;
   int iterations = 0;
+  // As in CalibrationResult: points with an image_cov are weighted by it; the covariance is
+  // weighted_sigma^2 (J^T C^-1 J)^-1, c2 / rms_px / max_px / sigma_px are the pixel figures.
+  bool weighted = false;
+  double weighted_sigma = 0.0;
   bool IsUsable() const { return status == Status::kOk; }
 };
 
@@ -128,7 +144,9 @@ struct PoseResult {
 // estimator of the free parameters is >= sigma_px^2 (J^T J)^-1, with J the Jacobian of the image
 // points at the true camera and poses (the same parameterisation as CalibrateCamera: rotation
 // vectors, fixed parameters have zero variance). With every intrinsic fixed it is the bound of the
-// pose-only problem (3.16). Only the object points of `views` are used.
+// pose-only problem (3.16). Only the object points of `views` (and their image_cov, when given:
+// then the bound is sigma_px^2 (J^T C^-1 J)^-1, sigma_px the factor on image_cov, 1 when the
+// covariances are the noise's) are used.
 struct PredictedUncertainty {
   Status status = Status::kInvalidInput;
   std::string message;
