@@ -110,6 +110,7 @@ struct CalibrateArgs {
   std::vector<std::string> free;
   std::vector<std::string> compare_models;
   bool equal_focal = false;
+  bool ignore_image_cov = false;
   std::string out;
   std::string write_format;
   std::string format;
@@ -132,6 +133,7 @@ double CrossValidationRms(const std::vector<View>& views, int width, int height,
     const CalibrationResult r = CalibrateCamera(train, width, height, o);
     if (!r.IsUsable()) return std::nan("");
     PoseOptions po;
+    po.use_image_cov = options.use_image_cov;
     po.compute_covariance = false;
     const PoseResult pose = EstimatePose(r.camera, views[j].points, po);
     if (!pose.IsUsable()) return std::nan("");
@@ -159,6 +161,7 @@ int RunCompareModels(const CalibrateArgs& a) {
     CalibrationOptions options;
     options.model = model;
     options.equal_focal = a.equal_focal;
+    options.use_image_cov = !a.ignore_image_cov;
     const auto names = CameraParamNames(model);
     auto has = [&](const std::string& n) {
       return std::find(names.begin(), names.end(), n) != names.end();
@@ -213,6 +216,7 @@ int RunCalibrate(const CalibrateArgs& a) {
     options.model = model;
     options.linear_only = a.linear_only;
     options.equal_focal = a.equal_focal;
+    options.use_image_cov = !a.ignore_image_cov;
     ParseFixes(a.fix, model, &options.fixed);
     for (const std::string& name : a.free) options.freed.insert(name);
     if (!a.compare_models.empty()) return RunCompareModels(a);
@@ -314,6 +318,8 @@ Command MakeCalibrateCommand() {
                 ->delimiter(',')
                 ->allow_extra_args(false);
             sub.add_flag("--equal-focal", a->equal_focal, "One focal length: fx = fy");
+            sub.add_flag("--ignore-image-cov", a->ignore_image_cov,
+                         "Give every point unit weight (ignore the image_cov of OBS.json)");
             MarkOutput(sub.add_option("--out", a->out,
                                       "Write RESULT.json here (atomically); a .yml/.yaml/.xml name writes the "
                                       "camera as OpenCV FileStorage YAML/XML"));

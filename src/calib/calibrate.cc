@@ -297,7 +297,7 @@ CalibrationResult CalibrateWithModel(const std::vector<View>& views, int width, 
   }
   std::vector<std::span<const PointObservation>> view_points;
   for (const View& v : views) view_points.emplace_back(v.points);
-  const StructuredSolver<Model> solver(view_points, map);
+  const StructuredSolver<Model> solver(view_points, map, options.use_image_cov);
   if (options.linear_only) {
     FillResiduals<Model>(views, solver, result.camera, &result);
     result.status = Status::kOk;
@@ -375,7 +375,7 @@ CalibrationResult CalibrateCamera(const std::vector<View>& views, int width, int
     result.message = "image size must be positive";
     return result;
   }
-  for (size_t j = 0; j < views.size(); ++j) {
+  for (size_t j = 0; j < views.size() && options.use_image_cov; ++j) {
     const std::string bad = CheckImageCovariances(
         views[j].points,
         views[j].name.empty() ? "view " + std::to_string(j) : "view '" + views[j].name + "'");
@@ -418,7 +418,8 @@ PoseResult EstimatePose(const Camera& camera, std::span<const PointObservation> 
   }
   result.linear_cam_from_object = linear.cam_from_object;
   result.cam_from_object = linear.cam_from_object;
-  if (const std::string bad = CheckImageCovariances(points, "pose"); !bad.empty()) {
+  if (const std::string bad = options.use_image_cov ? CheckImageCovariances(points, "pose") : "";
+      !bad.empty()) {
     result.status = Status::kInvalidInput;
     result.message = bad;
     return result;
@@ -454,7 +455,7 @@ PoseResult EstimatePose(const Camera& camera, std::span<const PointObservation> 
     const std::vector<std::span<const PointObservation>> views = {points};
     IntrinsicsMap map;
     map.free_of_full.assign(camera.NumParams(), -1);
-    const StructuredSolver<Model> solver(views, map);
+    const StructuredSolver<Model> solver(views, map, options.use_image_cov);
     std::vector<Vector6d> poses = {ParamsFromPose(linear.cam_from_object)};
     std::vector<double> params = camera.params();
     SolveOutcome outcome = SolveStructured(solver, map, &params, &poses, options.max_iterations,
@@ -520,7 +521,7 @@ PredictedUncertainty PredictCalibrationUncertainty(const std::vector<View>& view
     const IntrinsicsMap map = MakeMap(camera, options);
     std::vector<std::span<const PointObservation>> view_points;
     for (const View& v : views) view_points.emplace_back(v.points);
-    const StructuredSolver<Model> solver(view_points, map);
+    const StructuredSolver<Model> solver(view_points, map, options.use_image_cov);
     std::vector<Vector6d> poses;
     for (const Rigid3& pose : cam_from_object) poses.push_back(ParamsFromPose(pose));
     Linearization lin;

@@ -681,6 +681,30 @@ TEST(CalibrateCamera, ImageCovarianceThatIsNotPositiveDefiniteIsRefused) {
   EXPECT_EQ(r.message, "view 'v1' point 4: image_cov is not a finite positive definite covariance");
   const PoseResult p = EstimatePose(truth, views[1].points);
   EXPECT_EQ(p.status, Status::kInvalidInput);
+
+  // use_image_cov = false ignores every image_cov: the same result as without them, exactly.
+  for (auto& v : views)
+    for (size_t i = 0; i < v.points.size(); i += 2) v.points[i].image_cov = RandomCovariance(rng, 1.0, 0.1);
+  views[1].points[4].image_cov << 1.0, 2.0, 2.0, 1.0;
+  std::vector<View> plain = views;
+  for (auto& v : plain)
+    for (auto& q : v.points) q.image_cov.setZero();
+  CalibrationOptions ignore;
+  ignore.use_image_cov = false;
+  const CalibrationResult a = CalibrateCamera(views, 640, 480, ignore);
+  const CalibrationResult b = CalibrateCamera(plain, 640, 480);
+  ASSERT_TRUE(a.IsUsable()) << a.message;
+  ASSERT_TRUE(b.IsUsable()) << b.message;
+  EXPECT_FALSE(a.weighted);
+  EXPECT_EQ(a.camera.params(), b.camera.params());
+  EXPECT_EQ(a.stddev, b.stddev);
+  PoseOptions ignore_pose;
+  ignore_pose.use_image_cov = false;
+  const PoseResult pa = EstimatePose(truth, views[1].points, ignore_pose);
+  const PoseResult pb = EstimatePose(truth, plain[1].points);
+  ASSERT_TRUE(pa.IsUsable()) << pa.message;
+  EXPECT_FALSE(pa.weighted);
+  EXPECT_EQ(pa.cam_from_object.translation, pb.cam_from_object.translation);
 }
 
 }  // namespace

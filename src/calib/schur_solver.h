@@ -68,10 +68,10 @@ template <typename Model>
 class StructuredSolver {
  public:
   StructuredSolver(const std::vector<std::span<const PointObservation>>& views,
-                   const IntrinsicsMap& map)
+                   const IntrinsicsMap& map, bool use_image_cov = true)
       : views_(views), map_(map) {
     for (const auto& view : views) {
-      whitening_.push_back(ViewWhitening(view));
+      whitening_.push_back(use_image_cov ? ViewWhitening(view) : std::vector<Eigen::Vector3d>{});
       weighted_ = weighted_ || !whitening_.back().empty();
     }
     if (map.num_free == 0)

@@ -62,6 +62,9 @@ struct CalibrationOptions {
   double last_step_sd = 0.01;
   // Called once per Levenberg-Marquardt iteration with (iteration, max_iterations).
   ProgressCallback progress;
+  // Weight the points that carry an image_cov by it (CalibrationResult::weighted); false: every
+  // point has unit weight, image_cov is ignored.
+  bool use_image_cov = true;
 
   // Checks the names of fixed and freed parameters against the model; the reason on failure.
   bool IsValid(std::string* why = nullptr) const;
@@ -118,6 +121,8 @@ struct PoseOptions {
   // The statistical stopping rule of CalibrationOptions::last_step_sd (0: relative C2 tolerance
   // 1e-10 alone); must be in [0, 1].
   double last_step_sd = 0.01;
+  // As CalibrationOptions::use_image_cov.
+  bool use_image_cov = true;
 };
 
 struct PoseResult {
