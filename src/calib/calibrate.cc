@@ -391,6 +391,16 @@ CalibrationResult CalibrateCamera(const std::vector<View>& views, int width, int
   });
 }
 
+bool PoseOptions::IsValid(std::string* why) const {
+  auto fail = [&](const char* reason) {
+    if (why) *why = reason;
+    return false;
+  };
+  if (max_iterations < 0) return fail("max_iterations must be >= 0");
+  if (!(last_step_sd >= 0.0 && last_step_sd <= 1.0)) return fail("last_step_sd must be in [0, 1]");
+  return true;
+}
+
 PoseResult EstimatePose(const Camera& camera, std::span<const PointObservation> points,
                         const PoseOptions& options) {
   PoseResult result;
@@ -400,9 +410,9 @@ PoseResult EstimatePose(const Camera& camera, std::span<const PointObservation> 
     result.message = "camera: " + why;
     return result;
   }
-  if (!(options.last_step_sd >= 0.0 && options.last_step_sd <= 1.0)) {
+  if (!options.IsValid(&why)) {
     result.status = Status::kInvalidInput;
-    result.message = "pose options: last_step_sd must be in [0, 1]";
+    result.message = "pose options: " + why;
     return result;
   }
   // The nonlinear step polishes the pose and tests the depths: the linear step skips both.

@@ -179,6 +179,12 @@ TEST(CalibrateCamera, LastStepRuleChangesTheEstimateByFarLessThanItsSd) {
   const PoseResult pc = EstimatePose(truth, obs, pose_bad);
   EXPECT_EQ(pc.status, Status::kInvalidInput);
   EXPECT_NE(pc.message.find("last_step_sd"), std::string::npos) << pc.message;
+  EXPECT_FALSE(pose_bad.IsValid());
+  PoseOptions negative_iterations;
+  negative_iterations.max_iterations = -1;
+  std::string why;
+  EXPECT_FALSE(negative_iterations.IsValid(&why));
+  EXPECT_EQ(EstimatePose(truth, obs, negative_iterations).message, "pose options: " + why);
 }
 
 TEST(EstimatePose, ExactRecoveryWithDistortionBothMethods) {

@@ -30,8 +30,6 @@
 
 namespace eyeinhand {
 
-using Vector6d = Eigen::Matrix<double, 6, 1>;
-using Matrix6d = Eigen::Matrix<double, 6, 6>;
 
 struct CalibrationOptions {
   CameraModelId model = CameraModelId::kRr0994;
@@ -123,6 +121,9 @@ struct PoseOptions {
   double last_step_sd = 0.01;
   // As CalibrationOptions::use_image_cov.
   bool use_image_cov = true;
+
+  // The reason on failure (max_iterations >= 0, last_step_sd in [0, 1]).
+  bool IsValid(std::string* why = nullptr) const;
 };
 
 struct PoseResult {
