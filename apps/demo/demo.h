@@ -144,8 +144,8 @@ struct DemoHandEyeStage {
   // Covariance of wrist_from_cam (rotation left perturbation [rad], translation [mm]): the
   // refinement's (camera held exact) plus the calibrated camera's covariance propagated through
   // the pose + hand-eye chain (central differences); the sd the summary uses.
-  Eigen::Matrix<double, 6, 6> camera_covariance = Eigen::Matrix<double, 6, 6>::Zero();
-  Eigen::Matrix<double, 6, 6> total_covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  Matrix6d camera_covariance = Matrix6d::Zero();
+  Matrix6d total_covariance = Matrix6d::Zero();
   Eigen::Vector3d rotation_sd_deg = Eigen::Vector3d::Zero();
   Eigen::Vector3d translation_sd = Eigen::Vector3d::Zero();
   double seconds = 0.0;

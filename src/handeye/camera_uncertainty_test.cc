@@ -41,7 +41,7 @@ TEST(PropagateCameraUncertainty, RigidCameraFrameErrorGivesTheExactJacobian) {
   j.block<3, 1>(3, 0) = -s.wrist_from_cam.rotation * b;
   j.block<3, 1>(0, 2) = -s.wrist_from_cam.rotation * w;
   EXPECT_LE((r.jacobian - j).cwiseAbs().maxCoeff(), 1e-8) << r.jacobian;
-  const HandEyeMatrix6d expected = j * cov * j.transpose();
+  const Matrix6d expected = j * cov * j.transpose();
   EXPECT_LE((r.covariance - expected).cwiseAbs().maxCoeff(), 1e-8 * expected.cwiseAbs().maxCoeff());
 }
 

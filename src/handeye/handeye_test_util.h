@@ -161,8 +161,8 @@ inline Scene MakeEyeToHandScene(std::mt19937& rng, int n, double max_view_deg = 
 }
 
 // Error of an estimate of X against the truth in (rotation left perturbation, translation).
-inline Eigen::Matrix<double, 6, 1> PoseError(const Rigid3& estimate, const Rigid3& truth) {
-  Eigen::Matrix<double, 6, 1> e;
+inline Vector6d PoseError(const Rigid3& estimate, const Rigid3& truth) {
+  Vector6d e;
   e.head<3>() = VectorFromRotation(estimate.rotation * truth.rotation.transpose());
   e.tail<3>() = estimate.translation - truth.translation;
   return e;
@@ -181,8 +181,8 @@ inline std::optional<Rigid3> PoseFromPoints(const Camera& camera, const std::vec
                                             const Rigid3& start) {
   Rigid3 x = start;
   for (int it = 0; it < 30; ++it) {
-    Eigen::Matrix<double, 6, 6> n = Eigen::Matrix<double, 6, 6>::Zero();
-    Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
+    Matrix6d n = Matrix6d::Zero();
+    Vector6d g = Vector6d::Zero();
     for (const PointObservation& o : points) {
       const Eigen::Vector3d pc = x * o.object;
       Eigen::Vector2d px;
@@ -194,7 +194,7 @@ inline std::optional<Rigid3> PoseFromPoints(const Camera& camera, const std::vec
       n += j.transpose() * j;
       g += j.transpose() * (o.image - px);
     }
-    const Eigen::Matrix<double, 6, 1> d = n.ldlt().solve(g);
+    const Vector6d d = n.ldlt().solve(g);
     if (!d.allFinite()) return std::nullopt;
     x.rotation = RotationFromVector(d.head<3>()) * x.rotation;
     x.translation += d.tail<3>();

@@ -58,8 +58,6 @@ namespace eyeinhand {
 
 namespace {
 
-using Matrix6d = Eigen::Matrix<double, 6, 6>;
-using Vector6d = Eigen::Matrix<double, 6, 1>;
 using Matrix12d = Eigen::Matrix<double, 12, 12>;
 using Vector12d = Eigen::Matrix<double, 12, 1>;
 using Matrix63d = Eigen::Matrix<double, 6, 3>;
@@ -886,13 +884,13 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
     }
     const double red_r = 3.0 * n - tr_r / s2_r, red_t = 3.0 * n - tr_t / s2_t;
     const double red_px = sys.num_px - (ng + 6.0 * n - (3.0 * n - red_r) - (3.0 * n - red_t));
-    const Eigen::Matrix<double, 6, 6> c_x = result.covariance;
+    const Matrix6d c_x = result.covariance;
     auto f = [&]() {
       PointSystem w;
       build(true, &w);
       const Eigen::LDLT<Eigen::MatrixXd> l(w.s);
       if (!w.ok || l.info() != Eigen::Success) return std::nan("");
-      const Eigen::Matrix<double, 6, 6> cw = l.solve(Eigen::MatrixXd::Identity(ng, ng)).topLeftCorner<6, 6>();
+      const Matrix6d cw = l.solve(Eigen::MatrixXd::Identity(ng, ng)).topLeftCorner<6, 6>();
       return (c_x * cw.inverse()).trace();
     };
     double extra = 0.0;

@@ -329,15 +329,15 @@ bool SolveShahSums(const ShahSums& sums, const HandEyeOptions& options, HandEyeR
   // R_A T_X + T_A = R_Z T_B' + T_Z: least squares in (T_X, T_Z) with rows c = [R_A, -I],
   // d = R_Z T_B' - T_A: N = sum c^T c, b = sum c^T d, both from the sums.
   const double n_poses = static_cast<double>(sums.num_poses);
-  Eigen::Matrix<double, 6, 6> n;
+  Matrix6d n;
   n << n_poses * Eigen::Matrix3d::Identity(), -sums.sum_ra.transpose(), -sums.sum_ra,
       n_poses * Eigen::Matrix3d::Identity();
   Eigen::Vector3d rat_rz_t = -sums.sum_rat_ta;
   for (int b = 0; b < 3; ++b)
     for (int c = 0; c < 3; ++c) rat_rz_t += rz(b, c) * sums.g.col(b + 3 * c);
-  Eigen::Matrix<double, 6, 1> rhs;
+  Vector6d rhs;
   rhs << rat_rz_t, sums.sum_ta - rz * sums.sum_t;
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(n);
+  Eigen::SelfAdjointEigenSolver<Matrix6d> es(n);
   const double cond = es.eigenvalues()(5) > 0.0
                           ? std::sqrt(std::max(es.eigenvalues()(0), 0.0) / es.eigenvalues()(5))
                           : 0.0;
@@ -351,7 +351,7 @@ bool SolveShahSums(const ShahSums& sums, const HandEyeOptions& options, HandEyeR
     result->message = msg.str();
     return false;
   }
-  const Eigen::Matrix<double, 6, 1> t = n.ldlt().solve(rhs);
+  const Vector6d t = n.ldlt().solve(rhs);
   result->wrist_from_cam = Rigid3(rx, t.head<3>());
   result->base_from_object = Rigid3(rz, t.tail<3>());
   return true;

@@ -490,7 +490,7 @@ JointZeroReport FindJointZeros(CameraRobot& robot, const RobotModel& model, cons
     rep.moves += r.moves;
     rep.images += r.images;
   };
-  Eigen::Matrix<double, 6, 6>& cov = rep.covariance;
+  Matrix6d& cov = rep.covariance;
   // Joints 1-4, 6 at their nominal zeros: the arm straight up (RR-0994 fig. 2.1).
   rep.q5 = FindZeroQ5(robot, model, zeros, options);
   tally(rep.q5);

@@ -195,7 +195,7 @@ TEST(RobotModel, PrismaticJointTranslatesAlongItsAxis) {
   EXPECT_LT((mb.rotation - ma.rotation).norm(), 1e-15);
   // Prismatic Jacobian columns are (axis; 0) in the base frame.
   const JacobianN J = gantry.GeometricJacobian(a);
-  EXPECT_LT((J.col(0) - (Eigen::Matrix<double, 6, 1>() << 0, 0, 1, 0, 0, 0).finished()).norm(), 1e-15);
+  EXPECT_LT((J.col(0) - (Vector6d() << 0, 0, 1, 0, 0, 0).finished()).norm(), 1e-15);
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(J.col(i).head<3>().norm(), 1.0, 1e-15);
   EXPECT_LT((J.block<3, 3>(3, 0).norm()), 1e-15);
   // The zero of a prismatic joint shifts its reading.

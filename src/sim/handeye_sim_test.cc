@@ -181,7 +181,7 @@ TEST(HandEyeSim, JointSpaceRobotNoiseSevenJoints) {
     const HandEyeResult r = CalibrateHandEye(s.poses, ho);
     ASSERT_TRUE(r.IsUsable()) << r.message;
     ASSERT_TRUE(r.has_covariance);
-    Eigen::Matrix<double, 6, 1> e;
+    Vector6d e;
     e << VectorFromRotation(r.wrist_from_cam.rotation * s.wrist_from_cam.rotation.transpose()),
         r.wrist_from_cam.translation - s.wrist_from_cam.translation;
     chi2 += e.dot(r.covariance.ldlt().solve(e));

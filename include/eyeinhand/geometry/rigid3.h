@@ -14,6 +14,11 @@
 
 namespace eyeinhand {
 
+// The one 6-vector and 6x6 matrix type of the library: perturbations of a rigid motion (rotation
+// vector, translation) and their covariances, six joint values and theirs.
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+
 struct Rigid3 {
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();

@@ -32,7 +32,7 @@ struct CameraUncertaintyResult {
   Status status = Status::kInvalidInput;
   std::string message;
   Eigen::MatrixXd jacobian;            // 6 x NumParams (zero columns for parameters with sd 0)
-  HandEyeMatrix6d covariance = HandEyeMatrix6d::Zero();  // J Cov(camera) J^T
+  Matrix6d covariance = Matrix6d::Zero();  // J Cov(camera) J^T
   bool IsUsable() const { return status == Status::kOk; }
 };
 

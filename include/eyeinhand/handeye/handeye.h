@@ -72,7 +72,6 @@
 
 namespace eyeinhand {
 
-using HandEyeMatrix6d = Eigen::Matrix<double, 6, 6>;
 
 // One station of the robot: the wrist pose (robot model) and what the camera saw.
 struct HandEyePose {
@@ -179,7 +178,7 @@ struct HandEyeResult {
   // Covariance of X in (rotation left perturbation [rad], translation), its standard
   // deviations in degrees and length units. has_covariance is false for the linear solvers.
   bool has_covariance = false;
-  HandEyeMatrix6d covariance = HandEyeMatrix6d::Zero();
+  Matrix6d covariance = Matrix6d::Zero();
   Eigen::Vector3d rotation_sd_deg = Eigen::Vector3d::Zero();
   Eigen::Vector3d translation_sd = Eigen::Vector3d::Zero();
   double variance_factor = 0.0;  // C2 / (m - n) of the refinement (about 1 when the noise model fits)

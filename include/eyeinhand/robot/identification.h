@@ -94,8 +94,8 @@ struct IdentificationResult {
   std::vector<IdentifiedParameter> zeros;    // the 6 joint zeros
   std::vector<IdentifiedParameter> lengths;  // when estimated
   Rigid3 wrist_from_cam, base_from_object;
-  Eigen::Matrix<double, 6, 1> wrist_from_cam_sd = Eigen::Matrix<double, 6, 1>::Zero();  // rot (rad), trans
-  Eigen::Matrix<double, 6, 1> base_from_object_sd = Eigen::Matrix<double, 6, 1>::Zero();
+  Vector6d wrist_from_cam_sd = Vector6d::Zero();  // rot (rad), trans
+  Vector6d base_from_object_sd = Vector6d::Zero();
   RobotModel robot;  // the nominal robot with the identified zeros (and lengths)
   std::vector<std::string> free_names;     // estimated parameters, in order
   Eigen::MatrixXd correlation;             // of the free parameters

@@ -136,7 +136,7 @@ struct JointZeroReport {
   JointVector zeros = JointVector::Zero();  // nominal q0_1, q0_6; identified q0_2..q0_5
   // Predicted covariance of `zeros` (radians^2), the chain's propagation included; rows/columns of
   // q0_1 and q0_6 are 0 (not identified).
-  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  Matrix6d covariance = Matrix6d::Zero();
   int moves = 0;
   int images = 0;
 };
