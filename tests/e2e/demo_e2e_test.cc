@@ -133,6 +133,21 @@ TEST(DemoE2e, ChessboardPathWritesTheBoardImagesAndAnObsJsonThatCalibrateReprodu
     ASSERT_GT(sd, 0.0) << p;
     EXPECT_NEAR(b["camera"][p].get<double>(), a["camera"][p].get<double>(), 1e-3 * sd) << p;
   }
+  // The corners carry image_cov: --ignore-image-cov gives exactly the fit of the same points with
+  // every image_cov removed, and that fit differs from the weighted one.
+  nlohmann::json stripped = nlohmann::json::parse(ReadFile(path("OBS.json")));
+  int with_cov = 0;
+  for (auto& v : stripped["views"])
+    for (auto& p : v["points"]) with_cov += p.erase("image_cov") > 0;
+  ASSERT_GT(with_cov, 0);
+  const std::string stripped_path = (d.dir / "stripped.json").string();
+  WriteFile(stripped_path, stripped.dump());
+  const std::string ignored = (d.dir / "ignored.json").string(), plain = (d.dir / "plain.json").string();
+  ASSERT_EQ(RunCli("calibrate --model opencv --fix k3 --ignore-image-cov --out " + ignored + " " + path("OBS.json")).exit_code, 0);
+  ASSERT_EQ(RunCli("calibrate --model opencv --fix k3 --out " + plain + " " + stripped_path).exit_code, 0);
+  const nlohmann::json ig = nlohmann::json::parse(ReadFile(ignored)), pl = nlohmann::json::parse(ReadFile(plain));
+  EXPECT_EQ(ig["camera"], pl["camera"]);
+  EXPECT_NE(ig["camera"], a["camera"]);
 }
 
 TEST(DemoE2e, BadOptionsExit2) {
