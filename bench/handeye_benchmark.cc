@@ -26,6 +26,7 @@
 
 #include "../src/handeye/handeye_test_util.h"
 #include "bench_timing.h"
+#include "opencv_handeye.h"
 #include "eyeinhand/calib/calibrate.h"
 #include "eyeinhand/geometry/rotation.h"
 #include "eyeinhand/handeye/handeye.h"
@@ -76,40 +77,9 @@ Solver Ours(HandEyeMethod m) {
 }
 
 #ifdef EYEINHAND_HAVE_OPENCV
-cv::Mat ToCv(const Eigen::Matrix3d& r) {
-  cv::Mat m;
-  cv::eigen2cv(r, m);
-  return m;
-}
-cv::Mat ToCv(const Eigen::Vector3d& t) {
-  cv::Mat m;
-  cv::eigen2cv(t, m);
-  return m;
-}
-
 Solver OpenCv(cv::HandEyeCalibrationMethod method) {
   return [method](const Scene& s, HandEyeMount mount, Rigid3* x) {
-    std::vector<cv::Mat> rg, tg, rc, tc;
-    for (const HandEyePose& p : s.poses) {
-      // gripper2base; eye-to-hand: base2gripper (OpenCV's documented eye-to-hand use) -> cam2base.
-      const Rigid3 a = mount == HandEyeMount::kEyeToHand ? p.base_from_wrist.Inverse() : p.base_from_wrist;
-      rg.push_back(ToCv(a.rotation));
-      tg.push_back(ToCv(a.translation));
-      rc.push_back(ToCv(p.cam_from_object->rotation));  // target2cam
-      tc.push_back(ToCv(p.cam_from_object->translation));
-    }
-    cv::Mat r, t;
-    try {
-      cv::calibrateHandEye(rg, tg, rc, tc, r, t, method);
-    } catch (const cv::Exception&) {
-      return false;
-    }
-    Eigen::Matrix3d rr;
-    Eigen::Vector3d tt;
-    cv::cv2eigen(r, rr);
-    cv::cv2eigen(t, tt);
-    *x = Rigid3(rr, tt);
-    return IsRigid(x->rotation, 1e-6) && x->translation.allFinite();
+    return bench::OpenCvHandEye(s.poses, method, mount, x);
   };
 }
 #endif

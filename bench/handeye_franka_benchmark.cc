@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "eyeinhand/calib/calibrate.h"
+#include "opencv_handeye.h"
 #include "eyeinhand/geometry/rotation.h"
 #include "eyeinhand/handeye/handeye.h"
 #include "eyeinhand/image/chessboard_detector.h"
@@ -58,30 +59,7 @@ Solver Ours(HandEyeMethod m) {
 #ifdef EYEINHAND_HAVE_OPENCV
 Solver OpenCv(cv::HandEyeCalibrationMethod method) {
   return [method](const std::vector<HandEyePose>& poses, const Camera&, Rigid3* x, Rigid3* z) {
-    std::vector<cv::Mat> rg, tg, rc, tc;
-    for (const HandEyePose& p : poses) {
-      cv::Mat m;
-      cv::eigen2cv(p.base_from_wrist.rotation, m);
-      rg.push_back(m.clone());
-      cv::eigen2cv(p.base_from_wrist.translation, m);
-      tg.push_back(m.clone());
-      cv::eigen2cv(p.cam_from_object->rotation, m);
-      rc.push_back(m.clone());
-      cv::eigen2cv(p.cam_from_object->translation, m);
-      tc.push_back(m.clone());
-    }
-    cv::Mat r, t;
-    try {
-      cv::calibrateHandEye(rg, tg, rc, tc, r, t, method);
-    } catch (const cv::Exception&) {
-      return false;
-    }
-    Eigen::Matrix3d rr;
-    Eigen::Vector3d tt;
-    cv::cv2eigen(r, rr);
-    cv::cv2eigen(t, tt);
-    *x = Rigid3(rr, tt);
-    if (!IsRigid(x->rotation, 1e-6)) return false;
+    if (!bench::OpenCvHandEye(poses, method, HandEyeMount::kEyeInHand, x)) return false;
     *z = MeanChain(poses, *x);
     return true;
   };

@@ -3,6 +3,7 @@
 // base_from_wrist from the robot model with the identified zeros; Tsai-Lenz (4.9) and the joint
 // refinement on the image points; the calibrated camera's covariance propagated.
 #include <cmath>
+#include <utility>
 
 #include "demo/demo_internal.h"
 #include "eyeinhand/geometry/rotation.h"
@@ -26,18 +27,18 @@ PoseObservation ObserveDisks(const StageContext& ctx, const Rigid3& cam_from_obj
   DiskGridTarget plane = ctx.scene.target;
   plane.stage_z = {0.0};
   PoseObservation o;
-  const RenderResult img = RenderTarget(ctx.scene.camera, cam_from_object, plane, 0, ro);
+  RenderResult img = RenderTarget(ctx.scene.camera, cam_from_object, plane, 0, ro);
   if (!img.IsUsable()) return {img.status, "RenderTarget " + name + ": " + img.message, {}, {}};
   for (const RenderedDisk& d : img.disks)
     if (!d.inside)
       return {Status::kDegenerate,
               Format("%s: disk (%d, %d) leaves the image (lower the wrist rotation)", name.c_str(), d.row, d.col), {}, {}};
-  const ViewDetection d = DetectTargetView(img.image, plane, 0, name);
+  ViewDetection d = DetectTargetView(img.image, plane, 0, name);
   if (!d.IsUsable()) return {d.status, "DetectTargetView " + name + ": " + d.message, {}, {}};
   if (!d.missing.empty())
     return {Status::kDegenerate, Format("%s: %zu disks not detected", name.c_str(), d.missing.size()), {}, {}};
-  o.image = img.image;
-  o.view = d.view;
+  o.image = std::move(img.image);
+  o.view = std::move(d.view);
   return o;
 }
 
@@ -45,19 +46,19 @@ PoseObservation ObserveDisks(const StageContext& ctx, const Rigid3& cam_from_obj
 PoseObservation ObserveBoard(const StageContext& ctx, const Rigid3& cam_from_object, const std::string& name,
                              const RenderOptions& ro) {
   PoseObservation o;
-  const ChessboardRenderResult img = RenderChessboard(ctx.board_camera, cam_from_object, ctx.board, ro);
+  ChessboardRenderResult img = RenderChessboard(ctx.board_camera, cam_from_object, ctx.board, ro);
   if (!img.IsUsable()) return {img.status, "RenderChessboard " + name + ": " + img.message, {}, {}};
   for (const RenderedCorner& c : img.corners)
     if (!c.inside)
       return {Status::kDegenerate,
               Format("%s: corner (%d, %d) leaves the image (lower the wrist rotation)", name.c_str(), c.row, c.col), {}, {}};
-  const ChessboardViewDetection d = DetectChessboardView(img.image, ctx.board, name);
+  ChessboardViewDetection d = DetectChessboardView(img.image, ctx.board, name);
   if (!d.IsUsable()) return {d.status, "DetectChessboardView " + name + ": " + d.message, {}, {}};
   if (static_cast<int>(d.view.points.size()) != ctx.board.NumCorners())
     return {Status::kDegenerate,
             Format("%s: %zu of %d corners detected", name.c_str(), d.view.points.size(), ctx.board.NumCorners()), {}, {}};
-  o.image = img.image;
-  o.view = d.view;
+  o.image = std::move(img.image);
+  o.view = std::move(d.view);
   return o;
 }
 
