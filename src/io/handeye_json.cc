@@ -26,18 +26,12 @@ nlohmann::json OptionalNumber(const std::optional<double>& v) {
   return v ? JsonNumber(*v) : nlohmann::json(nullptr);
 }
 
-std::vector<PointObservation> PointsFromJson(const JsonField& f) {
-  f.RequireArray();
-  std::vector<PointObservation> pts;
-  for (size_t k = 0; k < f.Size(); ++k) {
-    const JsonField p = f[k];
-    p.AllowOnly({"object", "image"}, "a point");
-    PointObservation o;
-    o.object = p["object"].Vector<3>();
-    o.image = p["image"].Vector<2>();
-    pts.push_back(o);
-  }
-  return pts;
+PointObservation PointFromJson(const JsonField& p) {
+  p.AllowOnly({"object", "image"}, "a point");
+  PointObservation o;
+  o.object = p["object"].Vector<3>();
+  o.image = p["image"].Vector<2>();
+  return o;
 }
 
 // A DATA.json pose: a rigid 4x4 row-major matrix (io/json_util.h), or a pose object with its
@@ -49,7 +43,11 @@ Rigid3 DataPoseFromJson(const JsonField& field) {
 
 }  // namespace
 
-HandEyeData HandEyeDataFromJson(const JsonField& root) {
+namespace {
+
+// The codec over a document whose point arrays were read by the stream into `streamed` (one entry a
+// pose, by index) or, when it is null, are in the document.
+HandEyeData HandEyeDataFromDocument(const JsonField& root, std::vector<std::vector<PointObservation>>* streamed) {
   root.AllowOnly({"camera", "robot", "poses"}, "hand-eye data");
   HandEyeData data;
   data.file = root.file();
@@ -110,7 +108,12 @@ HandEyeData HandEyeDataFromJson(const JsonField& root) {
     }
     if (auto c = pf.Find("cam_from_object")) p.cam_from_object = DataPoseFromJson(*c);
     if (auto pts = pf.Find("points")) {
-      p.points = PointsFromJson(*pts);
+      pts->RequireArray();
+      if (streamed != nullptr) {
+        if (i < streamed->size()) p.points = std::move((*streamed)[i]);
+      } else {
+        for (size_t k = 0; k < pts->Size(); ++k) p.points.push_back(PointFromJson((*pts)[k]));
+      }
       if (!data.camera) pts->Fail("image points need a top-level 'camera'");
       if (!p.cam_from_object && static_cast<int>(p.points.size()) < kMinPointsPerView)
         pts->Fail("expected at least " + std::to_string(kMinPointsPerView) + " points to estimate the pose");
@@ -121,9 +124,26 @@ HandEyeData HandEyeDataFromJson(const JsonField& root) {
   return data;
 }
 
+}  // namespace
+
+HandEyeData HandEyeDataFromJson(const JsonField& root) { return HandEyeDataFromDocument(root, nullptr); }
+
 HandEyeData ReadHandEyeData(const std::string& path) {
-  const JsonDocument doc = ReadJsonFile(path);
-  HandEyeData data = HandEyeDataFromJson(JsonField(doc.json, doc.file));
+  // The point arrays are streamed into their poses' vectors (see ReadObservations).
+  std::vector<std::vector<PointObservation>> streamed;
+  JsonArrayStream stream;
+  stream.path = {"poses", "*", "points"};
+  stream.element = [&](const JsonField& p, const std::vector<std::size_t>& outer) {
+    const std::size_t pose = outer[0];
+    if (pose >= streamed.size()) {
+      if (pose >= kMaxHandEyePoses) return;  // refused with its count by the codec
+      if (!streamed.empty()) streamed.back().shrink_to_fit();
+      streamed.resize(pose + 1);
+    }
+    streamed[pose].push_back(PointFromJson(p));
+  };
+  const JsonDocument doc = ReadJsonFile(path, stream);
+  HandEyeData data = HandEyeDataFromDocument(JsonField(doc.json, doc.file), &streamed);
   EstimateMissingCamFromObject(&data);
   return data;
 }

@@ -7,7 +7,9 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -25,7 +27,8 @@ namespace {
 // of a syntax error so that it can be reported as line and column.
 class TrackingDomBuilder {
  public:
-  explicit TrackingDomBuilder(json* root) : root_(root) {}
+  TrackingDomBuilder(json* root, std::string file, const JsonArrayStream* stream)
+      : root_(root), file_(std::move(file)), stream_(stream) {}
 
   bool null() { return Value(nullptr); }
   bool boolean(bool v) { return Value(v); }
@@ -97,6 +100,7 @@ class TrackingDomBuilder {
   template <typename V>
   bool Value(V&& v) {
     Insert(std::forward<V>(v));
+    Stream();
     Advance();
     return true;
   }
@@ -126,8 +130,28 @@ class TrackingDomBuilder {
 
   bool EndContainer() {
     frames_.pop_back();
+    Stream();
     Advance();
     return true;
+  }
+
+  // Hands the element just completed to the stream when its array is at the stream's path, and
+  // drops it from the document.
+  void Stream() {
+    if (stream_ == nullptr || frames_.size() != stream_->path.size() + 1 || !frames_.back().is_array) return;
+    outer_.clear();
+    for (std::size_t j = 0; j < stream_->path.size(); ++j) {
+      const Frame& f = frames_[j];
+      if (stream_->path[j] == "*") {
+        if (!f.is_array) return;
+        outer_.push_back(f.index);
+      } else if (f.is_array || f.key != stream_->path[j]) {
+        return;
+      }
+    }
+    json::array_t& array = frames_.back().value->get_ref<json::array_t&>();
+    stream_->element(JsonField(array.back(), file_, Path()), outer_);
+    array.pop_back();
   }
 
   void Advance() {
@@ -148,6 +172,9 @@ class TrackingDomBuilder {
   }
 
   json* root_;
+  std::string file_;
+  const JsonArrayStream* stream_;
+  std::vector<std::size_t> outer_;
   std::vector<Frame> frames_;
   std::string error_;
   std::string error_path_;
@@ -184,20 +211,18 @@ std::string FieldMessage(const std::string& file, const std::string& path,
   return file + ": field '" + path + "': " + condition;
 }
 
-json ParseJsonText(std::string_view text, const std::string& file) {
-  if (text.size() > kMaxJsonFileBytes)
-    throw InputError(file + ": larger than the limit of " + std::to_string(kMaxJsonFileBytes >> 20) + " MiB");
-  // nlohmann stops at a NUL byte as if the text ended there: refuse it instead of ignoring the rest.
-  if (const auto nul = text.find('\0'); nul != std::string_view::npos) {
-    int line = 0, column = 0;
-    LineAndColumn(text, nul, &line, &column);
-    throw InputError(file + ": NUL byte at line " + std::to_string(line) + ", column " + std::to_string(column));
-  }
+namespace {
+
+// Parses [first, last) into a document; `locate(offset)` gives the line and column
+// of a byte offset for a syntax error.
+template <typename Iterator, typename Locate>
+json Parse(Iterator first, Iterator last, const std::string& file, const JsonArrayStream* stream,
+           const Locate& locate) {
   json root;
-  TrackingDomBuilder builder(&root);
+  TrackingDomBuilder builder(&root, file, stream);
   bool ok = false;
   try {
-    ok = json::sax_parse(text.begin(), text.end(), &builder);
+    ok = json::sax_parse(first, last, &builder);
   } catch (const json::exception& e) {
     throw InputError(file + ": malformed JSON: " + e.what());
   }
@@ -206,14 +231,124 @@ json ParseJsonText(std::string_view text, const std::string& file) {
     // nlohmann reports the offset of the last character read (one past the offending one).
     const std::size_t offset = builder.error_offset() > 0 ? builder.error_offset() - 1 : 0;
     int line = 0, column = 0;
-    LineAndColumn(text, offset, &line, &column);
+    locate(offset, &line, &column);
     throw InputError(file + ": malformed JSON at line " + std::to_string(line) + ", column " +
                      std::to_string(column) + ": " + builder.error());
   }
   throw InputError(FieldMessage(file, builder.error_path(), builder.error()));
 }
 
-JsonDocument ReadJsonFile(const std::string& path) {
+std::string TooLarge(const std::string& file) {
+  return file + ": larger than the limit of " + std::to_string(kMaxJsonFileBytes >> 20) + " MiB";
+}
+
+json ParseText(std::string_view text, const std::string& file, const JsonArrayStream* stream) {
+  if (text.size() > kMaxJsonFileBytes) throw InputError(TooLarge(file));
+  // nlohmann stops at a NUL byte as if the text ended there: refuse it instead of ignoring the rest.
+  if (const auto nul = text.find('\0'); nul != std::string_view::npos) {
+    int line = 0, column = 0;
+    LineAndColumn(text, nul, &line, &column);
+    throw InputError(file + ": NUL byte at line " + std::to_string(line) + ", column " + std::to_string(column));
+  }
+  return Parse(text.begin(), text.end(), file, stream,
+               [&](std::size_t offset, int* line, int* column) { LineAndColumn(text, offset, line, column); });
+}
+
+// A file read in blocks as a sequence of bytes that ends early at a NUL byte, past the size limit
+// or at a read error (which `stop` then names), and that knows the line and column of the bytes
+// just read.
+class BlockReader {
+ public:
+  enum class Stop { kNone, kNul, kTooLarge, kReadError };
+
+  explicit BlockReader(std::istream* in) : in_(in) {}
+
+  // The current byte; false at the end (or at a stop).
+  bool Fill() {
+    if (pos_ < len_) return true;
+    if (stop_ != Stop::kNone || eof_) return false;
+    in_->read(buf_, sizeof buf_);
+    len_ = static_cast<std::size_t>(in_->gcount());
+    pos_ = 0;
+    if (len_ == 0) {
+      eof_ = true;
+      if (in_->bad()) stop_ = Stop::kReadError;
+      return false;
+    }
+    return true;
+  }
+  bool AtEnd() {
+    if (!Fill()) return true;
+    if (buf_[pos_] == '\0') {
+      stop_ = Stop::kNul;
+      len_ = pos_;
+      return true;
+    }
+    if (offset_ >= kMaxJsonFileBytes) {
+      stop_ = Stop::kTooLarge;
+      len_ = pos_;
+      return true;
+    }
+    return false;
+  }
+  const char& Current() const { return buf_[pos_]; }
+  void Advance() {
+    if (buf_[pos_] == '\n') newlines_[num_newlines_++ % kKept] = offset_;
+    ++pos_;
+    ++offset_;
+  }
+  Stop stop() const { return stop_; }
+  std::size_t offset() const { return offset_; }
+
+  // Line and column of an offset among the last bytes read (the parser looks back at most a few).
+  void Locate(std::size_t offset, int* line, int* column) const {
+    std::size_t lines = num_newlines_, line_start = 0;
+    for (std::size_t k = 0; k < std::min(num_newlines_, kKept); ++k) {
+      const std::size_t nl = newlines_[(num_newlines_ - 1 - k) % kKept];
+      if (nl < offset) {
+        line_start = nl + 1;
+        break;
+      }
+      --lines;
+    }
+    *line = static_cast<int>(lines) + 1;
+    *column = static_cast<int>(offset - line_start) + 1;
+  }
+
+ private:
+  static constexpr std::size_t kKept = 16;  // newline offsets kept
+  std::istream* in_;
+  char buf_[1 << 16];
+  std::size_t pos_ = 0, len_ = 0, offset_ = 0, num_newlines_ = 0;
+  std::size_t newlines_[kKept] = {};
+  bool eof_ = false;
+  Stop stop_ = Stop::kNone;
+};
+
+// An input iterator over a BlockReader (nlohmann reads with *it and ++it until it equals the end).
+class BlockIterator {
+ public:
+  using iterator_category = std::input_iterator_tag;
+  using value_type = char;
+  using difference_type = std::ptrdiff_t;
+  using pointer = const char*;
+  using reference = const char&;
+
+  explicit BlockIterator(BlockReader* reader = nullptr) : reader_(reader) {}
+  reference operator*() const { return reader_->Current(); }
+  BlockIterator& operator++() {
+    reader_->Advance();
+    return *this;
+  }
+  bool operator==(const BlockIterator& other) const { return AtEnd() == other.AtEnd(); }
+  bool operator!=(const BlockIterator& other) const { return !(*this == other); }
+
+ private:
+  bool AtEnd() const { return reader_ == nullptr || reader_->AtEnd(); }
+  BlockReader* reader_;
+};
+
+JsonDocument ReadFile(const std::string& path, const JsonArrayStream* stream) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": cannot open (is a directory)");
   std::ifstream in(path, std::ios::binary);
@@ -221,17 +356,45 @@ JsonDocument ReadJsonFile(const std::string& path) {
     const int err = errno;
     throw InputError(path + ": cannot open (" + (err ? std::strerror(err) : "unknown error") + ")");
   }
-  // Never more than the limit (+1 byte to detect it), whatever the file claims or is (/dev/zero).
-  std::string text;
-  char buf[1 << 16];
-  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
-    text.append(buf, static_cast<std::size_t>(in.gcount()));
-    if (text.size() > kMaxJsonFileBytes)
-      throw InputError(path + ": larger than the limit of " + std::to_string(kMaxJsonFileBytes >> 20) + " MiB");
+  // Never more than the limit, whatever the file claims or is (/dev/zero): the reader stops there.
+  BlockReader reader(&in);
+  std::optional<InputError> parse_error;
+  json root;
+  try {
+    root = Parse(BlockIterator(&reader), BlockIterator(), path, stream,
+                 [&](std::size_t offset, int* line, int* column) { reader.Locate(offset, line, column); });
+  } catch (const InputError& e) {
+    parse_error = e;
   }
-  if (in.bad()) throw InputError(path + ": cannot read");
-  return {path, ParseJsonText(text, path)};
+  // A stop explains the parse error it causes (the text seemed to end there).
+  switch (reader.stop()) {
+    case BlockReader::Stop::kNul: {
+      int line = 0, column = 0;
+      reader.Locate(reader.offset(), &line, &column);
+      throw InputError(path + ": NUL byte at line " + std::to_string(line) + ", column " + std::to_string(column));
+    }
+    case BlockReader::Stop::kTooLarge:
+      throw InputError(TooLarge(path));
+    case BlockReader::Stop::kReadError:
+      throw InputError(path + ": cannot read");
+    case BlockReader::Stop::kNone:
+      break;
+  }
+  if (parse_error) throw *parse_error;
+  return {path, std::move(root)};
 }
+
+}  // namespace
+
+json ParseJsonText(std::string_view text, const std::string& file) { return ParseText(text, file, nullptr); }
+
+json ParseJsonText(std::string_view text, const std::string& file, const JsonArrayStream& stream) {
+  return ParseText(text, file, &stream);
+}
+
+JsonDocument ReadJsonFile(const std::string& path) { return ReadFile(path, nullptr); }
+
+JsonDocument ReadJsonFile(const std::string& path, const JsonArrayStream& stream) { return ReadFile(path, &stream); }
 
 JsonField::JsonField(const nlohmann::json& value, std::string file, std::string path)
     : value_(&value), file_(std::move(file)), path_(std::move(path)) {}

@@ -46,7 +46,27 @@ int Observations::NumPoints() const {
   return n;
 }
 
-Observations ObservationsFromJson(const JsonField& root) {
+namespace {
+
+// One OBS.json point, without the image bounds (image_size may come later in the file).
+PointObservation PointFromJson(const JsonField& p) {
+  p.AllowOnly({"object", "image", "image_cov"}, "a point");
+  PointObservation point;
+  point.object = p["object"].Vector<3>();
+  point.image = p["image"].Vector<2>();
+  if (auto cov = p.Find("image_cov")) {
+    const Eigen::Vector3d c = cov->Vector<3>();  // [sxx, sxy, syy]
+    if (!(c[0] > 0.0 && c[2] > 0.0 && c[0] * c[2] > c[1] * c[1]))
+      cov->Fail("expected [sxx, sxy, syy] of a positive definite covariance (px^2)");
+    point.image_cov << c[0], c[1], c[1], c[2];
+  }
+  return point;
+}
+
+// The codec over a document whose point arrays were read by the stream into `streamed` (one
+// entry a view, by index) or, when it is null, are in the document.
+Observations ObservationsFromDocument(const JsonField& root,
+                                      std::vector<std::vector<PointObservation>>* streamed) {
   root.AllowOnly({"image_size", "views"}, "observations");
   Observations obs;
   ReadImageSize(root, &obs.width, &obs.height);
@@ -70,40 +90,53 @@ Observations ObservationsFromJson(const JsonField& root) {
     }
     const JsonField points = v["points"];
     points.RequireArray();
-    if (points.Size() < static_cast<std::size_t>(kMinPointsPerView)) {
-      points.Fail("view '" + view.name + "' has " + std::to_string(points.Size()) +
-                  " points, at least " + std::to_string(kMinPointsPerView) + " are needed");
+    const std::size_t num_points =
+        streamed == nullptr ? points.Size() : i < streamed->size() ? (*streamed)[i].size() : 0;
+    if (num_points < static_cast<std::size_t>(kMinPointsPerView)) {
+      points.Fail("view '" + view.name + "' has " + std::to_string(num_points) + " points, at least " +
+                  std::to_string(kMinPointsPerView) + " are needed");
     }
-    view.points.reserve(points.Size());
-    for (std::size_t k = 0; k < points.Size(); ++k) {
-      const JsonField p = points[k];
-      p.AllowOnly({"object", "image", "image_cov"}, "a point");
-      PointObservation obs_point;
-      obs_point.object = p["object"].Vector<3>();
-      const JsonField image = p["image"];
-      obs_point.image = image.Vector<2>();
-      const double u = obs_point.image.x(), w = obs_point.image.y();
+    if (streamed != nullptr) {
+      view.points = std::move((*streamed)[i]);
+    } else {
+      view.points.reserve(points.Size());
+      for (std::size_t k = 0; k < points.Size(); ++k) view.points.push_back(PointFromJson(points[k]));
+    }
+    for (std::size_t k = 0; k < view.points.size(); ++k) {
+      const double u = view.points[k].image.x(), w = view.points[k].image.y();
       if (u < -1.0 || u > obs.width || w < -1.0 || w > obs.height) {
-        image.Fail("(" + Num(u) + ", " + Num(w) + ") is outside the " + std::to_string(obs.width) +
-                   "x" + std::to_string(obs.height) + " image (accepted: -1 <= u <= " +
-                   std::to_string(obs.width) + ", -1 <= v <= " + std::to_string(obs.height) + ")");
+        throw InputError(FieldMessage(
+            root.file(), points.path() + "[" + std::to_string(k) + "].image",
+            "(" + Num(u) + ", " + Num(w) + ") is outside the " + std::to_string(obs.width) + "x" +
+                std::to_string(obs.height) + " image (accepted: -1 <= u <= " + std::to_string(obs.width) +
+                ", -1 <= v <= " + std::to_string(obs.height) + ")"));
       }
-      if (auto cov = p.Find("image_cov")) {
-        const Eigen::Vector3d c = cov->Vector<3>();  // [sxx, sxy, syy]
-        if (!(c[0] > 0.0 && c[2] > 0.0 && c[0] * c[2] > c[1] * c[1]))
-          cov->Fail("expected [sxx, sxy, syy] of a positive definite covariance (px^2)");
-        obs_point.image_cov << c[0], c[1], c[1], c[2];
-      }
-      view.points.push_back(obs_point);
     }
     obs.views.push_back(std::move(view));
   }
   return obs;
 }
 
+}  // namespace
+
+Observations ObservationsFromJson(const JsonField& root) { return ObservationsFromDocument(root, nullptr); }
+
 Observations ReadObservations(const std::string& path) {
-  const JsonDocument doc = ReadJsonFile(path);
-  return ObservationsFromJson(JsonField(doc.json, doc.file));
+  // The point arrays are streamed into their views' vectors (the bulk of a large file); each
+  // view's vector is trimmed when the next view's points start.
+  std::vector<std::vector<PointObservation>> streamed;
+  JsonArrayStream stream;
+  stream.path = {"views", "*", "points"};
+  stream.element = [&](const JsonField& p, const std::vector<std::size_t>& outer) {
+    const std::size_t view = outer[0];
+    if (view >= streamed.size()) {
+      if (!streamed.empty()) streamed.back().shrink_to_fit();
+      streamed.resize(view + 1);
+    }
+    streamed[view].push_back(PointFromJson(p));
+  };
+  const JsonDocument doc = ReadJsonFile(path, stream);
+  return ObservationsFromDocument(JsonField(doc.json, doc.file), &streamed);
 }
 
 json ObservationsToJson(const Observations& observations) {

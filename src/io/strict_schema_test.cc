@@ -3,9 +3,15 @@
 // the tool writes is read back by the reader of its kind.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <thread>
 
 #include "eyeinhand/io/handeye_json.h"
 #include "eyeinhand/io/image_json.h"
@@ -109,8 +115,26 @@ TEST(StrictSchema, NestingDepthIsLimited) {
 }
 
 TEST(StrictSchema, EndlessStreamIsCutAtTheSizeLimit) {
-  // /dev/zero has no end: the reader stops at the limit (it read without bound before).
-  EXPECT_EQ(ErrorOf([] { ReadJsonFile("/dev/zero"); }), "/dev/zero: larger than the limit of 256 MiB");
+  // /dev/zero has no end: the reader stops at its first byte.
+  EXPECT_EQ(ErrorOf([] { ReadJsonFile("/dev/zero"); }), "/dev/zero: NUL byte at line 1, column 1");
+  // A pipe of endless white space: the reader stops at the limit, having read just past it.
+  const std::string fifo = (std::filesystem::temp_directory_path() /
+                            ("eyeinhand_endless_" + std::to_string(::getpid()) + ".json")).string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  std::signal(SIGPIPE, SIG_IGN);  // the writer sees EPIPE when the reader stops
+  std::size_t written = 0;
+  std::thread writer([&] {
+    const int fd = ::open(fifo.c_str(), O_WRONLY);
+    if (fd < 0) return;
+    const std::string spaces(1 << 16, ' ');
+    for (ssize_t n; (n = ::write(fd, spaces.data(), spaces.size())) > 0;) written += static_cast<std::size_t>(n);
+    ::close(fd);
+  });
+  EXPECT_EQ(ErrorOf([&] { ReadJsonFile(fifo); }), fifo + ": larger than the limit of 256 MiB");
+  writer.join();
+  std::filesystem::remove(fifo);
+  EXPECT_GT(written, kMaxJsonFileBytes);
+  EXPECT_LT(written, kMaxJsonFileBytes + (std::size_t{1} << 20));  // the pipe's buffer and one block
 }
 
 TEST(StrictSchema, TargetSizeLimits) {

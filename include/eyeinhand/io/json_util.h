@@ -29,6 +29,7 @@
 
 #include "eyeinhand/geometry/rigid3.h"
 #include <cstddef>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <initializer_list>
 #include <optional>
@@ -55,11 +56,26 @@ constexpr int kMaxJsonDepth = 64;                                  // nested arr
 // a stream that is not a regular file (a pipe, /dev/zero).
 JsonDocument ReadJsonFile(const std::string& path);
 
+// Large arrays read element by element: every element of an array at `path` (object keys, and "*"
+// for any index of an enclosing array: {"views", "*", "points"}) is handed to `element` as soon as
+// it is parsed, with its field path, and is not kept in the document, which holds an empty array
+// in its place. `outer` holds the indices that matched the "*" (views[3].points[k] -> {3}). The
+// file is read in blocks, not held: the peak memory of a file of point arrays is about what the
+// caller keeps of its elements. `element` may throw InputError; the checks and messages of
+// ReadJsonFile are the same.
+class JsonField;
+struct JsonArrayStream {
+  std::vector<std::string> path;
+  std::function<void(const JsonField& element, const std::vector<std::size_t>& outer)> element;
+};
+JsonDocument ReadJsonFile(const std::string& path, const JsonArrayStream& stream);
+
 // The known key nearest to `key` (edit distance, case-insensitive), or "" when none is close.
 std::string NearestKey(std::string_view key, const std::vector<std::string>& known);
 
 // Parses JSON text with the same checks and messages; `file` names the source in messages.
 nlohmann::json ParseJsonText(std::string_view text, const std::string& file);
+nlohmann::json ParseJsonText(std::string_view text, const std::string& file, const JsonArrayStream& stream);
 
 // 1-based line and column of a byte offset in `text` (column counted in bytes).
 void LineAndColumn(std::string_view text, std::size_t offset, int* line, int* column);
