@@ -1,11 +1,12 @@
 // Peak memory of each reader against what its content needs (issue: no input may make the tool
 // allocate far beyond its content). One reader per process run:
 //
-//   build/bench/reader_memory_benchmark KIND FILE
+//   build/bench/reader_memory_benchmark KIND FILE [WARMUP_FILE]
 //
 // KIND: image (ReadImage), observations (ReadObservations, OBS.json), handeye_data (ReadHandEyeData,
 // DATA.json). Prints one line: kind, file bytes, content bytes, peak resident growth during the read
-// (getrusage), peak / content. "Content" is the decoded data the reader returns, in the library's
+// (getrusage), peak / content. WARMUP_FILE, a small file of the same kind, is read first so that
+// the growth counts the data, not the code pages and allocator state of a reader's first use. "Content" is the decoded data the reader returns, in the library's
 // representation: GrayImage samples (2 bytes each), PointObservation (80 bytes) per point plus the
 // view and pose records. bench/reader_memory.sh makes valid inputs of a few sizes and runs each.
 #include <sys/resource.h>
@@ -27,12 +28,33 @@ long PeakRssKiB() {
   return u.ru_maxrss;
 }
 
+// Reads `file` with the reader of `kind`; the size of its content in the library's representation.
+double ReadContent(const std::string& kind, const std::string& file) {
+  using namespace eyeinhand;
+  double content = 0.0;
+  if (kind == "image") {
+    const ImageReadResult r = ReadImage(file);
+    if (!r.IsUsable()) throw InputError(r.message);
+    content = static_cast<double>(r.image.pixels.size()) * sizeof(uint16_t);
+  } else if (kind == "observations") {
+    const Observations o = ReadObservations(file);
+    for (const View& v : o.views) content += sizeof(View) + v.name.size() + v.points.size() * sizeof(PointObservation);
+  } else if (kind == "handeye_data") {
+    const HandEyeData d = ReadHandEyeData(file);
+    for (const HandEyePose& p : d.poses)
+      content += sizeof(HandEyePose) + p.name.size() + p.points.size() * sizeof(PointObservation);
+  } else {
+    throw InputError("unknown kind '" + kind + "'");
+  }
+  return content;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace eyeinhand;
-  if (argc != 3) {
-    std::fprintf(stderr, "usage: reader_memory_benchmark image|observations|handeye_data FILE\n");
+  if (argc != 3 && argc != 4) {
+    std::fprintf(stderr, "usage: reader_memory_benchmark image|observations|handeye_data FILE [WARMUP_FILE]\n");
     return 2;
   }
   const std::string kind = argv[1], file = argv[2];
@@ -42,24 +64,12 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s: %s\n", file.c_str(), ec.message().c_str());
     return 2;
   }
-  const long before = PeakRssKiB();
   double content = 0.0;
+  long before = 0;
   try {
-    if (kind == "image") {
-      const ImageReadResult r = ReadImage(file);
-      if (!r.IsUsable()) throw InputError(r.message);
-      content = static_cast<double>(r.image.pixels.size()) * sizeof(uint16_t);
-    } else if (kind == "observations") {
-      const Observations o = ReadObservations(file);
-      for (const View& v : o.views) content += sizeof(View) + v.name.size() + v.points.size() * sizeof(PointObservation);
-    } else if (kind == "handeye_data") {
-      const HandEyeData d = ReadHandEyeData(file);
-      for (const HandEyePose& p : d.poses)
-        content += sizeof(HandEyePose) + p.name.size() + p.points.size() * sizeof(PointObservation);
-    } else {
-      std::fprintf(stderr, "unknown kind '%s'\n", kind.c_str());
-      return 2;
-    }
+    if (argc == 4) ReadContent(kind, argv[3]);
+    before = PeakRssKiB();
+    content = ReadContent(kind, file);
   } catch (const InputError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 2;

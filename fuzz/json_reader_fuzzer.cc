@@ -2,14 +2,18 @@
 // the reader of one file kind, named by the executable (fuzz_json_<kind>, one per kind,
 // fuzz/CMakeLists.txt). A reader may refuse the input with InputError (bad input) or
 // InvalidArgument (a model the library refuses); anything else (another exception, a crash, a
-// sanitizer report, a leak, a timeout) is a finding. What a reader accepts must be finite.
+// sanitizer report, a leak, a timeout) is a finding. What a reader accepts must be finite. The file
+// readers of OBS.json and DATA.json stream the file; the same text parsed whole and read by the
+// document codec must be accepted or refused alike, and give the same content.
 #include <unistd.h>
 
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 #include <string>
+#include <string_view>
 
 #include "eyeinhand/io/handeye_json.h"
 #include "eyeinhand/io/image_json.h"
@@ -48,12 +52,28 @@ bool KindFromName(const std::string& name, Kind* kind) {
   return false;
 }
 
-void ReadOne(const std::string& path) {
+// The result of f(), or nullopt when it refuses the input.
+template <typename F>
+auto Accepted(F&& f) -> std::optional<decltype(f())> {
+  try {
+    return f();
+  } catch (const InputError&) {
+  } catch (const InvalidArgument&) {
+  }
+  return std::nullopt;
+}
+
+void ReadOne(const std::string& path, std::string_view text) {
   switch (g_kind) {
     case Kind::kObservations: {
-      const Observations obs = ReadObservations(path);
-      for (const View& v : obs.views)
+      const auto streamed = Accepted([&] { return ReadObservations(path); });
+      const auto document =
+          Accepted([&] { return ObservationsFromJson(JsonField(ParseJsonText(text, path), path)); });
+      Require(streamed.has_value() == document.has_value(), "streamed and document readers agree");
+      if (!streamed) return;
+      for (const View& v : streamed->views)
         for (const PointObservation& p : v.points) Require(p.object.allFinite() && p.image.allFinite(), "finite points");
+      Require(ObservationsToJson(*streamed) == ObservationsToJson(*document), "streamed and document readers agree");
       break;
     }
     case Kind::kCamera:
@@ -79,10 +99,23 @@ void ReadOne(const std::string& path) {
       Require(d.pixel_sigma > 0 && d.pose_sigma > 0, "positive sigmas");
       break;
     }
-    case Kind::kHandEyeData:
-      for (const HandEyePose& p : ReadHandEyeData(path).poses)
+    case Kind::kHandEyeData: {
+      // The file reader also estimates the poses given by points only (which the codec does not).
+      const auto streamed = Accepted([&] { return ReadHandEyeData(path); });
+      const auto document =
+          Accepted([&] { return HandEyeDataFromJson(JsonField(ParseJsonText(text, path), path)); });
+      Require(document.has_value() || !streamed.has_value(), "streamed and document readers agree");
+      if (!streamed) return;
+      Require(streamed->poses.size() == document->poses.size(), "streamed and document readers agree");
+      for (std::size_t i = 0; i < streamed->poses.size(); ++i) {
+        const HandEyePose& p = streamed->poses[i];
         Require(Finite(p.base_from_wrist) && Finite(p.cam_from_object.value()), "finite poses");
+        Require(p.name == document->poses[i].name && p.points.size() == document->poses[i].points.size() &&
+                    p.base_from_wrist.translation == document->poses[i].base_from_wrist.translation,
+                "streamed and document readers agree");
+      }
       break;
+    }
     case Kind::kHandEyeResult:
       Require(Finite(ReadHandEyeFile(path).wrist_from_cam), "finite wrist_from_cam");
       break;
@@ -121,7 +154,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size > 0 && std::fwrite(data, 1, size, f) != size) std::abort();
   std::fclose(f);
   try {
-    ReadOne(path);
+    ReadOne(path, std::string_view(reinterpret_cast<const char*>(data), size));
   } catch (const InputError&) {
   } catch (const InvalidArgument&) {
   }

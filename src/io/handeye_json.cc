@@ -45,9 +45,51 @@ Rigid3 DataPoseFromJson(const JsonField& field) {
 
 namespace {
 
-// The codec over a document whose point arrays were read by the stream into `streamed` (one entry a
-// pose, by index) or, when it is null, are in the document.
-HandEyeData HandEyeDataFromDocument(const JsonField& root, std::vector<std::vector<PointObservation>>* streamed) {
+// What one pose of DATA.json says by itself, beside its HandEyePose: its joints and points are
+// checked against the robot and the camera once the whole file is read (they may come after the
+// poses).
+struct PoseRecord {
+  bool has_joints = false, joints_deg = false, has_points = false;
+  std::vector<double> joints;
+};
+
+// The poses of a file as they are read: the HandEyePoses kept as they will be returned (a large
+// file is not copied again), and their records.
+struct PoseRecords {
+  std::vector<HandEyePose> poses;
+  std::vector<PoseRecord> records;
+  std::size_t num_poses = 0;  // in the file; only the first kMaxHandEyePoses are kept
+};
+
+void AddPose(const JsonField& pf, PoseRecords* out) {
+  const std::size_t index = out->num_poses++;
+  if (index >= kMaxHandEyePoses) return;  // refused with the count by the codec
+  HandEyePose& pose = out->poses.emplace_back();
+  PoseRecord& r = out->records.emplace_back();
+  pf.AllowOnly({"name", "base_from_wrist", "joints", "joints_deg", "cam_from_object", "points"}, "a pose");
+  pose.name = "pose" + std::to_string(index);
+  if (auto n = pf.Find("name")) pose.name = n->NonEmptyString();
+  const bool has_m = pf.Has("base_from_wrist"), has_q = pf.Has("joints"), has_qd = pf.Has("joints_deg");
+  if (int(has_m) + int(has_q) + int(has_qd) != 1)
+    pf.Fail("expected exactly one of 'base_from_wrist', 'joints', 'joints_deg'");
+  if (has_m) {
+    pose.base_from_wrist = DataPoseFromJson(pf["base_from_wrist"]);
+  } else {
+    r.has_joints = true;
+    r.joints_deg = has_qd;
+    r.joints = pf[has_q ? "joints" : "joints_deg"].Numbers();
+  }
+  if (auto c = pf.Find("cam_from_object")) pose.cam_from_object = DataPoseFromJson(*c);
+  if (auto pts = pf.Find("points")) {
+    pts->RequireArray();
+    r.has_points = true;
+    pose.points.reserve(pts->Size());
+    for (size_t k = 0; k < pts->Size(); ++k) pose.points.push_back(PointFromJson((*pts)[k]));
+  }
+}
+
+// The codec over a document without its poses' elements, which are in `read`.
+HandEyeData HandEyeDataFromRecords(const JsonField& root, PoseRecords read) {
   root.AllowOnly({"camera", "robot", "poses"}, "hand-eye data");
   HandEyeData data;
   data.file = root.file();
@@ -79,71 +121,63 @@ HandEyeData HandEyeDataFromDocument(const JsonField& root, std::vector<std::vect
   }
   const JsonField poses = root["poses"];
   poses.RequireArray();
-  if (poses.Size() == 0) poses.Fail("expected at least one pose");
-  if (poses.Size() > kMaxHandEyePoses)
-    poses.Fail(std::to_string(poses.Size()) + " poses, more than the limit of " + std::to_string(kMaxHandEyePoses));
+  if (read.num_poses == 0) poses.Fail("expected at least one pose");
+  if (read.num_poses > kMaxHandEyePoses)
+    poses.Fail(std::to_string(read.num_poses) + " poses, more than the limit of " + std::to_string(kMaxHandEyePoses));
+  const auto fail = [&](const std::string& path, const std::string& condition) {
+    throw InputError(FieldMessage(data.file, path, condition));
+  };
   std::set<std::string> names;
-  for (size_t i = 0; i < poses.Size(); ++i) {
-    const JsonField pf = poses[i];
-    pf.AllowOnly({"name", "base_from_wrist", "joints", "joints_deg", "cam_from_object", "points"}, "a pose");
-    HandEyePose p;
-    p.name = "pose" + std::to_string(i);
-    if (auto n = pf.Find("name")) p.name = n->NonEmptyString();
-    if (!names.insert(p.name).second) pf["name"].Fail("duplicate pose name '" + p.name + "'");
-    const bool has_m = pf.Has("base_from_wrist"), has_q = pf.Has("joints"), has_qd = pf.Has("joints_deg");
-    if (int(has_m) + int(has_q) + int(has_qd) != 1)
-      pf.Fail("expected exactly one of 'base_from_wrist', 'joints', 'joints_deg'");
-    if (has_m) {
-      p.base_from_wrist = DataPoseFromJson(pf["base_from_wrist"]);
-    } else {
-      const JsonField qf = has_q ? pf["joints"] : pf["joints_deg"];
-      if (!robot) qf.Fail("joint values need a top-level 'robot' (a preset name, a ROBOT.json file or an inline description)");
-      const std::vector<double> q = qf.Numbers();
+  for (std::size_t i = 0; i < read.poses.size(); ++i) {
+    const PoseRecord& r = read.records[i];
+    const std::string path = poses.path() + "[" + std::to_string(i) + "]";
+    HandEyePose& p = read.poses[i];
+    if (!names.insert(p.name).second) fail(path + ".name", "duplicate pose name '" + p.name + "'");
+    if (r.has_joints) {
+      const std::string field = path + (r.joints_deg ? ".joints_deg" : ".joints");
+      if (!robot) fail(field, "joint values need a top-level 'robot' (a preset name, a ROBOT.json file or an inline description)");
       const int n = robot->num_joints();
-      if (static_cast<int>(q.size()) != n) qf.Fail("expected " + std::to_string(n) + " finite numbers (one per joint)");
+      if (static_cast<int>(r.joints.size()) != n) fail(field, "expected " + std::to_string(n) + " finite numbers (one per joint)");
       JointValues jv(n);
       for (int k = 0; k < n; ++k)  // prismatic joints: length units in both forms
-        jv(k) = has_q || robot->joint(k).type == JointType::kPrismatic ? q[k] : RadFromDeg(q[k]);
+        jv(k) = !r.joints_deg || robot->joint(k).type == JointType::kPrismatic ? r.joints[k] : RadFromDeg(r.joints[k]);
       p.base_from_wrist = robot->BaseFromWrist(jv);
     }
-    if (auto c = pf.Find("cam_from_object")) p.cam_from_object = DataPoseFromJson(*c);
-    if (auto pts = pf.Find("points")) {
-      pts->RequireArray();
-      if (streamed != nullptr) {
-        if (i < streamed->size()) p.points = std::move((*streamed)[i]);
-      } else {
-        for (size_t k = 0; k < pts->Size(); ++k) p.points.push_back(PointFromJson((*pts)[k]));
-      }
-      if (!data.camera) pts->Fail("image points need a top-level 'camera'");
+    if (r.has_points) {
+      if (!data.camera) fail(path + ".points", "image points need a top-level 'camera'");
       if (!p.cam_from_object && static_cast<int>(p.points.size()) < kMinPointsPerView)
-        pts->Fail("expected at least " + std::to_string(kMinPointsPerView) + " points to estimate the pose");
+        fail(path + ".points", "expected at least " + std::to_string(kMinPointsPerView) + " points to estimate the pose");
     }
-    if (!p.cam_from_object && p.points.empty()) pf.Fail("expected 'cam_from_object' or 'points'");
-    data.poses.push_back(std::move(p));
+    if (!p.cam_from_object && p.points.empty()) fail(path, "expected 'cam_from_object' or 'points'");
   }
+  data.poses = std::move(read.poses);
   return data;
 }
 
 }  // namespace
 
-HandEyeData HandEyeDataFromJson(const JsonField& root) { return HandEyeDataFromDocument(root, nullptr); }
+HandEyeData HandEyeDataFromJson(const JsonField& root) {
+  root.RequireObject();
+  PoseRecords read;
+  if (auto poses = root.Find("poses"); poses && poses->IsArray()) {
+    if (poses->Size() > kMaxHandEyePoses) {
+      read.num_poses = poses->Size();
+    } else {
+      for (std::size_t i = 0; i < poses->Size(); ++i) AddPose((*poses)[i], &read);
+    }
+  }
+  return HandEyeDataFromRecords(root, std::move(read));
+}
 
 HandEyeData ReadHandEyeData(const std::string& path) {
-  // The point arrays are streamed into their poses' vectors (see ReadObservations).
-  std::vector<std::vector<PointObservation>> streamed;
+  // The poses are read one at a time as the file is parsed (the bulk of a large file): only their
+  // records are kept, not their document.
+  PoseRecords read;
   JsonArrayStream stream;
-  stream.path = {"poses", "*", "points"};
-  stream.element = [&](const JsonField& p, const std::vector<std::size_t>& outer) {
-    const std::size_t pose = outer[0];
-    if (pose >= streamed.size()) {
-      if (pose >= kMaxHandEyePoses) return;  // refused with its count by the codec
-      if (!streamed.empty()) streamed.back().shrink_to_fit();
-      streamed.resize(pose + 1);
-    }
-    streamed[pose].push_back(PointFromJson(p));
-  };
+  stream.path = {"poses"};
+  stream.element = [&](const JsonField& pose, const std::vector<std::size_t>&) { AddPose(pose, &read); };
   const JsonDocument doc = ReadJsonFile(path, stream);
-  HandEyeData data = HandEyeDataFromDocument(JsonField(doc.json, doc.file), &streamed);
+  HandEyeData data = HandEyeDataFromRecords(JsonField(doc.json, doc.file), std::move(read));
   EstimateMissingCamFromObject(&data);
   return data;
 }

@@ -26,13 +26,28 @@ std::string WriteTemp(const std::string& name, const std::string& text) {
   return p.string();
 }
 
+// The error of the codec on `text` as "D.json". The file reader, which streams the poses, must say
+// the same of the same text as a file (it then also estimates the poses given by points only).
 std::string ErrorOf(const std::string& text) {
+  std::string error;
   try {
     HandEyeDataFromJson(JsonField(ParseJsonText(text, "D.json"), "D.json"));
   } catch (const InputError& e) {
-    return e.what();
+    error = e.what();
   }
-  return "";
+  if (!error.empty()) {
+    const std::string path = WriteTemp("D.json", text);
+    std::string streamed;
+    try {
+      ReadHandEyeData(path);
+    } catch (const InputError& e) {
+      streamed = e.what();
+    }
+    fs::remove(path);
+    if (streamed.rfind(path, 0) == 0) streamed = "D.json" + streamed.substr(path.size());
+    EXPECT_EQ(streamed, error) << text.substr(0, 300);
+  }
+  return error;
 }
 
 const char* kIdentity = "[[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]";
@@ -71,6 +86,32 @@ TEST(HandEyeJson, ErrorsNameTheField) {
                     R"(, "points": [{"object": [0,0,0], "image": [1,1]}]}]})")
                 .find("field 'poses[0].points': image points need a top-level 'camera'"),
             std::string::npos);
+}
+
+TEST(HandEyeJson, FileReaderStreamsThePosesInAnyKeyOrder) {
+  // The robot and the camera written after the poses that need them: joints and points are checked
+  // and converted once the file is read.
+  std::string poses = "[";
+  for (int i = 0; i < 50; ++i) {
+    poses += std::string(i ? "," : "") + R"({"name": "p)" + std::to_string(i) + R"(", "joints_deg": [)" +
+             std::to_string(i) + R"(, 20, -30, 40, 50, 60], "cam_from_object": )" + kIdentity + R"(, "points": [)";
+    for (int k = 0; k < 8; ++k)
+      poses += std::string(k ? "," : "") + "{\"object\": [" + std::to_string(k) + ", 1, 0], \"image\": [" +
+               std::to_string(10 + k + i) + ", 20]}";
+    poses += "]}";
+  }
+  poses += "]";
+  const std::string camera = R"({"model": "opencv", "fx": 800, "fy": 800, "cx": 320, "cy": 240, "image_size": [640, 480]})";
+  const std::string text = R"({"poses": )" + poses + R"(, "robot": "aid-v5", "camera": )" + camera + "}";
+  const std::string path = WriteTemp("order.json", text);
+  const HandEyeData streamed = ReadHandEyeData(path);
+  fs::remove(path);
+  const HandEyeData document = HandEyeDataFromJson(JsonField(ParseJsonText(text, "D.json"), "D.json"));
+  ASSERT_EQ(streamed.poses.size(), 50u);
+  EXPECT_EQ(HandEyeDataToJson(streamed.poses, &*streamed.camera), HandEyeDataToJson(document.poses, &*document.camera));
+  EXPECT_EQ(streamed.poses[49].name, "p49");
+  EXPECT_EQ(streamed.poses[49].points[7].image, Eigen::Vector2d(66, 20));
+  EXPECT_EQ(streamed.robot, "aid-v5");
 }
 
 TEST(HandEyeJson, JointsThroughThePresetRobot) {

@@ -98,6 +98,7 @@ Observations ObservationsFromDocument(const JsonField& root,
     }
     if (streamed != nullptr) {
       view.points = std::move((*streamed)[i]);
+      view.points.shrink_to_fit();  // the last view's (the others were trimmed as the next began)
     } else {
       view.points.reserve(points.Size());
       for (std::size_t k = 0; k < points.Size(); ++k) view.points.push_back(PointFromJson(points[k]));

@@ -1,6 +1,7 @@
 #include "eyeinhand/io/observations_json.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -20,8 +21,18 @@ using testing::CameraError;
 using testing::ErrorOf;
 
 // The error of parsing `text` as OBS.json named "obs.json" (or as a camera named "cam.json").
+// The file reader, which streams the point arrays, must say the same of the same text as a file.
 std::string ObsError(const std::string& text) {
-  return ErrorOf([&] { ObservationsFromJson(JsonField(ParseJsonText(text, "obs.json"), "obs.json")); });
+  const std::string error =
+      ErrorOf([&] { ObservationsFromJson(JsonField(ParseJsonText(text, "obs.json"), "obs.json")); });
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("eyeinhand_obs_" + std::to_string(::getpid()) + ".json")).string();
+  std::ofstream(path) << text;
+  std::string streamed = ErrorOf([&] { ReadObservations(path); });
+  std::filesystem::remove(path);
+  if (streamed.rfind(path, 0) == 0) streamed = "obs.json" + streamed.substr(path.size());
+  EXPECT_EQ(streamed, error) << text.substr(0, 300);
+  return error;
 }
 
 // A valid OBS with `num_views` views of `num_points` points (non-coplanar), as JSON.
@@ -153,6 +164,33 @@ TEST(ObservationsJson, ReadsFromFile) {
   const auto path = std::filesystem::temp_directory_path() / "eyeinhand_io_test_obs.json";
   std::ofstream(path) << ValidObs(1, 6).dump();
   EXPECT_EQ(ReadObservations(path.string()).views[0].points.size(), 6u);
+  std::filesystem::remove(path);
+}
+
+TEST(ObservationsJson, FileReaderStreamsThePointsInAnyKeyOrder) {
+  // image_size written after the views: the streamed points are checked against it at the end.
+  json j = ValidObs(3, 200);
+  j["views"][1]["points"][7]["image_cov"] = {0.04, 0.01, 0.09};
+  std::string text = j.dump();
+  const std::string size = R"("image_size":[256,200],)";
+  ASSERT_EQ(text.find(size), 1u);
+  text = "{" + text.substr(1 + size.size(), text.size() - 2 - size.size()) + "," + size.substr(0, size.size() - 1) + "}";
+  ASSERT_EQ(json::parse(text), j);
+  const auto path = std::filesystem::temp_directory_path() / ("eyeinhand_obs_order_" + std::to_string(::getpid()) + ".json");
+  std::ofstream(path) << text;
+  const Observations streamed = ReadObservations(path.string());
+  const Observations document = ObservationsFromJson(JsonField(j, "obs.json"));
+  EXPECT_EQ(ObservationsToJson(streamed), ObservationsToJson(document));
+  EXPECT_EQ(streamed.views[1].points[7].image_cov, document.views[1].points[7].image_cov);
+  EXPECT_EQ(streamed.views[2].points.capacity(), 200u);  // each view's vector trimmed
+  // A point outside the image given before the image size is still named.
+  j["views"][2]["points"][199]["image"] = {300, 10};
+  text = j.dump();
+  text = "{" + text.substr(1 + size.size(), text.size() - 2 - size.size()) + "," + size.substr(0, size.size() - 1) + "}";
+  std::ofstream(path) << text;
+  EXPECT_EQ(ErrorOf([&] { ReadObservations(path.string()); }),
+            path.string() + ": field 'views[2].points[199].image': (300, 10) is outside the 256x200 image "
+                            "(accepted: -1 <= u <= 256, -1 <= v <= 200)");
   std::filesystem::remove(path);
 }
 

@@ -151,7 +151,7 @@ TEST(StrictSchema, HandEyePoseCountLimit) {
   for (std::size_t i = 0; i <= kMaxHandEyePoses; ++i)
     data["poses"].push_back({{"name", "p" + std::to_string(i)}, {"base_from_wrist", eye}, {"cam_from_object", eye}});
   EXPECT_EQ(ErrorOf([&] { HandEyeDataFromJson(JsonField(data, "d.json")); }),
-            "d.json: field 'poses': 1001 poses, more than the limit of 1000");
+            "d.json: field 'poses': " + std::to_string(kMaxHandEyePoses + 1) + " poses, more than the limit of " + std::to_string(kMaxHandEyePoses));
 }
 
 TEST(StrictSchema, NearestKey) {

@@ -51,9 +51,9 @@ struct HandEyeData {
 // Reads and checks DATA.json (HandEyeDataFromJson), then estimates the missing cam_from_object
 // (EstimateMissingCamFromObject). Throws InputError "FILE: field 'poses[2].joints': ...".
 HandEyeData ReadHandEyeData(const std::string& path);
-// Most poses a DATA.json may hold: the solvers use every pair of poses (memory and time grow with
-// the square of the count).
-constexpr std::size_t kMaxHandEyePoses = 1000;
+// Most poses a DATA.json may hold (the solvers' time and memory grow linearly with the count: a
+// few kB a pose).
+constexpr std::size_t kMaxHandEyePoses = 100000;
 // The JSON codec alone: poses given by image points only keep cam_from_object empty.
 HandEyeData HandEyeDataFromJson(const JsonField& root);
 // The pose of each view given by image points only, by EstimatePose with data->camera (not part of
