@@ -357,35 +357,6 @@ HandEyeFile HandEyeFileFromJson(const JsonField& root) {
   return f;
 }
 
-Rigid3 ReadVispPoseVector(const std::string& path, double scale) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open");
-  std::string line;
-  std::vector<double> values;
-  bool in_data = false;
-  int line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (line.find("data:") != std::string::npos) {
-      in_data = true;
-      continue;
-    }
-    if (!in_data) continue;
-    const auto open = line.find('['), close = line.find(']');
-    if (open == std::string::npos || close == std::string::npos || close < open) continue;
-    std::istringstream ss(line.substr(open + 1, close - open - 1));
-    double v;
-    if (!(ss >> v) || !std::isfinite(v))
-      throw InputError(path + ": line " + std::to_string(line_no) + ": expected a finite number in [ ]");
-    values.push_back(v);
-  }
-  if (values.size() != 6)
-    throw InputError(path + ": expected a vpPoseVector with 6 values (data: - [tx] ... - [tuz]), got " +
-                     std::to_string(values.size()));
-  return Rigid3::FromRotationVector(Eigen::Vector3d(values[3], values[4], values[5]),
-                                    scale * Eigen::Vector3d(values[0], values[1], values[2]));
-}
-
 std::vector<std::pair<Rigid3, Rigid3>> ReadMoveitPoseSamples(const std::string& path, double scale) {
   const JsonDocument doc = ReadJsonFile(path);
   const JsonField root(doc.json, doc.file);

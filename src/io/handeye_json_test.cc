@@ -11,6 +11,7 @@
 
 #include "eyeinhand/geometry/rotation.h"
 #include "eyeinhand/handeye/handeye.h"
+#include "eyeinhand/io/pose_formats.h"
 #include "eyeinhand/io/robot_json.h"
 #include "eyeinhand/robot/robot_model.h"
 #include "eyeinhand/util/error.h"
@@ -240,18 +241,6 @@ TEST(HandEyeJson, EyeToHandRefineResultRoundTrip) {
   fs::remove(path);
 }
 
-TEST(HandEyeJson, VispPoseVector) {
-  const std::string path =
-      WriteTemp("p.yaml", "rows: 6\ncols: 1\ndata: \n  - [0.1]\n  - [0.2]\n  - [0.3]\n  - [0]\n  - [0]\n  - [1.5707963267948966]\n");
-  const Rigid3 t = ReadVispPoseVector(path, 1000.0);
-  EXPECT_NEAR(t.translation.y(), 200.0, 1e-9);
-  EXPECT_NEAR(t.rotation(1, 0), 1.0, 1e-12);
-  fs::remove(path);
-  const std::string bad = WriteTemp("b.yaml", "rows: 6\ndata:\n - [1]\n");
-  EXPECT_THROW(ReadVispPoseVector(bad), InputError);
-  fs::remove(bad);
-}
-
 // ---- published data (../shared/data, see INDEX.md) -----------------------------------------------
 
 std::string SharedData(const std::string& sub) { return std::string(EYEINHAND_SHARED_DATA_DIR) + "/" + sub; }
@@ -271,8 +260,8 @@ TEST(PublishedHandEye, Visp2018PosePairs) {
   for (int i = 1; i <= 8; ++i) {
     HandEyePose p;
     p.name = "pose" + std::to_string(i);
-    p.base_from_wrist = ReadVispPoseVector(dir + "/pose_fPe_" + std::to_string(i) + ".yaml", 1000.0);
-    p.cam_from_object = ReadVispPoseVector(dir + "/pose_cPo_" + std::to_string(i) + ".yaml", 1000.0);
+    p.base_from_wrist = ReadVispPoseYaml(dir + "/pose_fPe_" + std::to_string(i) + ".yaml", 1000.0);
+    p.cam_from_object = ReadVispPoseYaml(dir + "/pose_cPo_" + std::to_string(i) + ".yaml", 1000.0);
     poses.push_back(p);
   }
   const Rigid3 published_2018 = Rigid3::FromRotationVector(Eigen::Vector3d(-0.0239162, -0.0785807, 1.57397),

@@ -7,6 +7,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <regex>
+#include <string>
+#include <vector>
 
 #include "eyeinhand/geometry/rotation.h"
 #include "eyeinhand/handeye/handeye.h"
@@ -117,16 +121,30 @@ TEST(VispYaml, ReadsAPoseVectorAndRefusesUnknownKeys) {
   fs::remove(good);
 }
 
-TEST(VispYaml, ReadsThePublishedSetsAsTheLineReaderDoes) {
-  for (const std::string dir : {"visp_handeye_2018_poses", "visp_handeye_eye_in_hand_franka"}) {
+TEST(VispYaml, ReadsThePublishedSets) {
+  // Every pose file of the published sets: the transform of the six numbers in the file's text.
+  const std::regex number(R"([-+]?[0-9]*\.?[0-9]+(?:[eE][-+]?[0-9]+)?)");
+  for (const auto& [dir, num_files] : {std::pair<std::string, int>{"visp_handeye_2018_poses", 16},
+                                       std::pair<std::string, int>{"visp_handeye_eye_in_hand_franka", 8}}) {
     const std::string d = SharedData(dir);
     if (!fs::exists(d)) GTEST_SKIP() << d << " not present";
+    int files = 0;
     for (const auto& e : fs::directory_iterator(d)) {
       if (e.path().extension() != ".yaml") continue;
-      const Rigid3 a = ReadVispPoseYaml(e.path().string(), 1000.0);
-      const Rigid3 b = ReadVispPoseVector(e.path().string(), 1000.0);
-      EXPECT_LT((a.ToMatrix() - b.ToMatrix()).norm(), 1e-12) << e.path();
+      std::ifstream in(e.path());
+      const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      const std::string data = text.substr(text.find("data:"));
+      std::vector<double> v;
+      for (auto it = std::sregex_iterator(data.begin(), data.end(), number); it != std::sregex_iterator(); ++it)
+        v.push_back(std::stod(it->str()));
+      ASSERT_EQ(v.size(), 6u) << e.path();
+      const Rigid3 expected = Rigid3::FromRotationVector(Eigen::Vector3d(v[3], v[4], v[5]),
+                                                         1000.0 * Eigen::Vector3d(v[0], v[1], v[2]));
+      const Rigid3 read = ReadVispPoseYaml(e.path().string(), 1000.0);
+      EXPECT_LT((read.ToMatrix() - expected.ToMatrix()).norm(), 1e-12) << e.path();
+      ++files;
     }
+    EXPECT_EQ(files, num_files) << d;
   }
 }
 

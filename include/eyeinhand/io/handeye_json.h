@@ -79,11 +79,6 @@ struct HandEyeFile {
 HandEyeFile ReadHandEyeFile(const std::string& path);
 HandEyeFile HandEyeFileFromJson(const JsonField& root);
 
-// ViSP vpPoseVector YAML ("rows: 6, cols: 1, data: - [tx] ... - [tuz]", metres and radians, theta-u
-// rotation): the transform it describes (translation in metres unless `scale` converts, e.g. 1000
-// for millimetres).
-Rigid3 ReadVispPoseVector(const std::string& path, double scale = 1.0);
-
 // MoveIt calibration pose_samples.json: a list of [eef_wrt_world 4x4, obj_wrt_sensor 4x4] pairs
 // (base_from_wrist, cam_from_object), translations multiplied by `scale`.
 std::vector<std::pair<Rigid3, Rigid3>> ReadMoveitPoseSamples(const std::string& path, double scale = 1.0);
