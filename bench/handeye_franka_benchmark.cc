@@ -8,7 +8,16 @@
 // jackknife sd of X over the 8 leave-one-out refine solutions, sqrt((n-1)/n sum (x_i - mean)^2),
 // against the sd refine reports on all 8 stations.
 //
+// Part 2, ViSP's 2018 pose pairs (INDEX.md section 13, 8 stations, poses only): the same
+// leave-one-out, predicting the held-out station's target pose cam_from_object; printed: the RMS and
+// median over the stations of its rotation (deg) and translation (mm) errors.
+// Part 3, MoveIt's 50 real eye-to-hand samples (section 15) with --mount eye-to-hand: every
+// method's base_from_cam against MoveIt's reference (translation printed to 1 mm, XYZ Euler
+// angles to 1 mrad).
+//
 // Run: handeye_franka_benchmark [DATA_DIR]   (default ../shared/data, from the repository root).
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -24,6 +33,7 @@
 #include "eyeinhand/image/chessboard_detector.h"
 #include "eyeinhand/image/image_io.h"
 #include "eyeinhand/io/camera_formats.h"
+#include "eyeinhand/io/handeye_json.h"
 #include "eyeinhand/io/pose_formats.h"
 
 #ifdef EYEINHAND_HAVE_OPENCV
@@ -44,10 +54,11 @@ Rigid3 MeanChain(const std::vector<HandEyePose>& poses, const Rigid3& x) {
   return MeanRigid(chain);
 }
 
-Solver Ours(HandEyeMethod m) {
-  return [m](const std::vector<HandEyePose>& poses, const Camera& camera, Rigid3* x, Rigid3* z) {
+Solver Ours(HandEyeMethod m, HandEyeMount mount = HandEyeMount::kEyeInHand) {
+  return [m, mount](const std::vector<HandEyePose>& poses, const Camera& camera, Rigid3* x, Rigid3* z) {
     HandEyeOptions o;
     o.method = m;
+    o.mount = mount;
     o.detect_outliers = false;
     const HandEyeResult r = CalibrateHandEye(poses, o, m == HandEyeMethod::kRefine ? &camera : nullptr);
     *x = r.wrist_from_cam;
@@ -57,22 +68,124 @@ Solver Ours(HandEyeMethod m) {
 }
 
 #ifdef EYEINHAND_HAVE_OPENCV
-Solver OpenCv(cv::HandEyeCalibrationMethod method) {
-  return [method](const std::vector<HandEyePose>& poses, const Camera&, Rigid3* x, Rigid3* z) {
-    if (!bench::OpenCvHandEye(poses, method, HandEyeMount::kEyeInHand, x)) return false;
-    *z = MeanChain(poses, *x);
+Solver OpenCv(cv::HandEyeCalibrationMethod method, HandEyeMount mount = HandEyeMount::kEyeInHand) {
+  return [method, mount](const std::vector<HandEyePose>& poses, const Camera&, Rigid3* x, Rigid3* z) {
+    if (!bench::OpenCvHandEye(poses, method, mount, x)) return false;
+    if (mount == HandEyeMount::kEyeInHand) *z = MeanChain(poses, *x);
     return true;
   };
 }
 #endif
 
-Solver ClosedForm(HandEyeMethod m) {
-  const Solver ours = Ours(m);
-  return [ours, m](const std::vector<HandEyePose>& poses, const Camera& camera, Rigid3* x, Rigid3* z) {
+Solver ClosedForm(HandEyeMethod m, HandEyeMount mount = HandEyeMount::kEyeInHand) {
+  const Solver ours = Ours(m, mount);
+  return [ours, m, mount](const std::vector<HandEyePose>& poses, const Camera& camera, Rigid3* x, Rigid3* z) {
     if (!ours(poses, camera, x, z)) return false;
-    if (m != HandEyeMethod::kShah) *z = MeanChain(poses, *x);
+    if (m != HandEyeMethod::kShah && mount == HandEyeMount::kEyeInHand) *z = MeanChain(poses, *x);
     return true;
   };
+}
+
+struct Entry {
+  const char* name;
+  Solver solve;
+};
+
+// Every method of both libraries: eyeinhand's default and closed forms, OpenCV's five.
+std::vector<Entry> Entries(HandEyeMount mount) {
+  std::vector<Entry> entries = {{"eyeinhand refine", Ours(HandEyeMethod::kRefine, mount)},
+                                {"eyeinhand tsai", ClosedForm(HandEyeMethod::kTsai, mount)},
+                                {"eyeinhand park", ClosedForm(HandEyeMethod::kParkMartin, mount)},
+                                {"eyeinhand daniilidis", ClosedForm(HandEyeMethod::kDaniilidis, mount)},
+                                {"eyeinhand shah", ClosedForm(HandEyeMethod::kShah, mount)}};
+#ifdef EYEINHAND_HAVE_OPENCV
+  entries.push_back({"opencv TSAI", OpenCv(cv::CALIB_HAND_EYE_TSAI, mount)});
+  entries.push_back({"opencv PARK", OpenCv(cv::CALIB_HAND_EYE_PARK, mount)});
+  entries.push_back({"opencv HORAUD", OpenCv(cv::CALIB_HAND_EYE_HORAUD, mount)});
+  entries.push_back({"opencv ANDREFF", OpenCv(cv::CALIB_HAND_EYE_ANDREFF, mount)});
+  entries.push_back({"opencv DANIILIDIS", OpenCv(cv::CALIB_HAND_EYE_DANIILIDIS, mount)});
+#endif
+  return entries;
+}
+
+double MedianOf(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// Part 2: ViSP 2018 pose pairs, leave-one-out prediction of each station's target pose.
+int Visp2018(const std::filesystem::path& data) {
+  const std::filesystem::path dir = data / "visp_handeye_2018_poses";
+  std::vector<HandEyePose> poses;
+  for (int i = 1; i <= 8; ++i) {
+    HandEyePose p;
+    p.name = "pose" + std::to_string(i);
+    p.base_from_wrist = ReadVispPoseYaml((dir / ("pose_fPe_" + std::to_string(i) + ".yaml")).string(), 1000.0);
+    p.cam_from_object = ReadVispPoseYaml((dir / ("pose_cPo_" + std::to_string(i) + ".yaml")).string(), 1000.0);
+    poses.push_back(p);
+  }
+  const int n = static_cast<int>(poses.size());
+  std::printf("\nViSP 2018 pose pairs: leave-one-out prediction of the held-out target pose, %d stations\n", n);
+  std::printf("%-22s %12s %12s %12s %12s\n", "method", "RMS deg", "median deg", "RMS mm", "median mm");
+  const Camera none;
+  for (const Entry& e : Entries(HandEyeMount::kEyeInHand)) {
+    std::vector<double> rot, trans;
+    for (int i = 0; i < n; ++i) {
+      std::vector<HandEyePose> train;
+      for (int j = 0; j < n; ++j)
+        if (j != i) train.push_back(poses[j]);
+      Rigid3 x, z;
+      if (!e.solve(train, none, &x, &z)) break;
+      const Rigid3 predicted = (poses[i].base_from_wrist * x).Inverse() * z;
+      rot.push_back(DegFromRad(RotationDistance(predicted, *poses[i].cam_from_object)));
+      trans.push_back(TranslationDistance(predicted, *poses[i].cam_from_object));
+    }
+    if (static_cast<int>(rot.size()) != n) {
+      std::printf("%-22s %12s\n", e.name, "failed");
+      continue;
+    }
+    double sr = 0.0, st = 0.0;
+    for (int i = 0; i < n; ++i) {
+      sr += rot[i] * rot[i];
+      st += trans[i] * trans[i];
+    }
+    std::printf("%-22s %12.4f %12.4f %12.3f %12.3f\n", e.name, std::sqrt(sr / n), MedianOf(rot), std::sqrt(st / n),
+                MedianOf(trans));
+  }
+  return 0;
+}
+
+// Part 3: MoveIt's eye-to-hand samples against MoveIt's reference base_from_cam.
+int MoveitEyeToHand(const std::filesystem::path& data) {
+  const auto samples = ReadMoveitPoseSamples((data / "moveit_calibration_pose_samples" / "pose_samples.json").string(), 1000.0);
+  std::vector<HandEyePose> poses;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    HandEyePose p;
+    p.name = "s" + std::to_string(i);
+    p.base_from_wrist = samples[i].first;   // eef_wrt_world
+    p.cam_from_object = samples[i].second;  // obj_wrt_sensor
+    poses.push_back(p);
+  }
+  const Eigen::Vector3d t_ref(659.0, -249.0, 830.0);
+  const Eigen::Matrix3d r_ref = (Eigen::AngleAxisd(0.230, Eigen::Vector3d::UnitX()) *
+                                 Eigen::AngleAxisd(-2.540, Eigen::Vector3d::UnitY()) *
+                                 Eigen::AngleAxisd(1.950, Eigen::Vector3d::UnitZ()))
+                                    .toRotationMatrix();
+  std::printf("\nMoveIt eye-to-hand samples (%zu), --mount eye-to-hand: base_from_cam against MoveIt's reference\n",
+              poses.size());
+  std::printf("%-22s %12s %12s\n", "method", "mm", "deg");
+  const Camera none;
+  for (const Entry& e : Entries(HandEyeMount::kEyeToHand)) {
+    Rigid3 x, z;
+    if (!e.solve(poses, none, &x, &z)) {
+      std::printf("%-22s %12s\n", e.name, "failed");
+      continue;
+    }
+    std::printf("%-22s %12.2f %12.3f\n", e.name, (x.translation - t_ref).norm(),
+                DegFromRad(AngleBetween(x.rotation, r_ref)));
+  }
+  return 0;
 }
 
 }  // namespace
@@ -112,22 +225,8 @@ int main(int argc, char** argv) {
     poses.push_back(p);
   }
 
-  struct Entry {
-    const char* name;
-    Solver solve;
-  };
-  std::vector<Entry> entries = {{"eyeinhand refine", Ours(HandEyeMethod::kRefine)},
-                                {"eyeinhand tsai", ClosedForm(HandEyeMethod::kTsai)},
-                                {"eyeinhand park", ClosedForm(HandEyeMethod::kParkMartin)},
-                                {"eyeinhand daniilidis", ClosedForm(HandEyeMethod::kDaniilidis)},
-                                {"eyeinhand shah", ClosedForm(HandEyeMethod::kShah)}};
-#ifdef EYEINHAND_HAVE_OPENCV
-  entries.push_back({"opencv TSAI", OpenCv(cv::CALIB_HAND_EYE_TSAI)});
-  entries.push_back({"opencv PARK", OpenCv(cv::CALIB_HAND_EYE_PARK)});
-  entries.push_back({"opencv HORAUD", OpenCv(cv::CALIB_HAND_EYE_HORAUD)});
-  entries.push_back({"opencv ANDREFF", OpenCv(cv::CALIB_HAND_EYE_ANDREFF)});
-  entries.push_back({"opencv DANIILIDIS", OpenCv(cv::CALIB_HAND_EYE_DANIILIDIS)});
-#else
+  const std::vector<Entry> entries = Entries(HandEyeMount::kEyeInHand);
+#ifndef EYEINHAND_HAVE_OPENCV
   std::printf("(OpenCV not found: eyeinhand only)\n");
 #endif
   const int n = static_cast<int>(poses.size());
@@ -204,5 +303,7 @@ int main(int argc, char** argv) {
               full.rotation_sd_deg.z());
   std::printf("%-28s %8.3f %8.3f %8.3f %10.4f %10.4f %10.4f\n", "jackknife (leave-one-out)", jk_t.x(), jk_t.y(),
               jk_t.z(), jk_r.x(), jk_r.y(), jk_r.z());
-  return 0;
+  const std::filesystem::path data = dir.parent_path();
+  if (const int rc = Visp2018(data); rc != 0) return rc;
+  return MoveitEyeToHand(data);
 }

@@ -289,12 +289,12 @@ TEST(PublishedHandEye, Visp2018PosePairs) {
   }
 }
 
-// Folder 15: MoveIt pose samples, eye-to-hand (camera fixed in the world, target on the gripper).
-// base_from_cam = base_from_wrist(i) * wrist_from_object * cam_from_object(i)^-1 is constant; as
-// an eye-in-hand problem: "base_from_wrist" = cam_from_object(i), "cam_from_object" =
-// base_from_wrist(i)^-1, X = object_from_wrist, Z = cam_from_base. Reference
-// (handeye_solver_test.cpp): camera translation (0.659, -0.249, 0.830) m and
-// eulerAngles(0,1,2) (0.230, -2.540, 1.950), Eigen isApprox(..., 0.01): |d| <= 0.01 |v|.
+// Folder 15: MoveIt pose samples, eye-to-hand (camera fixed in the world, target on the gripper),
+// read as they are (base_from_wrist = eef_wrt_world, cam_from_object = obj_wrt_sensor) and solved
+// with the eye-to-hand mount: X = base_from_cam. Reference (handeye_solver_test.cpp): camera
+// translation (0.659, -0.249, 0.830) m and eulerAngles(0,1,2) (0.230, -2.540, 1.950), which
+// MoveIt accepts to Eigen isApprox(..., 0.01) (|d| <= 0.01 |v|: 11 mm). Required here: 3 mm and
+// 0.5 degree, beside the 0.5 mm and 0.05 degree to which the reference is printed.
 TEST(PublishedHandEye, MoveitEyeToHand) {
   const std::string path = SharedData("moveit_calibration_pose_samples/pose_samples.json");
   if (!fs::exists(path)) GTEST_SKIP() << path << " not present";
@@ -304,8 +304,8 @@ TEST(PublishedHandEye, MoveitEyeToHand) {
   for (size_t i = 0; i < samples.size(); ++i) {
     HandEyePose p;
     p.name = "s" + std::to_string(i);
-    p.base_from_wrist = samples[i].second;
-    p.cam_from_object = samples[i].first.Inverse();
+    p.base_from_wrist = samples[i].first;
+    p.cam_from_object = samples[i].second;
     poses.push_back(p);
   }
   const Eigen::Vector3d t_ref(0.659, -0.249, 0.830);
@@ -317,12 +317,12 @@ TEST(PublishedHandEye, MoveitEyeToHand) {
                           HandEyeMethod::kShah, HandEyeMethod::kRefine}) {
     HandEyeOptions o;
     o.method = m;
+    o.mount = HandEyeMount::kEyeToHand;
     const HandEyeResult r = CalibrateHandEye(poses, o);
     ASSERT_TRUE(r.IsUsable()) << HandEyeMethodName(m) << ": " << r.message;
-    const Rigid3 base_from_cam = r.base_from_object.Inverse();
-    EXPECT_LT((base_from_cam.translation - t_ref).norm(), 0.01 * t_ref.norm()) << HandEyeMethodName(m);
-    // Euler vector norm ~3.23 rad: 0.01 of it is 0.032 rad; compared on the rotation itself.
-    EXPECT_LT(AngleBetween(base_from_cam.rotation, r_ref), 0.032) << HandEyeMethodName(m);
+    const Rigid3& base_from_cam = r.wrist_from_cam;  // X of the eye-to-hand mount
+    EXPECT_LT((base_from_cam.translation - t_ref).norm(), 0.003) << HandEyeMethodName(m);
+    EXPECT_LT(DegFromRad(AngleBetween(base_from_cam.rotation, r_ref)), 0.5) << HandEyeMethodName(m);
   }
 }
 
