@@ -43,6 +43,11 @@
 // equations are an arrow (global block + one 6 x 6 block per station): the station blocks are
 // eliminated by a Schur complement, O(n). Pixel and robot variances by the same iteration, in the
 // group form sigma_k^2 <- |e_k|^2_W / r_k with r_k = n_k - tr(N^-1 N_k) (redundancy of group k).
+// That fixed point converges linearly (each step shrinks the error by a nearly constant factor q,
+// often 0.5): after three plain steps with the same q in (0, 0.9) for a component, Aitken's delta^2
+// extrapolation s + q d / (1 - q) (d the last change) jumps to its limit, which the following plain
+// steps then confirm. The pixel sums of each station (its 6 x 6 normal matrix in the twist of C)
+// are kept, so re-weighting the system (the covariance's variance derivatives) projects no point.
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -606,7 +611,17 @@ struct Station {
   Rigid3 Robot() const { return Rigid3(RotationFromVector(phi) * robot0.rotation, robot0.translation + rho); }
 };
 
+// One station's pixel normal equations in the camera-frame twist of C at one linearisation.
+struct StationPixels {
+  Matrix6d h;
+  Vector6d g;
+  Eigen::Matrix<double, Eigen::Dynamic, 6> hcx;  // camera parameters x twist (refine_intrinsics)
+};
+
 struct PointSystem {
+  std::vector<StationPixels> px;  // the linearisation (independent of the variances)
+  Eigen::MatrixXd hcc;            // camera parameters' own sums
+  Eigen::VectorXd gc;
   Eigen::MatrixXd s;  // Schur complement of the global block
   Eigen::VectorXd b;
   std::vector<Eigen::LDLT<Matrix6d>> nll;
@@ -615,6 +630,36 @@ struct PointSystem {
   double c2_px = 0.0, c2_rot = 0.0, c2_trans = 0.0;  // unweighted sums of squares
   int num_px = 0;
   bool ok = true;
+};
+
+// The plain fixed-point iterates of the variance components since their last extrapolation. Near
+// the limit the errors of all components shrink by the same factor q each step (the dominant
+// eigenvalue of the iteration), so the three are extrapolated together: when the last three plain
+// iterates of every component that still moves (by more than 0.1 %) change by factors q in (0, 0.9),
+// with last changes below 20 %, Add replaces each by Aitken's delta^2 limit s + q d / (1 - q) (d its last change).
+class VarianceHistory {
+ public:
+  void Add(Eigen::Vector3d* v) {
+    s_[count_ < 3 ? count_ : 2] = *v;
+    if (count_ < 3) ++count_;
+    if (count_ < 3) return;
+    const Eigen::Vector3d d1 = s_[1] - s_[0], d2 = s_[2] - s_[1];
+    s_[0] = s_[1];
+    s_[1] = s_[2];
+    Eigen::Vector3d limit = *v;
+    for (int k = 0; k < 3; ++k) {
+      if (!(std::abs(d2(k)) > 1e-3 * std::abs((*v)(k)))) continue;  // settled (or fixed)
+      const double q = d2(k) / d1(k);
+      if (!(q > 0.0 && q < 0.9) || !(std::abs(d2(k)) < 0.2 * std::abs((*v)(k)))) return;
+      limit(k) += q * d2(k) / (1.0 - q);
+    }
+    count_ = 0;  // the next iterates start from the extrapolation
+    *v = limit;
+  }
+
+ private:
+  Eigen::Vector3d s_[3];
+  int count_ = 0;
 };
 
 HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeResult& initial,
@@ -645,32 +690,38 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
   // Camera parameters scaled so that their columns weigh like the pose columns (see the start).
   std::vector<double> pscale(nc, 1.0);
 
-  auto build = [&](bool with_jac, PointSystem* sys) {
+  // The points at the current estimate: the residual sums and, with_jac, each station's pixel
+  // normal equations (the only pass over the points).
+  auto linearise = [&](bool with_jac, PointSystem* sys) {
     sys->ok = true;
     sys->c2_px = sys->c2_rot = sys->c2_trans = 0.0;
     sys->num_px = 0;
     if (with_jac) {
-      sys->s.setZero(ng, ng);
-      sys->b.setZero(ng);
-      sys->nll.resize(n);
-      sys->ngl.assign(n, Eigen::Matrix<double, Eigen::Dynamic, 6>::Zero(ng, 6));
-      sys->gl.assign(n, Vector6d::Zero());
+      sys->px.resize(n);
+      sys->hcc.setZero(nc, nc);
+      sys->gc.setZero(nc);
     }
-    const double w_px = 1.0 / s2_px;
     Eigen::Matrix<double, 2, 3> jp;
     Eigen::Matrix<double, 2, Eigen::Dynamic> jc;
     Eigen::Vector2d px;
-    Eigen::MatrixXd hcc = Eigen::MatrixXd::Zero(nc, nc);
-    Eigen::VectorXd gc = Eigen::VectorXd::Zero(nc);
-    Eigen::Matrix<double, Eigen::Dynamic, 6> hcx(nc, 6);
     for (int i = 0; i < n; ++i) {
       const Rigid3 a = st[i].Robot();  // base_from_wrist
       const Rigid3 a_chain = eth ? a.Inverse() : a;
-      const Rigid3 m = (a_chain * x).Inverse();  // cam_from_base (eye-in-hand) / cam_from_wrist
-      const Rigid3 c = m * z;                      // cam_from_object
-      Matrix6d h = Matrix6d::Zero();
-      Vector6d gx = Vector6d::Zero();
-      hcx.setZero();
+      const Rigid3 c = (a_chain * x).Inverse() * z;  // cam_from_object
+      sys->c2_rot += st[i].phi.squaredNorm();
+      sys->c2_trans += st[i].rho.squaredNorm();
+      StationPixels dummy;
+      StationPixels& sp = with_jac ? sys->px[i] : dummy;
+      Matrix6d& h = sp.h;
+      Vector6d& gx = sp.g;
+      Eigen::Matrix<double, Eigen::Dynamic, 6>& hcx = sp.hcx;
+      Eigen::MatrixXd& hcc = sys->hcc;
+      Eigen::VectorXd& gc = sys->gc;
+      if (with_jac) {
+        h.setZero();
+        gx.setZero();
+        hcx.setZero(nc, 6);
+      }
       for (const PointObservation& o : poses[i].points) {
         const Eigen::Vector3d xc = c * o.object;
         if (!cam.Project(xc, &px, with_jac ? &jp : nullptr, (with_jac && intr) ? &jc : nullptr)) {
@@ -693,9 +744,25 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
           gc.noalias() += jc.transpose() * r;
         }
       }
-      sys->c2_rot += st[i].phi.squaredNorm();
-      sys->c2_trans += st[i].rho.squaredNorm();
-      if (!with_jac) continue;
+    }
+  };
+  // The normal equations of the linearisation in `sys` at the current variances, and their Schur
+  // complement.
+  auto assemble = [&](PointSystem* sys) {
+    sys->s.setZero(ng, ng);
+    sys->b.setZero(ng);
+    sys->nll.resize(n);
+    sys->ngl.assign(n, Eigen::Matrix<double, Eigen::Dynamic, 6>::Zero(ng, 6));
+    sys->gl.assign(n, Vector6d::Zero());
+    const double w_px = 1.0 / s2_px;
+    for (int i = 0; i < n; ++i) {
+      const Rigid3 a = st[i].Robot();  // base_from_wrist
+      const Rigid3 a_chain = eth ? a.Inverse() : a;
+      const Rigid3 m = (a_chain * x).Inverse();  // cam_from_base (eye-in-hand) / cam_from_wrist
+      const Rigid3 c = m * z;                      // cam_from_object
+      const Matrix6d& h = sys->px[i].h;
+      const Vector6d& gx = sys->px[i].g;
+      const Eigen::Matrix<double, Eigen::Dynamic, 6>& hcx = sys->px[i].hcx;
       // D_i: twist of C from (X, Z) and from the robot correction.
       Eigen::Matrix<double, 6, 12> dg = Eigen::Matrix<double, 6, 12>::Zero();
       const Eigen::Matrix3d rxt = x.rotation.transpose();
@@ -723,23 +790,26 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
       sys->gl[i].head<3>() += st[i].phi / s2_r;
       sys->gl[i].tail<3>() += st[i].rho / s2_t;
       if (intr) {
-        sys->s.block(12, 0, nc, 12).noalias() += w_px * hcx * dg;
-        sys->ngl[i].bottomRows(nc) = w_px * hcx * da;
+        sys->s.block(12, 0, nc, 12).noalias() += w_px * hcx.lazyProduct(dg);
+        sys->ngl[i].bottomRows(nc) = w_px * hcx.lazyProduct(da);
       }
       sys->nll[i].compute(nll);
     }
-    if (!with_jac) return;
     if (intr) {
-      sys->s.bottomRightCorner(nc, nc) += w_px * hcc;
-      sys->b.tail(nc) += w_px * gc;
+      sys->s.bottomRightCorner(nc, nc) += w_px * sys->hcc;
+      sys->b.tail(nc) += w_px * sys->gc;
       sys->s.topRightCorner(12, nc) = sys->s.bottomLeftCorner(nc, 12).transpose();
     }
     // Schur complement: S = N_gg - sum N_gl N_ll^-1 N_lg, b = g_g - sum N_gl N_ll^-1 g_l.
     for (int i = 0; i < n; ++i) {
       const Eigen::Matrix<double, 6, Eigen::Dynamic> nlinv_lg = sys->nll[i].solve(sys->ngl[i].transpose());
-      sys->s.noalias() -= sys->ngl[i] * nlinv_lg;
+      sys->s.noalias() -= sys->ngl[i].lazyProduct(nlinv_lg);  // small: no blocked product
       sys->b.noalias() -= nlinv_lg.transpose() * sys->gl[i];
     }
+  };
+  auto build = [&](bool with_jac, PointSystem* sys) {
+    linearise(with_jac, sys);
+    if (with_jac && sys->ok) assemble(sys);
   };
   auto cost = [&](const PointSystem& sys) {
     return sys.c2_px / s2_px + sys.c2_rot / s2_r + sys.c2_trans / s2_t;
@@ -780,6 +850,7 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
   double last_step_sd2 = 1e300;
   const int max_iter = std::max(options.max_iterations, 1);
   Eigen::LDLT<Eigen::MatrixXd> sldlt;
+  VarianceHistory history;
   for (int it = 0; it < max_iter; ++it) {
     ++iterations;
     if (options.progress) options.progress(it, max_iter);
@@ -798,7 +869,7 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
     const Eigen::MatrixXd sinv = sldlt.solve(Eigen::MatrixXd::Identity(ng, ng));
     for (int i = 0; i < n; ++i) {
       const Eigen::Matrix<double, 6, Eigen::Dynamic> q = sys.nll[i].solve(sys.ngl[i].transpose());
-      const Matrix6d blk = sys.nll[i].solve(Matrix6d::Identity()) + q * sinv * q.transpose();
+      const Matrix6d blk = sys.nll[i].solve(Matrix6d::Identity()) + q.lazyProduct(sinv).lazyProduct(q.transpose());
       tr_r += blk.topLeftCorner<3, 3>().trace();
       tr_t += blk.bottomRightCorner<3, 3>().trace();
     }
@@ -839,20 +910,24 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
     }
     const double step_sd2 = -dgv.dot(sys.b);  // reduced quadratic form of the global step
     double max_change = 0.0;
-    auto update = [&](bool is_free, double c2, double red, double fl, double* s2) {
-      if (!is_free || !(red > 1e-9)) return;
-      const double v = std::max(c2 / red, fl);
-      max_change = std::max(max_change, std::abs(v - *s2) / *s2);
-      *s2 = v;
-    };
     const PointSystem& now = accepted ? trial : sys;
-    update(true, now.c2_px, red_px, 1e-12, &s2_px);
-    update(free_r, now.c2_rot, red_r, floor_r, &s2_r);
-    update(free_t, now.c2_trans, red_t, floor_t, &s2_t);
+    const bool is_free[3] = {true, free_r, free_t};
+    const double c2s[3] = {now.c2_px, now.c2_rot, now.c2_trans}, reds[3] = {red_px, red_r, red_t},
+                 floors[3] = {1e-12, floor_r, floor_t};
+    double* s2s[3] = {&s2_px, &s2_r, &s2_t};
+    Eigen::Vector3d next(s2_px, s2_r, s2_t);
+    for (int k = 0; k < 3; ++k)
+      if (is_free[k] && reds[k] > 1e-9) next(k) = std::max(c2s[k] / reds[k], floors[k]);
+    history.Add(&next);
+    for (int k = 0; k < 3; ++k) {
+      const double v = std::max(next(k), floors[k]);
+      max_change = std::max(max_change, std::abs(v - *s2s[k]) / *s2s[k]);
+      *s2s[k] = v;
+    }
     const bool rounding = dgv.head<3>().norm() + dgv.segment<3>(6).norm() < 1e-13 &&
                           dgv.segment<3>(3).norm() + dgv.segment<3>(9).norm() < 1e-13 * length;
     last_step_sd2 = rounding ? 0.0 : step_sd2;
-    if ((step_sd2 < 1e-10 && max_change < 1e-3) || rounding || (it >= 20 && step_sd2 < 1e-8)) {
+    if ((step_sd2 < 1e-6 && max_change < 1e-3) || rounding) {
       converged = true;
       break;
     }
@@ -878,7 +953,7 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
     double tr_r = 0.0, tr_t = 0.0;
     for (int i = 0; i < n; ++i) {
       const Eigen::Matrix<double, 6, Eigen::Dynamic> q = sys.nll[i].solve(sys.ngl[i].transpose());
-      const Matrix6d blk = sys.nll[i].solve(Matrix6d::Identity()) + q * sinv * q.transpose();
+      const Matrix6d blk = sys.nll[i].solve(Matrix6d::Identity()) + q.lazyProduct(sinv).lazyProduct(q.transpose());
       tr_r += blk.topLeftCorner<3, 3>().trace();
       tr_t += blk.bottomRightCorner<3, 3>().trace();
     }
@@ -886,8 +961,8 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
     const double red_px = sys.num_px - (ng + 6.0 * n - (3.0 * n - red_r) - (3.0 * n - red_t));
     const Matrix6d c_x = result.covariance;
     auto f = [&]() {
-      PointSystem w;
-      build(true, &w);
+      PointSystem w = sys;  // the same linearisation, re-weighted
+      assemble(&w);
       const Eigen::LDLT<Eigen::MatrixXd> l(w.s);
       if (!w.ok || l.info() != Eigen::Success) return std::nan("");
       const Matrix6d cw = l.solve(Eigen::MatrixXd::Identity(ng, ng)).topLeftCorner<6, 6>();
