@@ -331,8 +331,9 @@ CalibrationResult CalibrateWithModel(const std::vector<View>& views, int width, 
   }
 
   MatC cov_c;
-  std::vector<Matrix6d> cov_p;
-  if (!solver.Covariance(outcome.lin, &cov_c, &cov_p, &why)) {
+  std::vector<Matrix6d> cov_p, cov_p_given_c;
+  std::vector<Eigen::Matrix<double, 6, Eigen::Dynamic>> pose_from_c;
+  if (!solver.Covariance(outcome.lin, &cov_c, &cov_p, &why, &pose_from_c, &cov_p_given_c)) {
     result.status = Status::kDegenerate;
     result.message = why;
     return result;
@@ -348,8 +349,17 @@ CalibrationResult CalibrateWithModel(const std::vector<View>& views, int width, 
         if (map.free_of_full[a] >= 0 && map.free_of_full[b] >= 0)
           result.covariance(a, b) = s2 * cov_c(map.free_of_full[a], map.free_of_full[b]);
     for (int a = 0; a < k; ++a) result.stddev[a] = std::sqrt(std::max(0.0, result.covariance(a, a)));
-    for (size_t j = 0; j < views.size(); ++j)
-      result.views[j].pose_stddev = (s2 * cov_p[j].diagonal()).cwiseMax(0.0).cwiseSqrt();
+    // The first full parameter of each free one carries its column (equal_focal: fx).
+    std::vector<int> full_of_free(map.num_free, -1);
+    for (int a = k - 1; a >= 0; --a)
+      if (map.free_of_full[a] >= 0) full_of_free[map.free_of_full[a]] = a;
+    for (size_t j = 0; j < views.size(); ++j) {
+      ViewCalibration& vc = result.views[j];
+      vc.pose_stddev = (s2 * cov_p[j].diagonal()).cwiseMax(0.0).cwiseSqrt();
+      vc.pose_covariance_given_params = s2 * cov_p_given_c[j];
+      vc.pose_from_params.setZero(6, k);
+      for (int f = 0; f < map.num_free; ++f) vc.pose_from_params.col(full_of_free[f]) = pose_from_c[j].col(f);
+    }
   }
   std::ostringstream msg;
   msg << "converged in " << result.iterations << " iterations, RMS " << result.rms_px << " px";

@@ -2,9 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -19,40 +22,36 @@ namespace {
 // grid of pixels over the image, 500 mm away) spreads as ProjectionCovariance predicts from one
 // calibration's covariance: each coordinate's sd within 15 % (the sampling error of an sd from 300
 // trials is 1 / sqrt(600) = 4 %, the predicted one carries sigma's estimate, ~2 %).
-TEST(ProjectionCovariance, MatchesTheSpreadOfRecalibrations) {
-  const Camera truth(CameraModelId::kOpenCv, 640, 480, {520, 522, 318, 243, -0.25, 0.1, 0, 0, 0, 0});
-  std::mt19937 rng(31);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
+// The Monte-Carlo scene: opencv model k1 k2, 6 planar views of a 9 x 12 board (30 mm) about
+// 500 mm away, every point inside the 640 x 480 image.
+struct Scene {
+  Camera truth{CameraModelId::kOpenCv, 640, 480, {520, 522, 318, 243, -0.25, 0.1, 0, 0, 0, 0}};
   std::vector<Rigid3> poses;
   std::vector<Eigen::Vector3d> board;
-  for (int r = 0; r < 9; ++r)
-    for (int c = 0; c < 12; ++c) board.emplace_back(30.0 * c, 30.0 * r, 0.0);
-  while (poses.size() < 6) {
-    const Eigen::Vector3d axis = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
-    const Eigen::Matrix3d R = RotationFromAxisAngle(axis, 0.6 * std::abs(u(rng)));
-    const Rigid3 pose(R, Eigen::Vector3d(25 * u(rng), 25 * u(rng), 500) - R * Eigen::Vector3d(165, 120, 0));
-    bool inside = true;
-    for (const auto& p : board) {
-      Eigen::Vector2d px;
-      inside &= truth.Project(pose * p, &px) && px.x() > 0 && px.y() > 0 && px.x() < 639 && px.y() < 479;
-    }
-    if (inside) poses.push_back(pose);
-  }
-  std::vector<Eigen::Vector2d> pixels;
-  std::vector<Eigen::Vector3d> points;  // fixed in the camera frame
-  for (int i = 0; i < 5; ++i)
-    for (int j = 0; j < 4; ++j) {
-      pixels.emplace_back(20 + 150 * i, 20 + 146 * j);
-      points.push_back(500.0 * *truth.RayFromImage(pixels.back()));
-    }
   CalibrationOptions options;
-  options.model = CameraModelId::kOpenCv;
-  options.fixed = {{"p1", 0.0}, {"p2", 0.0}, {"k3", 0.0}};
-  std::normal_distribution<double> noise(0.0, 0.3);
-  constexpr int kTrials = 300;
-  std::vector<std::vector<Eigen::Vector2d>> projected(points.size());
-  std::vector<Eigen::Matrix2d> predicted;
-  for (int t = 0; t < kTrials; ++t) {
+
+  explicit Scene(std::mt19937& rng) {
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int r = 0; r < 9; ++r)
+      for (int c = 0; c < 12; ++c) board.emplace_back(30.0 * c, 30.0 * r, 0.0);
+    while (poses.size() < 6) {
+      const Eigen::Vector3d axis = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+      const Eigen::Matrix3d R = RotationFromAxisAngle(axis, 0.6 * std::abs(u(rng)));
+      const Rigid3 pose(R, Eigen::Vector3d(25 * u(rng), 25 * u(rng), 500) - R * Eigen::Vector3d(165, 120, 0));
+      bool inside = true;
+      for (const auto& p : board) {
+        Eigen::Vector2d px;
+        inside &= truth.Project(pose * p, &px) && px.x() > 0 && px.y() > 0 && px.x() < 639 && px.y() < 479;
+      }
+      if (inside) poses.push_back(pose);
+    }
+    options.model = CameraModelId::kOpenCv;
+    options.fixed = {{"p1", 0.0}, {"p2", 0.0}, {"k3", 0.0}};
+  }
+
+  // One calibration from new Gaussian noise of sd `sigma` px.
+  CalibrationResult Calibrate(std::mt19937& rng, double sigma) const {
+    std::normal_distribution<double> noise(0.0, sigma);
     std::vector<View> views;
     for (const Rigid3& pose : poses) {
       View v;
@@ -65,7 +64,26 @@ TEST(ProjectionCovariance, MatchesTheSpreadOfRecalibrations) {
       }
       views.push_back(v);
     }
-    const CalibrationResult r = CalibrateCamera(views, 640, 480, options);
+    return CalibrateCamera(views, 640, 480, options);
+  }
+};
+
+TEST(ProjectionCovariance, MatchesTheSpreadOfRecalibrations) {
+  std::mt19937 rng(31);
+  const Scene scene(rng);
+  const Camera& truth = scene.truth;
+  std::vector<Eigen::Vector2d> pixels;
+  std::vector<Eigen::Vector3d> points;  // fixed in the camera frame
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 4; ++j) {
+      pixels.emplace_back(20 + 150 * i, 20 + 146 * j);
+      points.push_back(500.0 * *truth.RayFromImage(pixels.back()));
+    }
+  constexpr int kTrials = 300;
+  std::vector<std::vector<Eigen::Vector2d>> projected(points.size());
+  std::vector<Eigen::Matrix2d> predicted;
+  for (int t = 0; t < kTrials; ++t) {
+    const CalibrationResult r = scene.Calibrate(rng, 0.3);
     ASSERT_TRUE(r.IsUsable()) << r.message;
     for (size_t k = 0; k < points.size(); ++k) {
       Eigen::Vector2d px;
@@ -96,6 +114,135 @@ TEST(ProjectionCovariance, MatchesTheSpreadOfRecalibrations) {
   }
   std::printf("projection sd, predicted / Monte Carlo: worst relative difference %.3f over %zu points\n",
               worst, 2 * points.size());
+}
+
+// The sd of an sd estimated from n samples is about sd / sqrt(2 (n - 1)).
+double SdOfSd(int n) { return 1.0 / std::sqrt(2.0 * (n - 1)); }
+
+// Monte Carlo of the full propagation (intrinsics and poses), as mrcal's test does: a grid of
+// pixels over the image, each unprojected by the true camera at `distance` (or as a direction)
+// and fixed in the views' object frames by the true poses; each re-calibration maps it back
+// through its own poses (the mean over the views) and projects it with its own parameters. Over
+// the grid, the sd in the predicted worst direction (what ProjectionUncertaintyOverImage reports)
+// and each coordinate's sd match the prediction from one calibration's covariance within 15 %:
+// the sampling error of an sd from 400 trials is 1 / sqrt(798) = 3.5 %, the prediction carries
+// sigma's estimate (1 / sqrt(2 dof) = 2 %) and its linearisation at a noisy solution.
+void ExpectFullPropagationMatchesMonteCarlo(double distance) {
+  std::mt19937 rng(57);
+  const Scene scene(rng);
+  const Camera& truth = scene.truth;
+  const bool at_infinity = std::isinf(distance);
+  constexpr int kCols = 8, kRows = 6, kTrials = 400;
+  std::vector<Eigen::Vector2d> pixels;
+  std::vector<std::vector<Eigen::Vector3d>> in_object;  // per pixel, per view
+  for (int r = 0; r < kRows; ++r)
+    for (int c = 0; c < kCols; ++c) {
+      pixels.emplace_back(639.0 * c / (kCols - 1), 479.0 * r / (kRows - 1));
+      const Eigen::Vector3d ray = *truth.RayFromImage(pixels.back());
+      std::vector<Eigen::Vector3d> x;
+      for (const Rigid3& pose : scene.poses)
+        x.push_back(at_infinity ? Eigen::Vector3d(pose.rotation.transpose() * ray)
+                                : Eigen::Vector3d(pose.Inverse() * (distance * ray)));
+      in_object.push_back(x);
+    }
+  auto project = [&](const CalibrationResult& r, size_t k, Eigen::Vector2d* px) {
+    Eigen::Vector3d x = Eigen::Vector3d::Zero();
+    for (size_t j = 0; j < scene.poses.size(); ++j) {
+      const Rigid3& pose = r.views[j].cam_from_object;
+      x += at_infinity ? Eigen::Vector3d(pose.rotation * in_object[k][j]) : Eigen::Vector3d(pose * in_object[k][j]);
+    }
+    x /= static_cast<double>(scene.poses.size());
+    return r.camera.Project(x, px);
+  };
+  std::vector<std::vector<Eigen::Vector2d>> projected(pixels.size());
+  std::vector<Eigen::Matrix2d> predicted, intrinsics_only;
+  for (int t = 0; t < kTrials; ++t) {
+    const CalibrationResult r = scene.Calibrate(rng, 0.3);
+    ASSERT_TRUE(r.IsUsable()) << r.message;
+    for (size_t k = 0; k < pixels.size(); ++k) {
+      Eigen::Vector2d px;
+      ASSERT_TRUE(project(r, k, &px));
+      projected[k].push_back(px);
+      if (t == 0) {
+        const auto cov = ProjectionCovariance(r, px, distance);
+        ASSERT_TRUE(cov.has_value()) << pixels[k].transpose();
+        predicted.push_back(*cov);
+        intrinsics_only.push_back(
+            *ProjectionCovariance(r.camera, r.covariance, px, at_infinity ? 1e9 : distance));
+      }
+    }
+  }
+  const double tolerance = 0.15;
+  ASSERT_GT(tolerance, 4 * SdOfSd(kTrials));
+  double worst = 0.0, worst_intrinsics_only = 0.0;
+  for (size_t k = 0; k < pixels.size(); ++k) {
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (const auto& p : projected[k]) mean += p;
+    mean /= kTrials;
+    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+    for (const auto& p : projected[k]) cov += (p - mean) * (p - mean).transpose();
+    cov /= kTrials - 1;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(predicted[k]);
+    const Eigen::Vector2d e = eig.eigenvectors().col(1);
+    const double predicted_worst = std::sqrt(eig.eigenvalues()(1));
+    const double observed_worst = std::sqrt(e.dot(cov * e));
+    worst = std::max(worst, std::abs(predicted_worst / observed_worst - 1.0));
+    worst_intrinsics_only = std::max(
+        worst_intrinsics_only, std::abs(std::sqrt(e.dot(intrinsics_only[k] * e)) / observed_worst - 1.0));
+    EXPECT_NEAR(predicted_worst / observed_worst, 1.0, tolerance)
+        << "pixel " << pixels[k].transpose() << ": predicted worst-direction sd " << predicted_worst
+        << " px, Monte Carlo " << observed_worst;
+    for (int a = 0; a < 2; ++a) {
+      worst = std::max(worst, std::abs(std::sqrt(predicted[k](a, a) / cov(a, a)) - 1.0));
+      EXPECT_NEAR(std::sqrt(predicted[k](a, a) / cov(a, a)), 1.0, tolerance)
+          << "pixel " << pixels[k].transpose() << " coordinate " << a;
+    }
+  }
+  std::printf("distance %g: projection sd (intrinsics and poses), predicted / Monte Carlo: worst "
+              "relative difference %.3f over %zu pixels; intrinsics only: %.3f\n",
+              distance, worst, pixels.size(), worst_intrinsics_only);
+  // The poses' share is what makes the difference: the intrinsics-only covariance (a point fixed
+  // in the camera frame) does not describe this spread.
+  EXPECT_GT(worst_intrinsics_only, tolerance);
+}
+
+TEST(ProjectionCovariance, IntrinsicsAndPosesMatchTheSpreadOfRecalibrationsAtTheBoardDistance) {
+  ExpectFullPropagationMatchesMonteCarlo(500.0);
+}
+
+TEST(ProjectionCovariance, IntrinsicsAndPosesMatchTheSpreadOfRecalibrationsAtInfinity) {
+  ExpectFullPropagationMatchesMonteCarlo(std::numeric_limits<double>::infinity());
+}
+
+// The grid: the worst-direction sd of ProjectionCovariance at each grid pixel, corners included.
+TEST(ProjectionUncertaintyOverImage, IsTheWorstDirectionSdOnAnEvenGrid) {
+  std::mt19937 rng(5);
+  const Scene scene(rng);
+  const CalibrationResult r = scene.Calibrate(rng, 0.3);
+  ASSERT_TRUE(r.IsUsable());
+  const ProjectionUncertaintyGrid grid = ProjectionUncertaintyOverImage(r, 400.0, 5, 4);
+  ASSERT_TRUE(grid.IsUsable()) << grid.message;
+  ASSERT_EQ(grid.pixels.size(), 20u);
+  EXPECT_EQ(grid.pixels.front(), Eigen::Vector2d(0, 0));
+  EXPECT_EQ(grid.pixels.back(), Eigen::Vector2d(639, 479));
+  EXPECT_EQ(grid.pixels[6], Eigen::Vector2d(639.0 / 4, 479.0 / 3));
+  std::vector<double> sorted = grid.sd_px;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_DOUBLE_EQ(grid.median_sd_px, 0.5 * (sorted[9] + sorted[10]));
+  EXPECT_DOUBLE_EQ(grid.worst_sd_px, sorted.back());
+  for (size_t k = 0; k < grid.pixels.size(); ++k) {
+    const Eigen::Matrix2d cov = *ProjectionCovariance(r, grid.pixels[k], 400.0);
+    const double trace = cov.trace(), det = cov.determinant();
+    EXPECT_NEAR(grid.sd_px[k], std::sqrt(0.5 * trace + std::sqrt(0.25 * trace * trace - det)), 1e-12);
+  }
+  // The corners are known worse than the centre, where the board was.
+  EXPECT_GT(grid.sd_px.front(), grid.sd_px[6]);
+  EXPECT_FALSE(ProjectionUncertaintyOverImage(r, 400.0, 1, 4).IsUsable());
+  EXPECT_FALSE(ProjectionUncertaintyOverImage(r, -1.0, 5, 4).IsUsable());
+  CalibrationResult no_cov = r;
+  no_cov.covariance.resize(0, 0);
+  EXPECT_FALSE(ProjectionUncertaintyOverImage(no_cov, 400.0, 5, 4).IsUsable());
+  EXPECT_FALSE(ProjectionCovariance(no_cov, {300, 200}, 400.0).has_value());
 }
 
 TEST(ProjectionCovariance, RefusesWhatItCannotPropagate) {

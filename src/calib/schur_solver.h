@@ -220,9 +220,13 @@ class StructuredSolver {
   }
 
   // Covariances (unscaled: multiply by sigma^2) of the free intrinsics and of each pose at the
-  // solution; false when the problem is rank deficient.
+  // solution; false when the problem is rank deficient. Optionally the blocks of the joint
+  // covariance: per view, the sensitivity of its pose to the free intrinsics at the conditional
+  // optimum, dp_j/dc = -V_j^-1 W_j^T (6 x K), and its conditional covariance V_j^-1, so that
+  //   Cov(c, p_j) = -S^-1 W_j V_j^-1,  Cov(p_i, p_j) = delta_ij V_j^-1 + V_i^-1 W_i^T S^-1 W_j V_j^-1.
   bool Covariance(const Linearization& lin, MatC* cov_c, std::vector<Matrix6d>* cov_p,
-                  std::string* why) const {
+                  std::string* why, std::vector<Eigen::Matrix<double, 6, Eigen::Dynamic>>* pose_from_c = nullptr,
+                  std::vector<Matrix6d>* cov_p_given_c = nullptr) const {
     const int nf = map_.num_free;
     MatC S = lin.U;
     std::vector<Matrix6d> V_inv(lin.views.size());
@@ -257,6 +261,13 @@ class StructuredSolver {
       (*cov_p)[j] = V_inv[j];
       if (nf > 0) (*cov_p)[j].noalias() += Y[j].transpose() * S_inv * Y[j];
     }
+    if (pose_from_c != nullptr) {
+      pose_from_c->resize(lin.views.size());
+      for (size_t j = 0; j < lin.views.size(); ++j)
+        (*pose_from_c)[j] = nf > 0 ? Eigen::Matrix<double, 6, Eigen::Dynamic>(-Y[j].transpose())
+                                   : Eigen::Matrix<double, 6, Eigen::Dynamic>(6, 0);
+    }
+    if (cov_p_given_c != nullptr) *cov_p_given_c = V_inv;
     return true;
   }
 

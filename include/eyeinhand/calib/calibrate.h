@@ -74,6 +74,18 @@ struct ViewCalibration {
   // Standard deviations of (rotation vector [rad], translation [object units]); zero when the
   // covariance was not computed.
   Vector6d pose_stddev = Vector6d::Zero();
+  // The pose's part of the joint covariance of (camera parameters, poses), in a compact form: a
+  // deviation of the pose is pose_from_params times the deviation of the camera parameters plus
+  // an independent deviation of covariance pose_covariance_given_params (the pose's covariance
+  // with the intrinsics known), so that
+  //   Cov(params, pose_j)  = covariance pose_from_params_j^T,
+  //   Cov(pose_i, pose_j)  = pose_from_params_i covariance pose_from_params_j^T
+  //                          (+ pose_covariance_given_params_j when i = j).
+  // Rotation vector [rad] then translation; 6 x NumParams() (zero columns for fixed parameters;
+  // with equal_focal the shared focal length's column is fx's). Empty when the covariance was
+  // not computed.
+  Eigen::Matrix<double, 6, Eigen::Dynamic> pose_from_params;
+  Matrix6d pose_covariance_given_params = Matrix6d::Zero();
   int num_points = 0;
   double rms_px = 0.0;
   double max_px = 0.0;
