@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -12,6 +13,7 @@
 #include "command.h"
 #include "eyeinhand/calib/calibrate.h"
 #include "eyeinhand/calib/point_set.h"
+#include "eyeinhand/calib/projection_uncertainty.h"
 #include "eyeinhand/io/camera_formats.h"
 #include "eyeinhand/io/json_util.h"
 #include "eyeinhand/io/observations_json.h"
@@ -102,6 +104,53 @@ void PrintText(const std::string& obs_path, const CalibrationResult& r,
   }
 }
 
+// The projection sd over the image (calib/projection_uncertainty.h): a kGridCols-wide grid with the
+// image's aspect ratio.
+constexpr int kGridCols = 16;
+
+ProjectionUncertaintyGrid UncertaintyGrid(const CalibrationResult& r, double distance) {
+  const int rows = std::max(2, static_cast<int>(std::lround(kGridCols * double(r.camera.height()) /
+                                                            r.camera.width())));
+  return ProjectionUncertaintyOverImage(r, distance, kGridCols, rows);
+}
+
+nlohmann::json UncertaintyJson(const ProjectionUncertaintyGrid& g) {
+  nlohmann::json pixels = nlohmann::json::array(), sd = nlohmann::json::array();
+  for (std::size_t k = 0; k < g.pixels.size(); ++k) {
+    pixels.push_back({JsonNumber(g.pixels[k].x()), JsonNumber(g.pixels[k].y())});
+    sd.push_back(JsonNumber(g.sd_px[k]));
+  }
+  return {{"distance", JsonNumber(g.distance)},  // null at infinity
+          {"at_infinity", std::isinf(g.distance)},
+          {"grid", {{"cols", g.cols}, {"rows", g.rows}, {"pixels", std::move(pixels)}, {"sd_px", std::move(sd)}}},
+          {"median_sd_px", JsonNumber(g.median_sd_px)},
+          {"worst_sd_px", JsonNumber(g.worst_sd_px)},
+          {"worst_pixel", {JsonNumber(g.worst_pixel.x()), JsonNumber(g.worst_pixel.y())}}};
+}
+
+void PrintUncertainty(const ProjectionUncertaintyGrid& g, bool default_distance) {
+  const std::string at = std::isinf(g.distance) ? std::string("infinity")
+                                                : Fmt("%.6g", g.distance) +
+                                                      (default_distance ? " (median view distance)" : "");
+  std::printf("\nprojection sd (intrinsics and poses, %d x %d grid, points at %s): median %.3g px, "
+              "worst %.3g px at (%.0f, %.0f)\n",
+              g.cols, g.rows, at.c_str(), g.median_sd_px, g.worst_sd_px, g.worst_pixel.x(),
+              g.worst_pixel.y());
+}
+
+// --uncertainty-distance: a positive finite number or "inf" / "infinity".
+double ParseDistance(const std::string& text) {
+  if (text == "inf" || text == "infinity") return std::numeric_limits<double>::infinity();
+  double value = 0.0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+  if (text.empty() || ec != std::errc() || ptr != end || !std::isfinite(value) || !(value > 0.0)) {
+    throw CommandError{kExitBadInput, "--uncertainty-distance " + text +
+                                          ": not a positive number (or 'inf')"};
+  }
+  return value;
+}
+
 struct CalibrateArgs {
   std::string obs_path;
   std::string model = "rr0994";
@@ -111,6 +160,7 @@ struct CalibrateArgs {
   std::vector<std::string> compare_models;
   bool equal_focal = false;
   bool ignore_image_cov = false;
+  std::string uncertainty_distance;
   std::string out;
   std::string write_format;
   std::string format;
@@ -239,6 +289,12 @@ int RunCalibrate(const CalibrateArgs& a) {
     }
     std::string why;
     if (!options.IsValid(&why)) throw CommandError{kExitBadInput, OneLine(why)};
+    const double given_distance =
+        a.uncertainty_distance.empty() ? 0.0 : ParseDistance(a.uncertainty_distance);
+    if (a.linear_only && given_distance > 0.0) {
+      throw CommandError{kExitBadInput, "--uncertainty-distance cannot be combined with --linear-only "
+                                        "(the linear step has no covariance)"};
+    }
 
     const Observations obs = ReadObservations(a.obs_path);
     for (const View& v : obs.views) {
@@ -272,6 +328,13 @@ int RunCalibrate(const CalibrateArgs& a) {
 
     nlohmann::json j = CalibrationResultToJson(result, options, obs.views);
     j["observations"] = a.obs_path;
+    // The projection sd over the image, when there is a covariance (not after --linear-only).
+    ProjectionUncertaintyGrid grid;
+    if (!result.linear_only) {
+      const double distance = given_distance > 0.0 ? given_distance : MedianViewDistance(result, obs.views);
+      grid = UncertaintyGrid(result, distance);
+      if (grid.IsUsable()) j["projection_uncertainty"] = UncertaintyJson(grid);
+    }
     if (!a.out.empty()) {
       // RESULT.json, or the camera alone in another tool's format (an error, and no file, when the
       // format cannot hold the model).
@@ -283,6 +346,7 @@ int RunCalibrate(const CalibrateArgs& a) {
       PrintJson(j);
     } else {
       PrintText(a.obs_path, result, options);
+      if (grid.IsUsable()) PrintUncertainty(grid, given_distance == 0.0);
       if (!a.out.empty()) std::cout << "\nwrote " << a.out << "\n";
     }
     return kExitOk;
@@ -320,6 +384,9 @@ Command MakeCalibrateCommand() {
             sub.add_flag("--equal-focal", a->equal_focal, "One focal length: fx = fy");
             sub.add_flag("--ignore-image-cov", a->ignore_image_cov,
                          "Give every point unit weight (ignore the image_cov of OBS.json)");
+            sub.add_option("--uncertainty-distance", a->uncertainty_distance,
+                           "Distance (object units, or 'inf') of the points of the projection "
+                           "uncertainty grid; default: the median distance of the views");
             MarkOutput(sub.add_option("--out", a->out,
                                       "Write RESULT.json here (atomically); a .yml/.yaml/.xml name writes the "
                                       "camera as OpenCV FileStorage YAML/XML"));

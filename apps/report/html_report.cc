@@ -24,7 +24,11 @@ namespace {
 // (HandEyeFileFromJson).
 const std::initializer_list<std::string_view> kCalibrationKeys = {
     "c2", "camera", "covariance", "dof", "equal_focal", "fixed", "iterations", "linear_only", "max_px", "message",
-    "num_free_params", "num_points", "observations", "rms_px", "sigma_px", "status", "stddev", "views"};
+    "num_free_params", "num_points", "observations", "projection_uncertainty", "rms_px", "sigma_px", "status", "stddev",
+    "views"};
+const std::initializer_list<std::string_view> kProjectionUncertaintyKeys = {"at_infinity", "distance", "grid",
+                                                                            "median_sd_px", "worst_pixel", "worst_sd_px"};
+const std::initializer_list<std::string_view> kProjectionGridKeys = {"cols", "pixels", "rows", "sd_px"};
 const std::initializer_list<std::string_view> kCalibrationViewKeys = {
     "cam_from_object", "max_px", "name", "num_points", "residuals_px", "rms_px", "rotation_vector_deg", "stddev",
     "translation"};
@@ -319,6 +323,46 @@ std::string CalibrationSection(const JsonDocument& doc) {
                  : "Distortion field of the fitted " + model +
                        " model: no distortion (every point stays on its pinhole image); green: principal point",
         "distortion-field");
+  }
+
+  // Projection uncertainty over the image (calibrate's grid): a heat map, one cell per grid pixel.
+  if (const std::optional<JsonField> pu = root.Find("projection_uncertainty")) {
+    pu->AllowOnly(kProjectionUncertaintyKeys, "the projection uncertainty");
+    const JsonField grid = (*pu)["grid"];
+    grid.AllowOnly(kProjectionGridKeys, "the projection uncertainty grid");
+    const int cols = grid["cols"].Int(), rows = grid["rows"].Int();
+    const JsonField px = grid["pixels"].RequireArray(), sd = grid["sd_px"].RequireArray();
+    if (cols < 2 || rows < 2 || px.Size() != static_cast<std::size_t>(cols) * rows || sd.Size() != px.Size())
+      grid.Fail("expected cols x rows (at least 2 x 2) pixels and sd_px");
+    std::vector<double> us, vs, sds;
+    double top = 0.0;
+    for (std::size_t k = 0; k < px.Size(); ++k) {
+      const Eigen::Vector2d q = px[k].Vector<2>();
+      us.push_back(q.x());
+      vs.push_back(q.y());
+      sds.push_back(sd[k].IsNull() ? NAN : sd[k].Number());
+      if (std::isfinite(sds.back())) top = std::max(top, sds.back());
+    }
+    const std::string at =
+        (*pu)["at_infinity"].Bool() ? "at infinity" : "at distance " + Num((*pu)["distance"].Number());
+    SvgPlot plot("projection-uncertainty", 360, HeightForImage(360, w, h), {-0.5, w - 0.5}, {-0.5, h - 0.5}, true, true);
+    const double cw = w / (cols - 1), ch = h / (rows - 1);
+    for (std::size_t k = 0; k < us.size(); ++k) {
+      // White (0) to dark red (the worst value).
+      const double a = std::isfinite(sds[k]) && top > 0.0 ? sds[k] / top : 0.0;
+      char fill[40];
+      std::snprintf(fill, sizeof fill, "rgb(%d, %d, %d)", 255 - static_cast<int>(75 * a), 255 - static_cast<int>(230 * a),
+                    255 - static_cast<int>(225 * a));
+      plot.Rect(std::max(-0.5, us[k] - 0.5 * cw), std::max(-0.5, vs[k] - 0.5 * ch), std::min(w - 0.5, us[k] + 0.5 * cw),
+                std::min(h - 0.5, vs[k] + 0.5 * ch), std::isfinite(sds[k]) ? fill : "#ccc", "none");
+      plot.Point(us[k], vs[k], 1.0, "#555",
+                 "(" + Num(us[k]) + ", " + Num(vs[k]) + "): sd " + (std::isfinite(sds[k]) ? Num(sds[k]) + " px" : "none"));
+    }
+    plot.Axes("u (px)", "v (px)");
+    figures += plot.Figure("Projection uncertainty " + at + " (intrinsics and poses): sd of the projection in its worst "
+                               "direction, median " + Num((*pu)["median_sd_px"].Number()) + " px, worst " +
+                               Num((*pu)["worst_sd_px"].Number()) + " px (dark red); grey: no ray",
+                           "projection-uncertainty");
   }
 
   // Coverage of the image by the points of all views, and the share of an 8 x 8 grid of cells hit.
