@@ -74,6 +74,7 @@ class OutputGuard : public ::testing::Test {
         {"validate", "validate " + P("data.json") + " --handeye " + P("x.json") + " --out {OUT}",
          {"data.json", "x.json"}},
         {"identify", "identify " + P("ident.json") + " --out {OUT}", {"ident.json"}},
+        {"diff", "diff " + P("cam.json") + " " + P("cam.json") + " --out {OUT}", {"cam.json"}},
         {"zeros", "zeros --simulate --configurations 10 --robot " + P("robot.json") + " --write-identify-data {OUT}",
          {"robot.json"}},
     };
