@@ -214,6 +214,117 @@ TEST(ProjectionCovariance, IntrinsicsAndPosesMatchTheSpreadOfRecalibrationsAtInf
   ExpectFullPropagationMatchesMonteCarlo(std::numeric_limits<double>::infinity());
 }
 
+// The Schur form of the joint covariance and the propagation against a dense computation: the
+// full Jacobian of every residual with respect to (free intrinsics, v_j, t_j of every view) by
+// central differences, Sigma = sigma^2 (J^T J)^-1, its blocks against covariance,
+// pose_from_params and pose_covariance_given_params, and J_q Sigma J_q^T (J_q of the mean-over-views
+// map by central differences) against ProjectionCovariance, at 500 mm and at infinity.
+TEST(ProjectionCovariance, EqualsTheDensePropagationOfTheFullCovariance) {
+  std::mt19937 rng(77);
+  Scene scene(rng);
+  scene.poses.resize(3);
+  const CalibrationResult r = scene.Calibrate(rng, 0.3);
+  ASSERT_TRUE(r.IsUsable()) << r.message;
+  const std::vector<int> free = {0, 1, 2, 3, 4, 5};  // fx fy cx cy k1 k2
+  const int K = static_cast<int>(free.size()), N = static_cast<int>(r.views.size()), P = K + 6 * N;
+  std::vector<Eigen::Vector3d> v0;
+  for (const ViewCalibration& v : r.views) v0.push_back(v.cam_from_object.RotationVector());
+  // State -> camera and poses.
+  auto unpack = [&](const Eigen::VectorXd& x, Camera* cam, std::vector<Rigid3>* poses) {
+    std::vector<double> p = r.camera.params();
+    for (int a = 0; a < K; ++a) p[free[a]] = x[a];
+    *cam = Camera(r.camera.model(), r.camera.width(), r.camera.height(), p);
+    poses->clear();
+    for (int j = 0; j < N; ++j)
+      poses->push_back(Rigid3::FromRotationVector(x.segment<3>(K + 6 * j), x.segment<3>(K + 6 * j + 3)));
+  };
+  Eigen::VectorXd x0(P);
+  for (int a = 0; a < K; ++a) x0[a] = r.camera.params()[free[a]];
+  for (int j = 0; j < N; ++j) x0.segment<6>(K + 6 * j) << v0[j], r.views[j].cam_from_object.translation;
+  // The residuals of the calibration's own views (re-simulated: the same noise is not needed, the
+  // Jacobian does not depend on it).
+  auto residuals = [&](const Eigen::VectorXd& x) {
+    Camera cam;
+    std::vector<Rigid3> poses;
+    unpack(x, &cam, &poses);
+    Eigen::VectorXd out(2 * N * scene.board.size());
+    int k = 0;
+    for (int j = 0; j < N; ++j)
+      for (const Eigen::Vector3d& X : scene.board) {
+        Eigen::Vector2d q;
+        cam.Project(poses[j] * X, &q);
+        out.segment<2>(k) = q;
+        k += 2;
+      }
+    return out;
+  };
+  auto numeric_jacobian = [&](auto f, const Eigen::VectorXd& x) {
+    const Eigen::VectorXd f0 = f(x);
+    Eigen::MatrixXd J(f0.size(), x.size());
+    for (int a = 0; a < x.size(); ++a) {
+      const double h = 1e-6 * std::max(1.0, std::abs(x[a]));
+      Eigen::VectorXd xp = x, xm = x;
+      xp[a] += h;
+      xm[a] -= h;
+      J.col(a) = (f(xp) - f(xm)) / (2 * h);
+    }
+    return J;
+  };
+  const Eigen::MatrixXd J = numeric_jacobian(residuals, x0);
+  const double s2 = r.weighted_sigma * r.weighted_sigma;
+  const Eigen::MatrixXd cov = s2 * (J.transpose() * J).inverse();
+  // Compared relative to the scale sqrt(Sigma_aa Sigma_bb) of each entry.
+  auto expect_block = [&](const Eigen::MatrixXd& ours, int row, int col, const std::string& what) {
+    for (int a = 0; a < ours.rows(); ++a)
+      for (int b = 0; b < ours.cols(); ++b) {
+        const double scale = std::sqrt(cov(row + a, row + a) * cov(col + b, col + b));
+        EXPECT_NEAR(ours(a, b) / scale, cov(row + a, col + b) / scale, 1e-4) << what << " (" << a << ", " << b << ")";
+      }
+  };
+  Eigen::MatrixXd cov_c(K, K);
+  for (int a = 0; a < K; ++a)
+    for (int b = 0; b < K; ++b) cov_c(a, b) = r.covariance(free[a], free[b]);
+  expect_block(cov_c, 0, 0, "intrinsics");
+  std::vector<Eigen::MatrixXd> A(N);
+  for (int j = 0; j < N; ++j) {
+    A[j].resize(6, K);
+    for (int a = 0; a < K; ++a) A[j].col(a) = r.views[j].pose_from_params.col(free[a]);
+    expect_block(cov_c * A[j].transpose(), 0, K + 6 * j, "intrinsics x pose " + std::to_string(j));
+    for (int i = 0; i < N; ++i) {
+      Eigen::MatrixXd block = A[i] * cov_c * A[j].transpose();
+      if (i == j) block += r.views[j].pose_covariance_given_params;
+      expect_block(block, K + 6 * i, K + 6 * j, "pose " + std::to_string(i) + " x pose " + std::to_string(j));
+    }
+  }
+  for (const double distance : {500.0, std::numeric_limits<double>::infinity()}) {
+    for (const Eigen::Vector2d& pixel : {Eigen::Vector2d(320, 240), Eigen::Vector2d(10, 15), Eigen::Vector2d(600, 400)}) {
+      const Eigen::Vector3d ray = *r.camera.RayFromImage(pixel);
+      std::vector<Eigen::Vector3d> x_obj;
+      for (const ViewCalibration& v : r.views)
+        x_obj.push_back(std::isinf(distance) ? Eigen::Vector3d(v.cam_from_object.rotation.transpose() * ray)
+                                             : Eigen::Vector3d(v.cam_from_object.Inverse() * (distance * ray)));
+      auto projection = [&](const Eigen::VectorXd& x) {
+        Camera cam;
+        std::vector<Rigid3> poses;
+        unpack(x, &cam, &poses);
+        Eigen::Vector3d m = Eigen::Vector3d::Zero();
+        for (int j = 0; j < N; ++j)
+          m += std::isinf(distance) ? Eigen::Vector3d(poses[j].rotation * x_obj[j]) : Eigen::Vector3d(poses[j] * x_obj[j]);
+        Eigen::Vector2d q;
+        cam.Project(m / N, &q);
+        return Eigen::VectorXd(q);
+      };
+      const Eigen::MatrixXd Jq = numeric_jacobian(projection, x0);
+      const Eigen::Matrix2d dense = Jq * cov * Jq.transpose();
+      const Eigen::Matrix2d ours = *ProjectionCovariance(r, pixel, distance);
+      for (int a = 0; a < 2; ++a)
+        for (int b = 0; b < 2; ++b)
+          EXPECT_NEAR(ours(a, b), dense(a, b), 1e-4 * std::sqrt(dense(a, a) * dense(b, b)))
+              << "pixel " << pixel.transpose() << " distance " << distance;
+    }
+  }
+}
+
 // The grid: the worst-direction sd of ProjectionCovariance at each grid pixel, corners included.
 TEST(ProjectionUncertaintyOverImage, IsTheWorstDirectionSdOnAnEvenGrid) {
   std::mt19937 rng(5);
