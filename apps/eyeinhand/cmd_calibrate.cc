@@ -205,8 +205,8 @@ int RunCompareModels(const CalibrateArgs& a) {
     models.push_back(*id);
   }
   const Observations obs = ReadObservations(a.obs_path);
-  std::printf("%-16s %5s %6s %12s %12s %14s  %s\n", "model", "free", "dof", "rms_px", "sigma_px",
-              "cv_rms_px", "status");
+  std::printf("%-16s %5s %6s %12s %12s %14s %12s  %s\n", "model", "free", "dof", "rms_px", "sigma_px",
+              "cv_rms_px", "proj_sd_px", "status");
   for (CameraModelId model : models) {
     CalibrationOptions options;
     options.model = model;
@@ -227,18 +227,21 @@ int RunCompareModels(const CalibrateArgs& a) {
     if (!options.IsValid(&why)) throw CommandError{kExitBadInput, OneLine(why)};
     const CalibrationResult r = CalibrateCamera(obs.views, obs.width, obs.height, options);
     if (!r.IsUsable()) {
-      std::printf("%-16s %5s %6s %12s %12s %14s  %s\n", std::string(CameraModelName(model)).c_str(),
-                  "-", "-", "-", "-", "-", OneLine(r.message).c_str());
+      std::printf("%-16s %5s %6s %12s %12s %14s %12s  %s\n", std::string(CameraModelName(model)).c_str(),
+                  "-", "-", "-", "-", "-", "-", OneLine(r.message).c_str());
       continue;
     }
     const double cv = CrossValidationRms(obs.views, obs.width, obs.height, options);
-    std::printf("%-16s %5d %6d %12.6g %12.6g %14s  %s\n", std::string(CameraModelName(model)).c_str(),
+    const ProjectionUncertaintyGrid grid = UncertaintyGrid(r, MedianViewDistance(r, obs.views));
+    std::printf("%-16s %5d %6d %12.6g %12.6g %14s %12s  %s\n", std::string(CameraModelName(model)).c_str(),
                 r.num_free_params - 6 * static_cast<int>(r.views.size()), r.dof, r.rms_px,
-                r.sigma_px, std::isnan(cv) ? "n/a" : Fmt("%.6g", cv).c_str(), "ok");
+                r.sigma_px, std::isnan(cv) ? "n/a" : Fmt("%.6g", cv).c_str(),
+                grid.IsUsable() ? Fmt("%.4g", grid.median_sd_px).c_str() : "n/a", "ok");
   }
   std::printf("\nsigma_px = sqrt(C2 / dof), dof = 2 N - free parameters; cv_rms_px: each view "
               "reprojected with the intrinsics of the others (its pose refitted), RMS over all "
-              "points (needs >= 3 views)\n");
+              "points (needs >= 3 views); proj_sd_px: median projection sd over the image at the "
+              "median view distance (intrinsics and poses; the line of calibrate)\n");
   return kExitOk;
 }
 
@@ -267,9 +270,10 @@ int RunCalibrate(const CalibrateArgs& a) {
     options.linear_only = a.linear_only;
     options.equal_focal = a.equal_focal;
     options.use_image_cov = !a.ignore_image_cov;
+    // --compare-models applies each --fix / --free name to the models that have it.
+    if (!a.compare_models.empty()) return RunCompareModels(a);
     ParseFixes(a.fix, model, &options.fixed);
     for (const std::string& name : a.free) options.freed.insert(name);
-    if (!a.compare_models.empty()) return RunCompareModels(a);
     if (a.linear_only) {
       if (model != CameraModelId::kRr0994) {
         throw CommandError{kExitBadInput,

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <regex>
@@ -122,6 +123,37 @@ TEST(UncertaintyCli, CalibrateWritesTheProjectionUncertaintyGridAndReportPlotsIt
   EXPECT_EQ(rb.exit_code, 2);
   EXPECT_NE(rb.err.find("'sd'"), std::string::npos) << rb.err;
   EXPECT_FALSE(fs::exists(dir / "bad.html"));
+  fs::remove_all(dir);
+}
+
+// calibrate --compare-models: one row per model; the row of the model that made the data has
+// sigma near the 0.3 px noise, the same figures as calibrating with that model alone (its
+// projection sd the median of calibrate's grid), and a cross-validation RMS above its RMS; the
+// report's one-coefficient model underfits (the truth has k2): larger sigma.
+TEST(UncertaintyCli, CompareModelsPrintsEachModelsFitCrossValidationAndProjectionSd) {
+  const fs::path dir = TempDir("compare");
+  const std::string obs = (dir / "obs.json").string();
+  WriteFile(obs, ObservationsToJson(PlanarViews(21)).dump() + "\n");
+  const CliResult r = RunCli("calibrate " + obs + " --compare-models opencv,rr0994 --fix k3,p1,p2");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::regex row("\n(opencv|rr0994) +([0-9]+) +([0-9]+) +([0-9.e+-]+) +([0-9.e+-]+) +([0-9.e+-]+) +([0-9.e+-]+) +ok");
+  std::map<std::string, std::vector<double>> rows;
+  for (std::sregex_iterator it(r.out.begin(), r.out.end(), row), end; it != end; ++it) {
+    std::vector<double> v;
+    for (int k = 2; k <= 7; ++k) v.push_back(std::stod((*it)[k]));
+    rows[(*it)[1]] = v;
+  }
+  ASSERT_EQ(rows.size(), 2u) << r.out;
+  const std::vector<double>& cv = rows["opencv"];  // free, dof, rms, sigma, cv_rms, proj_sd
+  EXPECT_EQ(cv[0], 6);
+  EXPECT_EQ(cv[1], 2 * 6 * 108 - 6 - 36);
+  // sigma within 4 standard errors of the noise (1 / sqrt(2 dof) = 1.8 %).
+  EXPECT_NEAR(cv[3], 0.3, 4 * 0.3 / std::sqrt(2 * cv[1]));
+  EXPECT_GT(cv[4], cv[2]);
+  EXPECT_GT(rows["rr0994"][3], cv[3]);
+  const json alone = json::parse(RunCli("calibrate " + obs + " --model opencv --fix k3,p1,p2 --format json").out);
+  EXPECT_NEAR(cv[2], alone["rms_px"].get<double>(), 1e-5 * cv[2]);
+  EXPECT_NEAR(cv[5], alone["projection_uncertainty"]["median_sd_px"].get<double>(), 1e-3 * cv[5]);
   fs::remove_all(dir);
 }
 
