@@ -335,21 +335,28 @@ std::string CalibrationSection(const JsonDocument& doc) {
     if (cols < 2 || rows < 2 || px.Size() != static_cast<std::size_t>(cols) * rows || sd.Size() != px.Size())
       grid.Fail("expected cols x rows (at least 2 x 2) pixels and sd_px");
     std::vector<double> us, vs, sds;
-    double top = 0.0;
+    double top = 0.0, bottom = INFINITY;
     for (std::size_t k = 0; k < px.Size(); ++k) {
       const Eigen::Vector2d q = px[k].Vector<2>();
       us.push_back(q.x());
       vs.push_back(q.y());
       sds.push_back(sd[k].IsNull() ? NAN : sd[k].Number());
-      if (std::isfinite(sds.back())) top = std::max(top, sds.back());
+      if (std::isfinite(sds.back()) && sds.back() > 0.0) {
+        top = std::max(top, sds.back());
+        bottom = std::min(bottom, sds.back());
+      }
     }
+    // Logarithmic colour scale: the corners are often 10-100 times worse than the centre.
+    const double log_span = top > bottom ? std::log(top / bottom) : 0.0;
     const std::string at =
         (*pu)["at_infinity"].Bool() ? "at infinity" : "at distance " + Num((*pu)["distance"].Number());
     SvgPlot plot("projection-uncertainty", 360, HeightForImage(360, w, h), {-0.5, w - 0.5}, {-0.5, h - 0.5}, true, true);
     const double cw = w / (cols - 1), ch = h / (rows - 1);
     for (std::size_t k = 0; k < us.size(); ++k) {
-      // White (0) to dark red (the worst value).
-      const double a = std::isfinite(sds[k]) && top > 0.0 ? sds[k] / top : 0.0;
+      // White (the best value) to dark red (the worst), on log(sd).
+      const double a = std::isfinite(sds[k]) && sds[k] > 0.0 && log_span > 0.0
+                           ? std::clamp(std::log(sds[k] / bottom) / log_span, 0.0, 1.0)
+                           : 0.0;
       char fill[40];
       std::snprintf(fill, sizeof fill, "rgb(%d, %d, %d)", 255 - static_cast<int>(75 * a), 255 - static_cast<int>(230 * a),
                     255 - static_cast<int>(225 * a));
@@ -361,7 +368,9 @@ std::string CalibrationSection(const JsonDocument& doc) {
     plot.Axes("u (px)", "v (px)");
     figures += plot.Figure("Projection uncertainty " + at + " (intrinsics and poses): sd of the projection in its worst "
                                "direction, median " + Num((*pu)["median_sd_px"].Number()) + " px, worst " +
-                               Num((*pu)["worst_sd_px"].Number()) + " px (dark red); grey: no ray",
+                               Num((*pu)["worst_sd_px"].Number()) + " px; logarithmic colours from " +
+                               Num(std::isfinite(bottom) ? bottom : 0.0) + " px (white) to the worst (dark red); "
+                               "grey: no ray",
                            "projection-uncertainty");
   }
 
