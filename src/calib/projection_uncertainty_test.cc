@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -30,7 +31,9 @@ struct Scene {
   std::vector<Eigen::Vector3d> board;
   CalibrationOptions options;
 
-  explicit Scene(std::mt19937& rng) {
+  // `camera`: another truth (then every parameter the model does not fix by default is free).
+  explicit Scene(std::mt19937& rng, const std::optional<Camera>& camera = std::nullopt) {
+    if (camera) truth = *camera;
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     for (int r = 0; r < 9; ++r)
       for (int c = 0; c < 12; ++c) board.emplace_back(30.0 * c, 30.0 * r, 0.0);
@@ -45,8 +48,8 @@ struct Scene {
       }
       if (inside) poses.push_back(pose);
     }
-    options.model = CameraModelId::kOpenCv;
-    options.fixed = {{"p1", 0.0}, {"p2", 0.0}, {"k3", 0.0}};
+    options.model = truth.model();
+    if (!camera) options.fixed = {{"p1", 0.0}, {"p2", 0.0}, {"k3", 0.0}};
   }
 
   // One calibration from new Gaussian noise of sd `sigma` px.
@@ -219,13 +222,19 @@ TEST(ProjectionCovariance, IntrinsicsAndPosesMatchTheSpreadOfRecalibrationsAtInf
 // central differences, Sigma = sigma^2 (J^T J)^-1, its blocks against covariance,
 // pose_from_params and pose_covariance_given_params, and J_q Sigma J_q^T (J_q of the mean-over-views
 // map by central differences) against ProjectionCovariance, at 500 mm and at infinity.
-TEST(ProjectionCovariance, EqualsTheDensePropagationOfTheFullCovariance) {
-  std::mt19937 rng(77);
-  Scene scene(rng);
+// One case of the dense check: the scene, whether fx = fy, and the full parameter index of each
+// free parameter (a shared focal length sets fx and fy).
+void ExpectDensePropagation(Scene scene, bool equal_focal, const std::vector<int>& free,
+                            std::mt19937& rng) {
   scene.poses.resize(3);
+  scene.options.equal_focal = equal_focal;
+  // Converged to machine precision, so that the covariance's linearisation point (before the last,
+  // negligible step) is the solution at which the dense Jacobian is taken.
+  scene.options.last_step_sd = 0.0;
+  scene.options.function_tolerance = 1e-15;
+  scene.options.parameter_tolerance = 1e-15;
   const CalibrationResult r = scene.Calibrate(rng, 0.3);
   ASSERT_TRUE(r.IsUsable()) << r.message;
-  const std::vector<int> free = {0, 1, 2, 3, 4, 5};  // fx fy cx cy k1 k2
   const int K = static_cast<int>(free.size()), N = static_cast<int>(r.views.size()), P = K + 6 * N;
   std::vector<Eigen::Vector3d> v0;
   for (const ViewCalibration& v : r.views) v0.push_back(v.cam_from_object.RotationVector());
@@ -233,6 +242,7 @@ TEST(ProjectionCovariance, EqualsTheDensePropagationOfTheFullCovariance) {
   auto unpack = [&](const Eigen::VectorXd& x, Camera* cam, std::vector<Rigid3>* poses) {
     std::vector<double> p = r.camera.params();
     for (int a = 0; a < K; ++a) p[free[a]] = x[a];
+    if (equal_focal) p[1] = p[0];
     *cam = Camera(r.camera.model(), r.camera.width(), r.camera.height(), p);
     poses->clear();
     for (int j = 0; j < N; ++j)
@@ -322,6 +332,23 @@ TEST(ProjectionCovariance, EqualsTheDensePropagationOfTheFullCovariance) {
           EXPECT_NEAR(ours(a, b), dense(a, b), 1e-4 * std::sqrt(dense(a, a) * dense(b, b)))
               << "pixel " << pixel.transpose() << " distance " << distance;
     }
+  }
+}
+
+TEST(ProjectionCovariance, EqualsTheDensePropagationOfTheFullCovariance) {
+  std::mt19937 rng(77);
+  {
+    SCOPED_TRACE("opencv, fx fy cx cy k1 k2");
+    ExpectDensePropagation(Scene(rng), false, {0, 1, 2, 3, 4, 5}, rng);
+  }
+  {
+    SCOPED_TRACE("opencv, equal focal: f cx cy k1 k2");
+    ExpectDensePropagation(Scene(rng), true, {0, 2, 3, 4, 5}, rng);
+  }
+  {
+    SCOPED_TRACE("fisheye, all 8 parameters");
+    const Camera fisheye(CameraModelId::kFisheye, 640, 480, {330, 331, 318, 243, 0.03, -0.01, 0.004, -0.001});
+    ExpectDensePropagation(Scene(rng, fisheye), false, {0, 1, 2, 3, 4, 5, 6, 7}, rng);
   }
 }
 
