@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "opencv_image.h"
 #include "eyeinhand/geometry/rotation.h"
 #include "eyeinhand/image/aprilgrid_detector.h"
 #include "eyeinhand/image/render_aprilgrid.h"
@@ -48,7 +49,8 @@ std::vector<Scene>& Scenes() {
       char name[64];
       std::snprintf(name, sizeof(name), "tilt%02.0f_blur%.1f_k1%+.1f", d.tilt, d.blur, d.k1);
       s.name = name;
-      const Camera cam = Camera::OpenCv(800, 800, 319.5, 239.5, d.k1, 0, 0, 0, 0, 640, 480);
+      const Camera cam = Camera::OpenCv({.fx = 800, .fy = 800, .cx = 319.5, .cy = 239.5, .k1 = d.k1,
+                                         .width = 640, .height = 480});
       const double width = 6 * 0.03 + 5 * 0.009;
       const Eigen::Matrix3d frontal = Eigen::Vector3d(1, -1, -1).asDiagonal();
       Rigid3 pose;
@@ -102,15 +104,9 @@ void BM_Apriltag_Unrefined(benchmark::State& state) {
 BENCHMARK(BM_Apriltag_Unrefined)->DenseRange(0, 6)->Unit(benchmark::kMillisecond);
 
 #ifdef EYEINHAND_HAVE_OPENCV_ARUCO
-cv::Mat ToMat(const GrayImage& img) {
-  cv::Mat m(img.height, img.width, CV_8U);
-  for (int y = 0; y < img.height; ++y)
-    for (int x = 0; x < img.width; ++x) m.at<uint8_t>(y, x) = static_cast<uint8_t>(img(x, y));
-  return m;
-}
 
 Score ScoreAruco(const Scene& s, int refinement) {
-  const cv::Mat m = ToMat(s.render.image);
+  const cv::Mat m = bench::ToMat(s.render.image);
   cv::Ptr<cv::aruco::Dictionary> dict = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_APRILTAG_36h11);
   cv::Ptr<cv::aruco::DetectorParameters> p = cv::aruco::DetectorParameters::create();
   p->cornerRefinementMethod = refinement;
@@ -140,7 +136,7 @@ Score ScoreAruco(const Scene& s, int refinement) {
 
 void BM_OpenCv_Aruco36h11(benchmark::State& state) {
   const Scene& s = Scenes()[state.range(0)];
-  const cv::Mat m = ToMat(s.render.image);
+  const cv::Mat m = bench::ToMat(s.render.image);
   cv::Ptr<cv::aruco::Dictionary> dict = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_APRILTAG_36h11);
   cv::Ptr<cv::aruco::DetectorParameters> p = cv::aruco::DetectorParameters::create();
   p->cornerRefinementMethod = static_cast<int>(state.range(1));

@@ -21,6 +21,7 @@
 #include <random>
 #include <vector>
 
+#include "bench_main.h"
 #include "bench_timing.h"
 #include "eyeinhand/calib/calibrate.h"
 #include "eyeinhand/calib/linear.h"
@@ -417,10 +418,5 @@ void PrintSummary() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  PrintSummary();
-  return 0;
+  return eyeinhand::bench::RunBenchmarksThenSummary(argc, argv, PrintSummary);
 }

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_main.h"
 #include "bench_timing.h"
 #include "eyeinhand/calib/calibrate.h"
 #include "eyeinhand/geometry/rotation.h"
@@ -116,10 +117,10 @@ std::vector<Set> MakeSets() {
   rational.views = MakeViews(rational.truth, 20, 450.0, 0.7, M_PI / 2, 7);
   Set prism = rational;
   prism.name = "thin-prism";
-  prism.truth.params()[12] = 2e-3;
-  prism.truth.params()[13] = -4e-4;
-  prism.truth.params()[14] = -1.5e-3;
-  prism.truth.params()[15] = 3e-4;
+  prism.truth.mutable_params()[12] = 2e-3;
+  prism.truth.mutable_params()[13] = -4e-4;
+  prism.truth.mutable_params()[14] = -1.5e-3;
+  prism.truth.mutable_params()[15] = 3e-4;
   prism.options.freed = {"s1", "s2", "s3", "s4"};
   prism.views = MakeViews(prism.truth, 20, 450.0, 0.7, M_PI / 2, 8);
   Set fisheye{"fisheye", Camera(CameraModelId::kFisheye, 1280, 960,
@@ -129,7 +130,7 @@ std::vector<Set> MakeSets() {
   fisheye.views = MakeViews(fisheye.truth, 20, 350.0, 0.7, 70.0 * M_PI / 180.0, 9);
   Set wide = fisheye;
   wide.name = "fisheye-wide";
-  wide.truth.params() = {230, 231, 642, 478, 0.03, -0.01, 0.004, -0.001};
+  wide.truth = Camera(CameraModelId::kFisheye, 1280, 960, {230, 231, 642, 478, 0.03, -0.01, 0.004, -0.001});
   wide.views = MakeViews(wide.truth, 20, 170.0, 0.7, 85.0 * M_PI / 180.0, 10);
 #ifdef EYEINHAND_HAVE_OPENCV
   rational.cv_flags = cv::CALIB_RATIONAL_MODEL;
@@ -283,10 +284,5 @@ void PrintSummary() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  PrintSummary();
-  return 0;
+  return eyeinhand::bench::RunBenchmarksThenSummary(argc, argv, PrintSummary);
 }

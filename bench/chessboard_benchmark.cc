@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "opencv_image.h"
 #include "eyeinhand/image/chessboard_detector.h"
 #include "eyeinhand/image/render.h"
 
@@ -48,8 +49,9 @@ struct SceneDef {
 const ChessboardTarget kBoard{6, 9, 25.0};
 
 Camera SceneCamera(const SceneDef& s) {
-  return Camera::OpenCv(0.95 * s.width, 0.95 * s.width, 0.5 * s.width - 3.3, 0.5 * s.height + 2.1, s.k1, 0, 0, 0, 0,
-                        s.width, s.height);
+  return Camera::OpenCv({.fx = 0.95 * s.width, .fy = 0.95 * s.width, .cx = 0.5 * s.width - 3.3,
+                         .cy = 0.5 * s.height + 2.1, .k1 = s.k1, .width = s.width,
+                         .height = s.height});
 }
 
 Rigid3 ScenePose(const SceneDef& s, double distance) {
@@ -105,12 +107,6 @@ double Median(std::vector<double> v) {
 }
 
 #ifdef EYEINHAND_HAVE_OPENCV
-cv::Mat ToMat(const GrayImage& g) {
-  cv::Mat m(g.height, g.width, CV_8U);
-  for (int y = 0; y < g.height; ++y)
-    for (int x = 0; x < g.width; ++x) m.at<uint8_t>(y, x) = static_cast<uint8_t>(g(x, y) * 255 / g.max_value);
-  return m;
-}
 
 GrayImage FromMat(const cv::Mat& m) {
   GrayImage g(m.cols, m.rows, 255);
@@ -185,7 +181,7 @@ int Study(bool ours_only) {
     double t_cl = NAN, t_sb = NAN;
 #ifdef EYEINHAND_HAVE_OPENCV
     if (!ours_only) {
-      const cv::Mat m = ToMat(r.image);
+      const cv::Mat m = bench::ToMat(r.image);
       std::vector<cv::Point2f> c1, c2;
       bool f1 = false, f2 = false;
       t_cl = MedianMs(3, [&] { f1 = OpenCvClassic(m, &c1); });
@@ -311,7 +307,7 @@ BENCHMARK(BM_Ours)->Arg(640)->Arg(1280)->Unit(benchmark::kMillisecond);
 #ifdef EYEINHAND_HAVE_OPENCV
 void BM_OpenCvClassicSubPix(benchmark::State& st) {
   cv::setNumThreads(1);
-  const cv::Mat m = ToMat(Timed(static_cast<int>(st.range(0))).image);
+  const cv::Mat m = bench::ToMat(Timed(static_cast<int>(st.range(0))).image);
   for (auto _ : st) {
     std::vector<cv::Point2f> c;
     if (!OpenCvClassic(m, &c)) st.SkipWithError("not found");
@@ -322,7 +318,7 @@ BENCHMARK(BM_OpenCvClassicSubPix)->Arg(640)->Arg(1280)->Unit(benchmark::kMillise
 
 void BM_OpenCvSBAccuracy(benchmark::State& st) {
   cv::setNumThreads(1);
-  const cv::Mat m = ToMat(Timed(static_cast<int>(st.range(0))).image);
+  const cv::Mat m = bench::ToMat(Timed(static_cast<int>(st.range(0))).image);
   for (auto _ : st) {
     std::vector<cv::Point2f> c;
     if (!OpenCvSB(m, &c)) st.SkipWithError("not found");

@@ -97,11 +97,7 @@ std::vector<Entry> Entries() {
                           {"eyeinhand daniilidis", Ours(HandEyeMethod::kDaniilidis)},
                           {"eyeinhand shah", Ours(HandEyeMethod::kShah)}};
 #ifdef EYEINHAND_HAVE_OPENCV
-  e.push_back({"opencv TSAI", OpenCv(cv::CALIB_HAND_EYE_TSAI), true});
-  e.push_back({"opencv PARK", OpenCv(cv::CALIB_HAND_EYE_PARK), true});
-  e.push_back({"opencv HORAUD", OpenCv(cv::CALIB_HAND_EYE_HORAUD), true});
-  e.push_back({"opencv ANDREFF", OpenCv(cv::CALIB_HAND_EYE_ANDREFF), true});
-  e.push_back({"opencv DANIILIDIS", OpenCv(cv::CALIB_HAND_EYE_DANIILIDIS), true});
+  for (const auto& m : bench::kOpenCvHandEyeMethods) e.push_back({m.name, OpenCv(m.method), true});
 #endif
   return e;
 }
@@ -115,6 +111,33 @@ struct Setting {
 Scene MakeScene(std::mt19937& rng, HandEyeMount mount, int n, bool points) {
   return mount == HandEyeMount::kEyeToHand ? MakeEyeToHandScene(rng, n, 40.0, points)
                                            : MakeViewingScene(rng, n, 40.0, points);
+}
+
+// Appends each entry's rotation (deg) and translation errors on `s` (180 deg / 1e9 on failure).
+void AddErrors(const std::vector<Entry>& entries, const Scene& s, HandEyeMount mount,
+               std::vector<std::vector<double>>* rot, std::vector<std::vector<double>>* tr) {
+  for (size_t e = 0; e < entries.size(); ++e) {
+    Rigid3 x;
+    const bool ok = entries[e].solve(s, mount, &x);
+    (*rot)[e].push_back(ok ? RotErrDeg(x, s.wrist_from_cam) : 180.0);
+    (*tr)[e].push_back(ok ? TransErr(x, s.wrist_from_cam) : 1e9);
+  }
+}
+
+// One table row: the median errors per entry, then the best OpenCV method over ours (entry 0).
+void PrintRow(const std::string& mount, const char* setting, const std::vector<Entry>& entries,
+              const std::vector<std::vector<double>>& rot, const std::vector<std::vector<double>>& tr) {
+  std::printf("%-12s %-12s", mount.c_str(), setting);
+  double best_rot = 1e9, best_tr = 1e9;
+  for (size_t e = 0; e < entries.size(); ++e) {
+    std::printf(" %11.4f / %6.3f", Median(rot[e]), Median(tr[e]));
+    if (entries[e].opencv) {
+      best_rot = std::min(best_rot, Median(rot[e]));
+      best_tr = std::min(best_tr, Median(tr[e]));
+    }
+  }
+  if (best_rot < 1e9) std::printf(" %6.2f / %5.2f", best_rot / Median(rot[0]), best_tr / Median(tr[0]));
+  std::printf("\n");
 }
 
 void Accuracy(int trials) {
@@ -141,25 +164,9 @@ void Accuracy(int trials) {
           AddPixelNoise(&s, 0.3, rng);
           for (HandEyePose& p : s.poses) p.cam_from_object = EstimatePose(s.camera, p.points).cam_from_object;
         }
-        for (size_t e = 0; e < entries.size(); ++e) {
-          Rigid3 x;
-          const bool ok = entries[e].solve(s, mount, &x);
-          rot[e].push_back(ok ? RotErrDeg(x, s.wrist_from_cam) : 180.0);
-          tr[e].push_back(ok ? TransErr(x, s.wrist_from_cam) : 1e9);
-        }
+        AddErrors(entries, s, mount, &rot, &tr);
       }
-      std::printf("%-12s %-12s", std::string(HandEyeMountName(mount)).c_str(), st.name);
-      double best_rot = 1e9, best_tr = 1e9;
-      for (size_t e = 0; e < entries.size(); ++e) {
-        std::printf(" %11.4f / %6.3f", Median(rot[e]), Median(tr[e]));
-        if (entries[e].opencv) {
-          best_rot = std::min(best_rot, Median(rot[e]));
-          best_tr = std::min(best_tr, Median(tr[e]));
-        }
-      }
-      if (best_rot < 1e9)
-        std::printf(" %6.2f / %5.2f", best_rot / Median(rot[0]), best_tr / Median(tr[0]));
-      std::printf("\n");
+      PrintRow(std::string(HandEyeMountName(mount)), st.name, entries, rot, tr);
     }
   }
   // Robot noise from the joints: Franka Panda (7 joints) about its ready pose, joints +-20 degrees,
@@ -176,24 +183,9 @@ void Accuracy(int trials) {
     Scene s;
     s.wrist_from_cam = sim.wrist_from_cam;
     s.poses = sim.poses;
-    for (size_t e = 0; e < entries.size(); ++e) {
-      Rigid3 x;
-      const bool ok = entries[e].solve(s, HandEyeMount::kEyeInHand, &x);
-      rot[e].push_back(ok ? RotErrDeg(x, s.wrist_from_cam) : 180.0);
-      tr[e].push_back(ok ? TransErr(x, s.wrist_from_cam) : 1e9);
-    }
+    AddErrors(entries, s, HandEyeMount::kEyeInHand, &rot, &tr);
   }
-  std::printf("%-12s %-12s", "eye-in-hand", "joint-noise");
-  double best_rot = 1e9, best_tr = 1e9;
-  for (size_t e = 0; e < entries.size(); ++e) {
-    std::printf(" %11.4f / %6.3f", Median(rot[e]), Median(tr[e]));
-    if (entries[e].opencv) {
-      best_rot = std::min(best_rot, Median(rot[e]));
-      best_tr = std::min(best_tr, Median(tr[e]));
-    }
-  }
-  if (best_rot < 1e9) std::printf(" %6.2f / %5.2f", best_rot / Median(rot[0]), best_tr / Median(tr[0]));
-  std::printf("\n");
+  PrintRow("eye-in-hand", "joint-noise", entries, rot, tr);
 }
 
 void Timing() {

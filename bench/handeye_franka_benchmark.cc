@@ -122,11 +122,7 @@ int main(int argc, char** argv) {
                                 {"eyeinhand daniilidis", ClosedForm(HandEyeMethod::kDaniilidis)},
                                 {"eyeinhand shah", ClosedForm(HandEyeMethod::kShah)}};
 #ifdef EYEINHAND_HAVE_OPENCV
-  entries.push_back({"opencv TSAI", OpenCv(cv::CALIB_HAND_EYE_TSAI)});
-  entries.push_back({"opencv PARK", OpenCv(cv::CALIB_HAND_EYE_PARK)});
-  entries.push_back({"opencv HORAUD", OpenCv(cv::CALIB_HAND_EYE_HORAUD)});
-  entries.push_back({"opencv ANDREFF", OpenCv(cv::CALIB_HAND_EYE_ANDREFF)});
-  entries.push_back({"opencv DANIILIDIS", OpenCv(cv::CALIB_HAND_EYE_DANIILIDIS)});
+  for (const auto& m : bench::kOpenCvHandEyeMethods) entries.push_back({m.name, OpenCv(m.method)});
 #else
   std::printf("(OpenCV not found: eyeinhand only)\n");
 #endif

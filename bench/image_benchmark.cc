@@ -19,6 +19,8 @@
 #include <numbers>
 #include <vector>
 
+#include "bench_main.h"
+#include "opencv_image.h"
 #include "eyeinhand/detect/centroid_bias.h"
 #include "eyeinhand/image/disk_detector.h"
 #include "eyeinhand/image/disk_projection.h"
@@ -56,7 +58,8 @@ std::vector<Scene>& Scenes() {
     DiskGridTarget t;
     t.pitch = 20.0;
     t.radius = 6.0;
-    const Camera cam = Camera::OpenCv(1500, 1500, 640, 512, -0.1, 0.0, 0.0, 0.0, 0.0, 1280, 1024);
+    const Camera cam = Camera::OpenCv({.fx = 1500, .fy = 1500, .cx = 640, .cy = 512, .k1 = -0.1,
+                                       .width = 1280, .height = 1024});
     struct Def {
       const char* name;
       double tilt, yaw, roll, noise;
@@ -88,16 +91,10 @@ void BM_DetectDiskGrid(benchmark::State& state) {
 BENCHMARK(BM_DetectDiskGrid)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 
 #ifdef EYEINHAND_HAVE_OPENCV
-cv::Mat ToMat(const GrayImage& img) {
-  cv::Mat m(img.height, img.width, CV_8UC1);
-  for (int y = 0; y < img.height; ++y)
-    for (int x = 0; x < img.width; ++x) m.at<uint8_t>(y, x) = static_cast<uint8_t>(img(x, y));
-  return m;
-}
 
 void BM_OpenCvFindCirclesGrid(benchmark::State& state) {
   const Scene& s = Scenes()[state.range(0)];
-  const cv::Mat m = ToMat(s.render.image);
+  const cv::Mat m = bench::ToMat(s.render.image);
   bool ok = false;
   for (auto _ : state) {
     std::vector<cv::Point2f> centres;
@@ -144,7 +141,7 @@ void PrintComparison() {
     double cv_rms = NAN, cv_ms = NAN, cv_rms_a = NAN;
     int cv_found = 0;
 #ifdef EYEINHAND_HAVE_OPENCV
-    const cv::Mat m = ToMat(s.render.image);
+    const cv::Mat m = bench::ToMat(s.render.image);
     std::vector<cv::Point2f> c;
     if (cv::findCirclesGrid(m, cv::Size(8, 6), c, cv::CALIB_CB_SYMMETRIC_GRID) && c.size() == 48) {
       cv_found = 48;
@@ -181,10 +178,5 @@ void PrintComparison() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  PrintComparison();
-  return 0;
+  return eyeinhand::bench::RunBenchmarksThenSummary(argc, argv, PrintComparison);
 }

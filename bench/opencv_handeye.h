@@ -12,6 +12,16 @@
 
 namespace eyeinhand::bench {
 
+// OpenCV's hand-eye methods, with the names the benchmarks' tables print.
+struct OpenCvHandEyeMethod {
+  const char* name;
+  cv::HandEyeCalibrationMethod method;
+};
+inline constexpr OpenCvHandEyeMethod kOpenCvHandEyeMethods[] = {
+    {"opencv TSAI", cv::CALIB_HAND_EYE_TSAI},       {"opencv PARK", cv::CALIB_HAND_EYE_PARK},
+    {"opencv HORAUD", cv::CALIB_HAND_EYE_HORAUD},   {"opencv ANDREFF", cv::CALIB_HAND_EYE_ANDREFF},
+    {"opencv DANIILIDIS", cv::CALIB_HAND_EYE_DANIILIDIS}};
+
 // gripper2base = base_from_wrist (eye-to-hand: its inverse, OpenCV's documented eye-to-hand use,
 // giving cam2base), target2cam = cam_from_object. False when OpenCV throws or returns no rotation.
 inline bool OpenCvHandEye(std::span<const HandEyePose> poses, cv::HandEyeCalibrationMethod method,

@@ -8,6 +8,7 @@
 #include <ctime>
 #include <random>
 
+#include "bench_main.h"
 #include "eyeinhand/robot/identification.h"
 #include "eyeinhand/robot/inverse_kinematics.h"
 #include "eyeinhand/robot/joint_zeros.h"
@@ -287,9 +288,5 @@ void PrintRatios() {
 }  // namespace eyeinhand
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  eyeinhand::PrintRatios();
-  return 0;
+  return eyeinhand::bench::RunBenchmarksThenSummary(argc, argv, eyeinhand::PrintRatios);
 }

@@ -76,7 +76,7 @@ std::vector<View> MakeViews(const std::vector<std::pair<Points3, Points2>>& view
 }
 
 CalibrationOptions MakeCalibrationOptions(const std::string& model,
-                                          const std::map<std::string, double>& fix, bool equal_focal) {
+                                          const std::map<std::string, std::optional<double>>& fix, bool equal_focal) {
   const auto id = CameraModelFromName(model);
   if (!id) throw InputError("model '" + model + "': unknown camera model");
   CalibrationOptions options;
@@ -107,7 +107,7 @@ struct Calibration {
 };
 
 Calibration Calibrate(const std::vector<std::pair<Points3, Points2>>& views, int width, int height,
-                      const std::string& model, const std::map<std::string, double>& fix,
+                      const std::string& model, const std::map<std::string, std::optional<double>>& fix,
                       bool equal_focal) {
   Calibration c;
   c.options = MakeCalibrationOptions(model, fix, equal_focal);
@@ -387,11 +387,11 @@ PYBIND11_MODULE(eyeinhand, m) {
         "A camera file of any supported format (CAMERA.json, RESULT.json, OpenCV, ROS, ViSP, Kalibr)");
 
   m.def("calibrate", &Calibrate, py::arg("views"), py::arg("width"), py::arg("height"),
-        py::arg("model") = "rr0994", py::arg("fix") = std::map<std::string, double>{},
+        py::arg("model") = "rr0994", py::arg("fix") = std::map<std::string, std::optional<double>>{},
         py::arg("equal_focal") = false,
         "Calibrate from views [(object N x 3, image N x 2), ...]; returns a Calibration (attributes; "
         "to_dict() or [key]: the RESULT.json content). "
-        "fix: {name: value} (NaN: at its initial value)");
+        "fix: {name: value} (None: at its initial value)");
 
   m.def("pose",
         [](const Camera& camera, const Points3& object, const Points2& image) {

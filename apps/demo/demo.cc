@@ -35,7 +35,8 @@ StageContext MakeStageContext(const DemoOptions& options) {
                    DefaultRr0994Scene(), {}, {}, {}};
   ctx.bias_options.radius = ctx.scene.target.radius;
   // A 640 x 480 camera with the barrel distortion of a short lens (OpenCV model, k3 = 0).
-  ctx.board_camera = Camera::OpenCv(800.0, 790.0, 322.0, 236.0, -0.25, 0.09, 0.0, 0.0, 0.0, 640, 480);
+  ctx.board_camera = Camera::OpenCv({.fx = 800.0, .fy = 790.0, .cx = 322.0, .cy = 236.0,
+                                     .k1 = -0.25, .k2 = 0.09, .width = 640, .height = 480});
   ctx.board.rows = 6;
   ctx.board.cols = 9;
   ctx.board.square = 25.0;  // mm, the robot's unit

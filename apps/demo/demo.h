@@ -160,9 +160,7 @@ struct DemoValidationStage {
   double seconds = 0.0;
 };
 
-struct DemoResult {
-  Status status = Status::kInvalidInput;
-  std::string message;
+struct DemoResult : ResultStatus {
   std::string failed_stage;  // "" or the stage that failed ("zeros", "camera", "handeye", "validation")
   DemoZerosStage zeros;
   DemoCameraStage camera;
@@ -171,7 +169,6 @@ struct DemoResult {
   std::vector<DemoEstimate> estimates;  // the summary, in stage order
   bool all_within = false;              // every checked estimate within its tolerance
   double seconds = 0.0;
-  bool IsUsable() const { return status == Status::kOk; }
 };
 
 DemoResult RunDemo(const DemoOptions& options = {});

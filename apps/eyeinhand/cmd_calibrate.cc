@@ -28,19 +28,21 @@ std::string ParamList(CameraModelId model) {
 
 // --fix NAME[=VALUE]: NaN means "at its initial value".
 void ParseFixes(const std::vector<std::string>& fixes, CameraModelId model,
-                std::map<std::string, double>* fixed) {
+                std::map<std::string, std::optional<double>>* fixed) {
   const std::string model_name(CameraModelName(model));
   for (const std::string& f : fixes) {
     const auto eq = f.find('=');
     const std::string name = f.substr(0, eq);
-    double value = std::nan("");
+    std::optional<double> value;  // --fix name: at the initial estimate
     if (eq != std::string::npos) {
       const std::string text = f.substr(eq + 1);
       const char* end = text.data() + text.size();
-      const auto [ptr, ec] = std::from_chars(text.data(), end, value);
-      if (text.empty() || ec != std::errc() || ptr != end || !std::isfinite(value)) {
+      double number = 0.0;
+      const auto [ptr, ec] = std::from_chars(text.data(), end, number);
+      if (text.empty() || ec != std::errc() || ptr != end || !std::isfinite(number)) {
         throw CommandError{kExitBadInput, "--fix " + f + ": '" + text + "' is not a finite number"};
       }
+      value = number;
     }
     bool known = false;
     for (std::string_view n : CameraParamNames(model)) known |= n == name;
@@ -230,7 +232,7 @@ int RunCalibrate(const CalibrateArgs& a) {
         throw CommandError{kExitBadInput, "--equal-focal cannot be combined with --linear-only"};
       }
       for (const auto& [name, value] : options.fixed) {
-        if (name != "kd" || !(std::isnan(value) || value == 0.0)) {
+        if (name != "kd" || value.value_or(0.0) != 0.0) {
           throw CommandError{kExitBadInput,
                              "--fix " + name + ": cannot be combined with --linear-only (the linear "
                              "step estimates fx, fy, cx, cy with kd = 0)"};

@@ -2,6 +2,7 @@
 // image, identified in the grid, as OBS.json (one view per image, or one merged view for the stage
 // images of one pose); optional centroid bias correction with a known camera (docs/cli.md).
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -64,6 +65,38 @@ std::string UniqueViewName(const std::string& path, size_t i, const Observations
 
 // An AprilGrid (TARGET.json "type": "aprilgrid"): one view per image with the corners seen, labelled
 // by the grid; views with fewer than kMinPointsPerView corners are left out and reported.
+// The disk detector's options from --bright, --window-margin and --x-axis-hint.
+DiskDetectorOptions DiskOptions(const DetectArgs& a) {
+  DiskDetectorOptions o;
+  o.dark_disks = !a.bright;
+  o.window_margin_px = a.window_margin;
+  if (!a.hint.empty()) {
+    if (a.hint.size() != 2) throw CommandError{kExitBadInput, "--x-axis-hint: expected DX,DY"};
+    o.x_axis_hint = Eigen::Vector2d(a.hint[0], a.hint[1]);
+  }
+  return o;
+}
+
+// The end every target's path shares: OBS.json to --out (atomically), then `write_more` (other
+// files), then the report: JSON {images, observations, out, and the keys of `extra`}, or the text
+// lines of `print_text`.
+void WriteObservationsAndReport(const DetectArgs& a, const Observations& obs,
+                                const nlohmann::json& per_image, const nlohmann::json& extra,
+                                const std::function<void()>& print_text,
+                                const std::function<void()>& write_more = nullptr) {
+  const nlohmann::json obs_json = ObservationsToJson(obs);
+  if (!a.out.empty()) WriteFileAtomically(a.out, obs_json.dump(2) + "\n");
+  if (write_more) write_more();
+  if (a.format == "json") {
+    nlohmann::json j = {{"images", per_image}, {"observations", obs_json}};
+    for (const auto& [key, value] : extra.items()) j[key] = value;
+    if (!a.out.empty()) j["out"] = a.out;
+    PrintJson(j);
+  } else {
+    print_text();
+  }
+}
+
 int RunDetectAprilGrid(const DetectArgs& a, const AprilGridTarget& target) {
   if (!a.stages.empty() || !a.merge.empty() || !a.pose_path.empty() || a.correct_bias || !a.hint.empty() || a.bright)
     throw CommandError{kExitBadInput, a.target_path + ": an aprilgrid target takes none of --stages, --merge, "
@@ -94,13 +127,7 @@ int RunDetectAprilGrid(const DetectArgs& a, const AprilGridTarget& target) {
   if (obs.views.empty())
     throw CommandError{kExitFailed, "no image shows at least " + std::to_string(kMinPointsPerView) +
                                         " corners of the AprilGrid (" + per_image.back().value("reason", "") + ")"};
-  const nlohmann::json obs_json = ObservationsToJson(obs);
-  if (!a.out.empty()) WriteFileAtomically(a.out, obs_json.dump(2) + "\n");
-  if (a.format == "json") {
-    nlohmann::json j = {{"images", per_image}, {"observations", obs_json}};
-    if (!a.out.empty()) j["out"] = a.out;
-    PrintJson(j);
-  } else {
+  WriteObservationsAndReport(a, obs, per_image, nlohmann::json::object(), [&] {
     for (const auto& s : per_image) {
       std::cout << s["image"].get<std::string>() << ": " << s["tags"].size() << " of " << target.NumTags()
                 << " tags, " << s["found"].get<size_t>() << " corners";
@@ -109,7 +136,7 @@ int RunDetectAprilGrid(const DetectArgs& a, const AprilGridTarget& target) {
       std::cout << "\n";
     }
     if (!a.out.empty()) std::cout << "wrote " << a.out << " (" << obs.views.size() << (obs.views.size() == 1 ? " view" : " views") << ")\n";
-  }
+  });
   return kExitOk;
 }
 
@@ -118,13 +145,7 @@ int RunDetectCirclesAsymmetric(const DetectArgs& a, const AsymmetricCircleGridTa
   if (!a.stages.empty() || !a.merge.empty() || !a.pose_path.empty() || a.correct_bias)
     throw CommandError{kExitBadInput, a.target_path + ": a circles-asymmetric target takes none of --stages, "
                                                       "--merge, --pose, --correct-bias"};
-  DiskDetectorOptions o;
-  o.dark_disks = !a.bright;
-  o.window_margin_px = a.window_margin;
-  if (!a.hint.empty()) {
-    if (a.hint.size() != 2) throw CommandError{kExitBadInput, "--x-axis-hint: expected DX,DY"};
-    o.x_axis_hint = Eigen::Vector2d(a.hint[0], a.hint[1]);
-  }
+  const DiskDetectorOptions o = DiskOptions(a);
   Observations obs;
   nlohmann::json per_image = nlohmann::json::array();
   for (size_t i = 0; i < a.images.size(); ++i) {
@@ -140,19 +161,13 @@ int RunDetectCirclesAsymmetric(const DetectArgs& a, const AsymmetricCircleGridTa
     for (int k = 0; k < target.NumDisks(); ++k) v.points.push_back({target.Centre(k), d.centres[k]});
     obs.views.push_back(v);
   }
-  const nlohmann::json obs_json = ObservationsToJson(obs);
-  if (!a.out.empty()) WriteFileAtomically(a.out, obs_json.dump(2) + "\n");
-  if (a.format == "json") {
-    nlohmann::json j = {{"images", per_image}, {"observations", obs_json}};
-    if (!a.out.empty()) j["out"] = a.out;
-    PrintJson(j);
-  } else {
+  WriteObservationsAndReport(a, obs, per_image, nlohmann::json::object(), [&] {
     for (const auto& s : per_image)
       std::cout << s["image"].get<std::string>() << ": " << s["found"].get<size_t>() << " disks"
                 << (s["symmetric_ambiguity"].get<bool>() ? " (180-degree symmetric grid: labelled by --x-axis-hint)" : "")
                 << "\n";
     if (!a.out.empty()) std::cout << "wrote " << a.out << " (" << obs.views.size() << " views)\n";
-  }
+  });
   return kExitOk;
 }
 
@@ -209,15 +224,12 @@ int RunChessboardDetect(const DetectArgs& a, const TargetSpec& spec) {
     for (const auto& s : per_image) why += "\n  " + s["image"].get<std::string>() + ": " + s["reason"].get<std::string>();
     throw CommandError{kExitFailed, "no chessboard found in any image:" + why};
   }
-  const nlohmann::json obs_json = ObservationsToJson(obs);
-  if (!a.out.empty()) WriteFileAtomically(a.out, obs_json.dump(2) + "\n");
-  for (const auto& [out, bytes] : drawings) WriteFileAtomically(out, bytes);
-  if (a.format == "json") {
-    nlohmann::json j = {{"images", per_image}, {"observations", obs_json}};
-    if (!a.out.empty()) j["out"] = a.out;
-    if (!drawings.empty()) j["drawn"] = a.draw_dir;
-    PrintJson(j);
-  } else {
+  nlohmann::json extra = nlohmann::json::object();
+  if (!drawings.empty()) extra["drawn"] = a.draw_dir;
+  const auto write_drawings = [&] {
+    for (const auto& [out, bytes] : drawings) WriteFileAtomically(out, bytes);
+  };
+  WriteObservationsAndReport(a, obs, per_image, extra, [&] {
     for (const auto& s : per_image) {
       std::cout << s["image"].get<std::string>() << ": ";
       if (s.contains("view")) {
@@ -235,7 +247,7 @@ int RunChessboardDetect(const DetectArgs& a, const TargetSpec& spec) {
     if (!a.out.empty())
       std::cout << "wrote " << a.out << " (" << obs.views.size() << " of " << a.images.size() << " images)\n";
     if (!drawings.empty()) std::cout << "drew " << drawings.size() << " images in " << a.draw_dir << "\n";
-  }
+  }, write_drawings);
   return kExitOk;
 }
 
@@ -268,13 +280,7 @@ int RunDetect(const DetectArgs& a) {
       const JsonDocument d = ReadJsonFile(a.pose_path);
       pose = PoseFromJson(JsonField(d.json, d.file));
     }
-    DiskDetectorOptions o;
-    o.dark_disks = !a.bright;
-    o.window_margin_px = a.window_margin;
-    if (!a.hint.empty()) {
-      if (a.hint.size() != 2) throw CommandError{kExitBadInput, "--x-axis-hint: expected DX,DY"};
-      o.x_axis_hint = Eigen::Vector2d(a.hint[0], a.hint[1]);
-    }
+    DiskDetectorOptions o = DiskOptions(a);
     std::string why;
     if (!o.IsValid(&why)) throw CommandError{kExitBadInput, "detector options: " + why};
 
@@ -333,14 +339,9 @@ int RunDetect(const DetectArgs& a) {
       }
     }
     obs.views = views;
-    const nlohmann::json obs_json = ObservationsToJson(obs);
-    if (!a.out.empty()) WriteFileAtomically(a.out, obs_json.dump(2) + "\n");
-    if (a.format == "json") {
-      nlohmann::json j = {{"images", per_image}, {"observations", obs_json}};
-      if (a.correct_bias) j["bias_correction"] = bias;
-      if (!a.out.empty()) j["out"] = a.out;
-      PrintJson(j);
-    } else {
+    nlohmann::json extra = nlohmann::json::object();
+    if (a.correct_bias) extra["bias_correction"] = bias;
+    WriteObservationsAndReport(a, obs, per_image, extra, [&] {
       for (const auto& s : per_image) {
         std::cout << s["image"].get<std::string>() << ": stage " << s["stage"].get<int>() << ", threshold "
                   << s["threshold"].get<int>() << ", " << s["found"].get<int>() << " of "
@@ -355,7 +356,7 @@ int RunDetect(const DetectArgs& a) {
                   << ") removed, pose residual " << b["pose_rms_px_raw"].get<double>() << " -> "
                   << b["pose_rms_px_corrected"].get<double>() << " px\n";
       if (!a.out.empty()) std::cout << "wrote " << a.out << " (" << views.size() << (views.size() == 1 ? " view" : " views") << ")\n";
-    }
+    });
     return kExitOk;
   }
 }

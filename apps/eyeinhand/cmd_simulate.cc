@@ -139,6 +139,7 @@ int RunSimulate(const SimulateArgs& args) {
     for (StudyTableId id : ids) {
       progress.SetLabel("simulate: " + StudyTableTitle(id));
       tables.push_back(RunStudyTable(id, scene, options));
+      if (!tables.back().IsUsable()) throw CommandError{kExitBadInput, tables.back().message};
     }
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -164,7 +164,7 @@ bool CalibrationOptions::IsValid(std::string* why) const {
     if (std::find(names.begin(), names.end(), name) == names.end())
       return fail("parameter '" + name + "' is not a parameter of the " +
                   std::string(CameraModelName(model)) + " model");
-    if (std::isinf(value)) return fail("fixed value of '" + name + "' is not finite");
+    if (value && !std::isfinite(*value)) return fail("fixed value of '" + name + "' is not finite");
   }
   const auto defaults = CameraDefaultFixedParams(model);
   for (const std::string& name : freed) {

@@ -15,10 +15,7 @@ namespace eyeinhand::internal {
 namespace {
 
 CalibrationStart Fail(Status status, std::string message) {
-  CalibrationStart out;
-  out.status = status;
-  out.message = std::move(message);
-  return out;
+  return FailedResult<CalibrationStart>(status, std::move(message));
 }
 
 std::string ViewLabel(const View& view, size_t index) {
@@ -118,10 +115,10 @@ CalibrationStart InitializeCalibration(const std::vector<View>& views, int width
     }
   }
   // Fixed values and the equal-focal constraint apply to the starting point.
-  auto& p = init.camera.params();
+  const std::span<double> p = init.camera.mutable_params();
   if (options.equal_focal) p[0] = p[1] = 0.5 * (p[0] + p[1]);
   for (const auto& [name, value] : options.fixed)
-    if (!std::isnan(value)) p[init.camera.ParamIndex(name)] = value;
+    if (value) p[init.camera.ParamIndex(name)] = *value;
   std::string why;
   if (!init.camera.IsValid(&why)) return Fail(Status::kDegenerate, "initial estimate: " + why);
 

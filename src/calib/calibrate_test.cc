@@ -81,10 +81,12 @@ TEST(CalibrateCamera, ExactRecoveryOpenCvModelFromPlanarViews) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   for (int trial = 0; trial < 20; ++trial) {
     const double f = 400.0 + 800.0 * u(rng);
-    const Camera truth = Camera::OpenCv(f, f * (0.95 + 0.1 * u(rng)), 320 + 30 * (u(rng) - 0.5),
-                                        240 + 30 * (u(rng) - 0.5), -0.25 + 0.1 * u(rng),
-                                        0.1 * u(rng), 1e-3 * (u(rng) - 0.5), 1e-3 * (u(rng) - 0.5),
-                                        0.0, 640, 480);
+    const Camera truth = Camera::OpenCv({.fx = f, .fy = f * (0.95 + 0.1 * u(rng)),
+                                         .cx = 320 + 30 * (u(rng) - 0.5),
+                                         .cy = 240 + 30 * (u(rng) - 0.5),
+                                         .k1 = -0.25 + 0.1 * u(rng), .k2 = 0.1 * u(rng),
+                                         .p1 = 1e-3 * (u(rng) - 0.5), .p2 = 1e-3 * (u(rng) - 0.5),
+                                         .width = 640, .height = 480});
     const auto pts = Grid(9, 12, 20.0, {0.0});
     std::vector<View> views;
     std::vector<Rigid3> poses;
@@ -234,7 +236,7 @@ TEST(EstimatePose, SameAsCalibrateCameraWithEveryIntrinsicFixed) {
       CalibrationOptions options;
       options.model = cam.model();
       options.initial_camera = cam;
-      for (std::string_view name : cam.ParamNames()) options.fixed[std::string(name)] = std::nan("");
+      for (std::string_view name : cam.ParamNames()) options.fixed[std::string(name)] = std::nullopt;
       const CalibrationResult cal = CalibrateCamera({View{"v", obs}}, 256, 256, options);
       ASSERT_TRUE(cal.IsUsable()) << cal.message;
       Vector6d a, b;
@@ -330,7 +332,7 @@ TEST(EstimatePose, VectorKernelAgreesWithNumericNormalEquations) {
 struct RecoveryCase {
   Camera truth;
   std::set<std::string> freed;
-  std::map<std::string, double> fixed;
+  std::map<std::string, std::optional<double>> fixed;
   // The parameters lie along a curved valley of C2 where the linearised sd does not describe
   // their spread (the double sphere within 90 degrees of the axis: fx, xi and alpha trade off, and
   // the valley has several minima a fraction of sigma^2 apart); only the C2 test applies.
@@ -455,7 +457,8 @@ TEST(CalibrateCamera, ReportedStddevMatchesMonteCarloSpread) {
   // from the residuals) must match the spread of the estimates over trials. With 400 trials the
   // empirical sd has a relative standard error of 1/sqrt(2*399) = 3.5%: 15% is > 4 standard errors.
   std::mt19937 rng(15);
-  const Camera truth = Camera::OpenCv(800, 805, 322, 236, -0.2, 0.08, 0, 0, 0, 640, 480);
+  const Camera truth = Camera::OpenCv({.fx = 800, .fy = 805, .cx = 322, .cy = 236, .k1 = -0.2,
+                                       .k2 = 0.08, .width = 640, .height = 480});
   const auto pts = Grid(7, 10, 25.0, {0.0});
   std::vector<Rigid3> poses;
   std::vector<View> exact;
@@ -516,7 +519,8 @@ Eigen::Vector2d DrawFrom(std::mt19937& rng, const Eigen::Matrix2d& cov) {
 TEST(CalibrateCamera, UniformImageCovarianceGivesTheUnweightedEstimate) {
   std::mt19937 rng(21);
   std::normal_distribution<double> noise(0.0, 0.3);
-  const Camera truth = Camera::OpenCv(800, 805, 322, 236, -0.2, 0.08, 0, 0, 0, 640, 480);
+  const Camera truth = Camera::OpenCv({.fx = 800, .fy = 805, .cx = 322, .cy = 236, .k1 = -0.2,
+                                       .k2 = 0.08, .width = 640, .height = 480});
   const auto pts = Grid(7, 10, 25.0, {0.0});
   std::vector<View> plain, uniform;
   for (int v = 0; v < 5; ++v) {
@@ -626,7 +630,8 @@ TEST(EstimatePose, WeightedKernelAgreesWithNumericWhitenedNormalEquations) {
 // them. weighted_sigma estimates the factor on image_cov (1 here): per trial within 5 / sqrt(2 dof).
 TEST(CalibrateCamera, ImageCovarianceWeightingBeatsUnweightedAndItsSdMatchesTheSpread) {
   std::mt19937 rng(23);
-  const Camera truth = Camera::OpenCv(800, 805, 322, 236, -0.2, 0.08, 0, 0, 0, 640, 480);
+  const Camera truth = Camera::OpenCv({.fx = 800, .fy = 805, .cx = 322, .cy = 236, .k1 = -0.2,
+                                       .k2 = 0.08, .width = 640, .height = 480});
   const auto pts = Grid(7, 10, 25.0, {0.0});
   std::vector<View> exact;
   for (int v = 0; v < 5; ++v)
@@ -676,7 +681,8 @@ TEST(CalibrateCamera, ImageCovarianceWeightingBeatsUnweightedAndItsSdMatchesTheS
 
 TEST(CalibrateCamera, ImageCovarianceThatIsNotPositiveDefiniteIsRefused) {
   std::mt19937 rng(24);
-  const Camera truth = Camera::OpenCv(800, 805, 322, 236, -0.2, 0.08, 0, 0, 0, 640, 480);
+  const Camera truth = Camera::OpenCv({.fx = 800, .fy = 805, .cx = 322, .cy = 236, .k1 = -0.2,
+                                       .k2 = 0.08, .width = 640, .height = 480});
   const auto pts = Grid(7, 10, 25.0, {0.0});
   std::vector<View> views;
   for (int v = 0; v < 3; ++v)

@@ -194,7 +194,7 @@ TEST(InitializeFromPlanarViews, EqualFocalLengths) {
   std::mt19937 rng(6);
   for (int trial = 0; trial < 100; ++trial) {
     Camera camera = testing::RandomPinholeCamera(rng);
-    camera.params()[1] = camera.params()[0];
+    camera.mutable_params()[1] = camera.params()[0];
     std::vector<Scene> scenes;
     for (int v = 0; v < 2 + trial % 3; ++v) scenes.push_back(testing::RandomPlanarScene(rng, camera, 30));
     SCOPED_TRACE("trial " + std::to_string(trial));
@@ -218,9 +218,9 @@ TEST(InitializeFromPlanarViews, ExactWithOneViewWhenPrincipalPointIsCentredAndFo
   std::mt19937 rng(7);
   for (int trial = 0; trial < 100; ++trial) {
     Camera camera = testing::RandomPinholeCamera(rng);
-    camera.params()[1] = camera.params()[0];
-    camera.params()[2] = 0.5 * (camera.width() - 1);
-    camera.params()[3] = 0.5 * (camera.height() - 1);
+    camera.mutable_params()[1] = camera.params()[0];
+    camera.mutable_params()[2] = 0.5 * (camera.width() - 1);
+    camera.mutable_params()[3] = 0.5 * (camera.height() - 1);
     const std::vector<Scene> scenes = {testing::RandomPlanarScene(rng, camera, 20)};
     SCOPED_TRACE("trial " + std::to_string(trial));
     ExpectExact(InitializeFromPlanarViews(MakeViews(scenes), CameraModelId::kRr0994, camera.width(),
@@ -274,8 +274,8 @@ TEST(InitializeFromPlanarViews, BadInputs) {
   }
   {  // one fronto-parallel view: the focal length is not determined
     Camera centred = camera;
-    centred.params()[2] = 0.5 * (w - 1);
-    centred.params()[3] = 0.5 * (h - 1);
+    centred.mutable_params()[2] = 0.5 * (w - 1);
+    centred.mutable_params()[3] = 0.5 * (h - 1);
     Scene s = testing::RandomPlanarScene(rng, centred, 20, 0.0, 0.0);
     const PlanarInitResult r = InitializeFromPlanarViews(MakeViews({s}), model, w, h);
     EXPECT_EQ(r.status, Status::kDegenerate);

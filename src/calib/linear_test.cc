@@ -251,7 +251,9 @@ TEST(EstimatePoseLinear, RemovesDistortion) {
   // radial and tangential terms: noise-free distorted pixels give the exact pose.
   const std::vector<Camera> cameras = {
       Camera::Rr0994(208, 296, 151, 146, -3.5e-6, 256, 256),
-      Camera::OpenCv(535.9, 535.9, 342.3, 235.6, -0.2664, -0.0386, 1.78e-3, -2.8e-4, 0.2384, 640, 480)};
+      Camera::OpenCv({.fx = 535.9, .fy = 535.9, .cx = 342.3, .cy = 235.6, .k1 = -0.2664,
+                      .k2 = -0.0386, .p1 = 1.78e-3, .p2 = -2.8e-4, .k3 = 0.2384, .width = 640,
+                      .height = 480})};
   std::mt19937 rng(9);
   for (const Camera& camera : cameras) {
     for (int trial = 0; trial < 20; ++trial) {
@@ -263,7 +265,7 @@ TEST(EstimatePoseLinear, RemovesDistortion) {
       EXPECT_LE(r.rms_px, 1e-7);
       // Without undistortion the estimate is off: the distortion matters in this test.
       Camera pinhole = camera;
-      for (int k = 4; k < pinhole.NumParams(); ++k) pinhole.params()[k] = 0.0;
+      for (int k = 4; k < pinhole.NumParams(); ++k) pinhole.mutable_params()[k] = 0.0;
       const LinearPoseResult wrong = EstimatePoseLinear(pinhole, scene.points);
       if (wrong.IsUsable()) EXPECT_GT(wrong.rms_px, 0.05);
     }
@@ -300,7 +302,7 @@ TEST(EstimatePoseLinear, BadInputs) {
   }
   {  // invalid camera
     Camera bad = scene.camera;
-    bad.params()[0] = -400;
+    bad.mutable_params()[0] = -400;
     const LinearPoseResult r = EstimatePoseLinear(bad, scene.points);
     EXPECT_EQ(r.status, Status::kInvalidInput);
     EXPECT_NE(r.message.find("invalid camera"), std::string::npos) << r.message;

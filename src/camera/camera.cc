@@ -68,9 +68,15 @@ Camera Camera::Rr0994(double fx, double fy, double cx, double cy, double kd, int
   return Camera(CameraModelId::kRr0994, width, height, {fx, fy, cx, cy, kd});
 }
 
-Camera Camera::OpenCv(double fx, double fy, double cx, double cy, double k1, double k2, double p1,
-                      double p2, double k3, int width, int height) {
-  return Camera(CameraModelId::kOpenCv, width, height, {fx, fy, cx, cy, k1, k2, p1, p2, k3, 0.0});
+Camera Camera::OpenCv(const OpenCvIntrinsics& p) {
+  return Camera(CameraModelId::kOpenCv, p.width, p.height,
+                {p.fx, p.fy, p.cx, p.cy, p.k1, p.k2, p.p1, p.p2, p.k3, 0.0});
+}
+
+bool Camera::SetParams(std::vector<double> params) {
+  if (static_cast<int>(params.size()) != NumCameraParams(model_)) return false;
+  params_ = std::move(params);
+  return true;
 }
 
 int Camera::ParamIndex(std::string_view name) const {

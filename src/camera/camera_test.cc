@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
+#include <vector>
 
 #include "eyeinhand/testing/numeric_diff.h"
 #include "eyeinhand/util/error.h"
@@ -20,9 +22,13 @@ std::vector<Camera> TestCameras() {
       Camera::Rr0994(387, 578, 120, 153, -4e-7, 256, 256),
       Camera::Rr0994(208, 296, 151, 146, -3.5e-6, 256, 256),
       Camera::Rr0994(300, 310, 128, 128, 2e-6, 256, 256),
-      Camera::OpenCv(535.9, 535.9, 342.3, 235.6, 0, 0, 0, 0, 0, 640, 480),
-      Camera::OpenCv(535.9, 535.9, 342.3, 235.6, -0.2664, -0.0386, 1.78e-3, -2.8e-4, 0.2384, 640, 480),
-      Camera::OpenCv(832.5, 832.53, 303.959, 206.585, -0.228601, 0.190353, 0, 0, 0, 640, 480),
+      Camera::OpenCv({.fx = 535.9, .fy = 535.9, .cx = 342.3, .cy = 235.6, .width = 640,
+                      .height = 480}),
+      Camera::OpenCv({.fx = 535.9, .fy = 535.9, .cx = 342.3, .cy = 235.6, .k1 = -0.2664,
+                      .k2 = -0.0386, .p1 = 1.78e-3, .p2 = -2.8e-4, .k3 = 0.2384, .width = 640,
+                      .height = 480}),
+      Camera::OpenCv({.fx = 832.5, .fy = 832.53, .cx = 303.959, .cy = 206.585, .k1 = -0.228601,
+                      .k2 = 0.190353, .width = 640, .height = 480}),
       // Zhang's published camera with its skew.
       Camera(CameraModelId::kOpenCv, 640, 480,
              {832.5, 832.53, 303.959, 206.585, -0.228601, 0.190353, 0, 0, 0, 0.204494}),
@@ -56,7 +62,9 @@ TEST(Camera, ReportModelEquation34) {
 }
 
 TEST(Camera, OpenCvModelMatchesReferenceFormula) {
-  const Camera cam = Camera::OpenCv(500, 510, 320, 240, -0.3, 0.1, 0.001, -0.002, 0.05, 640, 480);
+  const Camera cam = Camera::OpenCv({.fx = 500, .fy = 510, .cx = 320, .cy = 240, .k1 = -0.3,
+                                     .k2 = 0.1, .p1 = 0.001, .p2 = -0.002, .k3 = 0.05, .width = 640,
+                                     .height = 480});
   const Eigen::Vector3d X(0.3, -0.2, 1.1);
   Eigen::Vector2d pixel;
   ASSERT_TRUE(cam.Project(X, &pixel));
@@ -89,7 +97,7 @@ TEST(Camera, AnalyticJacobiansMatchNumeric) {
       };
       auto f_params = [&](const Eigen::VectorXd& p) -> Eigen::VectorXd {
         Camera c = cam;
-        for (int i = 0; i < c.NumParams(); ++i) c.params()[i] = p(i);
+        for (int i = 0; i < c.NumParams(); ++i) c.mutable_params()[i] = p(i);
         Eigen::Vector2d out;
         c.Project(x, &out);
         return out;
@@ -151,7 +159,8 @@ TEST(Camera, UnprojectFailsBeyondTheFold) {
 TEST(Camera, PointsBeyondTheFoldAreRefused) {
   // OpenCV model with k1 < 0 only: r (1 + k1 r^2) peaks at r^2 = -1 / (3 k1).
   const double k1 = -0.3;
-  const Camera cam = Camera::OpenCv(500, 500, 320, 240, k1, 0, 0, 0, 0, 640, 480);
+  const Camera cam = Camera::OpenCv({.fx = 500, .fy = 500, .cx = 320, .cy = 240, .k1 = k1,
+                                     .width = 640, .height = 480});
   const double r_peak = std::sqrt(-1.0 / (3.0 * k1));
   EXPECT_NEAR(std::sqrt(cam.MaxValidRadius2()), r_peak, 1e-9 * r_peak);
   Eigen::Vector2d pixel;
@@ -174,7 +183,8 @@ TEST(Camera, PointsBeyondTheFoldAreRefused) {
   EXPECT_NEAR(std::sqrt(fe.MaxValidRadius2()), std::tan(th), 1e-9);
   EXPECT_FALSE(fe.Project(Eigen::Vector3d(1.01 * std::tan(th), 0, 1), &pixel));
   // No distortion, double sphere and EUCM: increasing everywhere in front of the camera.
-  for (const Camera& c : {Camera::OpenCv(500, 500, 320, 240, 0, 0, 0, 0, 0, 640, 480),
+  for (const Camera& c : {Camera::OpenCv({.fx = 500, .fy = 500, .cx = 320, .cy = 240, .width = 640,
+                                          .height = 480}),
                           Camera(CameraModelId::kDoubleSphere, 752, 480, {313, 313, 376, 240, -0.18, 0.59}),
                           Camera(CameraModelId::kEucm, 752, 480, {460, 459, 365, 249, 0.63, 1.05})})
     EXPECT_TRUE(std::isinf(c.MaxValidRadius2())) << CameraModelName(c.model());
@@ -234,8 +244,34 @@ TEST(Camera, PointsBehindOrInvalidAreRejected) {
   EXPECT_THROW(Camera(CameraModelId::kOpenCv, 10, 10, {1, 2, 3}), InvalidArgument);
 }
 
+// Camera::OpenCv puts each named parameter at its place (the ones left out at 0, skew 0);
+// SetParams refuses a vector of another size and leaves the camera as it was; the validity region
+// follows parameters changed by SetParams or through mutable_params.
+TEST(Camera, NamedFactoryAndCheckedParameterChanges) {
+  Camera cam = Camera::OpenCv({.fx = 500, .fy = 510, .cx = 320, .cy = 240, .k1 = -0.3, .p2 = 1e-3,
+                               .width = 640, .height = 480});
+  EXPECT_EQ(cam.params(), (std::vector<double>{500, 510, 320, 240, -0.3, 0, 0, 1e-3, 0, 0}));
+  EXPECT_EQ(cam.width(), 640);
+  EXPECT_EQ(cam.height(), 480);
+  // k1 < 0: r (1 + k1 r^2) stops increasing at r^2 = -1 / (3 k1).
+  EXPECT_NEAR(cam.MaxValidRadius2(), 1.0 / 0.9, 1e-6);
+  const std::vector<double> before = cam.params();
+  EXPECT_FALSE(cam.SetParams({500, 510, 320, 240}));
+  EXPECT_EQ(cam.params(), before);
+  std::vector<double> no_distortion = before;
+  no_distortion[4] = 0.0;
+  no_distortion[7] = 0.0;
+  ASSERT_TRUE(cam.SetParams(no_distortion));
+  EXPECT_EQ(cam.params(), no_distortion);
+  EXPECT_TRUE(std::isinf(cam.MaxValidRadius2()));
+  ASSERT_EQ(cam.mutable_params().size(), before.size());
+  cam.mutable_params()[4] = -0.3;
+  EXPECT_NEAR(cam.MaxValidRadius2(), 1.0 / 0.9, 1e-6);
+}
+
 TEST(Camera, ParameterNamesAndModelNames) {
-  const Camera cam = Camera::OpenCv(1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 10);
+  const Camera cam = Camera::OpenCv({.fx = 1, .fy = 2, .cx = 3, .cy = 4, .k1 = 5, .k2 = 6, .p1 = 7,
+                                     .p2 = 8, .k3 = 9, .width = 10, .height = 10});
   EXPECT_EQ(cam.ParamIndex("k3"), 8);
   EXPECT_EQ(cam.Param("p1"), 7.0);
   EXPECT_EQ(cam.ParamIndex("kd"), -1);

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <utility>
 
 #include "eyeinhand/image/disk_projection.h"
 
@@ -70,42 +72,42 @@ BiasStats Correct(const std::vector<View>& raw, const Camera& camera, const std:
   return s;
 }
 
-}  // namespace
-
-BiasCorrectedCalibration CalibrateWithCentroidBias(const std::vector<View>& raw_views, int width,
-                                                   int height, const CentroidBiasOptions& bias_options,
-                                                   const CalibrationOptions& options) {
-  BiasCorrectedCalibration out;
+// The loop both fits share (see the top of centroid_bias.h): fit on the raw points, then rounds of
+// (correct the points by the bias the current fit predicts, refit from it) until no bias changes
+// by tolerance_px. fit(views, start) fits `views` (from `start` when it is not null);
+// state(fit) gives the camera and the per-view poses the bias is predicted at. `what` names the
+// fit in messages ("calibration on", "pose from").
+template <typename Out, typename FitFn, typename StateFn>
+Out RunBiasLoop(const std::vector<View>& raw_views, const CentroidBiasOptions& bias_options,
+                const std::string& what, const FitFn& fit, const StateFn& state,
+                std::vector<View>* corrected_views) {
+  Out out;
   std::string why;
   if (!bias_options.IsValid(&why)) {
     out.message = "centroid bias options: " + why;
     return out;
   }
-  out.raw = CalibrateCamera(raw_views, width, height, options);
+  out.raw = fit(raw_views, nullptr);
   if (!out.raw.IsUsable()) {
     out.status = out.raw.status;
-    out.message = "calibration on the raw centroids: " + out.raw.message;
+    out.message = what + " the raw centroids: " + out.raw.message;
     return out;
   }
   out.corrected = out.raw;
-  out.corrected_views = raw_views;
+  *corrected_views = raw_views;
   std::vector<std::vector<Eigen::Vector2d>> previous;
   for (int k = 1; k <= bias_options.max_iterations; ++k) {
-    std::vector<Rigid3> poses;
-    for (const auto& v : out.corrected.views) poses.push_back(v.cam_from_object);
-    const BiasStats s =
-        Correct(raw_views, out.corrected.camera, poses, bias_options.radius, &previous, &out.corrected_views);
+    const auto [camera, poses] = state(out.corrected);
+    const BiasStats s = Correct(raw_views, camera, poses, bias_options.radius, &previous, corrected_views);
     out.max_bias_px = s.max;
     out.rms_bias_px = s.rms;
     out.last_change_px = s.change;
     out.iterations = k;
     if (k > 1 && s.change < bias_options.tolerance_px) break;
-    CalibrationOptions o = options;
-    o.initial_camera = out.corrected.camera;
-    CalibrationResult next = CalibrateCamera(out.corrected_views, width, height, o);
+    auto next = fit(*corrected_views, &out.corrected);
     if (!next.IsUsable()) {
       out.status = next.status;
-      out.message = "calibration on the corrected points (round " + std::to_string(k) + "): " + next.message;
+      out.message = what + " the corrected points (round " + std::to_string(k) + "): " + next.message;
       return out;
     }
     out.corrected = std::move(next);
@@ -120,49 +122,42 @@ BiasCorrectedCalibration CalibrateWithCentroidBias(const std::vector<View>& raw_
   return out;
 }
 
+}  // namespace
+
+BiasCorrectedCalibration CalibrateWithCentroidBias(const std::vector<View>& raw_views, int width,
+                                                   int height, const CentroidBiasOptions& bias_options,
+                                                   const CalibrationOptions& options) {
+  auto fit = [&](const std::vector<View>& views, const CalibrationResult* start) {
+    if (!start) return CalibrateCamera(views, width, height, options);
+    CalibrationOptions o = options;
+    o.initial_camera = start->camera;
+    return CalibrateCamera(views, width, height, o);
+  };
+  auto state = [](const CalibrationResult& r) {
+    std::vector<Rigid3> poses;
+    for (const auto& v : r.views) poses.push_back(v.cam_from_object);
+    return std::pair<const Camera&, std::vector<Rigid3>>(r.camera, std::move(poses));
+  };
+  std::vector<View> corrected_views;
+  BiasCorrectedCalibration out = RunBiasLoop<BiasCorrectedCalibration>(
+      raw_views, bias_options, "calibration on", fit, state, &corrected_views);
+  out.corrected_views = std::move(corrected_views);
+  return out;
+}
+
 BiasCorrectedPose EstimatePoseWithCentroidBias(const Camera& camera, const View& raw_view,
                                                const CentroidBiasOptions& bias_options,
                                                const PoseOptions& options) {
-  BiasCorrectedPose out;
-  std::string why;
-  if (!bias_options.IsValid(&why)) {
-    out.message = "centroid bias options: " + why;
-    return out;
-  }
-  out.raw = EstimatePose(camera, raw_view.points, options);
-  if (!out.raw.IsUsable()) {
-    out.status = out.raw.status;
-    out.message = "pose from the raw centroids: " + out.raw.message;
-    return out;
-  }
-  out.corrected = out.raw;
-  out.corrected_view = raw_view;
-  std::vector<std::vector<Eigen::Vector2d>> previous;
-  std::vector<View> raw{raw_view}, corrected;
-  for (int k = 1; k <= bias_options.max_iterations; ++k) {
-    const BiasStats s =
-        Correct(raw, camera, {out.corrected.cam_from_object}, bias_options.radius, &previous, &corrected);
-    out.corrected_view = corrected[0];
-    out.max_bias_px = s.max;
-    out.rms_bias_px = s.rms;
-    out.last_change_px = s.change;
-    out.iterations = k;
-    if (k > 1 && s.change < bias_options.tolerance_px) break;
-    PoseResult next = EstimatePose(camera, out.corrected_view.points, options);
-    if (!next.IsUsable()) {
-      out.status = next.status;
-      out.message = "pose from the corrected points (round " + std::to_string(k) + "): " + next.message;
-      return out;
-    }
-    out.corrected = next;
-  }
-  if (out.last_change_px >= bias_options.tolerance_px) {
-    out.status = Status::kNoConvergence;
-    out.message = "the bias still changed by " + std::to_string(out.last_change_px) + " px after " +
-                  std::to_string(out.iterations) + " rounds";
-    return out;
-  }
-  out.status = Status::kOk;
+  auto fit = [&](const std::vector<View>& views, const PoseResult*) {
+    return EstimatePose(camera, views[0].points, options);
+  };
+  auto state = [&](const PoseResult& r) {
+    return std::pair<const Camera&, std::vector<Rigid3>>(camera, {r.cam_from_object});
+  };
+  std::vector<View> corrected;
+  BiasCorrectedPose out =
+      RunBiasLoop<BiasCorrectedPose>({raw_view}, bias_options, "pose from", fit, state, &corrected);
+  if (!corrected.empty()) out.corrected_view = std::move(corrected[0]);
   return out;
 }
 

@@ -60,10 +60,17 @@ std::vector<double> AngularSpeed(const std::vector<StampedPose>& s, double t0, i
 
 TimeOffsetResult EstimateTimeOffset(const std::vector<StampedPose>& a, const std::vector<StampedPose>& b,
                                     const TimeOffsetOptions& options) {
-  std::string why;
-  EYEINHAND_CHECK(options.IsValid(&why), why);
-  EYEINHAND_CHECK(IsTimeSorted(a) && IsTimeSorted(b), "pose streams must have strictly increasing times");
   TimeOffsetResult r;
+  std::string why;
+  if (!options.IsValid(&why)) {
+    r.message = "options: " + why;
+    return r;  // kInvalidInput
+  }
+  if (!IsTimeSorted(a) || !IsTimeSorted(b)) {
+    r.message = "pose streams must have strictly increasing times";
+    return r;  // kInvalidInput
+  }
+  r.status = Status::kNoConvergence;
   if (a.size() < 2 || b.size() < 2) {
     r.status = Status::kDegenerate;
     r.message = "a stream has fewer than 2 poses";

@@ -72,6 +72,22 @@ TEST(PoseStream, EstimatesAnInjectedClockOffset) {
   }
 }
 
+TEST(PoseStream, InvalidOptionsAndUnsortedStreamsAreReportedByStatus) {
+  const std::vector<StampedPose> a = Sample(0.0, 10.0, 0.02, 0.0, Rigid3(), 0.0, 0.0, 1);
+  TimeOffsetOptions bad;
+  bad.grid_step = 0.0;
+  std::string why;
+  ASSERT_FALSE(bad.IsValid(&why));
+  const TimeOffsetResult r = EstimateTimeOffset(a, a, bad);
+  EXPECT_EQ(r.status, Status::kInvalidInput);
+  EXPECT_NE(r.message.find(why), std::string::npos) << r.message;
+  std::vector<StampedPose> unsorted = a;
+  std::swap(unsorted[3], unsorted[4]);
+  const TimeOffsetResult u = EstimateTimeOffset(a, unsorted);
+  EXPECT_EQ(u.status, Status::kInvalidInput);
+  EXPECT_NE(u.message.find("strictly increasing"), std::string::npos) << u.message;
+}
+
 TEST(PoseStream, LargeOffsetWithinTheRangeAndNoOverlap) {
   const std::vector<StampedPose> a = Sample(0.0, 30.0, 0.02, 0.0, Rigid3(), 0.0, 0.0, 1);
   const std::vector<StampedPose> b = Sample(3.0, 25.0, 0.03, 2.5, Rigid3(), 0.0, 0.0, 2);

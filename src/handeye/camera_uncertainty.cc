@@ -50,8 +50,8 @@ CameraUncertaintyResult PropagateCameraUncertainty(std::span<const HandEyePose> 
     const double h = std::sqrt(camera_covariance(k, k));
     if (!(h > 0.0)) continue;
     Camera plus = camera, minus = camera;
-    plus.params()[k] += h;
-    minus.params()[k] -= h;
+    plus.mutable_params()[k] += h;
+    minus.mutable_params()[k] -= h;
     Rigid3 xp, xm;
     if (!solve_with(plus, &xp, &out.message) || !solve_with(minus, &xm, &out.message)) {
       out.status = Status::kNoConvergence;

@@ -131,10 +131,19 @@ HandEyeResult CalibrateChain(std::span<const HandEyePose> poses, const HandEyeOp
 
 }  // namespace
 
+// Options that fail IsValid: kInvalidInput with the reason, nothing estimated.
+HandEyeResult InvalidOptions(const std::string& why, const HandEyeOptions& options) {
+  HandEyeResult result;
+  result.status = Status::kInvalidInput;
+  result.message = "options: " + why;
+  result.mount = options.mount;
+  return result;
+}
+
 HandEyeResult CalibrateHandEye(std::span<const HandEyePose> user_poses, const HandEyeOptions& options,
                                const Camera* camera) {
   std::string why;
-  EYEINHAND_CHECK(options.IsValid(&why), why);
+  if (!options.IsValid(&why)) return InvalidOptions(why, options);
   std::vector<HandEyePose> chain_storage;
   std::span<const HandEyePose> poses = user_poses;
   if (options.mount != HandEyeMount::kEyeInHand) {
@@ -149,7 +158,7 @@ HandEyeResult CalibrateHandEye(std::span<const HandEyePose> user_poses, const Ha
 HandEyeResult RefineHandEye(std::span<const HandEyePose> user_poses, const HandEyeResult& initial,
                             const HandEyeOptions& options, const Camera* camera) {
   std::string why;
-  EYEINHAND_CHECK(options.IsValid(&why), why);
+  if (!options.IsValid(&why)) return InvalidOptions(why, options);
   HandEyeResult result;
   if (options.mount == HandEyeMount::kEyeInHand) {
     result = RefineHandEyeChain(user_poses, initial, options, camera);

@@ -250,8 +250,8 @@ TEST(HandEyeRefine, PointsExact) {
   EXPECT_LT(*r.rms_px, 1e-6);
   o.refine_intrinsics = true;
   Camera off = cam;
-  off.params()[0] += 10.0;
-  off.params()[2] -= 4.0;
+  off.mutable_params()[0] += 10.0;
+  off.mutable_params()[2] -= 4.0;
   const HandEyeResult ri = RefineHandEye(s.poses, start, o, &off);
   ASSERT_TRUE(ri.IsUsable()) << ri.message;
   ASSERT_TRUE(ri.camera.has_value()) << ri.message;
@@ -366,6 +366,29 @@ TEST(HandEyeOptions, Validation) {
   EXPECT_FALSE(why.empty());
   EXPECT_EQ(HandEyeMethodFromName("daniilidis"), HandEyeMethod::kDaniilidis);
   EXPECT_FALSE(HandEyeMethodFromName("bogus").has_value());
+}
+
+// Options that fail IsValid come back as kInvalidInput with IsValid's reason, for every method and
+// for the refinement, without an estimate.
+TEST(HandEyeOptions, InvalidOptionsAreReportedByStatus) {
+  std::mt19937 rng(13);
+  const Scene s = MakeRandomScene(rng, 6);
+  const HandEyeResult good = Solve(s, HandEyeMethod::kRefine);
+  ASSERT_TRUE(good.IsUsable()) << good.message;
+  HandEyeOptions bad;
+  bad.min_pair_rotation = -1;
+  std::string why;
+  ASSERT_FALSE(bad.IsValid(&why));
+  for (HandEyeMethod m : {HandEyeMethod::kTsai, HandEyeMethod::kParkMartin, HandEyeMethod::kDaniilidis,
+                          HandEyeMethod::kShah, HandEyeMethod::kTranslations, HandEyeMethod::kRefine}) {
+    bad.method = m;
+    const HandEyeResult r = CalibrateHandEye(s.poses, bad);
+    EXPECT_EQ(r.status, Status::kInvalidInput) << HandEyeMethodName(m);
+    EXPECT_NE(r.message.find(why), std::string::npos) << r.message;
+  }
+  const HandEyeResult refined = RefineHandEye(s.poses, good, bad);
+  EXPECT_EQ(refined.status, Status::kInvalidInput);
+  EXPECT_NE(refined.message.find(why), std::string::npos) << refined.message;
 }
 
 }  // namespace

@@ -32,6 +32,28 @@ inline std::vector<Eigen::Vector3d> TargetPoints() {
 
 inline Camera TestCamera() { return Camera::Rr0994(800.0, 800.0, 320.0, 240.0, 0.0, 640, 480); }
 
+// Pose `i` as the camera sees the target: the object rotated up to `max_view_deg` about a random
+// axis, its origin at distance `depth` along the optical axis, offset by `off` across it; with its
+// projected target points when `with_points`. base_from_wrist is left to the caller's chain.
+inline HandEyePose RandomViewPose(std::mt19937& rng, int i, double max_view_deg,
+                                  std::uniform_real_distribution<double>& depth,
+                                  std::uniform_real_distribution<double>& off, const Camera& camera,
+                                  const std::vector<Eigen::Vector3d>& target, bool with_points) {
+  const Eigen::Matrix3d r = RotationFromVector(RandomUnitVector(rng) * RadFromDeg(max_view_deg) *
+                                               std::uniform_real_distribution<double>(0.3, 1.0)(rng));
+  const Rigid3 cam_from_object(r, Eigen::Vector3d(off(rng), off(rng), depth(rng)));
+  HandEyePose p;
+  p.name = "p" + std::to_string(i);
+  p.cam_from_object = cam_from_object;
+  if (with_points)
+    for (const auto& x : target) {
+      Eigen::Vector2d px;
+      camera.Project(cam_from_object * x, &px);
+      p.points.push_back({x, px});
+    }
+  return p;
+}
+
 // Camera poses looking at the target from 500-700 mm with view rotations up to `max_view_deg` about
 // random axes; wrist poses follow from the chain. General motions (robot translations too).
 inline Scene MakeViewingScene(std::mt19937& rng, int n, double max_view_deg = 35.0,
@@ -43,20 +65,8 @@ inline Scene MakeViewingScene(std::mt19937& rng, int n, double max_view_deg = 35
   std::uniform_real_distribution<double> d(500.0, 700.0), off(-30.0, 30.0);
   const auto target = TargetPoints();
   for (int i = 0; i < n; ++i) {
-    // Object seen from the camera: rotation up to max_view_deg, centre on the optical axis.
-    const Eigen::Matrix3d r = RotationFromVector(RandomUnitVector(rng) * RadFromDeg(max_view_deg) *
-                                                 std::uniform_real_distribution<double>(0.3, 1.0)(rng));
-    const Rigid3 cam_from_object(r, Eigen::Vector3d(off(rng), off(rng), d(rng)));
-    HandEyePose p;
-    p.name = "p" + std::to_string(i);
-    p.cam_from_object = cam_from_object;
-    p.base_from_wrist = s.base_from_object * cam_from_object.Inverse() * s.wrist_from_cam.Inverse();
-    if (with_points)
-      for (const auto& x : target) {
-        Eigen::Vector2d px;
-        s.camera.Project(cam_from_object * x, &px);
-        p.points.push_back({x, px});
-      }
+    HandEyePose p = RandomViewPose(rng, i, max_view_deg, d, off, s.camera, target, with_points);
+    p.base_from_wrist = s.base_from_object * p.cam_from_object->Inverse() * s.wrist_from_cam.Inverse();
     s.poses.push_back(p);
   }
   return s;
@@ -142,19 +152,8 @@ inline Scene MakeEyeToHandScene(std::mt19937& rng, int n, double max_view_deg = 
   std::uniform_real_distribution<double> d(600.0, 900.0), off(-40.0, 40.0);
   const auto target = TargetPoints();
   for (int i = 0; i < n; ++i) {
-    const Eigen::Matrix3d r = RotationFromVector(RandomUnitVector(rng) * RadFromDeg(max_view_deg) *
-                                                 std::uniform_real_distribution<double>(0.3, 1.0)(rng));
-    const Rigid3 cam_from_object(r, Eigen::Vector3d(off(rng), off(rng), d(rng)));
-    HandEyePose p;
-    p.name = "p" + std::to_string(i);
-    p.cam_from_object = cam_from_object;
-    p.base_from_wrist = s.wrist_from_cam * cam_from_object * s.base_from_object.Inverse();
-    if (with_points)
-      for (const auto& x : target) {
-        Eigen::Vector2d px;
-        s.camera.Project(cam_from_object * x, &px);
-        p.points.push_back({x, px});
-      }
+    HandEyePose p = RandomViewPose(rng, i, max_view_deg, d, off, s.camera, target, with_points);
+    p.base_from_wrist = s.wrist_from_cam * *p.cam_from_object * s.base_from_object.Inverse();
     s.poses.push_back(p);
   }
   return s;

@@ -819,7 +819,7 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
       st = st0;
       LeftUpdate(step * dgv.segment<3>(0), step * dgv.segment<3>(3), &x);
       LeftUpdate(step * dgv.segment<3>(6), step * dgv.segment<3>(9), &z);
-      for (int k = 0; k < nc; ++k) cam.params()[k] = p0[k] + step * dgv(12 + k) / pscale[k];
+      for (int k = 0; k < nc; ++k) cam.mutable_params()[k] = p0[k] + step * dgv(12 + k) / pscale[k];
       for (int i = 0; i < n; ++i) {
         st[i].phi = VectorFromRotation(RotationFromVector(step * dl[i].head<3>()) * RotationFromVector(st[i].phi));
         st[i].rho += step * dl[i].tail<3>();
@@ -835,7 +835,7 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
       x = x0;
       z = z0;
       st = st0;
-      cam.params() = p0;
+      std::copy(p0.begin(), p0.end(), cam.mutable_params().begin());
     }
     const double step_sd2 = -dgv.dot(sys.b);  // reduced quadratic form of the global step
     double max_change = 0.0;

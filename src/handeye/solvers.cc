@@ -251,6 +251,24 @@ bool CheckRotationMotion(const PairSet& pairs, const HandEyeOptions& options, Ha
   return true;
 }
 
+namespace {
+
+// Records the translation condition; false (kDegenerate, "`what` (translation condition c): add
+// poses ...") unless the translation is `determined`.
+bool TranslationDetermined(bool determined, double cond, const char* what, HandEyeResult* result) {
+  result->translation_condition = cond;
+  if (determined) return true;
+  std::ostringstream msg;
+  msg.precision(3);
+  msg << what << " (translation condition " << cond
+      << "): add poses with wrist rotations about at least two non-parallel axes";
+  result->status = Status::kDegenerate;
+  result->message = msg.str();
+  return false;
+}
+
+}  // namespace
+
 bool SolveTranslation(std::span<const Pair> pairs, const Eigen::Matrix3d& rotation_x,
                       const HandEyeOptions& options, HandEyeResult* result) {
   // RR-0994 eq. (4.8): (R_A - I) T_X = R_X T_B - T_A, least squares over the pairs.
@@ -266,16 +284,9 @@ bool SolveTranslation(std::span<const Pair> pairs, const Eigen::Matrix3d& rotati
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(n);
   const Eigen::Vector3d l = es.eigenvalues();
   const double cond = l(2) > 0.0 ? std::sqrt(std::max(l(0), 0.0) / l(2)) : 0.0;
-  result->translation_condition = cond;
-  if (cond < options.min_condition * options.min_condition || !(l(2) > 0.0)) {
-    std::ostringstream msg;
-    msg.precision(3);
-    msg << "the translation (4.8) is not determined (translation condition " << cond
-        << "): add poses with wrist rotations about at least two non-parallel axes";
-    result->status = Status::kDegenerate;
-    result->message = msg.str();
+  if (!TranslationDetermined(!(cond < options.min_condition * options.min_condition) && l(2) > 0.0,
+                             cond, "the translation (4.8) is not determined", result))
     return false;
-  }
   result->wrist_from_cam.translation = n.ldlt().solve(b);
   return true;
 }
@@ -341,16 +352,9 @@ bool SolveShahSums(const ShahSums& sums, const HandEyeOptions& options, HandEyeR
   const double cond = es.eigenvalues()(5) > 0.0
                           ? std::sqrt(std::max(es.eigenvalues()(0), 0.0) / es.eigenvalues()(5))
                           : 0.0;
-  result->translation_condition = cond;
-  if (cond < options.min_condition * options.min_condition) {
-    std::ostringstream msg;
-    msg.precision(3);
-    msg << "shah: the translations are not determined (translation condition " << cond
-        << "): add poses with wrist rotations about at least two non-parallel axes";
-    result->status = Status::kDegenerate;
-    result->message = msg.str();
+  if (!TranslationDetermined(!(cond < options.min_condition * options.min_condition), cond,
+                             "shah: the translations are not determined", result))
     return false;
-  }
   const Vector6d t = n.ldlt().solve(rhs);
   result->wrist_from_cam = Rigid3(rx, t.head<3>());
   result->base_from_object = Rigid3(rz, t.tail<3>());
@@ -403,9 +407,13 @@ void AlignedQuaternions(const Pair& p, const Eigen::Quaterniond* reference, Eige
 
 bool StartLinear(std::span<const HandEyePose> poses, const HandEyeOptions& options, HandEyeMethod method,
                  HandEyeResult* result, PairSet* pairs) {
-  std::string why;
-  EYEINHAND_CHECK(options.IsValid(&why), why);
   result->method = method;
+  std::string why;
+  if (!options.IsValid(&why)) {
+    result->status = Status::kInvalidInput;
+    result->message = "options: " + why;
+    return false;
+  }
   if (!CheckPoses(poses, result)) return false;
   *pairs = MakePairs(poses, options);
   return method == HandEyeMethod::kTranslations || CheckRotationMotion(*pairs, options, result);
@@ -444,35 +452,10 @@ Eigen::Matrix3d TsaiRotation(std::span<const Pair> pairs, const Eigen::Matrix3d*
   return r;
 }
 
-}  // namespace
-
-HandEyeResult SolveTsaiLenzChain(std::span<const HandEyePose> poses, const HandEyeOptions& options) {
-  HandEyeResult result;
-  PairSet pairs;
-  if (!StartLinear(poses, options, HandEyeMethod::kTsai, &result, &pairs)) return result;
-  double y_norm = 0.0;
-  Eigen::Matrix3d r;
-  if (const auto ref = HalfTurnReference(poses, pairs)) {
-    r = TsaiRotation(pairs.rotating, &*ref, &y_norm);
-  } else {
-    r = TsaiRotation(pairs.rotating, nullptr, &y_norm);
-    // tan(t/2) blows up when X itself is near a half turn: solve again in a frame where X' ~ I.
-    if (!(y_norm < 3.7)) {
-      const Eigen::Matrix3d ref = r;
-      r = TsaiRotation(pairs.rotating, &ref, &y_norm);
-    }
-  }
-  result.wrist_from_cam.rotation = r;
-  if (!SolveTranslation(pairs.rotating, r, options, &result)) return result;
-  FinishLinear(poses, &result);
-  return result;
-}
-
-HandEyeResult SolveFromTranslationsChain(std::span<const HandEyePose> poses, const HandEyeOptions& options) {
-  HandEyeResult result;
-  PairSet pairs;
-  if (!StartLinear(poses, options, HandEyeMethod::kTranslations, &result, &pairs)) return result;
-  // Remark of RR-0994 §4.2: with R_A = R_B = I, (4.8) reads R_X T_B = T_A.
+// Remark of RR-0994 §4.2: with R_A = R_B = I, (4.8) reads R_X T_B = T_A: R_X from the pairs with a
+// constant wrist orientation (false, with the reason in `result`, when they do not determine it or
+// no pair rotates for T_X).
+bool TranslationsRotation(const PairSet& pairs, const HandEyeOptions& options, HandEyeResult* result) {
   Eigen::Matrix3d h = Eigen::Matrix3d::Zero(), s = Eigen::Matrix3d::Zero();
   for (const Pair& p : pairs.translating) {
     const Eigen::Vector3d ta = p.motion.wrist_j_from_wrist_i.translation;
@@ -484,55 +467,100 @@ HandEyeResult SolveFromTranslationsChain(std::span<const HandEyePose> poses, con
   const double cond = es.eigenvalues()(2) > 0.0
                           ? std::sqrt(std::max(es.eigenvalues()(1), 0.0) / es.eigenvalues()(2))
                           : 0.0;
-  result.rotation_condition = cond;
+  result->rotation_condition = cond;
   if (pairs.translating.empty() || cond < options.min_condition) {
     std::ostringstream msg;
     msg.precision(3);
     msg << "translations: " << pairs.translating.size()
         << " pairs of poses with a constant wrist orientation, translation condition " << cond
         << ": add two perpendicular pure translations of the wrist (RR-0994 §4.2 remark)";
-    result.status = Status::kDegenerate;
-    result.message = msg.str();
-    return result;
+    result->status = Status::kDegenerate;
+    result->message = msg.str();
+    return false;
   }
   // Orthogonal Procrustes: argmax tr(R^T H).
-  result.wrist_from_cam.rotation = ProjectToSO3(h);
-  result.num_pairs_used = static_cast<int>(pairs.translating.size());
+  result->wrist_from_cam.rotation = ProjectToSO3(h);
+  result->num_pairs_used = static_cast<int>(pairs.translating.size());
   if (pairs.rotating.empty()) {
-    result.status = Status::kDegenerate;
-    result.message =
+    result->status = Status::kDegenerate;
+    result->message =
         "translations: the rotation is determined, but T_X needs poses with wrist rotations about two "
         "non-parallel axes (4.8)";
-    return result;
+    return false;
   }
+  return true;
+}
+
+// The frame of the solvers that take R_X first: the pairs (StartLinear), R_X by
+// rotation(pairs, &result) (false: `result` holds the failure), T_X from (4.8) (SolveTranslation),
+// then the chain's base_from_object (FinishLinear).
+template <typename RotationFn>
+HandEyeResult SolveRotationThenTranslation(std::span<const HandEyePose> poses,
+                                           const HandEyeOptions& options, HandEyeMethod method,
+                                           const RotationFn& rotation) {
+  HandEyeResult result;
+  PairSet pairs;
+  if (!StartLinear(poses, options, method, &result, &pairs)) return result;
+  if (!rotation(pairs, &result)) return result;
   if (!SolveTranslation(pairs.rotating, result.wrist_from_cam.rotation, options, &result)) return result;
   FinishLinear(poses, &result);
-  result.message += "; rotation from " + std::to_string(pairs.translating.size()) + " pure translations";
+  return result;
+}
+
+}  // namespace
+
+HandEyeResult SolveTsaiLenzChain(std::span<const HandEyePose> poses, const HandEyeOptions& options) {
+  return SolveRotationThenTranslation(poses, options, HandEyeMethod::kTsai,
+                                      [&](const PairSet& pairs, HandEyeResult* result) {
+    double y_norm = 0.0;
+    Eigen::Matrix3d r;
+    if (const auto ref = HalfTurnReference(poses, pairs)) {
+      r = TsaiRotation(pairs.rotating, &*ref, &y_norm);
+    } else {
+      r = TsaiRotation(pairs.rotating, nullptr, &y_norm);
+      // tan(t/2) blows up when X itself is near a half turn: solve again in a frame where X' ~ I.
+      if (!(y_norm < 3.7)) {
+        const Eigen::Matrix3d ref = r;
+        r = TsaiRotation(pairs.rotating, &ref, &y_norm);
+      }
+    }
+    result->wrist_from_cam.rotation = r;
+    return true;
+  });
+}
+
+HandEyeResult SolveFromTranslationsChain(std::span<const HandEyePose> poses, const HandEyeOptions& options) {
+  size_t num_translating = 0;
+  HandEyeResult result = SolveRotationThenTranslation(
+      poses, options, HandEyeMethod::kTranslations, [&](const PairSet& pairs, HandEyeResult* out) {
+        num_translating = pairs.translating.size();
+        return TranslationsRotation(pairs, options, out);
+      });
+  if (result.IsUsable())
+    result.message += "; rotation from " + std::to_string(num_translating) + " pure translations";
   return result;
 }
 
 HandEyeResult SolveParkMartinChain(std::span<const HandEyePose> poses, const HandEyeOptions& options) {
-  HandEyeResult result;
-  PairSet pairs;
-  if (!StartLinear(poses, options, HandEyeMethod::kParkMartin, &result, &pairs)) return result;
-  const std::optional<Eigen::Matrix3d> ref = HalfTurnReference(poses, pairs);
-  // alpha = R_X beta for the log vectors: R_X = argmax sum alpha^T R beta (Procrustes, = the
-  // (M^T M)^-1/2 M^T of Park-Martin).
-  Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
-  for (const Pair& p : pairs.rotating) {
-    const Eigen::Vector3d alpha = VectorFromRotation(p.motion.wrist_j_from_wrist_i.rotation);
-    Eigen::Vector3d beta = VectorFromRotation(p.motion.cam_j_from_cam_i.rotation);
-    if (ref && (NearHalfTurn(p.angle_a) || NearHalfTurn(p.angle_b)) && (*ref * beta).dot(alpha) < 0.0) {
-      // The same rotation written with angle 2 pi - t about -U.
-      const double t = beta.norm();
-      beta *= (1.0 - 2.0 * kPi / t);
+  return SolveRotationThenTranslation(poses, options, HandEyeMethod::kParkMartin,
+                                      [&](const PairSet& pairs, HandEyeResult* result) {
+    const std::optional<Eigen::Matrix3d> ref = HalfTurnReference(poses, pairs);
+    // alpha = R_X beta for the log vectors: R_X = argmax sum alpha^T R beta (Procrustes, = the
+    // (M^T M)^-1/2 M^T of Park-Martin).
+    Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
+    for (const Pair& p : pairs.rotating) {
+      const Eigen::Vector3d alpha = VectorFromRotation(p.motion.wrist_j_from_wrist_i.rotation);
+      Eigen::Vector3d beta = VectorFromRotation(p.motion.cam_j_from_cam_i.rotation);
+      if (ref && (NearHalfTurn(p.angle_a) || NearHalfTurn(p.angle_b)) && (*ref * beta).dot(alpha) < 0.0) {
+        // The same rotation written with angle 2 pi - t about -U.
+        const double t = beta.norm();
+        beta *= (1.0 - 2.0 * kPi / t);
+      }
+      h += alpha * beta.transpose();
     }
-    h += alpha * beta.transpose();
-  }
-  result.wrist_from_cam.rotation = ProjectToSO3(h);
-  if (!SolveTranslation(pairs.rotating, result.wrist_from_cam.rotation, options, &result)) return result;
-  FinishLinear(poses, &result);
-  return result;
+    result->wrist_from_cam.rotation = ProjectToSO3(h);
+    return true;
+  });
 }
 
 HandEyeResult SolveDaniilidisChain(std::span<const HandEyePose> poses, const HandEyeOptions& options) {

@@ -15,14 +15,16 @@ namespace {
 // A 6 x 6 Kalibr grid (tagSize 30 mm, spacing 0.3) seen by a 640 x 480 camera from 0.45 m; the
 // board is tilted by `tilt_deg` about an axis in its plane.
 struct Scene {
-  Camera camera = Camera::OpenCv(800, 800, 319.5, 239.5, 0, 0, 0, 0, 0, 640, 480);
+  Camera camera = Camera::OpenCv({.fx = 800, .fy = 800, .cx = 319.5, .cy = 239.5, .width = 640,
+                                  .height = 480});
   AprilGridTarget target{6, 6, 0.03, 0.3};
   Rigid3 cam_from_object;
 };
 
 Scene MakeScene(double tilt_deg, double k1 = 0.0, Eigen::Vector2d shift = Eigen::Vector2d::Zero()) {
   Scene s;
-  s.camera = Camera::OpenCv(800, 800, 319.5, 239.5, k1, 0, 0, 0, 0, 640, 480);
+  s.camera = Camera::OpenCv({.fx = 800, .fy = 800, .cx = 319.5, .cy = 239.5, .k1 = k1, .width = 640,
+                             .height = 480});
   const double width = 6 * 0.03 + 5 * 0.009;  // board extent
   // Frontal: x_o right, y_o up the image, z_o towards the camera.
   const Eigen::Matrix3d frontal = Eigen::Vector3d(1, -1, -1).asDiagonal();

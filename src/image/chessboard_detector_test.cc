@@ -19,8 +19,9 @@ struct Scene {
 };
 
 Camera SceneCamera(const Scene& s) {
-  return Camera::OpenCv(0.95 * s.width, 0.95 * s.width, 0.5 * s.width - 3.3, 0.5 * s.height + 2.1, s.k1, 0, 0, 0, 0,
-                        s.width, s.height);
+  return Camera::OpenCv({.fx = 0.95 * s.width, .fy = 0.95 * s.width, .cx = 0.5 * s.width - 3.3,
+                         .cy = 0.5 * s.height + 2.1, .k1 = s.k1, .width = s.width,
+                         .height = s.height});
 }
 
 Rigid3 ScenePose(const Scene& s) {

@@ -10,10 +10,7 @@ namespace eyeinhand {
 namespace {
 
 CirclesAsymmetricDetection Fail(Status s, std::string m) {
-  CirclesAsymmetricDetection r;
-  r.status = s;
-  r.message = std::move(m);
-  return r;
+  return FailedResult<CirclesAsymmetricDetection>(s, std::move(m));
 }
 
 }  // namespace

@@ -18,7 +18,8 @@ struct Rendered {
 };
 
 Rendered Render(const AsymmetricCircleGridTarget& t, double tilt_deg, double roll_deg, double noise) {
-  const Camera cam = Camera::OpenCv(800, 800, 319.5, 239.5, 0, 0, 0, 0, 0, 640, 480);
+  const Camera cam = Camera::OpenCv({.fx = 800, .fy = 800, .cx = 319.5, .cy = 239.5, .width = 640,
+                                     .height = 480});
   const Eigen::Vector3d centre((2 * (t.cols - 1) + 1) * t.spacing / 2, (t.rows - 1) * t.spacing / 2, 0);
   Rigid3 pose;
   // OpenCV's frame: z_o into the board, so the front view is the identity rotation.

@@ -61,7 +61,8 @@ using testing::GenericPose;
 using testing::GenericTarget;
 using testing::XAxisInImage;
 
-Camera Vga() { return Camera::OpenCv(800, 800, 319.5, 239.5, 0, 0, 0, 0, 0, 640, 480); }
+Camera Vga() { return Camera::OpenCv({.fx = 800, .fy = 800, .cx = 319.5, .cy = 239.5, .width = 640,
+                                      .height = 480}); }
 
 Eigen::Vector2d Rotate(const Eigen::Vector2d& v, double deg) {
   const double a = deg * std::numbers::pi / 180.0;
@@ -117,7 +118,8 @@ TEST(DetectDiskGrid, PartialViews) {
         << "disk (" << row << ", " << col << ") is clear of the border but missing";
 
   // Zoomed in on the centre: a 4 x 4 block or so, missing disks on every side.
-  const Camera zoom = Camera::OpenCv(2600, 2600, 319.5, 239.5, 0, 0, 0, 0, 0, 640, 480);
+  const Camera zoom = Camera::OpenCv({.fx = 2600, .fy = 2600, .cx = 319.5, .cy = 239.5,
+                                      .width = 640, .height = 480});
   pose = GenericPose(5, 5, 0, 600);
   r = RenderTarget(zoom, pose, target, 0);
   det = DetectDiskGrid(r.image, 6, 8);
@@ -175,7 +177,9 @@ TEST(DetectDiskGrid, NoisyAndBlurred) {
 // curved rows; the centroids are those of the distorted regions.
 TEST(DetectDiskGrid, Distorted) {
   const auto target = GenericTarget();
-  const Camera cam = Camera::OpenCv(1200, 1200, 650, 500, -0.3, 0.1, 0.001, -0.001, 0, 1280, 1024);
+  const Camera cam = Camera::OpenCv({.fx = 1200, .fy = 1200, .cx = 650, .cy = 500, .k1 = -0.3,
+                                     .k2 = 0.1, .p1 = 0.001, .p2 = -0.001, .width = 1280,
+                                     .height = 1024});
   for (double roll : {0.0, 37.0}) {
     const Rigid3 pose = GenericPose(30, 20, roll, 330);
     const RenderResult r = RenderTarget(cam, pose, target, 0);
@@ -313,7 +317,8 @@ TEST(DetectDiskGrid, DisksNearTheBorder) {
 // the area centroids (the render test's sampling residue is ~0.003 px).
 TEST(DetectDiskGrid, BrightSixteenBitOddWidth) {
   const auto target = GenericTarget();
-  const Camera cam = Camera::OpenCv(800, 800, 300.0, 239.5, 0, 0, 0, 0, 0, 601, 480);
+  const Camera cam = Camera::OpenCv({.fx = 800, .fy = 800, .cx = 300.0, .cy = 239.5, .width = 601,
+                                     .height = 480});
   const Rigid3 pose = GenericPose(20, -10, 5, 600);
   for (bool bright : {false, true})
     for (int bits : {8, 16}) {

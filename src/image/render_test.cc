@@ -165,7 +165,8 @@ TEST(RenderStageImages, OneImagePerStage) {
 // A chessboard seen by a pinhole camera: every square images to a quadrilateral (a homography),
 // so the image's total darkness equals (background - black) times the summed areas of the
 // projected squares, to the rounding of the grey levels.
-Camera ChessCamera(double k1) { return Camera::OpenCv(600, 600, 320, 240, k1, 0, 0, 0, 0, 640, 480); }
+Camera ChessCamera(double k1) { return Camera::OpenCv({.fx = 600, .fy = 600, .cx = 320, .cy = 240,
+                                                       .k1 = k1, .width = 640, .height = 480}); }
 Rigid3 ChessPose(double tilt_deg) {
   const double d2r = std::numbers::pi / 180.0;
   const Eigen::Matrix3d R =

@@ -23,8 +23,9 @@ std::string ErrorOf(const std::function<void()>& f) {
 }
 
 Camera FullOpenCv() {
-  return Camera::OpenCv(812.3456789012345, 809.87654321, 321.123456789, 243.987654321, -0.2712345,
-                        0.0912345, 1.2345e-3, -6.789e-4, -0.0123456789, 640, 480);
+  return Camera::OpenCv({.fx = 812.3456789012345, .fy = 809.87654321, .cx = 321.123456789,
+                         .cy = 243.987654321, .k1 = -0.2712345, .k2 = 0.0912345, .p1 = 1.2345e-3,
+                         .p2 = -6.789e-4, .k3 = -0.0123456789, .width = 640, .height = 480});
 }
 
 // Largest pixel difference between two cameras over a grid of normalised points in the image.
@@ -48,8 +49,9 @@ void ExpectSameCamera(const Camera& a, const Camera& b) {
 TEST(CameraFormats, EveryFormatRoundTripsExactlyAndIsDetected) {
   const Camera full = FullOpenCv();
   Camera radtan = full;
-  radtan.params()[8] = 0.0;  // Kalibr's radtan: no k3
-  Camera k1_only = Camera::OpenCv(607.5, 607.25, 323.5, 243.25, -0.25, 0, 0, 0, 0, 640, 480);
+  radtan.mutable_params()[8] = 0.0;  // Kalibr's radtan: no k3
+  Camera k1_only = Camera::OpenCv({.fx = 607.5, .fy = 607.25, .cx = 323.5, .cy = 243.25,
+                                   .k1 = -0.25, .width = 640, .height = 480});
   const std::vector<std::pair<CameraFormat, Camera>> cases = {
       {CameraFormat::kJson, full},       {CameraFormat::kOpenCvYaml, full},
       {CameraFormat::kOpenCvXml, full},  {CameraFormat::kRosYaml, full},
@@ -97,7 +99,7 @@ TEST(CameraFormats, EveryModelRoundTripsInTheFormatsThatHoldIt) {
             std::string::npos);
   // A rational file with k4..k6 = 0 is the opencv model.
   Camera plain = Rational(false);
-  for (const char* k : {"k4", "k5", "k6"}) plain.params()[plain.ParamIndex(k)] = 0.0;
+  for (const char* k : {"k4", "k5", "k6"}) plain.mutable_params()[plain.ParamIndex(k)] = 0.0;
   const Camera back = CameraFromText(CameraToText(plain, CameraFormat::kRosYaml), CameraFormat::kRosYaml, "x");
   EXPECT_EQ(back.model(), CameraModelId::kOpenCv);
   EXPECT_LT(MaxProjectionDifference(plain, back), 1e-12);
@@ -117,9 +119,9 @@ TEST(CameraFormats, ModelsAFormatCannotHoldAreRefused) {
   EXPECT_NE(error(Fisheye(), CameraFormat::kVispXml).find("model fisheye has no equivalent"), std::string::npos);
   EXPECT_NE(error(Rational(true), CameraFormat::kRosYaml).find("thin prism s1..s4"), std::string::npos);
   Camera skewed = FullOpenCv();
-  skewed.params()[skewed.ParamIndex("skew")] = 0.25;
+  skewed.mutable_params()[skewed.ParamIndex("skew")] = 0.25;
   Camera rational_skewed = Rational(false);
-  rational_skewed.params()[rational_skewed.ParamIndex("skew")] = 0.25;
+  rational_skewed.mutable_params()[rational_skewed.ParamIndex("skew")] = 0.25;
   for (CameraFormat f : {CameraFormat::kOpenCvYaml, CameraFormat::kOpenCvXml, CameraFormat::kRosYaml,
                          CameraFormat::kVispXml, CameraFormat::kKalibrYaml}) {
     EXPECT_NE(error(skewed, f).find("skew = 0.25"), std::string::npos) << CameraFormatName(f);
@@ -128,7 +130,8 @@ TEST(CameraFormats, ModelsAFormatCannotHoldAreRefused) {
 }
 
 TEST(CameraFormats, NoDistortionRoundTrips) {
-  const Camera pinhole = Camera::OpenCv(500, 501, 320, 240, 0, 0, 0, 0, 0, 640, 480);
+  const Camera pinhole = Camera::OpenCv({.fx = 500, .fy = 501, .cx = 320, .cy = 240, .width = 640,
+                                         .height = 480});
   for (CameraFormat f : {CameraFormat::kOpenCvYaml, CameraFormat::kOpenCvXml, CameraFormat::kRosYaml,
                          CameraFormat::kKalibrYaml, CameraFormat::kVispXml}) {
     const std::string text = CameraToText(pinhole, f);
@@ -295,7 +298,9 @@ TEST(CameraFormats, BadInputNamesFileFieldAndLine) {
   EXPECT_NE(err(four, CameraFormat::kRosYaml).find("expected rows x cols = 4 numbers, got 5"),
             std::string::npos);
 
-  const std::string kalibr = CameraToText(Camera::OpenCv(500, 500, 320, 240, 0.1, 0, 0, 0, 0, 640, 480),
+  const std::string kalibr = CameraToText(Camera::OpenCv({.fx = 500, .fy = 500, .cx = 320,
+                                                          .cy = 240, .k1 = 0.1, .width = 640,
+                                                          .height = 480}),
                                           CameraFormat::kKalibrYaml);
   std::string two = kalibr;
   two += two.substr(0, two.size()).replace(0, 4, "cam1");
@@ -316,7 +321,8 @@ TEST(CameraFormats, BadInputNamesFileFieldAndLine) {
   EXPECT_NE(err(ds_radtan, CameraFormat::kKalibrYaml).find("camera model ds takes distortion model none"),
             std::string::npos);
 
-  const std::string visp = CameraToText(Camera::OpenCv(500, 500, 320, 240, 0.1, 0, 0, 0, 0, 640, 480),
+  const std::string visp = CameraToText(Camera::OpenCv({.fx = 500, .fy = 500, .cx = 320, .cy = 240,
+                                                        .k1 = 0.1, .width = 640, .height = 480}),
                                         CameraFormat::kVispXml);
   std::string kb = visp;
   kb.replace(kb.find("perspectiveProjWithDistortion"), 29, "ProjWithKannalaBrandtDistortion");

@@ -265,7 +265,8 @@ json CalibrationResultToJson(const CalibrationResult& result, const CalibrationO
   json fixed = json::object();
   for (const auto& [name, value] : options.fixed) {
     const int index = result.camera.ParamIndex(name);
-    fixed[name] = index >= 0 ? JsonNumber(result.camera.params()[index]) : JsonNumber(value);
+    fixed[name] = index >= 0 ? JsonNumber(result.camera.params()[index])
+                             : JsonNumber(value.value_or(std::nan("")));
   }
   j["fixed"] = std::move(fixed);
   j["equal_focal"] = options.equal_focal;

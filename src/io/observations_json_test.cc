@@ -262,8 +262,9 @@ TEST(ObservationsJson, NonFiniteNumbersAreRejectedWithTheirField) {
 
 TEST(CameraJson, RoundTripBothModels) {
   const Camera rr = Camera::Rr0994(1500.5, 1501.25, 128.5, 127.75, -2.5e-7, 256, 256);
-  const Camera cv = Camera::OpenCv(832.5, 832.53, 303.959, 206.585, -0.228601, 0.190353, 1e-4, -2e-4,
-                                   0.01, 640, 480);
+  const Camera cv = Camera::OpenCv({.fx = 832.5, .fy = 832.53, .cx = 303.959, .cy = 206.585,
+                                    .k1 = -0.228601, .k2 = 0.190353, .p1 = 1e-4, .p2 = -2e-4,
+                                    .k3 = 0.01, .width = 640, .height = 480});
   for (const Camera& c : {rr, cv}) {
     const json j = CameraToJson(c);
     const Camera back = CameraFromJson(JsonField(j, "cam.json"));
@@ -371,7 +372,7 @@ TEST(ResultJson, CalibrationResultHasTheDocumentedFields) {
   r.num_points = 240;
   r.dof = 469;
   CalibrationOptions options;
-  options.fixed["kd"] = std::nan("");
+  options.fixed["kd"] = std::nullopt;
   const json j = CalibrationResultToJson(r, options);
   for (const char* key : {"camera", "stddev", "views", "rms_px", "max_px", "c2", "sigma_px", "dof",
                           "iterations", "status", "message", "fixed", "linear_only", "equal_focal"}) {

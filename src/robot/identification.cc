@@ -190,20 +190,30 @@ double LogDet(const Eigen::MatrixXd& a) {
 }  // namespace
 
 IdentificationResult IdentifyKinematics(const IdentificationProblem& problem, const IdentificationOptions& options) {
-  std::string why;
-  EYEINHAND_CHECK(options.IsValid(&why), why);
-  EYEINHAND_CHECK(problem.camera.IsValid(&why), "camera: " << why);
-  IdentificationResult result;
+  IdentificationResult result;  // kInvalidInput until the inputs are checked
   result.robot = problem.robot;
+  auto invalid = [&](std::string why) {
+    result.message = std::move(why);
+    return result;
+  };
+  std::string why;
+  if (!options.IsValid(&why)) return invalid("options: " + why);
+  if (!problem.camera.IsValid(&why)) return invalid("camera: " + why);
   const int num_joints = problem.robot.num_joints();
-  for (const auto& c : problem.configurations) {
-    EYEINHAND_CHECK(c.image_points.empty() || c.image_points.size() == problem.object_points.size(),
-                    "image_points must match object_points");
-    EYEINHAND_CHECK(c.q.size() == num_joints,
-                    "a configuration has " << c.q.size() << " joint values for a robot of " << num_joints);
+  for (size_t k = 0; k < problem.configurations.size(); ++k) {
+    const auto& c = problem.configurations[k];
+    if (!c.image_points.empty() && c.image_points.size() != problem.object_points.size())
+      return invalid("configuration " + std::to_string(k) + ": " +
+                     std::to_string(c.image_points.size()) + " image points for " +
+                     std::to_string(problem.object_points.size()) + " object points");
+    if (c.q.size() != num_joints)
+      return invalid("configuration " + std::to_string(k) + ": " + std::to_string(c.q.size()) +
+                     " joint values for a robot of " + std::to_string(num_joints));
   }
-  EYEINHAND_CHECK(options.estimate_zero.empty() || static_cast<int>(options.estimate_zero.size()) == num_joints,
-                  "estimate_zero has " << options.estimate_zero.size() << " entries for " << num_joints << " joints");
+  if (!options.estimate_zero.empty() && static_cast<int>(options.estimate_zero.size()) != num_joints)
+    return invalid("options: estimate_zero has " + std::to_string(options.estimate_zero.size()) +
+                   " entries for " + std::to_string(num_joints) + " joints");
+  result.status = Status::kNoConvergence;
   auto estimate_zero = [&](int i) { return options.estimate_zero.empty() || options.estimate_zero[i]; };
 
   // Candidates in priority order (header comment).

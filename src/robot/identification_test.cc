@@ -123,10 +123,15 @@ TEST(Identification, RefusesMismatchedJointCounts) {
   const RobotModel panda = RobotModel::FrankaPanda();
   IdentificationProblem p = PoseProblem(panda, panda, 3, 1, Rigid3(), Rigid3());
   p.configurations[1].q = JointValues::Zero(6);
-  EXPECT_THROW(IdentifyKinematics(p), InvalidArgument);
+  const IdentificationResult joints = IdentifyKinematics(p);
+  EXPECT_EQ(joints.status, Status::kInvalidInput);
+  EXPECT_NE(joints.message.find("configuration 1: 6 joint values for a robot of 7"), std::string::npos)
+      << joints.message;
   IdentificationOptions o;
   o.estimate_zero = {true, true};
-  EXPECT_THROW(IdentifyKinematics(PoseProblem(panda, panda, 3, 1, Rigid3(), Rigid3()), o), InvalidArgument);
+  const IdentificationResult zeros = IdentifyKinematics(PoseProblem(panda, panda, 3, 1, Rigid3(), Rigid3()), o);
+  EXPECT_EQ(zeros.status, Status::kInvalidInput);
+  EXPECT_NE(zeros.message.find("estimate_zero has 2 entries for 7 joints"), std::string::npos) << zeros.message;
 }
 
 }  // namespace

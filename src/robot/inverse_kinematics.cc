@@ -202,6 +202,7 @@ InverseKinematics::InverseKinematics(const RobotModel& model, double tolerance) 
 // once per output angle. No heap, no libm sin/cos except at a singular shoulder or wrist (hints).
 IkResult InverseKinematics::Solve(const Rigid3& base_from_wrist, const IkOptions& options) const {
   IkResult result;
+  result.status = Status::kUnreachable;
   if (!base_from_wrist.rotation.allFinite() || !base_from_wrist.translation.allFinite()) {
     result.status = Status::kInvalidInput;
     result.message = "the wanted pose is not finite";

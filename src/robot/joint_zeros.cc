@@ -197,6 +197,13 @@ void Fail(const SurfaceSearchResult& s, const SearchCost& counter, ZeroSearchRes
 }
 
 
+// Options or inputs that violate their documented requirements: kInvalidInput, nothing measured.
+const ZeroSearchResult& Invalid(const std::string& why, ZeroSearchResult* out) {
+  out->status = Status::kInvalidInput;
+  out->message = why;
+  return *out;
+}
+
 // The search's failure into `out` (cost so far included).
 void Failed(Status status, const std::string& message, const SearchCost& counter, ZeroSearchResult* out) {
   out->status = status;
@@ -246,10 +253,11 @@ bool AddUpstream(ResponseSurfaceSearch& searcher, const SurfaceSearchResult& s, 
 
 ZeroSearchResult FindZeroQ5(CameraRobot& robot, const RobotModel& model, const JointVector& base_q,
                             const JointZeroOptions& options) {
-  std::string why;
-  EYEINHAND_CHECK(options.IsValid(&why), why);
   ZeroSearchResult out;
+  out.status = Status::kNoConvergence;
   out.joints = {4};
+  std::string why;
+  if (!options.IsValid(&why)) return Invalid(why, &out);
   SearchCost counter;
   const double d = options.d_q5;
   // RR-0994 eq. (2.2): (q1..q6) vs (q1, q2, q3, q4 + d, q5, q6 - d).
@@ -269,11 +277,13 @@ ZeroSearchResult FindZeroQ5(CameraRobot& robot, const RobotModel& model, const J
 
 ZeroSearchResult FindZerosQ2Q3(CameraRobot& robot, const RobotModel& model, double q05,
                                const JointVector& base_q, const JointZeroOptions& options, double q05_variance) {
-  std::string why;
-  EYEINHAND_CHECK(options.IsValid(&why), why);
-  EYEINHAND_CHECK(q05_variance >= 0.0 && std::isfinite(q05_variance), "q05_variance must be >= 0");
   ZeroSearchResult out;
+  out.status = Status::kNoConvergence;
   out.joints = {1, 2};
+  std::string why;
+  if (!options.IsValid(&why)) return Invalid(why, &out);
+  if (!(q05_variance >= 0.0 && std::isfinite(q05_variance)))
+    return Invalid("q05_variance must be finite and >= 0", &out);
   SearchCost counter;
   const double d = options.d_q23;
   // RR-0994 eq. (2.3): (q1, q2, q3, q4, q0_5, q6) vs (q1 + d, q2, q3, q4, q0_5, q6 - d).
@@ -395,12 +405,13 @@ ZeroSearchResult FindZeroQ4(CameraRobot& robot, const RobotModel& model, const J
 
 ZeroSearchResult FindZeroQ4(CameraRobot& robot, const RobotModel& model, const JointZeroOptions& options,
                             const Eigen::Matrix3d& upstream_covariance) {
-  std::string why;
-  EYEINHAND_CHECK(options.IsValid(&why), why);
-  EYEINHAND_CHECK(upstream_covariance.allFinite() && upstream_covariance.diagonal().minCoeff() >= 0.0,
-                  "upstream_covariance must be finite with a non-negative diagonal");
   ZeroSearchResult out;
+  out.status = Status::kNoConvergence;
   out.joints = {3};
+  std::string why;
+  if (!options.IsValid(&why)) return Invalid(why, &out);
+  if (!(upstream_covariance.allFinite() && upstream_covariance.diagonal().minCoeff() >= 0.0))
+    return Invalid("upstream_covariance must be finite with a non-negative diagonal", &out);
   SearchCost counter;
   const double d = options.d_q4;
   // RR-0994 eq. (2.6): vertical wrist vs (q1 + d, ..., q6 - d), the configuration recomputed for each
@@ -444,6 +455,7 @@ ZeroSearchResult FindZeroQ4(CameraRobot& robot, const RobotModel& model, const J
 
 IkCheckResult CheckIkSolutions(CameraRobot& robot, const RobotModel& model, const Rigid3& base_from_wrist) {
   IkCheckResult out;
+  out.status = Status::kNoConvergence;
   const InverseKinematicsResult ik_setup = InverseKinematics::Create(model);
   if (!ik_setup.IsUsable()) {
     out.status = Status::kDegenerate;
@@ -484,30 +496,27 @@ IkCheckResult CheckIkSolutions(CameraRobot& robot, const RobotModel& model, cons
 JointZeroReport FindJointZeros(CameraRobot& robot, const RobotModel& model, const Rigid3& check_pose,
                                const JointZeroOptions& options) {
   JointZeroReport rep;
+  // A stage that is not reached keeps no_convergence.
+  rep.status = rep.q5.status = rep.q23.status = rep.q4.status = rep.check.status = Status::kNoConvergence;
   JointVector zeros = model.Zeros();
   rep.zeros = zeros;
-  auto tally = [&](const ZeroSearchResult& r) {
+  // Adds a stage's cost; false (the report failed with the stage's reason) unless it is kOk.
+  auto stage_ok = [&](const ZeroSearchResult& r, const char* label) {
     rep.moves += r.moves;
     rep.images += r.images;
+    if (r.status == Status::kOk) return true;
+    rep.status = r.status;
+    rep.message = std::string(label) + ": " + r.message;
+    return false;
   };
   Matrix6d& cov = rep.covariance;
   // Joints 1-4, 6 at their nominal zeros: the arm straight up (RR-0994 fig. 2.1).
   rep.q5 = FindZeroQ5(robot, model, zeros, options);
-  tally(rep.q5);
-  if (rep.q5.status != Status::kOk) {
-    rep.status = rep.q5.status;
-    rep.message = "q0_5 (2.2): " + rep.q5.message;
-    return rep;
-  }
+  if (!stage_ok(rep.q5, "q0_5 (2.2)")) return rep;
   zeros[4] = rep.q5.zeros[0];
   cov(4, 4) = rep.q5.covariance(0, 0);
   rep.q23 = FindZerosQ2Q3(robot, model, zeros[4], zeros, options, cov(4, 4));
-  tally(rep.q23);
-  if (rep.q23.status != Status::kOk) {
-    rep.status = rep.q23.status;
-    rep.message = "q0_2/q0_3 (2.3): " + rep.q23.message;
-    return rep;
-  }
+  if (!stage_ok(rep.q23, "q0_2/q0_3 (2.3)")) return rep;
   zeros[1] = rep.q23.zeros[0];
   zeros[2] = rep.q23.zeros[1];
   // x23 = own + G5 e5: Cov(x23) is the result's covariance, Cov(x23, q0_5) = G5 var5.
@@ -523,12 +532,7 @@ JointZeroReport FindJointZeros(CameraRobot& robot, const RobotModel& model, cons
   for (int a = 0; a < 3; ++a)
     for (int b = 0; b < 3; ++b) cov_up(a, b) = cov(up[a], up[b]);
   rep.q4 = FindZeroQ4(robot, m, options, cov_up);
-  tally(rep.q4);
-  if (rep.q4.status != Status::kOk) {
-    rep.status = rep.q4.status;
-    rep.message = "q0_4 (2.6): " + rep.q4.message;
-    return rep;
-  }
+  if (!stage_ok(rep.q4, "q0_4 (2.6)")) return rep;
   zeros[3] = rep.q4.zeros[0];
   cov(3, 3) = rep.q4.covariance(0, 0);
   if (rep.q4.upstream_gain.size() == 3) {

@@ -209,6 +209,7 @@ std::string ResponseSurfaceSearch::Describe(const Eigen::VectorXd& x) {
 // Bracketed 1-D search (joint_zeros.h): coarse scan of D^2, then signed-model designs.
 SurfaceSearchResult ResponseSurfaceSearch::Search1D(double center, double half_range, int max_designs, bool to_target) {
   SurfaceSearchResult out;
+  out.status = Status::kNoConvergence;
   const SearchOptions& so = o_.search;
   double c = center, h = half_range, m = c, w = 0.0;
   bool bracketed = false;
@@ -286,6 +287,7 @@ SurfaceSearchResult ResponseSurfaceSearch::Designs(Eigen::VectorXd m, Eigen::Mat
                            const std::function<Eigen::MatrixXd(const Eigen::MatrixXd&)>& frame,
                            const Eigen::MatrixXd& initial_slopes) {
   SurfaceSearchResult out;
+  out.status = Status::kNoConvergence;
   const int dim = static_cast<int>(m.size());
   ModelFit best;
   int widen = 0, first_good = -1;

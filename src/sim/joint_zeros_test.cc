@@ -194,18 +194,23 @@ TEST(JointZerosNoise, FixedImagesPerConfigurationAndAveraging) {
   EXPECT_NEAR(std::sqrt(ss / n), std::sqrt(2.0) * 0.2 / 4.0, 0.08 * std::sqrt(2.0) * 0.2 / 4.0);
 }
 
-TEST(JointZerosNoise, InvalidOptionsAreCallerBugs) {
+TEST(JointZerosNoise, InvalidOptionsAreReportedByStatus) {
   SimulatedRobotCell cell = MakeCell(0.0, 1);
   JointZeroOptions o;
   o.target_sd = 0.0;
-  EXPECT_THROW(FindZeroQ5(cell, cell.nominal(), cell.nominal().Zeros(), o), InvalidArgument);
+  const ZeroSearchResult q5 = FindZeroQ5(cell, cell.nominal(), cell.nominal().Zeros(), o);
+  EXPECT_EQ(q5.status, Status::kInvalidInput);
+  EXPECT_NE(q5.message.find("target_sd"), std::string::npos) << q5.message;
+  EXPECT_EQ(q5.moves, 0);  // nothing measured
   o = JointZeroOptions{};
   o.max_images_per_configuration = 0;
   std::string why;
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("max_images_per_configuration"), std::string::npos);
-  EXPECT_THROW(FindZerosQ2Q3(cell, cell.nominal(), 0.0, cell.nominal().Zeros(), JointZeroOptions{}, -1.0),
-               InvalidArgument);
+  const ZeroSearchResult q23 =
+      FindZerosQ2Q3(cell, cell.nominal(), 0.0, cell.nominal().Zeros(), JointZeroOptions{}, -1.0);
+  EXPECT_EQ(q23.status, Status::kInvalidInput);
+  EXPECT_NE(q23.message.find("q05_variance"), std::string::npos) << q23.message;
 }
 
 }  // namespace

@@ -126,19 +126,22 @@ CalibrationOptions OptionsFor(StudyTableId id) {
   o.model = CameraModelId::kRr0994;
   if (id == StudyTableId::kTable31Lagrange) o.fixed["kd"] = 0.0;
   if (!HasIntrinsics(id))
-    for (auto name : Rr0994Model::kParamNames) o.fixed[std::string(name)] = NAN;
+    for (auto name : Rr0994Model::kParamNames) o.fixed[std::string(name)] = std::nullopt;
   return o;
 }
 
 }  // namespace
 
 StudyTable RunStudyTable(StudyTableId id, const Rr0994Scene& scene, const StudyOptions& options) {
-  std::string why;
-  EYEINHAND_CHECK(options.IsValid(&why), why);
   StudyTable table;
   table.id = id;
   table.title = StudyTableTitle(id);
   table.noise = options.noise;
+  std::string why;
+  if (!options.IsValid(&why)) {
+    table.message = "options: " + why;
+    return table;  // kInvalidInput
+  }
   const std::vector<PointObservation> exact = scene.ExactObservations();
   const std::vector<std::string> names = ParamNames(id);
   const std::vector<double> truth = ParamValues(id, scene.camera, scene.cam_from_object);
@@ -244,6 +247,7 @@ StudyTable RunStudyTable(StudyTableId id, const Rr0994Scene& scene, const StudyO
                        static_cast<long>(options.eps.size()) * options.trials);
     }
   }
+  table.status = Status::kOk;
   return table;
 }
 

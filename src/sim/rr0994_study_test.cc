@@ -60,6 +60,18 @@ TEST(Rr0994Study, NoiseFreeTrialsRecoverTheTruthExactly) {
   }
 }
 
+TEST(Rr0994Study, InvalidOptionsAreReportedByStatus) {
+  StudyOptions bad = Options(0, {1.0});
+  std::string why;
+  ASSERT_FALSE(bad.IsValid(&why));
+  const StudyTable t = RunStudyTable(StudyTableId::kTable31Lagrange, DefaultRr0994Scene(), bad);
+  EXPECT_EQ(t.status, Status::kInvalidInput);
+  EXPECT_NE(t.message.find(why), std::string::npos) << t.message;
+  EXPECT_TRUE(t.blocks.empty());
+  EXPECT_TRUE(RunStudyTable(StudyTableId::kTable31Lagrange, DefaultRr0994Scene(), Options(2, {0.0}))
+                  .IsUsable());
+}
+
 TEST(Rr0994Study, DeterministicForASeed) {
   const Rr0994Scene scene = DefaultRr0994Scene();
   const StudyTable a = RunStudyTable(StudyTableId::kTable32Nonlinear, scene, Options(5, {1.0}));

@@ -89,9 +89,14 @@ struct DenseProblem {
 LeastSquaresSummary SolveLeastSquares(const ResidualFunction& f, Eigen::VectorXd* x,
                                       const LeastSquaresOptions& options, const PlusFunction& plus) {
   EYEINHAND_CHECK(x != nullptr, "x must not be null");
-  std::string why;
-  EYEINHAND_CHECK(options.IsValid(&why), why);
   LeastSquaresSummary summary;
+  std::string why;
+  if (!options.IsValid(&why)) {
+    summary.status = Status::kInvalidInput;
+    summary.message = "options: " + why;
+    return summary;
+  }
+  summary.status = Status::kNoConvergence;
   const int n = static_cast<int>(x->size());
   summary.num_parameters = n;
 
@@ -114,7 +119,7 @@ LeastSquaresSummary SolveLeastSquares(const ResidualFunction& f, Eigen::VectorXd
   *x = state.x;
   summary.num_residuals = static_cast<int>(lin.r.size());
   const bool converged = outcome.status == Status::kOk;
-  const std::string& reason = outcome.reason;
+  const std::string& reason = outcome.message;
   const int it = outcome.iterations;
   summary.iterations = it;
   summary.initial_c2 = outcome.initial_c2;

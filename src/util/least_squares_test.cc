@@ -95,7 +95,11 @@ TEST(SolveLeastSquares, RankDeficiencyAndDomainErrors) {
 
   LeastSquaresOptions bad;
   bad.initial_lambda = 0.0;
-  EXPECT_THROW(SolveLeastSquares(f, &x, bad), InvalidArgument);
+  const Eigen::VectorXd x_before = x;
+  const LeastSquaresSummary invalid = SolveLeastSquares(f, &x, bad);
+  EXPECT_EQ(invalid.status, Status::kInvalidInput);
+  EXPECT_NE(invalid.message.find("initial_lambda"), std::string::npos) << invalid.message;
+  EXPECT_EQ(x, x_before);  // nothing solved
 }
 
 // Rosenbrock's valley, r = (10 (x1 - x0^2), 1 - x0), from (-1.2, 1): Levenberg-Marquardt needs

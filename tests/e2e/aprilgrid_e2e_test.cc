@@ -21,7 +21,8 @@ using json = nlohmann::json;
 TEST(AprilGridE2e, RenderedGridToObservations) {
   const fs::path dir = TempDir("aprilgrid");
   const AprilGridTarget target{4, 5, 0.03, 0.3};
-  const Camera camera = Camera::OpenCv(800, 800, 319.5, 239.5, 0, 0, 0, 0, 0, 640, 480);
+  const Camera camera = Camera::OpenCv({.fx = 800, .fy = 800, .cx = 319.5, .cy = 239.5,
+                                        .width = 640, .height = 480});
   Rigid3 pose;
   pose.rotation = Eigen::Vector3d(1, -1, -1).asDiagonal();
   pose.translation = Eigen::Vector3d(0.5 * -0.186, 0.5 * 0.147, 0.4);
@@ -68,7 +69,8 @@ TEST(AprilGridE2e, RenderedGridToObservations) {
 TEST(CirclesAsymmetricE2e, RenderedGridToObservations) {
   const fs::path dir = TempDir("circles_asym");
   const AsymmetricCircleGridTarget target{5, 4, 15.0, 5.0};
-  const Camera camera = Camera::OpenCv(800, 800, 319.5, 239.5, 0, 0, 0, 0, 0, 640, 480);
+  const Camera camera = Camera::OpenCv({.fx = 800, .fy = 800, .cx = 319.5, .cy = 239.5,
+                                        .width = 640, .height = 480});
   Rigid3 pose;  // front view (OpenCV's frame: z_o into the board)
   pose.translation = Eigen::Vector3d(-52.5, -30, 400);
   std::vector<PlanarPolygon> disks;

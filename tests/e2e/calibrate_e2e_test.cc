@@ -81,7 +81,8 @@ std::vector<Eigen::Vector3d> Board() {
 }
 
 Camera TrueOpenCv() {
-  return Camera::OpenCv(820, 815, 318, 242, -0.2, 0.1, 1e-3, -5e-4, 0.0, 640, 480);
+  return Camera::OpenCv({.fx = 820, .fy = 815, .cx = 318, .cy = 242, .k1 = -0.2, .k2 = 0.1,
+                         .p1 = 1e-3, .p2 = -5e-4, .width = 640, .height = 480});
 }
 
 class CalibrateE2e : public ::testing::Test {

@@ -23,7 +23,8 @@ constexpr double kBlack = 0.1, kWhite = 0.85, kBlur = 0.8, kNoise = 1.0;
 
 ChessboardRenderResult RenderBoard(int bit_depth) {
   const ChessboardTarget target{6, 9, 0.025};
-  const Camera camera = Camera::OpenCv(760, 760, 318.2, 241.6, -0.1, 0, 0, 0, 0, 640, 480);
+  const Camera camera = Camera::OpenCv({.fx = 760, .fy = 760, .cx = 318.2, .cy = 241.6, .k1 = -0.1,
+                                        .width = 640, .height = 480});
   const double d2r = std::numbers::pi / 180.0;
   const Eigen::Matrix3d R = Rigid3::FromRotationVector(Eigen::Vector3d(25 * d2r, -10 * d2r, 12 * d2r),
                                                        Eigen::Vector3d::Zero()).rotation;

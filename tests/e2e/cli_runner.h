@@ -40,6 +40,15 @@ inline std::filesystem::path TempDir(const std::string& tag) {
   return dir;
 }
 
+// A fresh temporary directory (TempDir(tag)) removed with everything in it at the end of scope.
+struct ScopedTempDir {
+  explicit ScopedTempDir(const std::string& tag) : dir(TempDir(tag)) {}
+  ~ScopedTempDir() { std::filesystem::remove_all(dir); }
+  ScopedTempDir(const ScopedTempDir&) = delete;
+  ScopedTempDir& operator=(const ScopedTempDir&) = delete;
+  std::filesystem::path dir;
+};
+
 // `args` is appended to the binary path as is (quote paths yourself if they contain spaces).
 inline CliResult RunCli(const std::string& args) {
   const auto dir = TempDir("run");

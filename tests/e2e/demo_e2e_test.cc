@@ -20,9 +20,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Dir {
-  fs::path dir = TempDir("demo");
-  ~Dir() { fs::remove_all(dir); }
+struct Dir : ScopedTempDir {
+  Dir() : ScopedTempDir("demo") {}
 };
 
 // Numerical floor of the ch. 2 searches (1e-9 rad windows): 1e-6 deg.

@@ -15,9 +15,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Dir {
-  fs::path dir = TempDir("report");
-  ~Dir() { fs::remove_all(dir); }
+struct Dir : ScopedTempDir {
+  Dir() : ScopedTempDir("report") {}
 };
 
 int Count(const std::string& s, const std::string& what) {

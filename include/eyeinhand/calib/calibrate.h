@@ -33,9 +33,9 @@ namespace eyeinhand {
 
 struct CalibrationOptions {
   CameraModelId model = CameraModelId::kRr0994;
-  // Parameters held fixed, by name ("kd", "k3", "cx", ...), at the given value; NaN means "at the
-  // initial estimate" (0 for distortion coefficients).
-  std::map<std::string, double> fixed;
+  // Parameters held fixed, by name ("kd", "k3", "cx", ...): at the given value, or, for
+  // std::nullopt, at the initial estimate (0 for distortion coefficients).
+  std::map<std::string, std::optional<double>> fixed;
   // Parameters the model holds fixed by default (CameraDefaultFixedParams: skew, thin prism) that
   // are estimated instead. The other default-fixed ones stay at their initial value (0).
   std::set<std::string> freed;
@@ -79,9 +79,7 @@ struct ViewCalibration {
   double max_px = 0.0;
 };
 
-struct CalibrationResult {
-  Status status = Status::kInvalidInput;
-  std::string message;
+struct CalibrationResult : ResultStatus {
   Camera camera;
   // One per camera parameter (0 for fixed ones); covariance of the camera parameters.
   std::vector<double> stddev;
@@ -106,7 +104,6 @@ struct CalibrationResult {
   double weighted_c2 = 0.0;
   double weighted_sigma = 0.0;
 
-  bool IsUsable() const { return status == Status::kOk; }
 };
 
 CalibrationResult CalibrateCamera(const std::vector<View>& views, int width, int height,
@@ -126,9 +123,7 @@ struct PoseOptions {
   bool IsValid(std::string* why = nullptr) const;
 };
 
-struct PoseResult {
-  Status status = Status::kInvalidInput;
-  std::string message;
+struct PoseResult : ResultStatus {
   Rigid3 cam_from_object;
   Rigid3 linear_cam_from_object;  // the linear (3.16) estimate it started from
   // Covariance and standard deviations of (rotation vector [rad], translation).
@@ -143,7 +138,6 @@ struct PoseResult {
   // weighted_sigma^2 (J^T C^-1 J)^-1, c2 / rms_px / max_px / sigma_px are the pixel figures.
   bool weighted = false;
   double weighted_sigma = 0.0;
-  bool IsUsable() const { return status == Status::kOk; }
 };
 
 // Cramer-Rao lower bound for the calibration of a given geometry: the covariance of any unbiased
@@ -153,13 +147,10 @@ struct PoseResult {
 // pose-only problem (3.16). Only the object points of `views` (and their image_cov, when given:
 // then the bound is sigma_px^2 (J^T C^-1 J)^-1, sigma_px the factor on image_cov, 1 when the
 // covariances are the noise's) are used.
-struct PredictedUncertainty {
-  Status status = Status::kInvalidInput;
-  std::string message;
+struct PredictedUncertainty : ResultStatus {
   std::vector<double> camera_stddev;   // one per camera parameter
   Eigen::MatrixXd camera_covariance;
   std::vector<Vector6d> pose_stddev;   // per view: rotation vector [rad], translation
-  bool IsUsable() const { return status == Status::kOk; }
 };
 PredictedUncertainty PredictCalibrationUncertainty(const std::vector<View>& views,
                                                    const Camera& camera,

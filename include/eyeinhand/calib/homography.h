@@ -15,11 +15,8 @@
 
 namespace eyeinhand {
 
-struct HomographyResult {
-  Status status = Status::kInvalidInput;
-  std::string message;
+struct HomographyResult : ResultStatus {
   Eigen::Matrix3d image_from_plane = Eigen::Matrix3d::Identity();  // pixel ~ H (x, y, 1)
-  bool IsUsable() const { return status == Status::kOk; }
 };
 
 // Normalised DLT (Hartley) followed by Gauss-Newton on the symmetric-free image error; >= 4 points,
@@ -31,12 +28,9 @@ HomographyResult EstimateHomography(std::span<const Eigen::Vector2d> plane_point
 // The plane frame's origin is the centroid, its z axis the plane normal.
 Rigid3 PlaneFrame(std::span<const PointObservation> points);
 
-struct PlanarInitResult {
-  Status status = Status::kInvalidInput;
-  std::string message;
+struct PlanarInitResult : ResultStatus {
   Camera camera;                          // pinhole part (distortion zero), requested model
   std::vector<Rigid3> cam_from_object;    // one per view, in each view's own object frame
-  bool IsUsable() const { return status == Status::kOk; }
 };
 
 // Zhang's closed form: B = K^-T K^-1 from the homographies (zero skew), then each view's pose from

@@ -18,14 +18,11 @@
 
 namespace eyeinhand {
 
-struct LinearCalibrationResult {
-  Status status = Status::kInvalidInput;
-  std::string message;
+struct LinearCalibrationResult : ResultStatus {
   Camera camera;            // rr0994 model, kd = 0
   Rigid3 cam_from_object;   // rotation projected onto SO(3)
   double lambda = 0.0;      // smallest eigenvalue of E (3.13) = the minimised criterion C (3.11)
   double rms_px = 0.0;      // reprojection RMS of the returned model
-  bool IsUsable() const { return status == Status::kOk; }
 };
 
 // RR-0994 (3.6)-(3.14). width/height are stored in the returned camera.
@@ -33,12 +30,9 @@ struct LinearCalibrationResult {
 // points, points behind the camera, imaginary focal length) and a message saying which.
 LinearCalibrationResult CalibrateLinear(std::span<const PointObservation> points, int width, int height);
 
-struct LinearPoseResult {
-  Status status = Status::kInvalidInput;
-  std::string message;
+struct LinearPoseResult : ResultStatus {
   Rigid3 cam_from_object;
   double rms_px = 0.0;
-  bool IsUsable() const { return status == Status::kOk; }
 };
 
 // RR-0994 (3.16) for >= 6 non-coplanar points; homography decomposition for >= 4 coplanar points.

@@ -23,6 +23,16 @@ std::span<const std::string_view> CameraDefaultFixedParams(CameraModelId model);
 // The model names joined by ", " (for messages).
 std::string CameraModelNameList();
 
+// The parameters of Camera::OpenCv, named at the call by designated initializers:
+//   Camera::OpenCv({.fx = 800, .fy = 800, .cx = 319.5, .cy = 239.5, .k1 = -0.1,
+//                   .width = 640, .height = 480})
+// (the distortion coefficients left out are 0).
+struct OpenCvIntrinsics {
+  double fx = 0.0, fy = 0.0, cx = 0.0, cy = 0.0;
+  double k1 = 0.0, k2 = 0.0, p1 = 0.0, p2 = 0.0, k3 = 0.0;
+  int width = 0, height = 0;
+};
+
 class Camera {
  public:
   Camera() = default;
@@ -32,14 +42,17 @@ class Camera {
   // RR-0994 model (3.4) with Fx, Fy, Xc, Yc, Kd.
   static Camera Rr0994(double fx, double fy, double cx, double cy, double kd, int width, int height);
   // OpenCV-compatible Brown-Conrady model (skew 0).
-  static Camera OpenCv(double fx, double fy, double cx, double cy, double k1, double k2, double p1,
-                       double p2, double k3, int width, int height);
+  static Camera OpenCv(const OpenCvIntrinsics& intrinsics);
 
   CameraModelId model() const { return model_; }
   int width() const { return width_; }
   int height() const { return height_; }
   const std::vector<double>& params() const { return params_; }
-  std::vector<double>& params() { return params_; }
+  // The parameters to change in place (their number is the model's).
+  std::span<double> mutable_params() { return params_; }
+  // Replaces every parameter; false (and the camera unchanged) unless
+  // params.size() == NumCameraParams(model()).
+  [[nodiscard]] bool SetParams(std::vector<double> params);
   int NumParams() const { return static_cast<int>(params_.size()); }
   std::span<const std::string_view> ParamNames() const { return CameraParamNames(model_); }
   // Index of a parameter by name ("fx", "kd", ...), or -1.
@@ -83,7 +96,8 @@ class Camera {
   int width_ = 0;
   int height_ = 0;
   std::vector<double> params_ = std::vector<double>(Rr0994Model::kNumParams, 0.0);
-  // MaxValidRadius2 for validity_params_ (recomputed on the fly when params() changed them).
+  // MaxValidRadius2 for validity_params_ (recomputed on the fly when mutable_params() or
+  // SetParams changed them).
   std::vector<double> validity_params_;
   double max_valid_radius2_ = 0.0;
 };

@@ -404,6 +404,40 @@ struct FisheyeModel {
   static const char* CheckParams(const double*) { return nullptr; }
 };
 
+// The two unified models (double sphere, EUCM) map m = (x, y) / den, with a denominator den(r2)
+// whose gradient is c (x, y) and which depends on two shape parameters a, b: the pixel, its
+// Jacobian and the parameter Jacobian are the same given den, c and d(den)/da, d(den)/db. p holds
+// fx, fy, cx, cy first.
+namespace unified_model {
+template <typename T>
+inline void Pixel(const double* p, const T& x, const T& y, const T& den, const T& c, T* u, T* v,
+                  T* j00, T* j01, T* j10, T* j11) {
+  const double fx = p[0], fy = p[1];
+  const T inv = 1.0 / den;
+  const T mx = x * inv, my = y * inv;
+  *j00 = fx * inv * (1.0 - mx * c * x);
+  *j01 = -fx * mx * c * y * inv;
+  *j10 = -fy * my * c * x * inv;
+  *j11 = fy * inv * (1.0 - my * c * y);
+  *u = fx * mx + p[2];
+  *v = fy * my + p[3];
+}
+template <int kNumParams>
+inline void ParamJacobian(const double* p, double x, double y, double den, int a, double dden_a,
+                          int b, double dden_b, Eigen::Matrix<double, 2, kNumParams>* J) {
+  J->setZero();
+  (*J)(0, 0) = x / den;
+  (*J)(1, 1) = y / den;
+  (*J)(0, 2) = 1.0;
+  (*J)(1, 3) = 1.0;
+  const double kx = -p[0] * x / (den * den), ky = -p[1] * y / (den * den);
+  (*J)(0, a) = kx * dden_a;
+  (*J)(1, a) = ky * dden_a;
+  (*J)(0, b) = kx * dden_b;
+  (*J)(1, b) = ky * dden_b;
+}
+}  // namespace unified_model
+
 struct DoubleSphereModel {
   static constexpr CameraModelId kId = CameraModelId::kDoubleSphere;
   static constexpr std::string_view kName = "double-sphere";
@@ -417,22 +451,15 @@ struct DoubleSphereModel {
   template <typename T>
   static void Pixel(const double* p, const T& x, const T& y, T* u, T* v, T* j00, T* j01, T* j10,
                     T* j11) {
-    const double fx = p[kFx], fy = p[kFy], xi = p[kXi], al = p[kAlpha];
+    const double xi = p[kXi], al = p[kAlpha];
     const T r2 = x * x + y * y;
     const T d1 = camera_math::Sqrt(r2 + 1.0);
     const T zeta = xi * d1 + 1.0;
     const T d2 = camera_math::Sqrt(r2 + zeta * zeta);
     const T den = al * d2 + (1.0 - al) * zeta;
-    const T inv = 1.0 / den;
     // d(den)/dx = c x with c = alpha (1 + zeta xi / d1) / d2 + (1 - alpha) xi / d1
     const T c = al * (1.0 + zeta * xi / d1) / d2 + (1.0 - al) * xi / d1;
-    const T mx = x * inv, my = y * inv;
-    *j00 = fx * inv * (1.0 - mx * c * x);
-    *j01 = -fx * mx * c * y * inv;
-    *j10 = -fy * my * c * x * inv;
-    *j11 = fy * inv * (1.0 - my * c * y);
-    *u = fx * mx + p[kCx];
-    *v = fy * my + p[kCy];
+    unified_model::Pixel(p, x, y, den, c, u, v, j00, j01, j10, j11);
   }
   template <typename T>
   static T Radius2(const double*, const T& x, const T& y) {
@@ -452,16 +479,7 @@ struct DoubleSphereModel {
     const double den = al * d2 + (1.0 - al) * zeta;
     const double dden_xi = al * zeta * d1 / d2 + (1.0 - al) * d1;
     const double dden_al = d2 - zeta;
-    J->setZero();
-    (*J)(0, kFx) = x / den;
-    (*J)(1, kFy) = y / den;
-    (*J)(0, kCx) = 1.0;
-    (*J)(1, kCy) = 1.0;
-    const double kx = -p[kFx] * x / (den * den), ky = -p[kFy] * y / (den * den);
-    (*J)(0, kXi) = kx * dden_xi;
-    (*J)(1, kXi) = ky * dden_xi;
-    (*J)(0, kAlpha) = kx * dden_al;
-    (*J)(1, kAlpha) = ky * dden_al;
+    unified_model::ParamJacobian(p, x, y, den, kXi, dden_xi, kAlpha, dden_al, J);
   }
   // The closed-form inverse, Usenko et al. eq. (47)-(50); the start is m = ray_xy / ray_z.
   static Eigen::Vector2d InverseStart(const double* p, const Eigen::Vector2d& pixel) {
@@ -495,19 +513,12 @@ struct EucmModel {
   template <typename T>
   static void Pixel(const double* p, const T& x, const T& y, T* u, T* v, T* j00, T* j01, T* j10,
                     T* j11) {
-    const double fx = p[kFx], fy = p[kFy], al = p[kAlpha], be = p[kBeta];
+    const double al = p[kAlpha], be = p[kBeta];
     const T r2 = x * x + y * y;
     const T d = camera_math::Sqrt(be * r2 + 1.0);
     const T den = al * d + (1.0 - al);
-    const T inv = 1.0 / den;
     const T c = al * be / d;  // d(den)/dx = c x
-    const T mx = x * inv, my = y * inv;
-    *j00 = fx * inv * (1.0 - mx * c * x);
-    *j01 = -fx * mx * c * y * inv;
-    *j10 = -fy * my * c * x * inv;
-    *j11 = fy * inv * (1.0 - my * c * y);
-    *u = fx * mx + p[kCx];
-    *v = fy * my + p[kCy];
+    unified_model::Pixel(p, x, y, den, c, u, v, j00, j01, j10, j11);
   }
   template <typename T>
   static T Radius2(const double*, const T& x, const T& y) {
@@ -522,17 +533,8 @@ struct EucmModel {
   static void ParamJacobianAt(const double* p, const Eigen::Vector2d& m, ParamJacobian* J) {
     const double x = m.x(), y = m.y(), al = p[kAlpha], be = p[kBeta], r2 = x * x + y * y;
     const double d = std::sqrt(be * r2 + 1.0), den = al * d + 1.0 - al;
-    J->setZero();
-    (*J)(0, kFx) = x / den;
-    (*J)(1, kFy) = y / den;
-    (*J)(0, kCx) = 1.0;
-    (*J)(1, kCy) = 1.0;
-    const double kx = -p[kFx] * x / (den * den), ky = -p[kFy] * y / (den * den);
     const double dden_al = d - 1.0, dden_be = al * r2 / (2.0 * d);
-    (*J)(0, kAlpha) = kx * dden_al;
-    (*J)(1, kAlpha) = ky * dden_al;
-    (*J)(0, kBeta) = kx * dden_be;
-    (*J)(1, kBeta) = ky * dden_be;
+    unified_model::ParamJacobian(p, x, y, den, kAlpha, dden_al, kBeta, dden_be, J);
   }
   // The closed-form inverse, Khomutenko et al. eq. (7)-(9).
   static Eigen::Vector2d InverseStart(const double* p, const Eigen::Vector2d& pixel) {

@@ -51,9 +51,7 @@ struct CentroidBiasOptions {
   bool IsValid(std::string* why = nullptr) const;
 };
 
-struct BiasCorrectedCalibration {
-  Status status = Status::kInvalidInput;
-  std::string message;
+struct BiasCorrectedCalibration : ResultStatus {
   CalibrationResult raw;        // calibration on the raw centroids (k = 0)
   CalibrationResult corrected;  // final calibration on the corrected points
   std::vector<View> corrected_views;
@@ -61,7 +59,6 @@ struct BiasCorrectedCalibration {
   double max_bias_px = 0.0;       // largest predicted bias
   double rms_bias_px = 0.0;       // RMS predicted bias
   double last_change_px = 0.0;    // largest bias change in the last round
-  bool IsUsable() const { return status == Status::kOk; }
 };
 
 // CalibrateCamera iterated with the bias correction (see the top of this file).
@@ -69,9 +66,7 @@ BiasCorrectedCalibration CalibrateWithCentroidBias(const std::vector<View>& raw_
                                                    int height, const CentroidBiasOptions& bias_options,
                                                    const CalibrationOptions& options = {});
 
-struct BiasCorrectedPose {
-  Status status = Status::kInvalidInput;
-  std::string message;
+struct BiasCorrectedPose : ResultStatus {
   PoseResult raw;
   PoseResult corrected;
   View corrected_view;
@@ -79,7 +74,6 @@ struct BiasCorrectedPose {
   double max_bias_px = 0.0;
   double rms_bias_px = 0.0;
   double last_change_px = 0.0;
-  bool IsUsable() const { return status == Status::kOk; }
 };
 
 // EstimatePose (known intrinsics) iterated with the bias correction.

@@ -18,13 +18,10 @@
 namespace eyeinhand {
 
 // ---- disk grid (target/disk_grid.h, image/disk_detector.h) ----
-struct ViewDetection {
-  Status status = Status::kInvalidInput;
-  std::string message;
+struct ViewDetection : ResultStatus {
   View view;                                // found disks only, row-major
   std::vector<std::pair<int, int>> missing; // (row, col) of the disks not found
   DiskGridDetection detection;              // the detector's full output (blobs, threshold)
-  bool IsUsable() const { return status == Status::kOk; }
 };
 
 // Detects and identifies the target's rows x cols disks; object points are the disk centres at
@@ -33,12 +30,9 @@ ViewDetection DetectTargetView(const GrayImage& image, const DiskGridTarget& tar
                                const std::string& name, const DiskDetectorOptions& options = {});
 
 // ---- chessboard (target/chessboard.h, image/chessboard_detector.h) ----
-struct ChessboardViewDetection {
-  Status status = Status::kInvalidInput;
-  std::string message;
+struct ChessboardViewDetection : ResultStatus {
   View view;                      // the labelled corners, row-major; image_cov from the local fit
   ChessboardDetection detection;  // the detector's full output
-  bool IsUsable() const { return status == Status::kOk; }
 };
 
 // Detects the board; object points are target.Corner(row, col). A corner whose subpixel fit did

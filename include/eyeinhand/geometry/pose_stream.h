@@ -41,16 +41,15 @@ struct TimeOffsetOptions {
   bool IsValid(std::string* why = nullptr) const;
 };
 
-struct TimeOffsetResult {
-  Status status = Status::kNoConvergence;
-  std::string message;
+struct TimeOffsetResult : ResultStatus {
   double offset = 0.0;       // s, see the header comment
   double correlation = 0.0;  // normalised cross-correlation at the offset (1 = identical shapes)
   int overlap_samples = 0;   // grid samples compared at the offset
 };
 
 // kDegenerate when the streams do not overlap over enough motion (fewer than 20 grid samples, or
-// no rotation), kOk otherwise. Invalid options are caller bugs (InvalidArgument).
+// no rotation), kInvalidInput for invalid options or streams whose times do not strictly increase,
+// kOk otherwise.
 TimeOffsetResult EstimateTimeOffset(const std::vector<StampedPose>& a, const std::vector<StampedPose>& b,
                                     const TimeOffsetOptions& options = {});
 

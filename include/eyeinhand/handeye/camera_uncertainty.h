@@ -28,12 +28,9 @@ namespace eyeinhand {
 // `camera`; `poses` holds the poses to update, in input order. Returns false when a pose fails.
 using HandEyePoseEstimator = std::function<bool(const Camera& camera, std::vector<HandEyePose>* poses)>;
 
-struct CameraUncertaintyResult {
-  Status status = Status::kInvalidInput;
-  std::string message;
+struct CameraUncertaintyResult : ResultStatus {
   Eigen::MatrixXd jacobian;            // 6 x NumParams (zero columns for parameters with sd 0)
   Matrix6d covariance = Matrix6d::Zero();  // J Cov(camera) J^T
-  bool IsUsable() const { return status == Status::kOk; }
 };
 
 // J Cov(camera) J^T for the hand-eye calibration CalibrateHandEye(poses, options, &camera) (see the

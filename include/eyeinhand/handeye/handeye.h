@@ -161,9 +161,7 @@ struct HandEyePoseResidual {
   bool used = true;  // false when rejected as an outlier
 };
 
-struct HandEyeResult {
-  Status status = Status::kInvalidInput;
-  std::string message;
+struct HandEyeResult : ResultStatus {
   HandEyeMethod method = HandEyeMethod::kRefine;
   HandEyeMount mount = HandEyeMount::kEyeInHand;
   bool refined_on_points = false;
@@ -201,7 +199,6 @@ struct HandEyeResult {
   std::optional<double> rms_px;
   int iterations = 0;
 
-  bool IsUsable() const { return status == Status::kOk; }
 };
 
 // Full calibration: the chosen solver, residuals, outliers, for options.mount. `camera` is needed for the refinement on

@@ -27,37 +27,29 @@ struct ChainPoseValidation {
   std::optional<double> rms_px;  // reprojection of its points through the mean chain (with points)
 };
 
-struct ChainValidation {
-  Status status = Status::kInvalidInput;
-  std::string message;
+struct ChainValidation : ResultStatus {
   std::vector<ChainPoseValidation> poses;
   Rigid3 mean_base_from_object;
   double max_rotation_deg = 0.0, rms_rotation_deg = 0.0;
   double max_translation = 0.0, rms_translation = 0.0;
   std::optional<double> rms_px;
-  bool IsUsable() const { return status == Status::kOk; }
 };
 
 ChainValidation ValidateChain(std::span<const HandEyePose> poses, const Rigid3& wrist_from_cam,
                               const Camera* camera = nullptr,
                               HandEyeMount mount = HandEyeMount::kEyeInHand);
 
-struct CrossValidationFold {
+struct CrossValidationFold : ResultStatus {
   std::vector<std::string> train, test;
   Rigid3 wrist_from_cam;
   std::optional<double> rms_px, max_px;  // prediction of the test images (with points)
   double rms_rotation_deg = 0.0, rms_translation = 0.0;  // predicted vs measured cam_from_object
-  Status status = Status::kInvalidInput;
-  std::string message;
 };
 
-struct CrossValidation {
-  Status status = Status::kInvalidInput;
-  std::string message;
+struct CrossValidation : ResultStatus {
   std::vector<CrossValidationFold> folds;  // train on even / test on odd, and the converse
   std::optional<double> rms_px;            // over both folds
   double rms_rotation_deg = 0.0, rms_translation = 0.0;
-  bool IsUsable() const { return status == Status::kOk; }
 };
 
 // Needs >= 6 poses (3 per half). `options` chooses the solver used on each half.

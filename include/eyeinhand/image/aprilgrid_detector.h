@@ -44,14 +44,11 @@ struct AprilGridCorner {
   double edge_sd_px = 0.0;  // larger of the two edge lines' standard errors at the corner (fit)
 };
 
-struct AprilGridDetection {
-  Status status = Status::kInvalidInput;
-  std::string message;
+struct AprilGridDetection : ResultStatus {
   std::vector<AprilGridCorner> corners;  // ascending index
   std::vector<int> tag_ids;              // tags used, ascending
   std::vector<int> rejected_ids;         // ids outside the grid or seen twice
   int dropped_corners = 0;               // of the tags used: failed fits, border, shift
-  bool IsUsable() const { return status == Status::kOk; }
 };
 
 // kOk with at least one corner; no tag of the grid found is kDegenerate (with the reason); bad

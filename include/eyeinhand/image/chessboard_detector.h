@@ -73,9 +73,7 @@ struct ChessboardCorner {
   bool refined = false;      // the fit converged (else px is the saddle-response estimate)
 };
 
-struct ChessboardDetection {
-  Status status = Status::kInvalidInput;
-  std::string message;  // why the board was not found; empty when it was
+struct ChessboardDetection : ResultStatus {
   std::vector<ChessboardCorner> corners;  // labelled corners, sorted row-major
   int candidates = 0;                    // saddle points considered
   int grid_rows = 0, grid_cols = 0;      // extent of the grown grid (along the board's rows/cols)
@@ -84,7 +82,6 @@ struct ChessboardDetection {
   int labellings = 0;                    // labellings consistent with the image
   // Quality: corner standard deviations (sqrt of the larger covariance eigenvalue), px.
   double median_sd_px = 0.0, max_sd_px = 0.0;
-  bool IsUsable() const { return status == Status::kOk; }
 };
 
 ChessboardDetection DetectChessboard(const GrayImage& image, const ChessboardTarget& target,

@@ -21,13 +21,10 @@
 
 namespace eyeinhand {
 
-struct CirclesAsymmetricDetection {
-  Status status = Status::kInvalidInput;
-  std::string message;
+struct CirclesAsymmetricDetection : ResultStatus {
   std::vector<Eigen::Vector2d> centres;  // rows * cols, index i * cols + j (when kOk)
   int blobs_accepted = 0;
   bool symmetric_ambiguity = false;       // even rows: resolved by x_axis_hint
-  bool IsUsable() const { return status == Status::kOk; }
 };
 
 CirclesAsymmetricDetection DetectCirclesAsymmetric(const GrayImage& image, const AsymmetricCircleGridTarget& target,

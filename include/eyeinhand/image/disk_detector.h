@@ -88,16 +88,13 @@ struct GridDisk {
   int blob = -1;                                    // index into blobs
 };
 
-struct DiskGridDetection {
-  Status status = Status::kInvalidInput;
-  std::string message;
+struct DiskGridDetection : ResultStatus {
   int threshold = 0;
   std::vector<DetectedBlob> blobs;  // every component of plausible size, accepted or not
   std::vector<GridDisk> grid;       // rows * cols, row-major (when identified)
   int num_found = 0;
   int rows = 0, cols = 0;
   std::vector<std::pair<int, int>> Missing() const;  // (row, col) of the disks not found
-  bool IsUsable() const { return status == Status::kOk; }
 };
 
 // Otsu threshold of the image (grey level in max_value units; pixels < threshold are dark).

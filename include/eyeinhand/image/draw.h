@@ -35,11 +35,8 @@ void DrawText(RgbImage* img, int x, int y, const std::string& text, int scale, c
 // per corner, "r,c" beside each, corner (0, 0) circled by a square.
 void DrawChessboard(RgbImage* img, const ChessboardDetection& detection);
 
-struct RgbEncodeResult {
-  Status status = Status::kInvalidInput;
-  std::string message;
+struct RgbEncodeResult : ResultStatus {
   std::string bytes;
-  bool IsUsable() const { return status == Status::kOk; }
 };
 RgbEncodeResult EncodeRgbPng(const RgbImage& image);
 

@@ -48,11 +48,8 @@ struct ImageReadOptions {
 inline constexpr int64_t kMaxExpansion = 2048;
 inline constexpr int64_t kExpansionSlack = 65536;
 
-struct ImageReadResult {
-  Status status = Status::kInvalidInput;
-  std::string message;
+struct ImageReadResult : ResultStatus {
   GrayImage image;
-  bool IsUsable() const { return status == Status::kOk; }
 };
 
 // Reads an image file of any supported format.
@@ -61,21 +58,15 @@ ImageReadResult ReadImage(const std::string& path, const ImageReadOptions& optio
 ImageReadResult DecodeImage(std::span<const uint8_t> bytes, const std::string& name = "image",
                             const ImageReadOptions& options = {});
 
-struct ImageEncodeResult {
-  Status status = Status::kInvalidInput;
-  std::string message;
+struct ImageEncodeResult : ResultStatus {
   std::string bytes;  // the encoded file
-  bool IsUsable() const { return status == Status::kOk; }
 };
 
 ImageEncodeResult EncodeImage(const GrayImage& image, ImageFormat format);
 // Format from the extension of `path` (case-insensitive ".png" or ".pgm"); false if neither.
 bool ImageFormatFromPath(const std::string& path, ImageFormat* format);
 
-struct ImageWriteResult {
-  Status status = Status::kInvalidInput;
-  std::string message;
-  bool IsUsable() const { return status == Status::kOk; }
+struct ImageWriteResult : ResultStatus {
 };
 // Encodes by extension and writes the file (not atomically; the CLI uses EncodeImage instead).
 ImageWriteResult WriteImage(const std::string& path, const GrayImage& image);

@@ -63,12 +63,9 @@ struct RenderedDisk {
   double area_px = 0.0;
 };
 
-struct RenderResult {
-  Status status = Status::kInvalidInput;
-  std::string message;
+struct RenderResult : ResultStatus {
   GrayImage image;
   std::vector<RenderedDisk> disks;  // row-major, rows * cols entries
-  bool IsUsable() const { return status == Status::kOk; }
 };
 
 // One image of the target at stage position `stage` (index into target.stage_z).
@@ -94,11 +91,8 @@ struct PlanarPolygon {
   double level = 0.0;
 };
 
-struct PlanarRenderResult {
-  Status status = Status::kInvalidInput;
-  std::string message;
+struct PlanarRenderResult : ResultStatus {
   GrayImage image;
-  bool IsUsable() const { return status == Status::kOk; }
 };
 
 // Fails (kInvalidInput) when a polygon point is not in front of the camera.
@@ -115,13 +109,10 @@ struct RenderedCorner {
   bool inside = false;
 };
 
-struct ChessboardRenderResult {
-  Status status = Status::kInvalidInput;
-  std::string message;
+struct ChessboardRenderResult : ResultStatus {
   GrayImage image;
   std::vector<RenderedCorner> corners;  // row-major, rows * cols
   double inside_margin_px = 2.0;
-  bool IsUsable() const { return status == Status::kOk; }
 };
 
 // A chessboard (target/chessboard.h): black squares at options.disk, white squares and the

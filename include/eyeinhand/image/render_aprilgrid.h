@@ -15,15 +15,12 @@
 
 namespace eyeinhand {
 
-struct AprilGridRenderResult {
-  Status status = Status::kInvalidInput;
-  std::string message;
+struct AprilGridRenderResult : ResultStatus {
   GrayImage image;
   // Truth per grid corner (index order): Project(cam_from_object * corner), and whether it lies
   // inside the image with 2 px to spare.
   std::vector<Eigen::Vector2d> corner_px;
   std::vector<bool> corner_inside;
-  bool IsUsable() const { return status == Status::kOk; }
 };
 
 // The tags' black cells as planar polygons (tag `id`'s code, Kalibr's placement).

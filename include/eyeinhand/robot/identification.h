@@ -88,9 +88,7 @@ struct ConfigurationInformation {
   double min_singular_value_without = 0.0;
 };
 
-struct IdentificationResult {
-  Status status = Status::kNoConvergence;
-  std::string message;
+struct IdentificationResult : ResultStatus {
   std::vector<IdentifiedParameter> zeros;    // the 6 joint zeros
   std::vector<IdentifiedParameter> lengths;  // when estimated
   Rigid3 wrist_from_cam, base_from_object;

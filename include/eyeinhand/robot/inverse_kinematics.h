@@ -61,9 +61,7 @@ struct IkOptions {
   bool IsValid(std::string* why = nullptr) const;
 };
 
-struct IkResult {
-  Status status = Status::kUnreachable;
-  std::string message;
+struct IkResult : ResultStatus {
   int num_solutions = 0;
   std::array<IkSolution, 8> solutions;
 };
@@ -117,11 +115,8 @@ class InverseKinematics {
   bool flip_symmetric_wrist_ = false;
 };
 
-struct InverseKinematicsResult {
-  Status status = Status::kInvalidInput;
-  std::string message;
+struct InverseKinematicsResult : ResultStatus {
   std::optional<InverseKinematics> solver;  // set when status is kOk
-  bool IsUsable() const { return status == Status::kOk; }
 };
 
 }  // namespace eyeinhand

@@ -94,9 +94,7 @@ struct JointZeroOptions {
 };
 
 // Result of one adjustment (one joint, or q2 and q3 together).
-struct ZeroSearchResult {
-  Status status = Status::kNoConvergence;
-  std::string message;
+struct ZeroSearchResult : ResultStatus {
   std::vector<int> joints;            // 0-based joint indices found (e.g. {4} for q0_5)
   std::vector<double> zeros;          // identified zeros (radians), same order
   // Predicted standard deviations (radians): this search's noise and, when the upstream covariance
@@ -118,9 +116,7 @@ struct ZeroSearchResult {
   int iterations = 0;                 // designs fitted (1-D) or alternations + 2-D designs (2.3)
 };
 
-struct IkCheckResult {  // RR-0994 sec. 2.5 check
-  Status status = Status::kNoConvergence;
-  std::string message;
+struct IkCheckResult : ResultStatus {  // RR-0994 sec. 2.5 check
   int num_solutions = 0;
   std::vector<std::string> labels;
   double max_discrepancy_px = 0.0;  // largest distance of one point between two solutions' images
@@ -128,9 +124,7 @@ struct IkCheckResult {  // RR-0994 sec. 2.5 check
   int images = 0;
 };
 
-struct JointZeroReport {
-  Status status = Status::kNoConvergence;
-  std::string message;
+struct JointZeroReport : ResultStatus {
   ZeroSearchResult q5, q23, q4;
   IkCheckResult check;
   JointVector zeros = JointVector::Zero();  // nominal q0_1, q0_6; identified q0_2..q0_5

@@ -88,9 +88,7 @@ struct ModelFit {
 ModelFit FitModel(const std::vector<SurfaceSample>& samples, const Eigen::VectorXd& centre, const Eigen::MatrixXd& T,
                   const std::function<bool(const SurfaceSample&)>& use, bool quadratic);
 
-struct SurfaceSearchResult {
-  Status status = Status::kNoConvergence;
-  std::string message;
+struct SurfaceSearchResult : ResultStatus {
   ModelFit fit;
   int designs = 0;
   int images_per_configuration = 1;  // observations per evaluation of the last design

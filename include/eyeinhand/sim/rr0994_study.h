@@ -23,6 +23,7 @@
 #include "eyeinhand/target/view.h"
 #include "eyeinhand/util/progress.h"
 #include "eyeinhand/util/random.h"
+#include "eyeinhand/util/status.h"
 
 namespace eyeinhand {
 
@@ -91,14 +92,15 @@ struct StudyBlock {
   std::vector<std::vector<double>> samples;
 };
 
-struct StudyTable {
+struct StudyTable : ResultStatus {
   StudyTableId id;
   std::string title;
   NoiseConvention noise;
   std::vector<StudyBlock> blocks;
 };
 
-// Runs one table. Deterministic for given options (the noise stream depends only on the seed, the
+// Runs one table (kInvalidInput with the reason, and no blocks, for options that fail IsValid).
+// Deterministic for given options (the noise stream depends only on the seed, the
 // noise level index and the trial, so Tables 3.1/3.2 and both halves of 3.3 see the same noise).
 StudyTable RunStudyTable(StudyTableId id, const Rr0994Scene& scene, const StudyOptions& options);
 

@@ -45,9 +45,7 @@ using ResidualFunction =
 // x <- x (+) dx. Default: x += dx.
 using PlusFunction = std::function<void(const Eigen::VectorXd& dx, Eigen::VectorXd* x)>;
 
-struct LeastSquaresSummary {
-  Status status = Status::kNoConvergence;
-  std::string message;
+struct LeastSquaresSummary : ResultStatus {
   int iterations = 0;
   double initial_c2 = 0.0;  // |r|^2 at the start
   double final_c2 = 0.0;    // |r|^2 at the solution

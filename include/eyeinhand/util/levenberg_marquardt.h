@@ -72,11 +72,10 @@ struct LevenbergMarquardtOptions {
   }
 };
 
-struct LevenbergMarquardtOutcome {
+struct LevenbergMarquardtOutcome : ResultStatus {
   // kOk: converged; kNoConvergence: stopped by max_iterations or lambda; kDegenerate: the
-  // problem is not defined at the start (start_invalid).
-  Status status = Status::kNoConvergence;
-  std::string reason;  // which rule stopped it (converged) or why not
+  // problem is not defined at the start (start_invalid). message: the rule that stopped it, also
+  // when it converged.
   int iterations = 0;
   double initial_c2 = 0.0;  // C2 at the start
   bool start_invalid = false;
@@ -89,10 +88,11 @@ LevenbergMarquardtOutcome RunLevenbergMarquardt(const Problem& problem, typename
                                                 typename Problem::Linearization* lin,
                                                 const LevenbergMarquardtOptions& options) {
   LevenbergMarquardtOutcome out;
+  out.status = Status::kNoConvergence;
   if (!problem.Linearize(*state, lin)) {
     out.status = Status::kDegenerate;
     out.start_invalid = true;
-    out.reason = "the problem is not defined at the initial estimate";
+    out.message = "the problem is not defined at the initial estimate";
     return out;
   }
   out.initial_c2 = problem.C2(*lin);
@@ -107,10 +107,10 @@ LevenbergMarquardtOutcome RunLevenbergMarquardt(const Problem& problem, typename
   bool converged = false;
   if (problem.C2(*lin) <= options.zero_c2) {
     converged = true;
-    out.reason = "C2 is zero";
+    out.message = "C2 is zero";
   } else if (small_gradient(*lin)) {
     converged = true;
-    out.reason = "gradient below tolerance";
+    out.message = "gradient below tolerance";
   }
   // One iteration; returns 0 to go on, 1 to stop counting this iteration, 2 to stop without.
   auto iterate = [&]() -> int {
@@ -118,7 +118,7 @@ LevenbergMarquardtOutcome RunLevenbergMarquardt(const Problem& problem, typename
       lambda = std::max(lambda * nu, 1e-8);
       nu *= 2.0;
       if (lambda > 1e16) {
-        out.reason = "the damped normal equations stay singular";
+        out.message = "the damped normal equations stay singular";
         return 2;
       }
       return 0;
@@ -131,7 +131,7 @@ LevenbergMarquardtOutcome RunLevenbergMarquardt(const Problem& problem, typename
       // checking C2 alone (no new derivatives).
       if (problem.AcceptWithoutDerivatives(trial, lin)) std::swap(*state, trial);
       converged = true;
-      out.reason = predicted <= ftol * c2 ? "predicted decrease of C2 below tolerance"
+      out.message = predicted <= ftol * c2 ? "predicted decrease of C2 below tolerance"
                                           : "step below tolerance";
       return 1;
     }
@@ -147,29 +147,29 @@ LevenbergMarquardtOutcome RunLevenbergMarquardt(const Problem& problem, typename
       nu = 2.0;
       if (rel_decrease <= ftol) {
         converged = true;
-        out.reason = "relative decrease of C2 below tolerance";
+        out.message = "relative decrease of C2 below tolerance";
       } else if (rel_step <= ptol) {
         converged = true;
-        out.reason = "step below tolerance";
+        out.message = "step below tolerance";
       } else if (c2_new <= options.zero_c2) {
         converged = true;
-        out.reason = "C2 is zero";
+        out.message = "C2 is zero";
       } else if (small_gradient(*lin)) {
         converged = true;
-        out.reason = "gradient below tolerance";
+        out.message = "gradient below tolerance";
       }
       return 0;
     }
     if (rel_step <= ptol) {
       converged = true;  // at machine precision: no smaller step can decrease C2
-      out.reason = "step below tolerance";
+      out.message = "step below tolerance";
       return 1;
     }
     lambda *= nu;
     nu *= 2.0;
     if (!(lambda <= 1e16)) {
       converged = problem.C2(*lin) <= options.zero_c2;
-      out.reason = "no further decrease of C2 possible";
+      out.message = "no further decrease of C2 possible";
       return 2;
     }
     return 0;
@@ -183,7 +183,7 @@ LevenbergMarquardtOutcome RunLevenbergMarquardt(const Problem& problem, typename
   }
   out.iterations = it;
   out.status = converged ? Status::kOk : Status::kNoConvergence;
-  if (!converged && out.reason.empty()) out.reason = "iteration limit reached";
+  if (!converged && out.message.empty()) out.message = "iteration limit reached";
   return out;
 }
 

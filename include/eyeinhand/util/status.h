@@ -6,7 +6,9 @@
 // error.h.
 #pragma once
 
+#include <string>
 #include <string_view>
+#include <utility>
 
 namespace eyeinhand {
 
@@ -20,5 +22,31 @@ enum class Status {
 
 // Lower-case name: "ok", "invalid_input", "degenerate", "no_convergence", "unreachable".
 std::string_view StatusName(Status status);
+
+// The part every result struct shares (after Ceres' Solver::Summary): the status and a one-line
+// human-readable message saying why when it is not kOk. Results derive from it,
+//
+//   struct PoseResult : ResultStatus { Rigid3 cam_from_object; ... };
+//
+// so `result.status`, `result.message` and `result.IsUsable()` read the same on every result. A
+// default-constructed result is kInvalidInput (nothing computed); the function that fills it sets
+// the status on every path.
+struct ResultStatus {
+  Status status = Status::kInvalidInput;
+  std::string message;
+
+  bool IsUsable() const { return status == Status::kOk; }
+};
+
+// A result of type R (with a status and a message, as ResultStatus) that failed with `status` and
+// `message`, every other field at its default: the early return of a function that stops before it
+// computes anything.
+template <typename R>
+R FailedResult(Status status, std::string message) {
+  R result;
+  result.status = status;
+  result.message = std::move(message);
+  return result;
+}
 
 }  // namespace eyeinhand
