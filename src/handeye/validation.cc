@@ -24,6 +24,16 @@ bool PredictPoints(const HandEyePose& p, const Rigid3& cam_from_object, const Ca
   return true;
 }
 
+// The RMS figures of a validation from its sums of squares: rotation (deg^2) and translation
+// errors over n poses, pixel distances over np points (rms_px left unset without points).
+template <typename Validation>
+void SetRms(double sum_rotation2, double sum_translation2, double n, double sum_px2, int np,
+            Validation* v) {
+  v->rms_rotation_deg = std::sqrt(sum_rotation2 / n);
+  v->rms_translation = std::sqrt(sum_translation2 / n);
+  if (np > 0) v->rms_px = std::sqrt(sum_px2 / np);
+}
+
 }  // namespace
 
 ChainValidation ValidateChain(std::span<const HandEyePose> user_poses, const Rigid3& wrist_from_cam,
@@ -75,10 +85,7 @@ ChainValidation ValidateChain(std::span<const HandEyePose> user_poses, const Rig
     st += pv.translation * pv.translation;
     v.poses.push_back(pv);
   }
-  const double n = static_cast<double>(poses.size());
-  v.rms_rotation_deg = std::sqrt(sr / n);
-  v.rms_translation = std::sqrt(st / n);
-  if (np > 0) v.rms_px = std::sqrt(sp / np);
+  SetRms(sr, st, static_cast<double>(poses.size()), sp, np, &v);
   v.status = Status::kOk;
   std::ostringstream msg;
   msg.precision(4);
@@ -136,12 +143,8 @@ CrossValidation CrossValidateHandEye(std::span<const HandEyePose> user_poses, co
       }
       if (cam && !p.points.empty()) PredictPoints(p, predicted, *cam, &fs, &fmax, &fn);
     }
-    f.rms_rotation_deg = std::sqrt(fr / test.size());
-    f.rms_translation = std::sqrt(ft / test.size());
-    if (fn > 0) {
-      f.rms_px = std::sqrt(fs / fn);
-      f.max_px = fmax;
-    }
+    SetRms(fr, ft, static_cast<double>(test.size()), fs, fn, &f);
+    if (fn > 0) f.max_px = fmax;
     sp += fs;
     np += fn;
     sr += fr;
@@ -149,9 +152,7 @@ CrossValidation CrossValidateHandEye(std::span<const HandEyePose> user_poses, co
     nposes += static_cast<int>(test.size());
     cv.folds.push_back(f);
   }
-  cv.rms_rotation_deg = std::sqrt(sr / nposes);
-  cv.rms_translation = std::sqrt(st / nposes);
-  if (np > 0) cv.rms_px = std::sqrt(sp / np);
+  SetRms(sr, st, static_cast<double>(nposes), sp, np, &cv);
   cv.status = Status::kOk;
   std::ostringstream msg;
   msg.precision(4);
