@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <functional>
+#include <limits>
 #include <map>
 #include <set>
 #include <random>
@@ -187,6 +188,20 @@ TEST(CalibrateCamera, LastStepRuleChangesTheEstimateByFarLessThanItsSd) {
   std::string why;
   EXPECT_FALSE(negative_iterations.IsValid(&why));
   EXPECT_EQ(EstimatePose(truth, obs, negative_iterations).message, "pose options: " + why);
+}
+
+// A fixed parameter is held at its given value, which must be finite, or (std::nullopt) at the
+// initial estimate.
+TEST(CalibrationOptions, FixedValuesAreFiniteOrTheInitialEstimate) {
+  CalibrationOptions o;
+  o.fixed["kd"] = std::nullopt;
+  std::string why;
+  EXPECT_TRUE(o.IsValid(&why)) << why;
+  for (double bad : {std::nan(""), std::numeric_limits<double>::infinity()}) {
+    o.fixed["kd"] = bad;
+    EXPECT_FALSE(o.IsValid(&why)) << bad;
+    EXPECT_NE(why.find("fixed value of 'kd' is not finite"), std::string::npos) << why;
+  }
 }
 
 TEST(EstimatePose, ExactRecoveryWithDistortionBothMethods) {
