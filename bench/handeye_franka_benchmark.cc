@@ -99,11 +99,7 @@ std::vector<Entry> Entries(HandEyeMount mount) {
                                 {"eyeinhand daniilidis", ClosedForm(HandEyeMethod::kDaniilidis, mount)},
                                 {"eyeinhand shah", ClosedForm(HandEyeMethod::kShah, mount)}};
 #ifdef EYEINHAND_HAVE_OPENCV
-  entries.push_back({"opencv TSAI", OpenCv(cv::CALIB_HAND_EYE_TSAI, mount)});
-  entries.push_back({"opencv PARK", OpenCv(cv::CALIB_HAND_EYE_PARK, mount)});
-  entries.push_back({"opencv HORAUD", OpenCv(cv::CALIB_HAND_EYE_HORAUD, mount)});
-  entries.push_back({"opencv ANDREFF", OpenCv(cv::CALIB_HAND_EYE_ANDREFF, mount)});
-  entries.push_back({"opencv DANIILIDIS", OpenCv(cv::CALIB_HAND_EYE_DANIILIDIS, mount)});
+  for (const auto& m : bench::kOpenCvHandEyeMethods) entries.push_back({m.name, OpenCv(m.method, mount)});
 #endif
   return entries;
 }

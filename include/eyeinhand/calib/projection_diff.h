@@ -36,9 +36,7 @@ struct ProjectionDiffOptions {
   bool IsValid(std::string* why = nullptr) const;
 };
 
-struct ProjectionDiff {
-  Status status = Status::kInvalidInput;
-  std::string message;
+struct ProjectionDiff : ResultStatus {
   int cols = 0;
   int rows = 0;
   std::vector<Eigen::Vector2d> pixels;
@@ -53,7 +51,6 @@ struct ProjectionDiff {
   double worst_px = 0.0;
   Eigen::Vector2d worst_pixel = Eigen::Vector2d::Zero();
   int iterations = 0;
-  bool IsUsable() const { return status == Status::kOk; }
 };
 
 // A and B must have the same image size (else kInvalidInput); kDegenerate when fewer than 3 pixels

@@ -53,9 +53,7 @@ std::optional<Eigen::Matrix2d> ProjectionCovariance(const CalibrationResult& cal
 // The projection sd over the image: a cols x rows grid of pixels from (0, 0) to (width - 1,
 // height - 1), evenly spaced, row by row; per pixel the sd in its worst direction, sqrt of the
 // largest eigenvalue of Sigma_pixel (NaN where the pixel has no ray).
-struct ProjectionUncertaintyGrid {
-  Status status = Status::kInvalidInput;
-  std::string message;
+struct ProjectionUncertaintyGrid : ResultStatus {
   double distance = 0.0;
   int cols = 0;
   int rows = 0;
@@ -65,7 +63,6 @@ struct ProjectionUncertaintyGrid {
   double median_sd_px = 0.0;
   double worst_sd_px = 0.0;
   Eigen::Vector2d worst_pixel = Eigen::Vector2d::Zero();
-  bool IsUsable() const { return status == Status::kOk; }
 };
 
 // cols, rows >= 2 and at most 1000; distance > 0 (or +infinity).
