@@ -18,6 +18,16 @@
 namespace eyeinhand {
 namespace {
 
+// The sample covariance of the projections of one point over the trials.
+Eigen::Matrix2d SampleCovariance(const std::vector<Eigen::Vector2d>& samples) {
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const auto& p : samples) mean += p;
+  mean /= static_cast<double>(samples.size());
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+  for (const auto& p : samples) cov += (p - mean) * (p - mean).transpose();
+  return cov / static_cast<double>(samples.size() - 1);
+}
+
 // Monte Carlo: 300 re-calibrations (opencv model k1 k2, 6 planar views of a 9 x 12 board, 0.3 px
 // Gaussian noise) of the same scene; the projection of points fixed in the camera frame (a 5 x 4
 // grid of pixels over the image, 500 mm away) spreads as ProjectionCovariance predicts from one
@@ -102,12 +112,7 @@ TEST(ProjectionCovariance, MatchesTheSpreadOfRecalibrations) {
   }
   double worst = 0.0;
   for (size_t k = 0; k < points.size(); ++k) {
-    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-    for (const auto& p : projected[k]) mean += p;
-    mean /= kTrials;
-    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
-    for (const auto& p : projected[k]) cov += (p - mean) * (p - mean).transpose();
-    cov /= kTrials - 1;
+    const Eigen::Matrix2d cov = SampleCovariance(projected[k]);
     for (int a = 0; a < 2; ++a) {
       worst = std::max(worst, std::abs(std::sqrt(predicted[k](a, a) / cov(a, a)) - 1.0));
       EXPECT_NEAR(std::sqrt(predicted[k](a, a)) / std::sqrt(cov(a, a)), 1.0, 0.15)
@@ -179,12 +184,7 @@ void ExpectFullPropagationMatchesMonteCarlo(double distance) {
   ASSERT_GT(tolerance, 4 * SdOfSd(kTrials));
   double worst = 0.0, worst_intrinsics_only = 0.0;
   for (size_t k = 0; k < pixels.size(); ++k) {
-    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-    for (const auto& p : projected[k]) mean += p;
-    mean /= kTrials;
-    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
-    for (const auto& p : projected[k]) cov += (p - mean) * (p - mean).transpose();
-    cov /= kTrials - 1;
+    const Eigen::Matrix2d cov = SampleCovariance(projected[k]);
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(predicted[k]);
     const Eigen::Vector2d e = eig.eigenvectors().col(1);
     const double predicted_worst = std::sqrt(eig.eigenvalues()(1));

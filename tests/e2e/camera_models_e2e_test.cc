@@ -8,6 +8,7 @@
 #include <random>
 #include <string>
 
+#include "board_views.h"
 #include "cli_runner.h"
 #include "eyeinhand/geometry/rotation.h"
 #include "eyeinhand/io/camera_formats.h"
@@ -18,37 +19,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Eight views of a 9 x 12 board (pitch 30 mm) at ~200 mm, up to 75 degrees off the axis, 0.2 px
-// Gaussian noise.
-Observations WideViews(const Camera& truth, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::normal_distribution<double> noise(0.0, 0.2);
-  Observations obs;
-  obs.width = truth.width();
-  obs.height = truth.height();
-  while (obs.views.size() < 8) {
-    const Eigen::Vector3d axis = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
-    const Eigen::Matrix3d R = RotationFromAxisAngle(axis, 0.6 * std::abs(u(rng)));
-    const Rigid3 pose(R, Eigen::Vector3d(10 * u(rng), 10 * u(rng), 200) - R * Eigen::Vector3d(165, 120, 0));
-    View view;
-    view.name = "v" + std::to_string(obs.views.size());
-    bool ok = true;
-    for (int r = 0; r < 9 && ok; ++r)
-      for (int c = 0; c < 12 && ok; ++c) {
-        PointObservation p;
-        p.object = Eigen::Vector3d(30.0 * c, 30.0 * r, 0.0);
-        const Eigen::Vector3d x = pose * p.object;
-        ok = std::atan2(x.head<2>().norm(), x.z()) < 75.0 * M_PI / 180.0 && truth.Project(x, &p.image) &&
-             p.image.x() > 0 && p.image.y() > 0 && p.image.x() < truth.width() - 1 &&
-             p.image.y() < truth.height() - 1;
-        p.image += Eigen::Vector2d(noise(rng), noise(rng));
-        view.points.push_back(p);
-      }
-    if (ok) obs.views.push_back(view);
-  }
-  return obs;
-}
+// Eight views of the board at ~200 mm, up to 75 degrees off the axis, 0.2 px Gaussian noise.
+Observations WideViews(const Camera& truth, unsigned seed) { return BoardViews(truth, 8, 200.0, 10.0, 0.2, 75.0, seed); }
 
 TEST(CameraModelsCli, WideAngleCalibrationWritesRosAndKalibrFiles) {
   const fs::path dir = TempDir("camera_models");

@@ -11,6 +11,7 @@
 #include <regex>
 #include <string>
 
+#include "board_views.h"
 #include "cli_runner.h"
 #include "eyeinhand/calib/projection_diff.h"
 #include "eyeinhand/geometry/rotation.h"
@@ -24,34 +25,8 @@ using nlohmann::json;
 
 const Camera kTruth(CameraModelId::kOpenCv, 640, 480, {520, 522, 318, 243, -0.25, 0.1, 0, 0, 0, 0});
 
-// Six views of a 9 x 12 board (30 mm) about 500 mm away, 0.3 px Gaussian noise.
-Observations PlanarViews(unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::normal_distribution<double> noise(0.0, 0.3);
-  Observations obs;
-  obs.width = 640;
-  obs.height = 480;
-  while (obs.views.size() < 6) {
-    const Eigen::Vector3d axis = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
-    const Eigen::Matrix3d R = RotationFromAxisAngle(axis, 0.6 * std::abs(u(rng)));
-    const Rigid3 pose(R, Eigen::Vector3d(25 * u(rng), 25 * u(rng), 500) - R * Eigen::Vector3d(165, 120, 0));
-    View view;
-    view.name = "v" + std::to_string(obs.views.size());
-    bool ok = true;
-    for (int r = 0; r < 9 && ok; ++r)
-      for (int c = 0; c < 12 && ok; ++c) {
-        PointObservation p;
-        p.object = Eigen::Vector3d(30.0 * c, 30.0 * r, 0.0);
-        ok = kTruth.Project(pose * p.object, &p.image) && p.image.x() > 0 && p.image.y() > 0 &&
-             p.image.x() < 639 && p.image.y() < 479;
-        p.image += Eigen::Vector2d(noise(rng), noise(rng));
-        view.points.push_back(p);
-      }
-    if (ok) obs.views.push_back(view);
-  }
-  return obs;
-}
+// Six views of the board about 500 mm away, 0.3 px Gaussian noise.
+Observations PlanarViews(unsigned seed) { return BoardViews(kTruth, 6, 500.0, 25.0, 0.3, 180.0, seed); }
 
 TEST(UncertaintyCli, CalibrateWritesTheProjectionUncertaintyGridAndReportPlotsIt) {
   const fs::path dir = TempDir("uncertainty");
