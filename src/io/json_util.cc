@@ -242,7 +242,7 @@ std::string TooLarge(const std::string& file) {
   return file + ": larger than the limit of " + std::to_string(kMaxJsonFileBytes >> 20) + " MiB";
 }
 
-json ParseText(std::string_view text, const std::string& file, const JsonArrayStream* stream) {
+json ParseText(std::string_view text, const std::string& file) {
   if (text.size() > kMaxJsonFileBytes) throw InputError(TooLarge(file));
   // nlohmann stops at a NUL byte as if the text ended there: refuse it instead of ignoring the rest.
   if (const auto nul = text.find('\0'); nul != std::string_view::npos) {
@@ -250,7 +250,7 @@ json ParseText(std::string_view text, const std::string& file, const JsonArraySt
     LineAndColumn(text, nul, &line, &column);
     throw InputError(file + ": NUL byte at line " + std::to_string(line) + ", column " + std::to_string(column));
   }
-  return Parse(text.begin(), text.end(), file, stream,
+  return Parse(text.begin(), text.end(), file, nullptr,
                [&](std::size_t offset, int* line, int* column) { LineAndColumn(text, offset, line, column); });
 }
 
@@ -386,11 +386,7 @@ JsonDocument ReadFile(const std::string& path, const JsonArrayStream* stream) {
 
 }  // namespace
 
-json ParseJsonText(std::string_view text, const std::string& file) { return ParseText(text, file, nullptr); }
-
-json ParseJsonText(std::string_view text, const std::string& file, const JsonArrayStream& stream) {
-  return ParseText(text, file, &stream);
-}
+json ParseJsonText(std::string_view text, const std::string& file) { return ParseText(text, file); }
 
 JsonDocument ReadJsonFile(const std::string& path) { return ReadFile(path, nullptr); }
 

@@ -75,7 +75,6 @@ std::string NearestKey(std::string_view key, const std::vector<std::string>& kno
 
 // Parses JSON text with the same checks and messages; `file` names the source in messages.
 nlohmann::json ParseJsonText(std::string_view text, const std::string& file);
-nlohmann::json ParseJsonText(std::string_view text, const std::string& file, const JsonArrayStream& stream);
 
 // 1-based line and column of a byte offset in `text` (column counted in bytes).
 void LineAndColumn(std::string_view text, std::size_t offset, int* line, int* column);
