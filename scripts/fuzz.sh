@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs every libFuzzer harness of fuzz/ for a bounded time (built by scripts/sanitize.sh --build into
-# ./build-asan). Each starts from the seed corpus fuzz/corpus/<kind> (files the demo writes) plus
+# ./build-asan). Each starts from the seed corpus fuzz/corpus/<kind> (files the demo writes, or small files of each text format) plus
 # what earlier runs found (build-asan/fuzz-corpus/<kind>), with the dictionary of its kind.
 #   scripts/fuzz.sh [SECONDS_PER_HARNESS] [HARNESS...]     default 60 s, every harness
 #   FUZZ_JOBS=N (default 2) harnesses run side by side; FUZZ_NICE=19 runs them at idle priority;
@@ -28,12 +28,14 @@ run_one() {
   local h=$1 seconds=$2 kind corpus seeds dict log rc runs
   kind=${h#fuzz_}
   kind=${kind#json_}
+  kind=${kind#text_}
   corpus=build-asan/fuzz-corpus/$kind
   mkdir -p "$corpus"
   seeds=fuzz/corpus/$kind
   [[ -d "$seeds" ]] || seeds=
   dict=fuzz/json.dict
   [[ "$h" == fuzz_image ]] && dict=fuzz/image.dict
+  [[ "$h" == fuzz_text_* ]] && dict=fuzz/text.dict
   log=build-asan/fuzz-artifacts/$h.log
   nice -n "${FUZZ_NICE:-0}" build-asan/fuzz/"$h" "$corpus" $seeds -dict="$dict" -max_total_time="$seconds" \
     -timeout="${FUZZ_TIMEOUT:-10}" -rss_limit_mb=2048 -malloc_limit_mb=2048 -max_len=65536 -print_final_stats=1 \

@@ -154,6 +154,7 @@ def main():
         shutil.copy(os.path.join(here, "..", "fuzz", "corpus", "handeye_result", "x.json"), w("x.json"))
     robot = json.load(open(w("ident.json")))["robot"]
     json.dump(robot, open(w("robot.json"), "w"))
+    shutil.copy(os.path.join(here, "..", "tests", "data", "panda_on_rail.urdf"), w("robot.urdf"))
     # subcommand -> (argument template with {NAME} for mutated files, the files mutated)
     cases = {
         "calibrate": (["calibrate", "{obs.json}", "--out", "OUT.json"], ["obs.json"]),
@@ -167,6 +168,10 @@ def main():
         "identify": (["identify", "{ident.json}", "--out", "OUT.json"], ["ident.json"]),
         "robot-ik": (["robot", "ik", "--robot", "{robot.json}", "--pose", "500,0,800,10,20,30"], ["robot.json"]),
         "robot-fk": (["robot", "fk", "--robot", "{robot.json}", "--joints-deg", "10,20,30,40,50,60"], ["robot.json"]),
+        "robot-fk-urdf": (["robot", "fk", "--robot", "{robot.urdf}", "--base-link", "world", "--tip-link",
+                           "panda_hand_tcp", "--joints-deg", "1,10,20,30,-40,50,60,70"], ["robot.urdf"]),
+        "diff": (["diff", "{result.json}", "{cam_cv.json}", "--out", "OUT.json"], ["result.json", "cam_cv.json"]),
+        "report": (["report", "{result.json}", "{x.json}", "--out", "OUT.html"], ["result.json", "x.json"]),
     }
     option_cases = [
         ["zeros", "--simulate", "--configurations", "10", "--noise", "{X}"],

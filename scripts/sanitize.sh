@@ -23,6 +23,7 @@ if [[ "${1:-}" == "--readers" ]]; then
   for kind in observations camera target pose robot identify handeye_data handeye_result moveit_samples; do
     fuzzers+=("fuzz_json_$kind")
   done
+  for kind in camera_file urdf pose_stream visp_pose; do fuzzers+=("fuzz_text_$kind"); done
   cmake --build build-asan -j2 --target eyeinhand_image_test eyeinhand_io_test "${fuzzers[@]}"
   build-asan/src/image/eyeinhand_image_test --gtest_brief=1
   build-asan/src/io/eyeinhand_io_test --gtest_brief=1

@@ -1,0 +1,138 @@
+// libFuzzer harness for the readers of other tools' text formats: the fuzzer's bytes are written to
+// a file and read with the reader of one kind, named by the executable (fuzz_text_<kind>, one per
+// kind, fuzz/CMakeLists.txt):
+//   camera_file  ReadCameraFile (OpenCV YAML/XML, ROS camera_info, ViSP XML, Kalibr camchain, JSON;
+//                the format detected from the content)
+//   urdf         ReadUrdfRobot; the input's first line names the chain ("BASE_LINK TIP_LINK"), the
+//                rest is the URDF
+//   pose_stream  ReadPoseStream, as CSV and as TUM
+//   visp_pose    ReadVispPoseYaml (vpPoseVector YAML)
+// A reader may refuse the input with InputError or InvalidArgument; anything else (another
+// exception, a crash, a sanitizer report, a leak, a timeout) is a finding. What a reader accepts
+// must be usable: a valid camera with finite parameters, finite forward kinematics, a stream of
+// strictly increasing times with finite poses and rotation matrices.
+#include <unistd.h>
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "eyeinhand/io/camera_formats.h"
+#include "eyeinhand/io/pose_formats.h"
+#include "eyeinhand/io/urdf_robot.h"
+#include "eyeinhand/util/error.h"
+
+namespace {
+
+using namespace eyeinhand;
+
+void Require(bool ok, const char* what) {
+  if (!ok) {
+    std::fprintf(stderr, "fuzz invariant violated: %s\n", what);
+    std::abort();
+  }
+}
+
+bool Finite(const Rigid3& t) { return t.rotation.allFinite() && t.translation.allFinite(); }
+bool IsRotation(const Eigen::Matrix3d& r) {
+  return (r.transpose() * r - Eigen::Matrix3d::Identity()).norm() < 1e-6 && r.determinant() > 0.0;
+}
+
+enum class Kind { kCameraFile, kUrdf, kPoseStream, kVispPose };
+Kind g_kind = Kind::kCameraFile;
+
+void WriteFile(const std::string& path, const uint8_t* data, size_t size) {
+  FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) std::abort();
+  if (size > 0 && std::fwrite(data, 1, size, f) != size) std::abort();
+  std::fclose(f);
+}
+
+void ReadOne(const std::string& path, const uint8_t* data, size_t size) {
+  switch (g_kind) {
+    case Kind::kCameraFile: {
+      WriteFile(path, data, size);
+      const Camera camera = ReadCameraFile(path);
+      Require(camera.IsValid(), "valid camera");
+      for (double p : camera.params()) Require(std::isfinite(p), "finite camera parameters");
+      break;
+    }
+    case Kind::kUrdf: {
+      // First line: the chain's base and tip links; the rest: the URDF.
+      const std::string text(reinterpret_cast<const char*>(data), size);
+      const std::size_t nl = text.find('\n');
+      if (nl == std::string::npos) return;
+      const std::string names = text.substr(0, nl);
+      const std::size_t space = names.find(' ');
+      if (space == std::string::npos) return;
+      UrdfChainOptions options;
+      options.base_link = names.substr(0, space);
+      options.tip_link = names.substr(space + 1);
+      if (!options.IsValid()) return;
+      WriteFile(path, data + nl + 1, size - nl - 1);
+      const RobotModel robot = ReadUrdfRobot(path, options);
+      Require(Finite(robot.BaseFromWrist(robot.Zeros())), "finite forward kinematics");
+      break;
+    }
+    case Kind::kPoseStream: {
+      WriteFile(path, data, size);
+      for (PoseStreamFormat format : {PoseStreamFormat::kCsv, PoseStreamFormat::kTum}) {
+        try {
+          const PoseStream stream = ReadPoseStream(path, format);
+          Require(IsTimeSorted(stream.poses), "strictly increasing times");
+          for (const StampedPose& p : stream.poses)
+            Require(std::isfinite(p.time) && Finite(p.pose) && IsRotation(p.pose.rotation), "finite poses");
+        } catch (const InputError&) {
+        } catch (const InvalidArgument&) {
+        }
+      }
+      break;
+    }
+    case Kind::kVispPose: {
+      WriteFile(path, data, size);
+      const Rigid3 pose = ReadVispPoseYaml(path);
+      Require(Finite(pose) && IsRotation(pose.rotation), "finite pose");
+      break;
+    }
+  }
+}
+
+const std::string& InputPath() {
+  static const std::string path = [] {
+    const char* dir = std::getenv("EYEINHAND_FUZZ_TMP");
+    return std::string(dir ? dir : "/tmp") + "/eyeinhand_fuzz_text_" + std::to_string(getpid());
+  }();
+  return path;
+}
+
+}  // namespace
+
+// The kind comes from the executable's name, fuzz_text_<kind> (one build, one link per kind).
+extern "C" int LLVMFuzzerInitialize(int* argc, char*** argv) {
+  std::string name = (*argc > 0) ? (*argv)[0] : "";
+  name = name.substr(name.find_last_of('/') + 1);
+  static const std::pair<const char*, Kind> kKinds[] = {{"fuzz_text_camera_file", Kind::kCameraFile},
+                                                        {"fuzz_text_urdf", Kind::kUrdf},
+                                                        {"fuzz_text_pose_stream", Kind::kPoseStream},
+                                                        {"fuzz_text_visp_pose", Kind::kVispPose}};
+  for (const auto& [n, k] : kKinds)
+    if (name == n) {
+      g_kind = k;
+      return 0;
+    }
+  std::fprintf(stderr, "%s: the name must be fuzz_text_<kind> (camera_file, urdf, pose_stream, visp_pose)\n",
+               name.c_str());
+  std::exit(2);
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  try {
+    ReadOne(InputPath(), data, size);
+  } catch (const InputError&) {
+  } catch (const InvalidArgument&) {
+  }
+  return 0;
+}
