@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 #include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "eyeinhand/handeye/handeye.h"
@@ -26,8 +27,13 @@ struct PairSet {
 // cam_from_object of every pose (checked by the caller).
 const Rigid3& CamFromObject(const HandEyePose& pose);
 
-// Checks the pose list: >= 3 poses, every cam_from_object present and rigid. Fills status/message.
+// Checks the pose list: >= 3 poses, every cam_from_object present and rigid, translations within
+// kMaxHandEyeTranslation. Fills status/message.
 bool CheckPoses(std::span<const HandEyePose> poses, HandEyeResult* result);
+
+// "" when every translation of `poses` (base_from_wrist, cam_from_object when present) is finite and
+// within kMaxHandEyeTranslation; else the reason, naming the pose.
+std::string TranslationProblem(std::span<const HandEyePose> poses);
 
 // O(n) pairs (every pair up to kAllPairsUpTo poses; see handeye.h, "Scale").
 PairSet MakePairs(std::span<const HandEyePose> poses, const HandEyeOptions& options);

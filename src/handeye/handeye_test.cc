@@ -200,6 +200,28 @@ TEST(HandEyeDegenerate, MissingCameraPoseIsInvalidInput) {
   EXPECT_NE(r.message.find("'p2'"), std::string::npos) << r.message;
 }
 
+// A translation so large that its square overflows (the mutation campaign's 1e308 in a DATA.json)
+// is bad input naming the pose, for every method, never an infinite answer; the limit itself passes.
+TEST(HandEyeDegenerate, HugeTranslationIsInvalidInput) {
+  std::mt19937 rng(13);
+  Scene s = MakeRandomScene(rng, 6);
+  for (const bool robot : {true, false}) {
+    Scene bad = s;
+    (robot ? bad.poses[3].base_from_wrist.translation : bad.poses[3].cam_from_object->translation).y() = 1e308;
+    for (HandEyeMethod m : {HandEyeMethod::kTsai, HandEyeMethod::kTranslations, HandEyeMethod::kParkMartin,
+                            HandEyeMethod::kDaniilidis, HandEyeMethod::kShah, HandEyeMethod::kRefine}) {
+      const HandEyeResult r = Solve(bad, m);
+      EXPECT_EQ(r.status, Status::kInvalidInput) << HandEyeMethodName(m) << ": " << r.message;
+      EXPECT_NE(r.message.find("pose 'p3'"), std::string::npos) << r.message;
+      EXPECT_NE(r.message.find(robot ? "base_from_wrist" : "cam_from_object"), std::string::npos) << r.message;
+      EXPECT_TRUE(r.wrist_from_cam.translation.allFinite()) << HandEyeMethodName(m);
+    }
+  }
+  Scene edge = s;
+  edge.poses[3].base_from_wrist.translation.y() = kMaxHandEyeTranslation;
+  EXPECT_EQ(Solve(edge, HandEyeMethod::kTsai).message.find("beyond the limit"), std::string::npos);
+}
+
 TEST(HandEyeRobust, TinyRotationPairsDropped) {
   std::mt19937 rng(12);
   Scene s = MakeRandomScene(rng, 6);

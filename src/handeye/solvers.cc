@@ -5,6 +5,7 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include "eyeinhand/geometry/rotation.h"
@@ -131,6 +132,28 @@ namespace handeye_internal {
 
 const Rigid3& CamFromObject(const HandEyePose& pose) { return *pose.cam_from_object; }
 
+std::string TranslationProblem(std::span<const HandEyePose> poses) {
+  auto too_large = [](const Eigen::Vector3d& t) {
+    return !t.allFinite() || t.cwiseAbs().maxCoeff() > kMaxHandEyeTranslation;
+  };
+  for (size_t i = 0; i < poses.size(); ++i) {
+    const HandEyePose& p = poses[i];
+    const std::string label = p.name.empty() ? "#" + std::to_string(i) : "'" + p.name + "'";
+    const char* which = too_large(p.base_from_wrist.translation) ? "base_from_wrist"
+                        : p.cam_from_object && too_large(p.cam_from_object->translation) ? "cam_from_object"
+                                                                                            : nullptr;
+    if (which != nullptr) {
+      const Eigen::Vector3d& t =
+          which[0] == 'b' ? p.base_from_wrist.translation : p.cam_from_object->translation;
+      char value[32];
+      std::snprintf(value, sizeof value, "%g", t.cwiseAbs().maxCoeff());
+      return "pose " + label + ": a " + which + " translation of " + value + " is beyond the limit of " +
+             "1e12 length units (kMaxHandEyeTranslation)";
+    }
+  }
+  return "";
+}
+
 bool CheckPoses(std::span<const HandEyePose> poses, HandEyeResult* result) {
   result->num_poses = static_cast<int>(poses.size());
   for (size_t i = 0; i < poses.size(); ++i) {
@@ -147,6 +170,11 @@ bool CheckPoses(std::span<const HandEyePose> poses, HandEyeResult* result) {
       result->message = "pose " + label + " is not a rigid transform (rotation not orthonormal or not finite)";
       return false;
     }
+  }
+  if (const std::string why = TranslationProblem(poses); !why.empty()) {
+    result->status = Status::kInvalidInput;
+    result->message = why;
+    return false;
   }
   if (poses.size() < 3) {
     result->status = Status::kDegenerate;

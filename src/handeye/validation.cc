@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "eyeinhand/geometry/rotation.h"
+#include "handeye_internal.h"
 
 namespace eyeinhand {
 
@@ -47,6 +48,15 @@ ChainValidation ValidateChain(std::span<const HandEyePose> user_poses, const Rig
   }
   if (poses.empty()) {
     v.message = "no poses to validate";
+    return v;
+  }
+  if (std::string why = handeye_internal::TranslationProblem(user_poses); !why.empty()) {
+    v.message = std::move(why);
+    return v;
+  }
+  if (!wrist_from_cam.translation.allFinite() ||
+      wrist_from_cam.translation.cwiseAbs().maxCoeff() > kMaxHandEyeTranslation) {
+    v.message = "the hand-eye translation is beyond the limit of 1e12 length units (kMaxHandEyeTranslation)";
     return v;
   }
   std::vector<Rigid3> chain;

@@ -37,6 +37,22 @@ TEST(ValidateChain, WrongHandEyeShowsSpread) {
   EXPECT_GT(*v.rms_px, 1.0);
 }
 
+// A pose or hand-eye translation beyond kMaxHandEyeTranslation is bad input, not an infinite spread.
+TEST(ValidateChain, HugeTranslationIsInvalidInput) {
+  std::mt19937 rng(23);
+  const Scene s = MakeViewingScene(rng, 7);
+  Scene bad = s;
+  bad.poses[2].base_from_wrist.translation.y() = 1e308;
+  const ChainValidation v = ValidateChain(bad.poses, s.wrist_from_cam, &s.camera);
+  EXPECT_EQ(v.status, Status::kInvalidInput);
+  EXPECT_NE(v.message.find("pose 'p2': a base_from_wrist translation of 1e+308"), std::string::npos) << v.message;
+  Rigid3 huge = s.wrist_from_cam;
+  huge.translation.x() = -1e200;
+  const ChainValidation w = ValidateChain(s.poses, huge, &s.camera);
+  EXPECT_EQ(w.status, Status::kInvalidInput);
+  EXPECT_NE(w.message.find("hand-eye translation"), std::string::npos) << w.message;
+}
+
 TEST(CrossValidate, ExactDataPredictsExactly) {
   std::mt19937 rng(23);
   const Scene s = MakeViewingScene(rng, 8);

@@ -73,6 +73,12 @@
 namespace eyeinhand {
 
 
+// The largest translation component a pose (and the hand-eye transform given to validation) may
+// have, in the data's length unit: 1e12 holds any real cell in any unit down to nanometres, and the
+// solvers' sums of squares and products of such numbers stay far from overflow. A pose beyond it
+// is bad input (kInvalidInput naming the pose), never an infinite answer.
+constexpr double kMaxHandEyeTranslation = 1e12;
+
 // One station of the robot: the wrist pose (robot model) and what the camera saw.
 struct HandEyePose {
   std::string name;
