@@ -129,23 +129,46 @@ Eigen::Matrix<double, 12, C> GtM(const PoseLevers& l, const Eigen::Matrix<double
   return out;
 }
 
-// C = sum_k theta_k G_k G_k^T (+ the floor on the diagonal).
-Matrix6d PoseCovariance(const PoseLevers& l, const double* theta, const Vector6d& floor) {
-  Matrix6d c = Matrix6d::Zero();
-  auto add_lever = [&](const Eigen::Vector3d& v, double t) {
-    // [I; -As(v)] [I, As(v)] = [[I, As(v)], [-As(v), |v|^2 I - v v^T]].
-    const Eigen::Matrix3d s = Skew(v);
-    c.topLeftCorner<3, 3>().diagonal().array() += t;
-    c.topRightCorner<3, 3>() += t * s;
-    c.bottomLeftCorner<3, 3>() -= t * s;
-    c.bottomRightCorner<3, 3>() += t * (v.squaredNorm() * Eigen::Matrix3d::Identity() - v * v.transpose());
-  };
-  add_lever(l.v, theta[kRobotRot]);
-  add_lever(l.u, theta[kCamRot]);
-  c.topLeftCorner<3, 3>().diagonal().array() += theta[kTargetRot];
-  c.bottomRightCorner<3, 3>().diagonal().array() += theta[kTrans];
-  c.diagonal() += floor;
-  return c;
+// W = C^-1 and log det C of the pose covariance C = sum_k theta_k G_k G_k^T + diag(floor) (floor:
+// one value for the rotation rows, one for the translation rows); false when C is not positive
+// definite. With [I; -As(v)] [I, As(v)] = [[I, As(v)], [-As(v), |v|^2 I - v v^T]],
+//   C = [[a I, As(w)], [-As(w), D]],  a = theta_r + theta_c + theta_t + floor_r,  w = theta_r v + theta_c u,
+//   D = theta_r (|v|^2 I - v v^T) + theta_c (|u|^2 I - u u^T) + (theta_T + floor_T) I,
+// inverted by blocks: S = D + As(w) As(w) / a (the Schur complement of a I), W22 = S^-1,
+// W12 = -As(w) S^-1 / a, W11 = I / a + W12 As(w) / a; log det C = 3 log a + log det S.
+bool PoseWeight(const PoseLevers& l, const double* theta, const Vector6d& floor, Matrix6d* wm, double* log_det) {
+  const double a = theta[kRobotRot] + theta[kCamRot] + theta[kTargetRot] + floor(0);
+  if (!(a > 0.0)) return false;
+  const Eigen::Vector3d w = theta[kRobotRot] * l.v + theta[kCamRot] * l.u;
+  const double tr = theta[kTrans] + floor(3) + theta[kRobotRot] * l.v.squaredNorm() +
+                    theta[kCamRot] * l.u.squaredNorm() - w.squaredNorm() / a;
+  Eigen::Matrix3d sm = (w * w.transpose()) / a - theta[kRobotRot] * (l.v * l.v.transpose()) -
+                       theta[kCamRot] * (l.u * l.u.transpose());
+  sm.diagonal().array() += tr;
+  // S^-1 by the adjugate (S symmetric), with the leading minors as the positive-definiteness test.
+  const double c00 = sm(1, 1) * sm(2, 2) - sm(1, 2) * sm(1, 2);
+  const double c01 = sm(0, 2) * sm(1, 2) - sm(0, 1) * sm(2, 2);
+  const double c02 = sm(0, 1) * sm(1, 2) - sm(0, 2) * sm(1, 1);
+  const double det = sm(0, 0) * c00 + sm(0, 1) * c01 + sm(0, 2) * c02;
+  if (!(sm(0, 0) > 0.0) || !(sm(0, 0) * sm(1, 1) - sm(0, 1) * sm(0, 1) > 0.0) || !(det > 0.0)) return false;
+  Eigen::Matrix3d si;
+  si(0, 0) = c00;
+  si(0, 1) = si(1, 0) = c01;
+  si(0, 2) = si(2, 0) = c02;
+  si(1, 1) = sm(0, 0) * sm(2, 2) - sm(0, 2) * sm(0, 2);
+  si(1, 2) = si(2, 1) = sm(0, 1) * sm(0, 2) - sm(0, 0) * sm(1, 2);
+  si(2, 2) = sm(0, 0) * sm(1, 1) - sm(0, 1) * sm(0, 1);
+  si /= det;
+  const Eigen::Matrix3d sw = Skew(w);
+  const Eigen::Matrix3d w12 = -(sw * si) / a;
+  wm->bottomRightCorner<3, 3>() = si;
+  wm->topRightCorner<3, 3>() = w12;
+  wm->bottomLeftCorner<3, 3>() = w12.transpose();
+  Eigen::Matrix3d w11 = (w12 * sw) / a;
+  w11.diagonal().array() += 1.0 / a;
+  wm->topLeftCorner<3, 3>() = 0.5 * (w11 + w11.transpose());
+  *log_det = 3.0 * std::log(a) + std::log(det);
+  return std::isfinite(*log_det);
 }
 
 void FillSd(HandEyeResult* result) {
@@ -183,68 +206,114 @@ void Linearise(std::span<const HandEyePose> poses, const Rigid3& x, const Rigid3
   }
 }
 
-// W = C^-1 and log det C of a symmetric positive definite 6 x 6 C (Cholesky); false when C is not.
-bool InverseSpd6(const Matrix6d& c, Matrix6d* w, double* log_det) {
-  double l[6][6] = {}, m[6][6] = {};
-  double prod = 1.0;
-  for (int j = 0; j < 6; ++j) {
-    double s = c(j, j);
-    for (int k = 0; k < j; ++k) s -= l[j][k] * l[j][k];
+// Lower Cholesky factor L of a symmetric positive definite K x K matrix (A = L L^T, only the lower
+// triangle of A read; the strict upper triangle of L left as it was); false when A is not positive
+// definite. Fixed-size loops: at these sizes Eigen's blocked kernels cost more than the arithmetic.
+template <int K>
+bool CholeskyLower(const Eigen::Matrix<double, K, K>& a, Eigen::Matrix<double, K, K>* l) {
+  for (int j = 0; j < K; ++j) {
+    double s = a(j, j);
+    for (int k = 0; k < j; ++k) s -= (*l)(j, k) * (*l)(j, k);
     if (!(s > 0.0)) return false;
-    l[j][j] = std::sqrt(s);
-    prod *= s;
-    for (int i = j + 1; i < 6; ++i) {
-      double t = c(i, j);
-      for (int k = 0; k < j; ++k) t -= l[i][k] * l[j][k];
-      l[i][j] = t / l[j][j];
+    const double d = std::sqrt(s);
+    (*l)(j, j) = d;
+    for (int i = j + 1; i < K; ++i) {
+      double t = a(i, j);
+      for (int k = 0; k < j; ++k) t -= (*l)(i, k) * (*l)(j, k);
+      (*l)(i, j) = t / d;
     }
   }
-  for (int j = 0; j < 6; ++j) {  // M = L^-1 (lower)
-    m[j][j] = 1.0 / l[j][j];
-    for (int i = j + 1; i < 6; ++i) {
+  return true;
+}
+
+// M = L^-1 of a lower triangular L (lower; the strict upper triangle of M set to zero).
+template <int K>
+void LowerInverse(const Eigen::Matrix<double, K, K>& l, Eigen::Matrix<double, K, K>* m) {
+  m->setZero();
+  for (int j = 0; j < K; ++j) {
+    (*m)(j, j) = 1.0 / l(j, j);
+    for (int i = j + 1; i < K; ++i) {
       double t = 0.0;
-      for (int k = j; k < i; ++k) t -= l[i][k] * m[k][j];
-      m[i][j] = t / l[i][i];
+      for (int k = j; k < i; ++k) t -= l(i, k) * (*m)(k, j);
+      (*m)(i, j) = t / l(i, i);
     }
   }
-  for (int i = 0; i < 6; ++i)  // W = M^T M
-    for (int j = i; j < 6; ++j) {
+}
+
+// W = M^T M for a lower triangular M (W = A^-1 when M = L^-1).
+template <int K>
+void GramOfLower(const Eigen::Matrix<double, K, K>& m, Eigen::Matrix<double, K, K>* w) {
+  for (int i = 0; i < K; ++i)
+    for (int j = i; j < K; ++j) {
       double t = 0.0;
-      for (int k = j; k < 6; ++k) t += m[k][i] * m[k][j];
+      for (int k = j; k < K; ++k) t += m(k, i) * m(k, j);
       (*w)(i, j) = (*w)(j, i) = t;
     }
+}
+
+// W = C^-1 and log det C of a symmetric positive definite 6 x 6 C (Cholesky); false when C is not.
+bool InverseSpd6(const Matrix6d& c, Matrix6d* w, double* log_det) {
+  Matrix6d l, m;
+  if (!CholeskyLower<6>(c, &l)) return false;
+  double prod = 1.0;
+  for (int j = 0; j < 6; ++j) prod *= l(j, j) * l(j, j);
+  LowerInverse<6>(l, &m);
+  GramOfLower<6>(m, w);
   *log_det = std::log(prod);
   return std::isfinite(*log_det);
 }
 
 // The weighted least-squares system of the linearised poses at variance components theta, and the
-// REML quantities of the components (all O(n)):
+// REML quantities of the components (all O(n)). With N = L L^T (Cholesky) and, per pose,
+// B_i = G^T W_i J_i, H_i = G^T W_i G and T_i = W_i J_i L^-T (so that B_i N^-1 B_i^T = G^T T_i T_i^T G):
 //   ll       REML log-likelihood -1/2 (sum log det C_i + log det N + r^T W r), r the residual after
 //            the Gauss-Newton step dx = -N^-1 grad;
 //   d_k      tr(P Q_k) = sum_i tr(G_k^T W_i G_k) - tr(N^-1 A_k);
 //   s_k      r^T W Q_k W r = sum_i |G_k^T W_i r_i|^2;
-//   f_kl     tr(P Q_k P Q_l) (twice the Fisher information of theta), with B_i = G^T W_i J_i,
-//            H_i = G^T W_i G, V_i = B_i N^-1 B_i^T (its 3 x 3 blocks kl):
-//            sum_i (|H_kl - V_kl|^2 - |V_kl|^2) + tr(N^-1 A_k N^-1 A_l),  A_k = sum_i B_k^T B_k.
-// The REML estimating equations are s_k = d_k; the score is (s - d) / 2.
+//   f_kl     tr(P Q_k P Q_l) (twice the Fisher information of theta), with V_i = B_i N^-1 B_i^T (its
+//            3 x 3 blocks kl):  sum_i (|H_kl - V_kl|^2 - |V_kl|^2) + <At_k, At_l>,
+//            A_k = sum_i B_k^T B_k and At_k = L^-1 A_k L^-T = sum_i (G_k^T T_i)^T (G_k^T T_i), so
+//            that tr(N^-1 A_k N^-1 A_l) = tr(At_k At_l) and tr(N^-1 A_k) = tr(At_k).
 struct PosePass {
   bool ok = false;
-  Matrix12d n, ninv;
+  Matrix12d n, l, linv, ninv;  // N = L L^T; L^-1 and N^-1 on full passes
   Vector12d grad, dx;
   double c2 = 0.0, ll = 0.0;
   Eigen::Matrix4d f = Eigen::Matrix4d::Zero();
   Eigen::Vector4d d = Eigen::Vector4d::Zero(), s = Eigen::Vector4d::Zero(), share = Eigen::Vector4d::Zero();
-  Matrix12d a[kNumPoseComponents];
+  Matrix12d at[kNumPoseComponents];
   std::vector<Matrix6d> w;      // per pose (full passes)
-  std::vector<Matrix6x12> wj;
+  std::vector<Matrix6x12> t;    // W J (during the pass), then W J L^-T
   std::vector<Vector6d> we;
+  void Invert() {  // linv and ninv from l
+    LowerInverse<12>(l, &linv);
+    GramOfLower<12>(linv, &ninv);
+  }
 };
 
-// B_i = G^T W_i J_i and H_i = G^T W_i G of a full pass.
-void PoseBlocks(const PoseLinear& l, const Matrix6d& w, const Matrix6x12& wj, Matrix12d* b, Matrix12d* h) {
-  *b = GtM<12>(l.g, wj);
-  const Eigen::Matrix<double, 12, 6> gw = GtM<6>(l.g, w);  // G^T W
-  *h = GtM<12>(l.g, Matrix6x12(gw.transpose())).transpose();
+// G^T M G (12 x 12) for a symmetric 6 x 6 M.
+Matrix12d GtMG(const PoseLevers& g, const Matrix6d& m) {
+  const Eigen::Matrix<double, 12, 6> gm = GtM<6>(g, m);
+  return GtM<12>(g, Matrix6x12(gm.transpose())).transpose();
+}
+
+// W J, and J^T W J added to the upper block triangle of *n, for the pose Jacobian's zero blocks
+// J = [[P, 0, Q, 0], [S, R, 0, -I]] (PoseResidual).
+void AddNormal(const Matrix6x12& j, const Matrix6d& w, Matrix6x12* wj, Matrix12d* n) {
+  const Eigen::Matrix3d p = j.block<3, 3>(0, 0), q = j.block<3, 3>(0, 6), s = j.block<3, 3>(3, 0),
+                        r = j.block<3, 3>(3, 3);
+  const auto wl = w.leftCols<3>();
+  const auto wr = w.rightCols<3>();
+  wj->leftCols<3>() = wl.lazyProduct(p) + wr.lazyProduct(s);
+  wj->middleCols<3>(3) = wr.lazyProduct(r);
+  wj->middleCols<3>(6) = wl.lazyProduct(q);
+  wj->rightCols<3>() = -wr;
+  const auto top = wj->topRows<3>();
+  const auto bottom = wj->bottomRows<3>();
+  n->topRows<3>() += p.transpose().lazyProduct(top) + s.transpose().lazyProduct(bottom);
+  n->block<3, 9>(3, 3) += r.transpose().lazyProduct(bottom.rightCols<9>());
+  n->block<3, 6>(6, 6) += q.transpose().lazyProduct(top.rightCols<6>());
+  n->block<3, 3>(9, 9) -= bottom.rightCols<3>();
 }
 
 void RunPosePass(const std::vector<PoseLinear>& lin, const double theta_eff[kNumPoseComponents],
@@ -257,65 +326,87 @@ void RunPosePass(const std::vector<PoseLinear>& lin, const double theta_eff[kNum
   double log_det_c = 0.0;
   if (full) {
     p->w.resize(n);
-    p->wj.resize(n);
+    p->t.resize(n);
     p->we.resize(n);
   }
+  Matrix12d& nn = p->n;
   Matrix6d w;
   for (size_t i = 0; i < n; ++i) {
     const PoseLinear& l = lin[i];
     double ld = 0.0;
-    if (!InverseSpd6(PoseCovariance(l.g, theta_eff, floor), &w, &ld)) return;
+    if (!PoseWeight(l.g, theta_eff, floor, &w, &ld)) return;
     log_det_c += ld;
-    const Matrix6x12 wj = w.lazyProduct(l.j);
+    Matrix6x12 wj;
+    AddNormal(l.j, w, &wj, &nn);
     const Vector6d we = w * l.e;
-    p->n.noalias() += l.j.transpose().lazyProduct(wj);
     p->grad.noalias() += l.j.transpose() * we;
     p->c2 += l.e.dot(we);
     if (full) {
       p->w[i] = w;
-      p->wj[i] = wj;
+      p->t[i] = wj;
       p->we[i] = we;
     }
   }
-  const Eigen::LLT<Matrix12d> llt(p->n);
-  if (llt.info() != Eigen::Success) return;
-  p->ninv = llt.solve(Matrix12d::Identity());
-  p->dx = -(p->ninv * p->grad);
+  nn.triangularView<Eigen::StrictlyLower>() = nn.transpose();
+  if (!CholeskyLower<12>(nn, &p->l)) return;
+  const Matrix12d& lf = p->l;
   double log_det_n = 0.0;
-  for (int k = 0; k < 12; ++k) log_det_n += 2.0 * std::log(llt.matrixLLT()(k, k));
-  p->ll = -0.5 * (log_det_c + log_det_n + p->c2 + p->grad.dot(p->dx));
+  for (int k = 0; k < 12; ++k) log_det_n += 2.0 * std::log(lf(k, k));
+  // dx = -L^-T L^-1 grad; grad^T dx = -|L^-1 grad|^2.
+  Vector12d y;
+  for (int i = 0; i < 12; ++i) {
+    double t = p->grad(i);
+    for (int k = 0; k < i; ++k) t -= lf(i, k) * y(k);
+    y(i) = t / lf(i, i);
+  }
+  for (int i = 11; i >= 0; --i) {
+    double t = y(i);
+    for (int k = i + 1; k < 12; ++k) t -= lf(k, i) * p->dx(k);
+    p->dx(i) = t / lf(i, i);
+  }
+  p->dx = -p->dx;
+  p->ll = -0.5 * (log_det_c + log_det_n + p->c2 - y.squaredNorm());
   p->ok = std::isfinite(p->ll);
   if (!full || !p->ok) return;
+  p->Invert();
+  const Matrix12d& li = p->linv;
   p->f.setZero();
   p->d.setZero();
   p->s.setZero();
   p->share.setZero();
-  for (Matrix12d& a : p->a) a.setZero();
-  Matrix12d b, h;
+  for (Matrix12d& a : p->at) a.setZero();
   for (size_t i = 0; i < n; ++i) {
-    PoseBlocks(lin[i], p->w[i], p->wj[i], &b, &h);
-    // V = B N^-1 B^T = G^T U G with U = W J N^-1 J^T W.
-    const Matrix6d u = p->wj[i].lazyProduct(p->ninv).lazyProduct(p->wj[i].transpose());
-    const Eigen::Matrix<double, 12, 6> gu = GtM<6>(lin[i].g, u);
-    const Matrix12d v = GtM<12>(lin[i].g, Matrix6x12(gu.transpose())).transpose();
-    const Eigen::Matrix<double, 12, 1> r = GtM<1>(lin[i].g, Vector6d(p->we[i] + p->wj[i] * p->dx));
+    const PoseLinear& g = lin[i];
+    const Matrix6x12 wj = p->t[i];
+    // T = W J L^-T (L^-1 lower triangular: T(r, a) = sum_{b <= a} WJ(r, b) L^-1(a, b)).
+    Matrix6x12& t = p->t[i];
+    for (int a = 0; a < 12; ++a)
+      for (int r = 0; r < 6; ++r) {
+        double sum = 0.0;
+        for (int b = 0; b <= a; ++b) sum += wj(r, b) * li(a, b);
+        t(r, a) = sum;
+      }
+    const Matrix12d h = GtMG(g.g, p->w[i]);
+    const Matrix12d v = GtMG(g.g, Matrix6d(t.lazyProduct(t.transpose())));
+    const Eigen::Matrix<double, 12, 1> r = GtM<1>(g.g, Vector6d(p->we[i] + wj * p->dx));
+    const Matrix12d tg = GtM<12>(g.g, t);
     for (int k = 0; k < kNumPoseComponents; ++k) {
-      const auto bk = b.middleRows<3>(3 * k);
+      const auto tk = tg.middleRows<3>(3 * k);
       p->share(k) += h.block<3, 3>(3 * k, 3 * k).trace();
       p->d(k) += h.block<3, 3>(3 * k, 3 * k).trace() - v.block<3, 3>(3 * k, 3 * k).trace();
       p->s(k) += r.segment<3>(3 * k).squaredNorm();
-      p->a[k].noalias() += bk.transpose().lazyProduct(bk);
+      for (int b = 0; b < 12; ++b)  // upper triangle of At_k += tk^T tk
+        for (int a = 0; a <= b; ++a) p->at[k](a, b) += tk.col(a).dot(tk.col(b));
       for (int l = k; l < kNumPoseComponents; ++l) {
         const Eigen::Matrix3d vkl = v.block<3, 3>(3 * k, 3 * l);
         p->f(k, l) += (h.block<3, 3>(3 * k, 3 * l) - vkl).squaredNorm() - vkl.squaredNorm();
       }
     }
   }
-  Matrix12d na[kNumPoseComponents];
-  for (int k = 0; k < kNumPoseComponents; ++k) na[k] = p->ninv * p->a[k];
+  for (Matrix12d& a : p->at) a.triangularView<Eigen::StrictlyLower>() = a.transpose();
   for (int k = 0; k < kNumPoseComponents; ++k)
     for (int l = k; l < kNumPoseComponents; ++l) {
-      p->f(k, l) += (na[k].array() * na[l].transpose().array()).sum();
+      p->f(k, l) += (p->at[k].array() * p->at[l].array()).sum();
       p->f(l, k) = p->f(k, l);
     }
 }
@@ -326,36 +417,39 @@ void RunPosePass(const std::vector<PoseLinear>& lin, const double theta_eff[kNum
 //   tr(S d^2M) = 2 tr(dS_k M dS_l M) - tr(d^2S M),  dS_k = E N^-1 A_k N^-1 E^T,
 //   d^2S = E (N^-1 A_k N^-1 A_l N^-1 + (k <-> l) - N^-1 d^2N N^-1) E^T,
 // and tr(E N^-1 d^2N N^-1 E^T M) = <d^2N, Omega>, Omega = N^-1 E^T M E N^-1, = 2 sum_i <H_kl, Y_kl>
-// with Y_i = B_i Omega B_i^T = G^T (W J Omega J^T W) G.
+// with Y_i = B_i Omega B_i^T = G^T (W J Omega J^T W) G. In the factors of the pass (F = E L^-T,
+// N^-1 = L^-T L^-1, P = F^T M F): dS_k = F At_k F^T, tr(d^2S_a M) = 2 tr(At_k At_l P) for the first
+// two terms, and W J Omega J^T W = T P T^T.
 Eigen::MatrixXd PoseSecondDerivatives(const std::vector<PoseLinear>& lin, const PosePass& p,
                                       const std::vector<int>& comps) {
   const int kc = static_cast<int>(comps.size());
-  const Matrix6d s = p.ninv.topLeftCorner<6, 6>();
-  const Matrix6d m = s.inverse();
-  const Matrix12d omega = p.ninv.leftCols<6>() * m * p.ninv.topRows<6>();
+  const Matrix6x12 fm = p.linv.leftCols<6>().transpose();  // F = E L^-T
+  Matrix6d m;
+  double unused = 0.0;
+  if (!InverseSpd6(Matrix6d(p.ninv.topLeftCorner<6, 6>()), &m, &unused)) m = p.ninv.topLeftCorner<6, 6>().inverse();
+  const Matrix12d pm = fm.transpose().lazyProduct(m).lazyProduct(fm);
   Eigen::MatrixXd d2 = Eigen::MatrixXd::Zero(kc, kc);  // <d^2 N_kl, Omega>
-  Matrix12d b, h;
   for (size_t i = 0; i < lin.size(); ++i) {
-    PoseBlocks(lin[i], p.w[i], p.wj[i], &b, &h);
-    const Matrix6d u = p.wj[i].lazyProduct(omega).lazyProduct(p.wj[i].transpose());
-    const Eigen::Matrix<double, 12, 6> gu = GtM<6>(lin[i].g, u);
-    const Matrix12d y = GtM<12>(lin[i].g, Matrix6x12(gu.transpose())).transpose();
+    const Matrix12d h = GtMG(lin[i].g, p.w[i]);
+    const Matrix6x12 tp = p.t[i].lazyProduct(pm);
+    const Matrix12d y = GtMG(lin[i].g, Matrix6d(tp.lazyProduct(p.t[i].transpose())));
     for (int k = 0; k < kc; ++k)
       for (int l = 0; l < kc; ++l)
         d2(k, l) += 2.0 * (h.block<3, 3>(3 * comps[k], 3 * comps[l]).array() *
                            y.block<3, 3>(3 * comps[k], 3 * comps[l]).array()).sum();
   }
-  std::vector<Matrix12d> na(kc);
   std::vector<Matrix6d> ds(kc);
+  std::vector<Matrix12d> q(kc);  // At_k P
   for (int k = 0; k < kc; ++k) {
-    na[k] = p.ninv * p.a[comps[k]];
-    ds[k] = (na[k] * p.ninv).topLeftCorner<6, 6>();
+    const Matrix12d& a = p.at[comps[k]];
+    ds[k] = fm.lazyProduct(a).lazyProduct(fm.transpose());
+    q[k] = a.lazyProduct(pm);
   }
   Eigen::MatrixXd t(kc, kc);
   for (int k = 0; k < kc; ++k)
     for (int l = 0; l < kc; ++l) {
-      const Matrix6d d2s_a = (na[k] * na[l] * p.ninv + na[l] * na[k] * p.ninv).topLeftCorner<6, 6>();
-      t(k, l) = 2.0 * (ds[k] * m * ds[l] * m).trace() - ((d2s_a * m).trace() - d2(k, l));
+      const double d2s_a = 2.0 * (p.at[comps[k]].array() * q[l].transpose().array()).sum();  // tr(At_k At_l P)
+      t(k, l) = 2.0 * (ds[k] * m * ds[l] * m).trace() - (d2s_a - d2(k, l));
     }
   return t;
 }
@@ -551,6 +645,7 @@ HandEyeResult RefineOnPoses(std::span<const HandEyePose> poses, const HandEyeRes
   result.refined_on_points = false;
   if (options.compute_covariance && pass.ok) {
     // N at the last linearisation (the last step is negligible at convergence).
+    if (!any_free) pass.Invert();  // light passes only
     result.covariance = pass.ninv.topLeftCorner<6, 6>();
     if (any_free) {
       // Estimated variances carry their own error: with C_hat = C_X(theta_hat), to second order
