@@ -94,6 +94,9 @@ Vector6d PoseResidual(const Rigid3& a, const Rigid3& b, const Rigid3& x, const R
 
 // Variance components of the pose refinement.
 enum PoseComponent { kRobotRot, kCamRot, kTargetRot, kTrans, kNumPoseComponents };
+// Matrices and vectors over a subset of the components (no heap).
+using ComponentMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kNumPoseComponents, kNumPoseComponents>;
+using ComponentVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kNumPoseComponents, 1>;
 
 // Lever vectors of the noise directions of a pose in chain form: G_robot = [I; -As(v)],
 // G_camera = [I; -As(u)] R_A'X, G_target = [I; 0] R_A'X, G_translation = [0; I]. Every quantity of
@@ -291,10 +294,35 @@ struct PosePass {
   }
 };
 
-// G^T M G (12 x 12) for a symmetric 6 x 6 M.
-Matrix12d GtMG(const PoseLevers& g, const Matrix6d& m) {
-  const Eigen::Matrix<double, 12, 6> gm = GtM<6>(g, m);
-  return GtM<12>(g, Matrix6x12(gm.transpose())).transpose();
+// The 3 x 3 blocks G_k^T M G_l (k <= l) of a symmetric 6 x 6 M = [[A, B], [B^T, D]]. The rows
+// G_k^T M = [X_k, Y_k] are [A + As(v) B^T, B + As(v) D] (robot), the same with u (camera), [A, B]
+// (target) and [B^T, D] (translation); [X, Y] G_l is X - Y As(v), X - Y As(u), X and Y.
+struct ComponentBlocks {
+  Eigen::Matrix3d b[kNumPoseComponents][kNumPoseComponents];  // k <= l
+  // <block kl, other's block kl>, either order (the block lk is the transpose of kl).
+  double Dot(const ComponentBlocks& o, int k, int l) const {
+    if (k > l) std::swap(k, l);
+    return (b[k][l].array() * o.b[k][l].array()).sum();
+  }
+};
+
+ComponentBlocks Blocks(const PoseLevers& g, const Matrix6d& m) {
+  const Eigen::Matrix3d a = m.topLeftCorner<3, 3>(), c = m.topRightCorner<3, 3>(), d = m.bottomRightCorner<3, 3>();
+  const Eigen::Matrix3d sv = Skew(g.v), su = Skew(g.u);
+  const Eigen::Matrix3d xr = a + sv * c.transpose(), yr = c + sv * d;
+  const Eigen::Matrix3d xc = a + su * c.transpose(), yc = c + su * d;
+  ComponentBlocks out;
+  out.b[kRobotRot][kRobotRot] = xr - yr * sv;
+  out.b[kRobotRot][kCamRot] = xr - yr * su;
+  out.b[kRobotRot][kTargetRot] = xr;
+  out.b[kRobotRot][kTrans] = yr;
+  out.b[kCamRot][kCamRot] = xc - yc * su;
+  out.b[kCamRot][kTargetRot] = xc;
+  out.b[kCamRot][kTrans] = yc;
+  out.b[kTargetRot][kTargetRot] = a;
+  out.b[kTargetRot][kTrans] = c;
+  out.b[kTrans][kTrans] = d;
+  return out;
 }
 
 // W J, and J^T W J added to the upper block triangle of *n, for the pose Jacobian's zero blocks
@@ -369,7 +397,6 @@ void RunPosePass(const std::vector<PoseLinear>& lin, const double theta_eff[kNum
   p->ok = std::isfinite(p->ll);
   if (!full || !p->ok) return;
   p->Invert();
-  const Matrix12d& li = p->linv;
   p->f.setZero();
   p->d.setZero();
   p->s.setZero();
@@ -378,32 +405,29 @@ void RunPosePass(const std::vector<PoseLinear>& lin, const double theta_eff[kNum
   for (size_t i = 0; i < n; ++i) {
     const PoseLinear& g = lin[i];
     const Matrix6x12 wj = p->t[i];
-    // T = W J L^-T (L^-1 lower triangular: T(r, a) = sum_{b <= a} WJ(r, b) L^-1(a, b)).
+    // T = W J L^-T: T L^T = W J, column by column.
     Matrix6x12& t = p->t[i];
-    for (int a = 0; a < 12; ++a)
-      for (int r = 0; r < 6; ++r) {
-        double sum = 0.0;
-        for (int b = 0; b <= a; ++b) sum += wj(r, b) * li(a, b);
-        t(r, a) = sum;
-      }
-    const Matrix12d h = GtMG(g.g, p->w[i]);
-    const Matrix12d v = GtMG(g.g, Matrix6d(t.lazyProduct(t.transpose())));
+    for (int a = 0; a < 12; ++a) {
+      Vector6d c = wj.col(a);
+      for (int b = 0; b < a; ++b) c -= lf(a, b) * t.col(b);
+      t.col(a) = c / lf(a, a);
+    }
+    const ComponentBlocks h = Blocks(g.g, p->w[i]);
+    const ComponentBlocks v = Blocks(g.g, Matrix6d(t.lazyProduct(t.transpose())));
     const Eigen::Matrix<double, 12, 1> r = GtM<1>(g.g, Vector6d(p->we[i] + wj * p->dx));
-    const Matrix12d tg = GtM<12>(g.g, t);
+    const Matrix12d tgt = GtM<12>(g.g, t).transpose();  // T^T G
     for (int k = 0; k < kNumPoseComponents; ++k) {
-      const auto tk = tg.middleRows<3>(3 * k);
-      p->share(k) += h.block<3, 3>(3 * k, 3 * k).trace();
-      p->d(k) += h.block<3, 3>(3 * k, 3 * k).trace() - v.block<3, 3>(3 * k, 3 * k).trace();
+      const auto tk = tgt.middleCols<3>(3 * k);
+      p->share(k) += h.b[k][k].trace();
+      p->d(k) += h.b[k][k].trace() - v.b[k][k].trace();
       p->s(k) += r.segment<3>(3 * k).squaredNorm();
-      for (int b = 0; b < 12; ++b)  // upper triangle of At_k += tk^T tk
-        for (int a = 0; a <= b; ++a) p->at[k](a, b) += tk.col(a).dot(tk.col(b));
+      p->at[k].noalias() += tk.lazyProduct(tk.transpose());
       for (int l = k; l < kNumPoseComponents; ++l) {
-        const Eigen::Matrix3d vkl = v.block<3, 3>(3 * k, 3 * l);
-        p->f(k, l) += (h.block<3, 3>(3 * k, 3 * l) - vkl).squaredNorm() - vkl.squaredNorm();
+        const Eigen::Matrix3d& vkl = v.b[k][l];
+        p->f(k, l) += (h.b[k][l] - vkl).squaredNorm() - vkl.squaredNorm();
       }
     }
   }
-  for (Matrix12d& a : p->at) a.triangularView<Eigen::StrictlyLower>() = a.transpose();
   for (int k = 0; k < kNumPoseComponents; ++k)
     for (int l = k; l < kNumPoseComponents; ++l) {
       p->f(k, l) += (p->at[k].array() * p->at[l].array()).sum();
@@ -420,7 +444,7 @@ void RunPosePass(const std::vector<PoseLinear>& lin, const double theta_eff[kNum
 // with Y_i = B_i Omega B_i^T = G^T (W J Omega J^T W) G. In the factors of the pass (F = E L^-T,
 // N^-1 = L^-T L^-1, P = F^T M F): dS_k = F At_k F^T, tr(d^2S_a M) = 2 tr(At_k At_l P) for the first
 // two terms, and W J Omega J^T W = T P T^T.
-Eigen::MatrixXd PoseSecondDerivatives(const std::vector<PoseLinear>& lin, const PosePass& p,
+ComponentMatrix PoseSecondDerivatives(const std::vector<PoseLinear>& lin, const PosePass& p,
                                       const std::vector<int>& comps) {
   const int kc = static_cast<int>(comps.size());
   const Matrix6x12 fm = p.linv.leftCols<6>().transpose();  // F = E L^-T
@@ -428,24 +452,22 @@ Eigen::MatrixXd PoseSecondDerivatives(const std::vector<PoseLinear>& lin, const 
   double unused = 0.0;
   if (!InverseSpd6(Matrix6d(p.ninv.topLeftCorner<6, 6>()), &m, &unused)) m = p.ninv.topLeftCorner<6, 6>().inverse();
   const Matrix12d pm = fm.transpose().lazyProduct(m).lazyProduct(fm);
-  Eigen::MatrixXd d2 = Eigen::MatrixXd::Zero(kc, kc);  // <d^2 N_kl, Omega>
+  ComponentMatrix d2 = ComponentMatrix::Zero(kc, kc);  // <d^2 N_kl, Omega>
   for (size_t i = 0; i < lin.size(); ++i) {
-    const Matrix12d h = GtMG(lin[i].g, p.w[i]);
+    const ComponentBlocks h = Blocks(lin[i].g, p.w[i]);
     const Matrix6x12 tp = p.t[i].lazyProduct(pm);
-    const Matrix12d y = GtMG(lin[i].g, Matrix6d(tp.lazyProduct(p.t[i].transpose())));
+    const ComponentBlocks y = Blocks(lin[i].g, Matrix6d(tp.lazyProduct(p.t[i].transpose())));
     for (int k = 0; k < kc; ++k)
-      for (int l = 0; l < kc; ++l)
-        d2(k, l) += 2.0 * (h.block<3, 3>(3 * comps[k], 3 * comps[l]).array() *
-                           y.block<3, 3>(3 * comps[k], 3 * comps[l]).array()).sum();
+      for (int l = 0; l < kc; ++l) d2(k, l) += 2.0 * h.Dot(y, comps[k], comps[l]);
   }
-  std::vector<Matrix6d> ds(kc);
-  std::vector<Matrix12d> q(kc);  // At_k P
+  Matrix6d ds[kNumPoseComponents];
+  Matrix12d q[kNumPoseComponents];  // At_k P
   for (int k = 0; k < kc; ++k) {
     const Matrix12d& a = p.at[comps[k]];
     ds[k] = fm.lazyProduct(a).lazyProduct(fm.transpose());
     q[k] = a.lazyProduct(pm);
   }
-  Eigen::MatrixXd t(kc, kc);
+  ComponentMatrix t(kc, kc);
   for (int k = 0; k < kc; ++k)
     for (int l = 0; l < kc; ++l) {
       const double d2s_a = 2.0 * (p.at[comps[k]].array() * q[l].transpose().array()).sum();  // tr(At_k At_l P)
@@ -456,16 +478,24 @@ Eigen::MatrixXd PoseSecondDerivatives(const std::vector<PoseLinear>& lin, const 
 
 // Pseudo-inverse of a symmetric positive semi-definite matrix, equilibrated first (D^-1/2 A D^-1/2,
 // D = diag(A): the components' scales differ by many orders); eigenvalues below 1e-10 of the
-// largest dropped.
-Eigen::MatrixXd SymmetricPseudoInverse(const Eigen::MatrixXd& a) {
-  Eigen::VectorXd sc(a.rows());
-  for (int k = 0; k < a.rows(); ++k) sc(k) = a(k, k) > 0.0 ? 1.0 / std::sqrt(a(k, k)) : 0.0;
-  const Eigen::MatrixXd e = sc.asDiagonal() * a * sc.asDiagonal();
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(e);
-  const Eigen::VectorXd ev = es.eigenvalues();
+// largest dropped. When 1 / tr(E^-1) (<= the smallest eigenvalue of the equilibrated E) exceeds
+// 1e-10 tr(E) (>= 1e-10 the largest), nothing is dropped and the Cholesky inverse is the answer.
+ComponentMatrix SymmetricPseudoInverse(const ComponentMatrix& a) {
+  const int m = static_cast<int>(a.rows());
+  ComponentVector sc(m);
+  for (int k = 0; k < m; ++k) sc(k) = a(k, k) > 0.0 ? 1.0 / std::sqrt(a(k, k)) : 0.0;
+  const ComponentMatrix e = sc.asDiagonal() * a * sc.asDiagonal();
+  const Eigen::LLT<ComponentMatrix> llt(e);
+  if (llt.info() == Eigen::Success) {
+    const ComponentMatrix inv = llt.solve(ComponentMatrix::Identity(m, m));
+    if (inv.allFinite() && 1.0 / inv.trace() > 1e-10 * e.trace())
+      return sc.asDiagonal() * inv * sc.asDiagonal();
+  }
+  const Eigen::SelfAdjointEigenSolver<ComponentMatrix> es(e);
+  const ComponentVector ev = es.eigenvalues();
   const double cut = 1e-10 * std::max(ev.cwiseAbs().maxCoeff(), 1e-300);
-  Eigen::VectorXd inv = Eigen::VectorXd::Zero(ev.size());
-  for (int k = 0; k < ev.size(); ++k)
+  ComponentVector inv = ComponentVector::Zero(m);
+  for (int k = 0; k < m; ++k)
     if (ev(k) > cut) inv(k) = 1.0 / ev(k);
   return sc.asDiagonal() * (es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose()) * sc.asDiagonal();
 }
@@ -480,14 +510,14 @@ bool ScoringStep(const PosePass& p, const double* theta, const std::vector<int>&
   std::vector<int> set = free_list, clamped;
   for (int round = 0; round <= kNumPoseComponents && !set.empty(); ++round) {
     const int m = static_cast<int>(set.size());
-    Eigen::MatrixXd ff(m, m);
-    Eigen::VectorXd rhs(m);
+    ComponentMatrix ff(m, m);
+    ComponentVector rhs(m);
     for (int a = 0; a < m; ++a) {
       rhs(a) = p.s(set[a]) - p.d(set[a]);
       for (int c : clamped) rhs(a) -= p.f(set[a], c) * (floor_of(c) - theta[c]);
       for (int b = 0; b < m; ++b) ff(a, b) = p.f(set[a], set[b]);
     }
-    const Eigen::VectorXd step = SymmetricPseudoInverse(ff) * rhs;
+    const ComponentVector step = SymmetricPseudoInverse(ff) * rhs;
     if (!step.allFinite()) return false;
     std::vector<int> keep;
     for (int a = 0; a < m; ++a) {
@@ -657,11 +687,11 @@ HandEyeResult RefineOnPoses(std::span<const HandEyePose> poses, const HandEyeRes
         if (theta[k] > 1e3 * floor_of(k)) active.push_back(k);
       if (!active.empty()) {
         const int ka = static_cast<int>(active.size());
-        Eigen::MatrixXd fa(ka, ka);
+        ComponentMatrix fa(ka, ka);
         for (int a = 0; a < ka; ++a)
           for (int b = 0; b < ka; ++b) fa(a, b) = pass.f(active[a], active[b]);
-        const Eigen::MatrixXd cov = 2.0 * SymmetricPseudoInverse(fa);
-        const Eigen::MatrixXd t = PoseSecondDerivatives(lin, pass, active);
+        const ComponentMatrix cov = 2.0 * SymmetricPseudoInverse(fa);
+        const ComponentMatrix t = PoseSecondDerivatives(lin, pass, active);
         const double extra = 0.5 * (cov.array() * t.array()).sum();
         result.covariance *= 1.0 + std::max(extra, 0.0) / 6.0;
       }
