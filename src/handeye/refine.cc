@@ -283,6 +283,7 @@ struct PosePass {
   Vector12d grad, dx;
   double c2 = 0.0, ll = 0.0;
   Eigen::Matrix4d f = Eigen::Matrix4d::Zero();
+  Eigen::Matrix4d g = Eigen::Matrix4d::Zero();  // y^T P Q_k P Q_l P y
   Eigen::Vector4d d = Eigen::Vector4d::Zero(), s = Eigen::Vector4d::Zero(), share = Eigen::Vector4d::Zero();
   Matrix12d at[kNumPoseComponents];
   std::vector<Matrix6d> w;      // per pose (full passes)
@@ -398,6 +399,8 @@ void RunPosePass(const std::vector<PoseLinear>& lin, const double theta_eff[kNum
   if (!full || !p->ok) return;
   p->Invert();
   p->f.setZero();
+  p->g.setZero();
+  Eigen::Matrix<double, 12, kNumPoseComponents> c = Eigen::Matrix<double, 12, kNumPoseComponents>::Zero();
   p->d.setZero();
   p->s.setZero();
   p->share.setZero();
@@ -416,6 +419,19 @@ void RunPosePass(const std::vector<PoseLinear>& lin, const double theta_eff[kNum
     const ComponentBlocks v = Blocks(g.g, Matrix6d(t.lazyProduct(t.transpose())));
     const Eigen::Matrix<double, 12, 1> r = GtM<1>(g.g, Vector6d(p->we[i] + wj * p->dx));
     const Matrix12d tgt = GtM<12>(g.g, t).transpose();  // T^T G
+    // Q_k P y = G_k b_k (b_k = G_k^T W r): its W-products with the other components and J^T W G_k b_k.
+    const PoseLevers& lv = g.g;
+    const Eigen::Vector3d b0 = r.segment<3>(0), b1 = r.segment<3>(3), b2 = r.segment<3>(6), b3 = r.segment<3>(9);
+    Vector6d gb[kNumPoseComponents];
+    gb[kRobotRot] << b0, -lv.v.cross(b0);
+    gb[kCamRot] << b1, -lv.u.cross(b1);
+    gb[kTargetRot] << b2, Eigen::Vector3d::Zero();
+    gb[kTrans] << Eigen::Vector3d::Zero(), b3;
+    for (int k = 0; k < kNumPoseComponents; ++k) {
+      c.col(k).noalias() += wj.transpose() * gb[k];
+      for (int l = k; l < kNumPoseComponents; ++l)
+        p->g(k, l) += r.segment<3>(3 * k).dot(h.b[k][l] * r.segment<3>(3 * l));
+    }
     for (int k = 0; k < kNumPoseComponents; ++k) {
       const auto tk = tgt.middleCols<3>(3 * k);
       p->share(k) += h.b[k][k].trace();
@@ -428,10 +444,13 @@ void RunPosePass(const std::vector<PoseLinear>& lin, const double theta_eff[kNum
       }
     }
   }
+  const Eigen::Matrix<double, 12, kNumPoseComponents> lc = p->linv.triangularView<Eigen::Lower>() * c;
   for (int k = 0; k < kNumPoseComponents; ++k)
     for (int l = k; l < kNumPoseComponents; ++l) {
       p->f(k, l) += (p->at[k].array() * p->at[l].array()).sum();
       p->f(l, k) = p->f(k, l);
+      p->g(k, l) -= lc.col(k).dot(lc.col(l));
+      p->g(l, k) = p->g(k, l);
     }
 }
 
@@ -500,12 +519,37 @@ ComponentMatrix SymmetricPseudoInverse(const ComponentMatrix& a) {
   return sc.asDiagonal() * (es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose()) * sc.asDiagonal();
 }
 
-// Projected Fisher-scoring step of the free components: theta + F^-1 (s - d) on the free set;
+// The information matrix of the scoring step on the free components, in the scaling of f (step =
+// info^-1 (s - d)): the observed information of the REML likelihood, 2 g - f (-d^2 l / dtheta^2 =
+// g - f / 2 with g_kl = y^T P Q_k P Q_l P y), when it is positive definite there (Newton: quadratic
+// convergence where Fisher scoring converges linearly, with a rate set by how far the data's g is
+// from its expectation f, slow with few poses); else the expected information f (Fisher scoring).
+Eigen::Matrix4d NewtonOrFisher(const PosePass& p, const std::vector<int>& free_list) {
+  const Eigen::Matrix4d observed = 2.0 * p.g - p.f;
+  const int m = static_cast<int>(free_list.size());
+  ComponentMatrix e(m, m);
+  ComponentVector sc(m);
+  for (int a = 0; a < m; ++a) {
+    const double daa = observed(free_list[a], free_list[a]);
+    if (!(daa > 0.0)) return p.f;
+    sc(a) = 1.0 / std::sqrt(daa);
+  }
+  for (int a = 0; a < m; ++a)
+    for (int b = 0; b < m; ++b) e(a, b) = sc(a) * observed(free_list[a], free_list[b]) * sc(b);
+  const Eigen::LLT<ComponentMatrix> llt(e);
+  if (llt.info() != Eigen::Success) return p.f;
+  // Positive definite with some margin (smallest eigenvalue of the equilibrated matrix >= 1e-6 of the largest).
+  const ComponentMatrix inv = llt.solve(ComponentMatrix::Identity(m, m));
+  if (!inv.allFinite() || !(1.0 / inv.trace() > 1e-6 * e.trace())) return p.f;
+  return observed;
+}
+
+// Projected scoring step of the free components: theta + info^-1 (s - d) on the free set;
 // components that would fall to their floor or below are set to the floor and the step of the others
-// re-solved with that change. False when F is singular on the remaining set.
+// re-solved with that change. False when the step is not finite.
 template <typename Floor>
-bool ScoringStep(const PosePass& p, const double* theta, const std::vector<int>& free_list, Floor&& floor_of,
-                 double* out) {
+bool ScoringStep(const PosePass& p, const Eigen::Matrix4d& info, const double* theta, const std::vector<int>& free_list,
+                 Floor&& floor_of, double* out) {
   for (int k = 0; k < kNumPoseComponents; ++k) out[k] = theta[k];
   std::vector<int> set = free_list, clamped;
   for (int round = 0; round <= kNumPoseComponents && !set.empty(); ++round) {
@@ -514,8 +558,8 @@ bool ScoringStep(const PosePass& p, const double* theta, const std::vector<int>&
     ComponentVector rhs(m);
     for (int a = 0; a < m; ++a) {
       rhs(a) = p.s(set[a]) - p.d(set[a]);
-      for (int c : clamped) rhs(a) -= p.f(set[a], c) * (floor_of(c) - theta[c]);
-      for (int b = 0; b < m; ++b) ff(a, b) = p.f(set[a], set[b]);
+      for (int c : clamped) rhs(a) -= info(set[a], c) * (floor_of(c) - theta[c]);
+      for (int b = 0; b < m; ++b) ff(a, b) = info(set[a], set[b]);
     }
     const ComponentVector step = SymmetricPseudoInverse(ff) * rhs;
     if (!step.allFinite()) return false;
@@ -607,9 +651,9 @@ HandEyeResult RefineOnPoses(std::span<const HandEyePose> poses, const HandEyeRes
     RunPosePass(lin, th_eff, floor_diag, any_free, &pass);
     if (!pass.ok) break;
     const Vector12d dx = pass.dx;
-    // Variance components at this linearisation: a projected Fisher-scoring step on the REML
-    // likelihood (theta + F^-1 (s - d); a component that would drop below its floor is set there and
-    // the others re-solved), halved until it raises the likelihood; failing that, Foerstner's
+    // Variance components at this linearisation: a projected Newton (observed information) or
+    // Fisher-scoring step on the REML likelihood (NewtonOrFisher; a component that would drop below
+    // its floor is set there and the others re-solved), halved until it raises the likelihood; failing that, Foerstner's
     // fixed-point step theta_k s_k / d_k if it raises the likelihood, else no change. A step that
     // changes no component's share of the covariance by more than 1e-4 is taken unchecked.
     double max_change = 0.0;
@@ -629,7 +673,8 @@ HandEyeResult RefineOnPoses(std::span<const HandEyePose> poses, const HandEyeRes
       double scored[kNumPoseComponents], next[kNumPoseComponents];
       for (int k = 0; k < kNumPoseComponents; ++k) next[k] = theta[k];
       bool accept = false;
-      if (ScoringStep(pass, theta, free_list, floor_of, scored)) {
+      const Eigen::Matrix4d info = NewtonOrFisher(pass, free_list);
+      if (ScoringStep(pass, info, theta, free_list, floor_of, scored)) {
         for (double alpha = 1.0; alpha > 0.05 && !accept; alpha *= 0.5) {
           double cand[kNumPoseComponents];
           for (int k = 0; k < kNumPoseComponents; ++k)
@@ -653,15 +698,19 @@ HandEyeResult RefineOnPoses(std::span<const HandEyePose> poses, const HandEyeRes
     }
     LeftUpdate(dx.segment<3>(0), dx.segment<3>(3), &x);
     LeftUpdate(dx.segment<3>(6), dx.segment<3>(9), &z);
-    // Stop when the step is far below its sd and the variances are stable (a component that has
-    // collapsed to its floor counts as stable).
+    // Stop when the estimate is far below its sd from its limit and the variances are stable (a
+    // component that has collapsed to its floor counts as stable): the step is below 0.001 sd, or the
+    // steps shrink fast (ratio q = |dx_k| / |dx_k-1| below 0.5, in sd) and what is left after this
+    // one, about |dx_k| q / (1 - q), is below 0.003 sd.
     const double step_sd2 = -dx.dot(pass.grad);  // dx^T N dx
+    const double q = last_step_sd2 > 0.0 ? std::sqrt(step_sd2 / last_step_sd2) : 1.0;
+    const bool settled = step_sd2 < 1e-6 || (q < 0.5 && step_sd2 * std::pow(q / (1.0 - q), 2) < 1e-5);
     // Exact data: the step is at rounding level of the parameters.
     const double tiny = 1e-13;
     const bool rounding = dx.segment<3>(0).norm() + dx.segment<3>(6).norm() < tiny &&
                           dx.segment<3>(3).norm() + dx.segment<3>(9).norm() < tiny * length;
     last_step_sd2 = rounding ? 0.0 : step_sd2;
-    if ((step_sd2 < 1e-6 && max_change < 1e-3) || rounding || (it >= 10 && step_sd2 < 1e-6)) {
+    if ((settled && max_change < 1e-3) || rounding || (it >= 10 && settled)) {
       converged = true;
       break;
     }
