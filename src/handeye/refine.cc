@@ -20,11 +20,13 @@
 // least-squares solution, with W_i = C_i^-1, N = sum J^T W J and P = W - W J N^-1 J^T W, the
 // estimating equations are e^T W Q_k W e = tr(P Q_k) (Q_k = G_k G_k^T, e the residual after the
 // step). Each iteration linearises once and takes one Gauss-Newton step of (X, Z) and one
-// projected Fisher-scoring step of theta, theta + F^-1 (e^T W Q W e - tr(P Q)), F_kl =
-// tr(P Q_k P Q_l) (twice the Fisher information), halved until the REML likelihood of the
-// linearised model rises (Foerstner's fixed point theta_k e^T W Q_k W e / tr(P Q_k) as the fallback):
-// nearly collinear components (robot and target rotation with a short lever) converge in a few
-// steps where the fixed point creeps. Everything is accumulated pose by pose, O(n) time and memory.
+// projected Newton step of theta, theta + I^-1 (e^T W Q W e - tr(P Q)), with I the observed
+// information 2 g - f (g_kl = y^T P Q_k P Q_l P y) where it is positive definite, else f_kl =
+// tr(P Q_k P Q_l) (twice the Fisher information: Fisher scoring), halved until the REML likelihood
+// of the linearised model rises (Foerstner's fixed point theta_k e^T W Q_k W e / tr(P Q_k) as the
+// fallback): nearly collinear components (robot and target rotation with a short lever) converge in
+// a few steps where the fixed point creeps. Everything is accumulated pose by pose, O(n) time and
+// memory.
 // N^-1 at the solution is the covariance, inflated for the error of the estimated variances by the
 // second-order mean of e^T C_hat^-1 e over 6:
 //   1 + (1/12) sum_kl Cov(theta_k, theta_l) tr(C_X d^2(C_X^-1) / dtheta_k dtheta_l),  Cov = 2 F^-1.
