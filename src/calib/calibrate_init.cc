@@ -65,6 +65,7 @@ CalibrationStart InitializeCalibration(const std::vector<View>& views, int width
 
   CalibrationStart init;
   std::optional<Rigid3> lagrange_pose;
+  std::optional<PlanarInitResult> zhang_start;  // its poses serve when the start is its pinhole
   if (options.initial_camera) {
     std::string why;
     if (!options.initial_camera->IsValid(&why)) return Fail(Status::kInvalidInput, "initial camera: " + why);
@@ -98,10 +99,10 @@ CalibrationStart InitializeCalibration(const std::vector<View>& views, int width
     } else {
       std::vector<View> planar_views;
       for (int j : planar) planar_views.push_back(views[j]);
-      const PlanarInitResult zhang =
+      zhang_start =
           InitializeFromPlanarViews(planar_views, options.model, width, height, options.equal_focal);
-      if (!zhang.IsUsable()) return Fail(zhang.status, zhang.message);
-      for (int i = 0; i < 4; ++i) pinhole[i] = zhang.camera.params()[i];
+      if (!zhang_start->IsUsable()) return Fail(zhang_start->status, zhang_start->message);
+      for (int i = 0; i < 4; ++i) pinhole[i] = zhang_start->camera.params()[i];
     }
     if (wide.status == Status::kOk) {
       init.camera = wide.camera;
@@ -125,6 +126,14 @@ CalibrationStart InitializeCalibration(const std::vector<View>& views, int width
   init.cam_from_object.resize(views.size());
   if (lagrange_pose) {
     init.cam_from_object[0] = *lagrange_pose;
+    return init;
+  }
+  // Every view is planar and the start is Zhang's pinhole itself (no distortion, no fixed value
+  // that changes it): his poses are the linear poses of these intrinsics (the same homographies,
+  // up to rounding), so the per-view linear pose would repeat them.
+  if (zhang_start && zhang_start->cam_from_object.size() == views.size() &&
+      init.camera.params() == zhang_start->camera.params()) {
+    init.cam_from_object = zhang_start->cam_from_object;
     return init;
   }
   for (size_t j = 0; j < views.size(); ++j) {

@@ -14,6 +14,7 @@
 #include <random>
 
 #include "eyeinhand/geometry/rotation.h"
+#include "pose_kernel.h"
 
 namespace eyeinhand {
 namespace {
@@ -341,6 +342,104 @@ TEST(EstimatePose, VectorKernelAgreesWithNumericNormalEquations) {
     const PoseResult r = EstimatePose(cam, obs);
     EXPECT_FALSE(r.IsUsable());
     EXPECT_NE(r.message.find("behind"), std::string::npos) << r.message;
+  }
+}
+
+// The calibration's per-view sums with free intrinsics go four points at a time through the
+// vector kernel (AccumulateLanes: the model's ParamRows and Pixel on the lanes) and the n % 4
+// others through the scalar code. The kernel must give the sums of the point-by-point code: for
+// every model, n % 4 = 0..3, unweighted and with anisotropic image_cov, for a compile-time number
+// of free intrinsics (all of them; fx = fy with cx, cy) and a run-time one (everything but cy),
+// J^T J, J^T r, C2 and the largest squared residual agree to 1e-12 of their scale (each entry
+// H_ab relative to sqrt(H_aa H_bb) >= sum |terms|, g_a to sqrt(H_aa C2); the two orders of
+// summation of ~240 terms differ by ~n eps = 5e-14 of that). A point behind the camera in a group
+// of four is refused by both.
+TEST(CalibrationKernel, VectorSumsWithFreeIntrinsicsEqualThePointByPointSums) {
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> noise(-0.5, 0.5), unit(0.0, 1.0);
+  const auto grid = Grid(6, 8, 32.0, {0.0, 50.0, 100.0, 150.0, 200.0});
+  for (const Camera& cam : EveryModelCameras(0.01)) {
+    for (int n : {240, 237, 238, 239}) {
+      for (bool weighted : {false, true}) {
+        const Rigid3 truth = RandomPose(rng, Eigen::Vector3d(112, 80, 100), 900, 0.5);
+        auto obs = Observe(cam, truth, grid);
+        ASSERT_GE(static_cast<int>(obs.size()), n);
+        std::shuffle(obs.begin(), obs.end(), rng);
+        obs.resize(n);
+        for (auto& o : obs) {
+          o.image += Eigen::Vector2d(noise(rng), noise(rng));
+          if (weighted) {
+            const Eigen::Matrix2d A = (Eigen::Matrix2d() << 0.2 + unit(rng), 0.0, unit(rng) - 0.5,
+                                       0.2 + unit(rng)).finished();
+            o.image_cov = 0.1 * A * A.transpose();
+          }
+        }
+        // The truth moved a little: residuals of ~1 px on top of the noise.
+        Vector6d pose;
+        pose << truth.RotationVector() + Eigen::Vector3d(1e-3, -2e-3, 1e-3),
+            truth.translation + Eigen::Vector3d(0.5, -0.3, 2.0);
+        const std::vector<Eigen::Vector3d> whitening = internal::ViewWhitening(obs);
+        ASSERT_EQ(whitening.empty(), !weighted);
+        const internal::PointLanes lanes(obs, whitening);
+        const Eigen::Vector3d* w = weighted ? whitening.data() : nullptr;
+        const std::string what = std::string(CameraModelName(cam.model())) + " n " +
+                                 std::to_string(n) + (weighted ? " weighted" : "");
+        VisitCameraModel(cam.model(), [&](auto model) {
+          using Model = decltype(model);
+          const double* p = cam.params().data();
+          const double max_r2 = MaxValidRadius2<Model>(p);
+          auto compare = [&]<int K>(std::vector<int> free_of_full, const char* map_name) {
+            const internal::LaneFreeMap lane_map(free_of_full);
+            const int* map = free_of_full.data();
+            if constexpr (K == Model::kNumParams) map = nullptr;  // the identity
+            internal::ViewSums<K> vec, ref;
+            const bool vec_ok = internal::AccumulateView<Model, K>(p, max_r2, obs, pose, map, &vec,
+                                                                   &lanes, w, &lane_map);
+            const bool ref_ok = internal::AccumulateView<Model, K>(p, max_r2, obs, pose, map, &ref,
+                                                                   nullptr, w, nullptr);
+            ASSERT_TRUE(vec_ok && ref_ok) << what << " " << map_name;
+            ASSERT_EQ(vec.H.rows(), lane_map.num_free + 6);
+            const int N = static_cast<int>(ref.H.rows());
+            for (int b = 0; b < N; ++b) {
+              for (int a = 0; a < N; ++a)
+                EXPECT_LE(std::abs(vec.H(a, b) - ref.H(a, b)),
+                          1e-12 * std::sqrt(ref.H(a, a) * ref.H(b, b)))
+                    << what << " " << map_name << " H(" << a << ", " << b << ")";
+              EXPECT_LE(std::abs(vec.g(b) - ref.g(b)), 1e-12 * std::sqrt(ref.H(b, b) * ref.c2))
+                  << what << " " << map_name << " g(" << b << ")";
+            }
+            EXPECT_NEAR(vec.c2, ref.c2, 1e-12 * ref.c2) << what << " " << map_name;
+            EXPECT_NEAR(vec.max2, ref.max2, 1e-12 * ref.max2) << what << " " << map_name;
+          };
+          std::vector<int> all(Model::kNumParams), focal(Model::kNumParams, -1),
+              no_cy(Model::kNumParams);
+          for (int i = 0; i < Model::kNumParams; ++i) all[i] = i;
+          focal[0] = focal[1] = 0, focal[2] = 1, focal[3] = 2;  // fx = fy, cx, cy
+          for (int i = 0, f = 0; i < Model::kNumParams; ++i) no_cy[i] = i == 3 ? -1 : f++;
+          compare.template operator()<Model::kNumParams>(all, "all free");
+          compare.template operator()<3>(focal, "fx = fy, cx, cy");
+          compare.template operator()<internal::kDynamicFree>(no_cy, "all but cy (run-time K)");
+        });
+      }
+    }
+    // A point far behind the camera, third of the first group of four.
+    const Rigid3 truth = RandomPose(rng, Eigen::Vector3d(112, 80, 100), 900, 0.5);
+    auto obs = Observe(cam, truth, grid);
+    obs[2].object = truth.Inverse() * Eigen::Vector3d(0.0, 0.0, -2000.0);
+    const internal::PointLanes lanes(obs, {});
+    VisitCameraModel(cam.model(), [&](auto model) {
+      using Model = decltype(model);
+      std::vector<int> all(Model::kNumParams);
+      for (int i = 0; i < Model::kNumParams; ++i) all[i] = i;
+      const internal::LaneFreeMap lane_map(all);
+      internal::ViewSums<internal::kDynamicFree> sums;
+      Vector6d pose;
+      pose << truth.RotationVector(), truth.translation;
+      const double* p = cam.params().data();
+      const bool ok = internal::AccumulateView<Model, internal::kDynamicFree>(
+          p, MaxValidRadius2<Model>(p), obs, pose, all.data(), &sums, &lanes, nullptr, &lane_map);
+      EXPECT_FALSE(ok) << CameraModelName(cam.model());
+    });
   }
 }
 

@@ -30,18 +30,33 @@ double Area2(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Ve
   return u.x() * v.y() - u.y() * v.x();
 }
 
-// Sum of squared image errors of h (row-major 3x3) on normalised data; +inf if a point maps to
-// w <= 0.
-double HomographyCost(const Vector9d& h, std::span<const Eigen::Vector2d> x,
-                      std::span<const Eigen::Vector2d> u) {
+// Sum of squared image errors of h (row-major 3x3) on normalised data, +inf if a point maps to
+// w <= 0; and there the Gauss-Newton sums: J^T J without the gauge term and J^T r. The two
+// Jacobian rows of a point are (a, 0, -px a) and (0, a, -py a) with a = (X, Y, 1) / w, the shape of
+// HomographyNormalSums.
+double HomographyCostAndSums(const Vector9d& h, std::span<const Eigen::Vector2d> x,
+                             std::span<const Eigen::Vector2d> u, HomographyNormalSums* JtJ,
+                             Vector9d* Jtr) {
   double cost = 0.0;
+  *JtJ = HomographyNormalSums();
+  Eigen::Vector3d gx = Eigen::Vector3d::Zero(), gy = Eigen::Vector3d::Zero(),
+                  gz = Eigen::Vector3d::Zero();
   for (size_t i = 0; i < x.size(); ++i) {
-    const double w = h(6) * x[i].x() + h(7) * x[i].y() + h(8);
+    const double X = x[i].x(), Y = x[i].y();
+    const double w = h(6) * X + h(7) * Y + h(8);
     if (!(w > 0.0)) return std::numeric_limits<double>::infinity();
-    const double px = (h(0) * x[i].x() + h(1) * x[i].y() + h(2)) / w;
-    const double py = (h(3) * x[i].x() + h(4) * x[i].y() + h(5)) / w;
-    cost += (px - u[i].x()) * (px - u[i].x()) + (py - u[i].y()) * (py - u[i].y());
+    const double iw = 1.0 / w;
+    const double px = (h(0) * X + h(1) * Y + h(2)) * iw;
+    const double py = (h(3) * X + h(4) * Y + h(5)) * iw;
+    const double rx = px - u[i].x(), ry = py - u[i].y();
+    cost += rx * rx + ry * ry;
+    const Eigen::Vector3d a(X * iw, Y * iw, iw);
+    JtJ->Add(a, px, py);
+    gx += rx * a;
+    gy += ry * a;
+    gz -= (px * rx + py * ry) * a;
   }
+  *Jtr << gx, gy, gz;
   return cost;
 }
 
@@ -136,31 +151,23 @@ HomographyResult EstimateHomography(std::span<const Eigen::Vector2d> plane_point
   // Gauss-Newton on the image error sum |u_i - H(x_i)|^2 (normalised units, equivalent to pixels up
   // to the isotropic scale of Tu). The scale gauge is fixed by |h| = 1: the step solves
   // (J^T J + h h^T) dh = -J^T r, which is orthogonal to h since J h = 0.
-  double cost = HomographyCost(h, x, u);
+  // Each trial point is evaluated with its derivatives (one pass over the points per iteration).
+  HomographyNormalSums sums, trial_sums;
+  Vector9d Jtr, trial_Jtr;
+  double cost = HomographyCostAndSums(h, x, u, &sums, &Jtr);
   for (int iter = 0; iter < 20 && cost > 0.0; ++iter) {
-    Matrix9d JtJ = h * h.transpose();
-    Vector9d Jtr = Vector9d::Zero();
-    for (int i = 0; i < n; ++i) {
-      const double X = x[i].x(), Y = x[i].y();
-      const double w = h(6) * X + h(7) * Y + h(8);
-      const double px = (h(0) * X + h(1) * Y + h(2)) / w;
-      const double py = (h(3) * X + h(4) * Y + h(5)) / w;
-      Vector9d jx, jy;
-      jx << X / w, Y / w, 1.0 / w, 0.0, 0.0, 0.0, -px * X / w, -px * Y / w, -px / w;
-      jy << 0.0, 0.0, 0.0, X / w, Y / w, 1.0 / w, -py * X / w, -py * Y / w, -py / w;
-      JtJ.selfadjointView<Eigen::Upper>().rankUpdate(jx);
-      JtJ.selfadjointView<Eigen::Upper>().rankUpdate(jy);
-      Jtr += jx * (px - u[i].x()) + jy * (py - u[i].y());
-    }
-    const Vector9d step = -JtJ.selfadjointView<Eigen::Upper>().ldlt().solve(Jtr);
+    const Matrix9d JtJ = h * h.transpose() + sums.Matrix();
+    const Vector9d step = -JtJ.ldlt().solve(Jtr);
     if (!step.allFinite()) break;
     double scale = 1.0;
     bool improved = false;
     for (int k = 0; k < 8; ++k, scale *= 0.5) {
       const Vector9d trial = (h + scale * step).normalized();
-      const double c = HomographyCost(trial, x, u);
+      const double c = HomographyCostAndSums(trial, x, u, &trial_sums, &trial_Jtr);
       if (c < cost) {
         h = trial;
+        sums = trial_sums;
+        Jtr = trial_Jtr;
         const double previous = cost;
         cost = c;
         improved = previous - c > 1e-15 * previous;

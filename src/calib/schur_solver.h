@@ -27,13 +27,11 @@
 
 namespace eyeinhand::internal {
 
-constexpr int kMaxParams = 17;  // RationalModel
-// Free-intrinsics counts with a fixed-size accumulation (larger ones take the general path).
+// Free-intrinsics counts with fixed-size per-view sums (more: dynamic sizes, kDynamicFree).
 constexpr int kMaxFixedParams = 10;
 using MatC = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxParams, kMaxParams>;
 using VecC = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxParams, 1>;
 using MatC6 = Eigen::Matrix<double, Eigen::Dynamic, 6, 0, kMaxParams, 6>;
-using Mat2C = Eigen::Matrix<double, 2, Eigen::Dynamic, 0, 2, kMaxParams>;
 
 struct ViewBlocks {
   Matrix6d V;
@@ -46,7 +44,7 @@ struct Linearization {
   VecC g;
   std::vector<ViewBlocks> views;
   double c2 = 0.0;
-  double max2 = 0.0;  // largest squared point distance (fixed-size path only)
+  double max2 = 0.0;  // largest squared point distance
 
   void Reset(int num_free, size_t num_views) {
     U.setZero(num_free, num_free);
@@ -69,13 +67,12 @@ class StructuredSolver {
  public:
   StructuredSolver(const std::vector<std::span<const PointObservation>>& views,
                    const IntrinsicsMap& map, bool use_image_cov = true)
-      : views_(views), map_(map) {
+      : views_(views), map_(map), lane_map_(map.free_of_full) {
     for (const auto& view : views) {
       whitening_.push_back(use_image_cov ? ViewWhitening(view) : std::vector<Eigen::Vector3d>{});
       weighted_ = weighted_ || !whitening_.back().empty();
     }
-    if (map.num_free == 0)
-      for (size_t j = 0; j < views.size(); ++j) lanes_.emplace_back(views[j], whitening_[j]);
+    for (size_t j = 0; j < views.size(); ++j) lanes_.emplace_back(views[j], whitening_[j]);
   }
 
   // MaxValidRadius2 of the model at params, cached for the last parameters seen (the pose-only
@@ -91,92 +88,41 @@ class StructuredSolver {
   // Residuals, C2 and normal equations at (params, poses); false if a point is not in front.
   bool Linearize(const double* params, const std::vector<Vector6d>& poses, Linearization* lin) const {
     const int nf = map_.num_free;
-    // Fixed-size accumulation for every possible number of free intrinsics.
+    // Fixed-size accumulation for up to kMaxFixedParams free intrinsics, dynamic sizes above.
     bool ok = false;
     const bool handled = [&]<int... Ks>(std::integer_sequence<int, Ks...>) {
-      return ((nf == Ks && (ok = LinearizeFixed<Ks>(params, poses, lin), true)) || ...);
+      return ((nf == Ks && (ok = LinearizeViews<Ks>(params, poses, lin), true)) || ...);
     }(std::make_integer_sequence<int, std::min(Model::kNumParams, kMaxFixedParams) + 1>{});
     if (handled) return ok;
-    return LinearizeGeneral(params, poses, lin);
+    return LinearizeViews<kDynamicFree>(params, poses, lin);
   }
 
   template <int K>
-  bool LinearizeFixed(const double* params, const std::vector<Vector6d>& poses,
+  bool LinearizeViews(const double* params, const std::vector<Vector6d>& poses,
                       Linearization* lin) const {
+    const int nf = map_.num_free;
     bool identity = K == Model::kNumParams;
     for (int i = 0; i < Model::kNumParams && identity; ++i) identity = map_.free_of_full[i] == i;
     const int* free_of_full = identity ? nullptr : map_.free_of_full.data();
-    lin->Reset(K, views_.size());
+    lin->Reset(nf, views_.size());
     const double max_r2 = MaxRadius2(params);
     ViewSums<K> sums;
     for (size_t j = 0; j < views_.size(); ++j) {
-      const PointLanes* lanes = j < lanes_.size() ? &lanes_[j] : nullptr;
-      if (!AccumulateView<Model, K>(params, max_r2, views_[j], poses[j], free_of_full, &sums, lanes,
-                                    Whitening(j)))
+      if (!AccumulateView<Model, K>(params, max_r2, views_[j], poses[j], free_of_full, &sums,
+                                    &lanes_[j], Whitening(j), &lane_map_))
         return false;
       ViewBlocks& b = lin->views[j];
       b.V = sums.H.template bottomRightCorner<6, 6>();
       b.g = sums.g.template tail<6>();
-      if constexpr (K > 0) {
-        lin->U += sums.H.template topLeftCorner<K, K>();
-        lin->g += sums.g.template head<K>();
-        b.W = sums.H.template topRightCorner<K, 6>();
+      if (nf > 0) {
+        lin->U += sums.H.topLeftCorner(nf, nf);
+        lin->g += sums.g.head(nf);
+        b.W = sums.H.topRightCorner(nf, 6);
       } else {
         b.W.resize(0, 6);
       }
       lin->c2 += sums.c2;
       lin->max2 = std::max(lin->max2, sums.max2);
-    }
-    return std::isfinite(lin->c2);
-  }
-
-  bool LinearizeGeneral(const double* params, const std::vector<Vector6d>& poses,
-                        Linearization* lin) const {
-    const int nf = map_.num_free;
-    lin->Reset(nf, views_.size());
-    const double max_r2 = MaxRadius2(params);
-    typename Model::ParamJacobian J_params;
-    Eigen::Matrix<double, 2, 3> J_point;
-    Mat2C J_c(2, nf);
-    Eigen::Matrix<double, 2, 6> J_p;
-    for (size_t j = 0; j < views_.size(); ++j) {
-      ViewBlocks& b = lin->views[j];
-      b.V.setZero();
-      b.W.setZero(nf, 6);
-      b.g.setZero();
-      const Eigen::Vector3d v = poses[j].head<3>();
-      const Eigen::Vector3d t = poses[j].tail<3>();
-      const Eigen::Matrix3d R = RotationFromVector(v);
-      const Eigen::Matrix3d Jl = LeftJacobianSO3(v);
-      const Eigen::Vector3d* whitening = Whitening(j);
-      for (size_t i = 0; i < views_[j].size(); ++i) {
-        const PointObservation& obs = views_[j][i];
-        const Eigen::Vector3d rx = R * obs.object;
-        const Eigen::Vector3d x_in_cam = rx + t;
-        if (!(x_in_cam.z() > 0.0)) return false;
-        if (!InValidRegion<Model>(params, x_in_cam.head<2>() / x_in_cam.z(), max_r2)) return false;
-        const Eigen::Vector2d pixel = ProjectWithModel<Model>(params, x_in_cam, &J_point, &J_params);
-        Eigen::Vector2d r = pixel - obs.image;
-        if (whitening != nullptr) {
-          Whiten(whitening[i], &r);
-          Whiten(whitening[i], &J_point);
-          Whiten(whitening[i], &J_params);
-        }
-        lin->c2 += r.squaredNorm();
-        lin->max2 = std::max(lin->max2, r.squaredNorm());
-        J_p.leftCols<3>() = -(J_point * Skew(rx)) * Jl;
-        J_p.rightCols<3>() = J_point;
-        b.V.noalias() += J_p.transpose() * J_p;
-        b.g.noalias() += J_p.transpose() * r;
-        if (nf > 0) {
-          J_c.setZero();
-          for (int i = 0; i < Model::kNumParams; ++i)
-            if (map_.free_of_full[i] >= 0) J_c.col(map_.free_of_full[i]) += J_params.col(i);
-          lin->U.noalias() += J_c.transpose() * J_c;
-          lin->g.noalias() += J_c.transpose() * r;
-          b.W.noalias() += J_c.transpose() * J_p;
-        }
-      }
     }
     return std::isfinite(lin->c2);
   }
@@ -281,7 +227,10 @@ class StructuredSolver {
       const Eigen::Matrix3d R = RotationFromVector(poses[j].head<3>());
       const Eigen::Vector3d t = poses[j].tail<3>();
       const Eigen::Vector3d* whitening = Whitening(j);
-      for (size_t i = 0; i < views_[j].size(); ++i) {
+      // The first floor(n / 4) * 4 points by the vector kernel, the others below.
+      const int done = CostLanes<Model>(params, lanes_[j], R, t, max_r2, &sum, &largest);
+      if (done < 0) return false;
+      for (size_t i = done; i < views_[j].size(); ++i) {
         const PointObservation& obs = views_[j][i];
         const Eigen::Vector3d x = R * obs.object + t;
         if (!(x.z() > 0.0)) return false;
@@ -314,7 +263,8 @@ class StructuredSolver {
  private:
   const std::vector<std::span<const PointObservation>>& views_;
   const IntrinsicsMap& map_;
-  std::vector<PointLanes> lanes_;  // pose only (no free intrinsic), for the vector kernel
+  LaneFreeMap lane_map_;           // map_ for the vector kernel
+  std::vector<PointLanes> lanes_;  // per view, for the vector kernels
   std::vector<std::vector<Eigen::Vector3d>> whitening_;  // per view (ViewWhitening)
   bool weighted_ = false;
   mutable std::array<double, Model::kNumParams> cached_params_ = MakeNanArray();

@@ -32,17 +32,9 @@ HomographyDltSolution SolveNormalizedHomographyDlt(std::span<const Eigen::Vector
                                                    std::span<const Eigen::Vector2d> u) {
   HomographyDltSolution out;
   if (x.size() != u.size() || x.size() < 4) return out;
-  Matrix9d M = Matrix9d::Zero();
-  for (size_t i = 0; i < x.size(); ++i) {
-    Vector9d r1, r2;
-    const double X = x[i].x(), Y = x[i].y(), U = u[i].x(), V = u[i].y();
-    r1 << X, Y, 1.0, 0.0, 0.0, 0.0, -U * X, -U * Y, -U;
-    r2 << 0.0, 0.0, 0.0, X, Y, 1.0, -V * X, -V * Y, -V;
-    M.selfadjointView<Eigen::Upper>().rankUpdate(r1);
-    M.selfadjointView<Eigen::Upper>().rankUpdate(r2);
-  }
-  M = M.selfadjointView<Eigen::Upper>();
-  const Eigen::SelfAdjointEigenSolver<Matrix9d> eig(M);
+  HomographyNormalSums sums;  // rows (p, 0, -u p), (0, p, -v p) with p = (x, y, 1)
+  for (size_t i = 0; i < x.size(); ++i) sums.Add(x[i].homogeneous(), u[i].x(), u[i].y());
+  const Eigen::SelfAdjointEigenSolver<Matrix9d> eig(sums.Matrix());
   if (eig.info() != Eigen::Success) return out;
   const Vector9d ev = eig.eigenvalues();
   out.conditioning = ev(8) > 0.0 ? std::max(0.0, ev(1) / ev(8)) : 0.0;

@@ -44,7 +44,9 @@
 // Every model has the same interface, reached by every solver through the same templates:
 //   Pixel<T>(p, x, y, &u, &v, &j00, &j01, &j10, &j11): pixel and J_pixel_m for T = double or a
 //     vector of doubles (the calibration's four-lane kernel uses this very function);
-//   ImageFromNormalized(p, m, J_pixel_m, J_pixel_params): the same with the parameter Jacobian;
+//   ParamRows<T>(p, x, y, ju, jv): the two rows of J_pixel_params (kNumParams each), for T = double
+//     or a vector of doubles (the calibration's kernel with free intrinsics);
+//   ImageFromNormalized(p, m, J_pixel_m, J_pixel_params): the pixel with both Jacobians;
 //   Radius2<T>(p, x, y) and RadialProfile(p, r): the radial variable of the model and the radial
 //     map r -> distorted radius; the validity region is Radius2 < MaxValidRadius2<Model>(p), the
 //     ball in which the radial map is increasing (beyond it the projection folds over and a
@@ -141,12 +143,15 @@ struct Rr0994Model {
   static double RadialProfile(const double* p, double r) { return r * (1.0 + p[kKd] * r * r); }
   static double RadialScale(const double* p) { return std::max(p[kFx], p[kFy]); }
 
-  static void ParamJacobianAt(const double* p, const Eigen::Vector2d& m, ParamJacobian* J) {
-    const double a = p[kFx] * m.x(), b = p[kFy] * m.y(), kd = p[kKd];
-    const double s = a * a + b * b, g = 1.0 + kd * s;
-    const double uaa = g + 2.0 * kd * a * a, uab = 2.0 * kd * a * b, vbb = g + 2.0 * kd * b * b;
-    *J << uaa * m.x(), uab * m.y(), 1.0, 0.0, a * s,  //
-        uab * m.x(), vbb * m.y(), 0.0, 1.0, b * s;
+  template <typename T>
+  static void ParamRows(const double* p, const T& x, const T& y, T* ju, T* jv) {
+    const double kd = p[kKd];
+    const T a = p[kFx] * x, b = p[kFy] * y;
+    const T s = a * a + b * b, g = 1.0 + kd * s;
+    const T uaa = g + 2.0 * kd * a * a, uab = 2.0 * kd * a * b, vbb = g + 2.0 * kd * b * b;
+    const T zero{}, one = zero + 1.0;
+    ju[kFx] = uaa * x, ju[kFy] = uab * y, ju[kCx] = one, ju[kCy] = zero, ju[kKd] = a * s;
+    jv[kFx] = uab * x, jv[kFy] = vbb * y, jv[kCx] = zero, jv[kCy] = one, jv[kKd] = b * s;
   }
   static Eigen::Vector2d InverseStart(const double* p, const Eigen::Vector2d& pixel) {
     return PinholeInverse(p[kFx], p[kFy], p[kCx], p[kCy], 0.0, pixel);
@@ -194,25 +199,23 @@ struct OpenCvModel {
   }
   static double RadialScale(const double*) { return 1.0; }
 
-  static void ParamJacobianAt(const double* p, const Eigen::Vector2d& m, ParamJacobian* J) {
-    const double x = m.x(), y = m.y(), fx = p[kFx], fy = p[kFy], sk = p[kSkew];
-    const double r2 = x * x + y * y, r4 = r2 * r2, r6 = r4 * r2;
-    const double g = 1.0 + r2 * (p[kK1] + r2 * (p[kK2] + r2 * p[kK3]));
-    const double xd = x * g + 2.0 * p[kP1] * x * y + p[kP2] * (r2 + 2.0 * x * x);
-    const double yd = y * g + p[kP1] * (r2 + 2.0 * y * y) + 2.0 * p[kP2] * x * y;
+  template <typename T>
+  static void ParamRows(const double* p, const T& x, const T& y, T* ju, T* jv) {
+    const double fx = p[kFx], fy = p[kFy], sk = p[kSkew];
+    const T r2 = x * x + y * y, r4 = r2 * r2, r6 = r4 * r2;
+    const T g = 1.0 + r2 * (p[kK1] + r2 * (p[kK2] + r2 * p[kK3]));
+    const T xd = x * g + 2.0 * p[kP1] * x * y + p[kP2] * (r2 + 2.0 * x * x);
+    const T yd = y * g + p[kP1] * (r2 + 2.0 * y * y) + 2.0 * p[kP2] * x * y;
     // d(x'', y'')/d(k1, k2, p1, p2, k3)
-    const double dx[5] = {x * r2, x * r4, 2.0 * x * y, r2 + 2.0 * x * x, x * r6};
-    const double dy[5] = {y * r2, y * r4, r2 + 2.0 * y * y, 2.0 * x * y, y * r6};
-    J->setZero();
-    (*J)(0, kFx) = xd;
-    (*J)(1, kFy) = yd;
-    (*J)(0, kCx) = 1.0;
-    (*J)(1, kCy) = 1.0;
-    (*J)(0, kSkew) = yd;
+    const T dx[5] = {x * r2, x * r4, 2.0 * x * y, r2 + 2.0 * x * x, x * r6};
+    const T dy[5] = {y * r2, y * r4, r2 + 2.0 * y * y, 2.0 * x * y, y * r6};
+    const T zero{}, one = zero + 1.0;
+    ju[kFx] = xd, ju[kFy] = zero, ju[kCx] = one, ju[kCy] = zero, ju[kSkew] = yd;
+    jv[kFx] = zero, jv[kFy] = yd, jv[kCx] = zero, jv[kCy] = one, jv[kSkew] = zero;
     const int idx[5] = {kK1, kK2, kP1, kP2, kK3};
     for (int i = 0; i < 5; ++i) {
-      (*J)(0, idx[i]) = fx * dx[i] + sk * dy[i];
-      (*J)(1, idx[i]) = fy * dy[i];
+      ju[idx[i]] = fx * dx[i] + sk * dy[i];
+      jv[idx[i]] = fy * dy[i];
     }
   }
   static Eigen::Vector2d InverseStart(const double* p, const Eigen::Vector2d& pixel) {
@@ -273,39 +276,37 @@ struct RationalModel {
   }
   static double RadialScale(const double*) { return 1.0; }
 
-  static void ParamJacobianAt(const double* p, const Eigen::Vector2d& m, ParamJacobian* J) {
-    const double x = m.x(), y = m.y(), fx = p[kFx], fy = p[kFy], sk = p[kSkew];
-    const double r2 = x * x + y * y, r4 = r2 * r2, r6 = r4 * r2;
-    const double num = 1.0 + r2 * (p[kK1] + r2 * (p[kK2] + r2 * p[kK3]));
-    const double den = 1.0 + r2 * (p[kK4] + r2 * (p[kK5] + r2 * p[kK6]));
-    const double g = num / den;
-    const double xd = x * g + 2.0 * p[kP1] * x * y + p[kP2] * (r2 + 2.0 * x * x) +
-                      r2 * (p[kS1] + p[kS2] * r2);
-    const double yd = y * g + p[kP1] * (r2 + 2.0 * y * y) + 2.0 * p[kP2] * x * y +
-                      r2 * (p[kS3] + p[kS4] * r2);
-    J->setZero();
-    (*J)(0, kFx) = xd;
-    (*J)(1, kFy) = yd;
-    (*J)(0, kCx) = 1.0;
-    (*J)(1, kCy) = 1.0;
-    (*J)(0, kSkew) = yd;
+  template <typename T>
+  static void ParamRows(const double* p, const T& x, const T& y, T* ju, T* jv) {
+    const double fx = p[kFx], fy = p[kFy], sk = p[kSkew];
+    const T r2 = x * x + y * y, r4 = r2 * r2, r6 = r4 * r2;
+    const T num = 1.0 + r2 * (p[kK1] + r2 * (p[kK2] + r2 * p[kK3]));
+    const T den = 1.0 + r2 * (p[kK4] + r2 * (p[kK5] + r2 * p[kK6]));
+    const T g = num / den;
+    const T xd = x * g + 2.0 * p[kP1] * x * y + p[kP2] * (r2 + 2.0 * x * x) +
+                 r2 * (p[kS1] + p[kS2] * r2);
+    const T yd = y * g + p[kP1] * (r2 + 2.0 * y * y) + 2.0 * p[kP2] * x * y +
+                 r2 * (p[kS3] + p[kS4] * r2);
+    const T zero{}, one = zero + 1.0;
+    ju[kFx] = xd, ju[kFy] = zero, ju[kCx] = one, ju[kCy] = zero, ju[kSkew] = yd;
+    jv[kFx] = zero, jv[kFy] = yd, jv[kCx] = zero, jv[kCy] = one, jv[kSkew] = zero;
     // d g / d k1..k3 = r^2k / den, d g / d k4..k6 = -g r^2k / den
-    const double pw[3] = {r2, r4, r6};
-    auto put = [&](int i, double ddx, double ddy) {
-      (*J)(0, i) = fx * ddx + sk * ddy;
-      (*J)(1, i) = fy * ddy;
+    const T pw[3] = {r2, r4, r6};
+    auto put = [&](int i, const T& ddx, const T& ddy) {
+      ju[i] = fx * ddx + sk * ddy;
+      jv[i] = fy * ddy;
     };
     for (int k = 0; k < 3; ++k) {
-      const double dgn = pw[k] / den, dgd = -g * pw[k] / den;
+      const T dgn = pw[k] / den, dgd = -g * pw[k] / den;
       put(kK1 + (k == 0 ? 0 : k == 1 ? 1 : 4), x * dgn, y * dgn);
       put(kK4 + k, x * dgd, y * dgd);
     }
     put(kP1, 2.0 * x * y, r2 + 2.0 * y * y);
     put(kP2, r2 + 2.0 * x * x, 2.0 * x * y);
-    put(kS1, r2, 0.0);
-    put(kS2, r4, 0.0);
-    put(kS3, 0.0, r2);
-    put(kS4, 0.0, r4);
+    put(kS1, r2, zero);
+    put(kS2, r4, zero);
+    put(kS3, zero, r2);
+    put(kS4, zero, r4);
   }
   static Eigen::Vector2d InverseStart(const double* p, const Eigen::Vector2d& pixel) {
     return PinholeInverse(p[kFx], p[kFy], p[kCx], p[kCy], p[kSkew], pixel);
@@ -375,22 +376,21 @@ struct FisheyeModel {
   }
   static double RadialScale(const double*) { return 1.0; }
 
-  static void ParamJacobianAt(const double* p, const Eigen::Vector2d& m, ParamJacobian* J) {
-    const double x = m.x(), y = m.y(), r2 = x * x + y * y;
-    double s, ds;
+  template <typename T>
+  static void ParamRows(const double* p, const T& x, const T& y, T* ju, T* jv) {
+    const T r2 = x * x + y * y;
+    T s, ds;
     Scale(p, r2, &s, &ds);
-    const double r = std::sqrt(r2), th = std::atan(r), t2 = th * th;
+    const T r = camera_math::Sqrt(r2), th = camera_math::Atan(r), t2 = th * th;
     // d(theta_d / r)/dk_i = theta^(2i+1) / r (-> 0 at r = 0)
-    const double base = r2 < 1e-16 ? 0.0 : th / r;
-    J->setZero();
-    (*J)(0, kFx) = s * x;
-    (*J)(1, kFy) = s * y;
-    (*J)(0, kCx) = 1.0;
-    (*J)(1, kCy) = 1.0;
-    double tp = t2;
+    const T zero{}, one = zero + 1.0;
+    const T base = r2 < 1e-16 ? zero : th / r;
+    ju[kFx] = s * x, ju[kFy] = zero, ju[kCx] = one, ju[kCy] = zero;
+    jv[kFx] = zero, jv[kFy] = s * y, jv[kCx] = zero, jv[kCy] = one;
+    T tp = t2;
     for (int i = 0; i < 4; ++i, tp *= t2) {
-      (*J)(0, kK1 + i) = p[kFx] * base * tp * x;
-      (*J)(1, kK1 + i) = p[kFy] * base * tp * y;
+      ju[kK1 + i] = p[kFx] * base * tp * x;
+      jv[kK1 + i] = p[kFy] * base * tp * y;
     }
   }
   // theta_d ~ |m''|: start on the ray at angle theta = |m''| (the k's are small corrections).
@@ -422,19 +422,18 @@ inline void Pixel(const double* p, const T& x, const T& y, const T& den, const T
   *u = fx * mx + p[2];
   *v = fy * my + p[3];
 }
-template <int kNumParams>
-inline void ParamJacobian(const double* p, double x, double y, double den, int a, double dden_a,
-                          int b, double dden_b, Eigen::Matrix<double, 2, kNumParams>* J) {
-  J->setZero();
-  (*J)(0, 0) = x / den;
-  (*J)(1, 1) = y / den;
-  (*J)(0, 2) = 1.0;
-  (*J)(1, 3) = 1.0;
-  const double kx = -p[0] * x / (den * den), ky = -p[1] * y / (den * den);
-  (*J)(0, a) = kx * dden_a;
-  (*J)(1, a) = ky * dden_a;
-  (*J)(0, b) = kx * dden_b;
-  (*J)(1, b) = ky * dden_b;
+// The rows of J_pixel_params of a model with parameters (fx, fy, cx, cy, a, b).
+template <typename T>
+inline void ParamRows(const double* p, const T& x, const T& y, const T& den, const T& dden_a,
+                      const T& dden_b, T* ju, T* jv) {
+  const T zero{}, one = zero + 1.0;
+  ju[0] = x / den, ju[1] = zero, ju[2] = one, ju[3] = zero;
+  jv[0] = zero, jv[1] = y / den, jv[2] = zero, jv[3] = one;
+  const T kx = -p[0] * x / (den * den), ky = -p[1] * y / (den * den);
+  ju[4] = kx * dden_a;
+  jv[4] = ky * dden_a;
+  ju[5] = kx * dden_b;
+  jv[5] = ky * dden_b;
 }
 }  // namespace unified_model
 
@@ -473,13 +472,17 @@ struct DoubleSphereModel {
   }
   static double RadialScale(const double*) { return 1.0; }
 
-  static void ParamJacobianAt(const double* p, const Eigen::Vector2d& m, ParamJacobian* J) {
-    const double x = m.x(), y = m.y(), xi = p[kXi], al = p[kAlpha], r2 = x * x + y * y;
-    const double d1 = std::sqrt(r2 + 1.0), zeta = xi * d1 + 1.0, d2 = std::sqrt(r2 + zeta * zeta);
-    const double den = al * d2 + (1.0 - al) * zeta;
-    const double dden_xi = al * zeta * d1 / d2 + (1.0 - al) * d1;
-    const double dden_al = d2 - zeta;
-    unified_model::ParamJacobian(p, x, y, den, kXi, dden_xi, kAlpha, dden_al, J);
+  template <typename T>
+  static void ParamRows(const double* p, const T& x, const T& y, T* ju, T* jv) {
+    static_assert(kXi == 4 && kAlpha == 5);
+    const double xi = p[kXi], al = p[kAlpha];
+    const T r2 = x * x + y * y;
+    const T d1 = camera_math::Sqrt(r2 + 1.0), zeta = xi * d1 + 1.0;
+    const T d2 = camera_math::Sqrt(r2 + zeta * zeta);
+    const T den = al * d2 + (1.0 - al) * zeta;
+    const T dden_xi = al * zeta * d1 / d2 + (1.0 - al) * d1;
+    const T dden_al = d2 - zeta;
+    unified_model::ParamRows(p, x, y, den, dden_xi, dden_al, ju, jv);
   }
   // The closed-form inverse, Usenko et al. eq. (47)-(50); the start is m = ray_xy / ray_z.
   static Eigen::Vector2d InverseStart(const double* p, const Eigen::Vector2d& pixel) {
@@ -530,11 +533,14 @@ struct EucmModel {
   }
   static double RadialScale(const double*) { return 1.0; }
 
-  static void ParamJacobianAt(const double* p, const Eigen::Vector2d& m, ParamJacobian* J) {
-    const double x = m.x(), y = m.y(), al = p[kAlpha], be = p[kBeta], r2 = x * x + y * y;
-    const double d = std::sqrt(be * r2 + 1.0), den = al * d + 1.0 - al;
-    const double dden_al = d - 1.0, dden_be = al * r2 / (2.0 * d);
-    unified_model::ParamJacobian(p, x, y, den, kAlpha, dden_al, kBeta, dden_be, J);
+  template <typename T>
+  static void ParamRows(const double* p, const T& x, const T& y, T* ju, T* jv) {
+    static_assert(kAlpha == 4 && kBeta == 5);
+    const double al = p[kAlpha], be = p[kBeta];
+    const T r2 = x * x + y * y;
+    const T d = camera_math::Sqrt(be * r2 + 1.0), den = al * d + 1.0 - al;
+    const T dden_al = d - 1.0, dden_be = al * r2 / (2.0 * d);
+    unified_model::ParamRows(p, x, y, den, dden_al, dden_be, ju, jv);
   }
   // The closed-form inverse, Khomutenko et al. eq. (7)-(9).
   static Eigen::Vector2d InverseStart(const double* p, const Eigen::Vector2d& pixel) {
@@ -559,12 +565,24 @@ struct EucmModel {
 // ball around the axis in which the radial map Model::RadialProfile increases, found on a grid of
 // 256 field angles up to 90 degrees and refined by bisection on the sign of its derivative
 // (to 1e-12 relative). Infinity when the map increases everywhere.
+namespace camera_math {
+// tan(pi/2 i / 257), i = 0..256: the field-angle grid of MaxValidRadius2 (computed once).
+inline const std::array<double, 257>& TanGrid() {
+  static const std::array<double, 257> grid = [] {
+    std::array<double, 257> g{};
+    for (int i = 0; i < 257; ++i) g[i] = std::tan(1.5707963267948966 * i / 257.0);
+    return g;
+  }();
+  return grid;
+}
+}  // namespace camera_math
+
 template <typename Model>
 double MaxValidRadius2(const double* p) {
   constexpr int kSteps = 256;
   const double scale = Model::RadialScale(p);
-  constexpr double kHalfPi = 1.5707963267948966;
-  auto radius = [&](int i) { return scale * std::tan(kHalfPi * i / (kSteps + 1.0)); };
+  const std::array<double, 257>& tan_grid = camera_math::TanGrid();
+  auto radius = [&](int i) { return scale * tan_grid[i]; };
   auto increasing = [&](double r) {
     const double h = 1e-7 * (r + scale * 1e-3);
     const double a = Model::RadialProfile(p, r - h), b = Model::RadialProfile(p, r + h);
@@ -604,7 +622,14 @@ inline Eigen::Vector2d ImageFromNormalizedWithModel(
   double u, v, j00, j01, j10, j11;
   Model::Pixel(p, m.x(), m.y(), &u, &v, &j00, &j01, &j10, &j11);
   if (J_pixel_m) *J_pixel_m << j00, j01, j10, j11;
-  if (J_pixel_params) Model::ParamJacobianAt(p, m, J_pixel_params);
+  if (J_pixel_params) {
+    double ju[Model::kNumParams], jv[Model::kNumParams];
+    Model::ParamRows(p, m.x(), m.y(), ju, jv);
+    for (int i = 0; i < Model::kNumParams; ++i) {
+      (*J_pixel_params)(0, i) = ju[i];
+      (*J_pixel_params)(1, i) = jv[i];
+    }
+  }
   return {u, v};
 }
 
