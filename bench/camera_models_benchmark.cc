@@ -10,9 +10,11 @@
 // degrees off the axis at most) and "fisheye-wide" (up to 85 degrees, board close to the lens).
 // After the timed benchmarks the program prints the summary: per set the median CPU time of ours
 // (with standard deviations) and OpenCV's plain call, their ratio, the RMS of both, and the largest
-// parameter difference (relative, and in units of our sd).
+// parameter difference (relative, and in units of our sd); then which side stops short of the
+// common optimum (each solver started at the other's answer, against ours with tight tolerances).
 #include <benchmark/benchmark.h>
 
+#include <cfloat>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -168,7 +170,9 @@ struct CvResult {
   double seconds = 0.0;
 };
 
-CvResult CvCalibrate(const Set& s) {
+// OpenCV's call with its default criteria, or from `guess` (our parameter order) with `criteria`.
+CvResult CvCalibrate(const Set& s, const std::vector<double>* guess = nullptr,
+                     cv::TermCriteria criteria = cv::TermCriteria()) {
   std::vector<std::vector<cv::Point3f>> object;
   std::vector<std::vector<cv::Point2f>> image;
   for (const View& v : s.views) {
@@ -183,6 +187,18 @@ CvResult CvCalibrate(const Set& s) {
   CvResult r;
   cv::Mat K, D;
   std::vector<cv::Mat> rvecs, tvecs;
+  int flags = s.cv_flags;
+  if (!criteria.isValid())
+    criteria = s.fisheye ? cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, DBL_EPSILON)
+                         : cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 30, DBL_EPSILON);
+  if (guess != nullptr) {
+    const std::vector<double>& g = *guess;
+    K = (cv::Mat_<double>(3, 3) << g[0], 0, g[2], 0, g[1], g[3], 0, 0, 1);
+    const int n_dist = static_cast<int>(g.size()) - 4 - (s.truth.ParamIndex("skew") >= 0 ? 1 : 0);
+    D = cv::Mat(1, s.fisheye ? 4 : std::min(n_dist, 14), CV_64F);
+    for (int i = 0; i < static_cast<int>(D.total()); ++i) D.at<double>(i) = g[4 + i];
+    flags |= s.fisheye ? cv::fisheye::CALIB_USE_INTRINSIC_GUESS : cv::CALIB_USE_INTRINSIC_GUESS;
+  }
   try {
     if (s.fisheye) {
       std::vector<std::vector<cv::Point3d>> obj_d;
@@ -191,9 +207,9 @@ CvResult CvCalibrate(const Set& s) {
         obj_d.emplace_back(object[j].begin(), object[j].end());
         img_d.emplace_back(image[j].begin(), image[j].end());
       }
-      cv::fisheye::calibrate(obj_d, img_d, size, K, D, rvecs, tvecs, s.cv_flags);
+      cv::fisheye::calibrate(obj_d, img_d, size, K, D, rvecs, tvecs, flags, criteria);
     } else {
-      cv::calibrateCamera(object, image, size, K, D, rvecs, tvecs, s.cv_flags);
+      cv::calibrateCamera(object, image, size, K, D, rvecs, tvecs, flags, criteria);
     }
   } catch (const cv::Exception& e) {
     r.ok = false;
@@ -279,6 +295,61 @@ void PrintSummary() {
   std::printf("ratio = opencv_us / ours_sd_us (> 1: ours faster; ours computes the standard deviations, "
               "OpenCV's call does not); max_rel_diff and max_diff/sd over the free intrinsics; rms of "
               "OpenCV's result recomputed through our projection on the same points.\n");
+#ifdef EYEINHAND_HAVE_OPENCV
+  // Which side stops short of the common optimum: both solvers started at the other's answer.
+  std::printf("\n== Same optimum (free intrinsics; rel = largest relative difference, sd = in units of our sd) ==\n");
+  std::printf("%-14s %6s %16s %16s %18s %18s\n", "set", "views", "ours_default", "c2_cv-c2_ours",
+              "cv_from_ours", "ours_from_cv");
+  for (size_t i = 0; i < Sets().size(); ++i) {
+    const Set& s = Sets()[i];
+    if (s.views.size() > 100) continue;
+    const CvResult cv = CvCalibrate(s);
+    if (!cv.ok) continue;
+    const CalibrationResult ours = Ours(s, true);
+    CalibrationOptions tight_options = s.options;
+    tight_options.last_step_sd = 0.0;
+    tight_options.function_tolerance = tight_options.parameter_tolerance = 1e-15;
+    tight_options.max_iterations = 1000;
+    const CalibrationResult tight = CalibrateCamera(s.views, s.truth.width(), s.truth.height(), tight_options);
+    const std::vector<double> optimum(tight.camera.params().begin(), tight.camera.params().end());
+    auto diff = [&](const std::vector<double>& p) {
+      double rel = 0.0, z = 0.0;
+      if (!tight.IsUsable() || tight.stddev.size() != static_cast<size_t>(tight.camera.NumParams()))
+        return std::string("-");
+      for (int k = 0; k < tight.camera.NumParams(); ++k) {
+        if (!(tight.stddev[k] > 0.0)) continue;  // fixed
+        const double d = std::abs(p[k] - optimum[k]);
+        rel = std::max(rel, d / std::abs(optimum[k]));
+        z = std::max(z, d / tight.stddev[k]);
+      }
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.1e/%.1e", rel, z);
+      return std::string(buf);
+    };
+    const std::vector<double> ours_default(ours.camera.params().begin(), ours.camera.params().end());
+    const CvResult cv_from_ours =
+        CvCalibrate(s, &optimum, cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 1000, DBL_EPSILON));
+    CalibrationOptions from_cv_options = tight_options;
+    from_cv_options.initial_camera = Camera(s.truth.model(), s.truth.width(), s.truth.height(), cv.params);
+    const CalibrationResult ours_from_cv =
+        CalibrateCamera(s.views, s.truth.width(), s.truth.height(), from_cv_options);
+    const std::vector<double> from_cv(ours_from_cv.camera.params().begin(), ours_from_cv.camera.params().end());
+    const Camera cv_cam(s.truth.model(), s.truth.width(), s.truth.height(), cv.params);
+    int n = 0;
+    for (const View& v : s.views) n += static_cast<int>(v.points.size());
+    const double rms_cv = Rms(s, cv_cam, cv.poses);
+    const double dc2 = n * (rms_cv * rms_cv - tight.rms_px * tight.rms_px);
+    char dc2_text[32] = "-";
+    if (tight.IsUsable()) std::snprintf(dc2_text, sizeof dc2_text, "%.2e", dc2);
+    std::printf("%-14s %6zu %16s %16s %18s %18s%s\n", s.name.c_str(), s.views.size(), diff(ours_default).c_str(), dc2_text,
+                cv_from_ours.ok ? diff(cv_from_ours.params).c_str() : "failed", diff(from_cv).c_str(),
+                tight.status == Status::kOk ? "" : "  (tight run: no convergence in 1000 iterations)");
+  }
+  std::printf("Against our result with the statistical stop off (tolerances 1e-15, 1000 iterations): ours_default = "
+              "our default stop (0.01 sd); c2_cv-c2_ours = OpenCV's default result's C2 above it (px^2, through our "
+              "projection); cv_from_ours = OpenCV started at that optimum (CALIB_USE_INTRINSIC_GUESS, 1000 "
+              "iterations); ours_from_cv = ours started at OpenCV's result.\n");
+#endif
 }
 
 }  // namespace
