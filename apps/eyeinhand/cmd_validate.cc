@@ -29,7 +29,9 @@ int RunValidate(const ValidateArgs& a) {
   const Camera* camera = data.camera ? &*data.camera : nullptr;
 
   const ChainValidation v = ValidateChain(data.poses, x.wrist_from_cam, camera, x.mount);
-  if (!v.IsUsable()) throw CommandError{kExitFailed, a.data_path + ": " + OneLine(v.message)};
+  if (!v.IsUsable())
+    throw CommandError{v.status == Status::kInvalidInput ? kExitBadInput : kExitFailed,
+                       a.data_path + ": " + OneLine(v.message)};
   nlohmann::json j;
   j["data"] = a.data_path;
   j["handeye"] = a.handeye_path;

@@ -123,6 +123,29 @@ TEST(HandEyeCli, BadInputExitsTwo) {
   fs::remove_all(dir);
 }
 
+// The mutation campaign's DATA.json with one translation set to 1e308: every method and validate
+// exit 2 naming the pose, nothing on stdout (tsai printed an infinite translation with exit 0).
+TEST(HandEyeCli, HugeTranslationIsBadInput) {
+  const auto dir = TempDir("handeye_huge");
+  HandEyeSimScene s = PoseScene();
+  const std::string good = WriteData(dir, s, false, "good.json");
+  ASSERT_EQ(RunCli("handeye " + good + " --method tsai --out " + (dir / "x.json").string()).exit_code, 0);
+  s.poses[2].base_from_wrist.translation.y() = 1e308;
+  const std::string data = WriteData(dir, s, false);
+  for (const char* method : {"tsai", "park", "shah", "refine"}) {
+    const CliResult r = RunCli("handeye " + data + " --method " + method);
+    EXPECT_EQ(r.exit_code, 2) << method << ": " << r.err;
+    EXPECT_TRUE(r.out.empty()) << method << ": " << r.out;
+    EXPECT_EQ(LineCount(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find("1e+308 is beyond the limit"), std::string::npos) << r.err;
+  }
+  const CliResult v = RunCli("validate " + data + " --handeye " + (dir / "x.json").string());
+  EXPECT_EQ(v.exit_code, 2) << v.err;
+  EXPECT_TRUE(v.out.empty()) << v.out;
+  EXPECT_NE(v.err.find("beyond the limit"), std::string::npos) << v.err;
+  fs::remove_all(dir);
+}
+
 TEST(HandEyeCli, Help) {
   EXPECT_EQ(RunCli("handeye --help").exit_code, 0);
   EXPECT_EQ(RunCli("validate --help").exit_code, 0);
