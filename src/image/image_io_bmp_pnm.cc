@@ -2,7 +2,9 @@
 // uncompressed samples, so a reader is a few dozen lines with every size checked against the file
 // before allocation; a library for them (libnetpbm, or an image library covering everything) would
 // add a dependency for less control over the limits (docs/image.md).
+#include <bit>
 #include <cctype>
+#include <cstdio>
 #include <cstring>
 
 #include "image_io_internal.h"
@@ -84,7 +86,16 @@ ImageReadResult DecodeBmp(std::span<const uint8_t> b, const std::string& name, c
   if (compression == 3) {
     const size_t at = dib >= 52 ? 14 + 40 : 14 + dib;  // inside a V2+ header, else after the 40-byte one
     if (at + 12 > b.size()) return Failure(what + "truncated bit field masks");
-    for (int k = 0; k < 3; ++k) masks[k] = Le32(&b[at + 4 * k]);
+    for (int k = 0; k < 3; ++k) {
+      masks[k] = Le32(&b[at + 4 * k]);
+      // One run of set bits (the format's rule): bits of another run would scale past 255.
+      const uint32_t run = masks[k] ? masks[k] >> std::countr_zero(masks[k]) : 0;
+      if (run & (run + 1)) {
+        char hex[16];
+        std::snprintf(hex, sizeof hex, "0x%08x", masks[k]);
+        return Failure(what + "bit field mask " + hex + " is not one contiguous run of bits");
+      }
+    }
   }
   const Channel red(masks[0]), green(masks[1]), blue(masks[2]);
 

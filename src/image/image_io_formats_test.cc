@@ -528,6 +528,25 @@ TEST(ImageFormats, BombsAndHugeHeadersAreRefusedBeforeAllocation) {
     EXPECT_NE(r.message.find(c.expect), std::string::npos) << c.name << ": " << r.message;
     EXPECT_LT(g_largest.load(), size_t{1} << 20) << c.name;  // nothing of the image's size
   }
+  // BI_BITFIELDS masks: one contiguous run each, else refused (a fuzzed 0xff00ff mask gave pixels
+  // above max_value); a contiguous mask reads its run scaled to 0..255.
+  for (const uint32_t red_mask : {0x00ff00ffu, 0x00ff0000u}) {
+    std::string bf = BmpBytes(1, 1, 32, {200, 100, 50}, false);
+    std::string masks;
+    Put32(masks, red_mask), Put32(masks, 0x0000ff00u), Put32(masks, 0x000000ffu);
+    bf.insert(54, masks);
+    bf.replace(2, 4, std::string({static_cast<char>(bf.size()), 0, 0, 0}));
+    bf.replace(10, 4, std::string("\x42\0\0\0", 4));  // pixels at 66
+    bf.replace(30, 4, std::string("\x03\0\0\0", 4));  // compression 3, BI_BITFIELDS
+    const ImageReadResult r = DecodeImage(Bytes(bf), "m.bmp");
+    if (red_mask == 0x00ff00ffu) {
+      EXPECT_EQ(r.status, Status::kInvalidInput);
+      EXPECT_NE(r.message.find("bit field mask 0x00ff00ff is not one contiguous run"), std::string::npos) << r.message;
+    } else {
+      ASSERT_TRUE(r.IsUsable()) << r.message;
+      EXPECT_NEAR(r.image.pixels[0], 0.299 * 200 + 0.587 * 100 + 0.114 * 50, 0.51);  // BT.601
+    }
+  }
   // BMP header declaring 30000 x 30000 (900 Mpx), 54 bytes.
   std::string bmp = BmpBytes(1, 1, 24, {1, 2, 3}, false);
   bmp.replace(18, 4, std::string("\x30\x75\0\0", 4)).replace(22, 4, std::string("\x30\x75\0\0", 4));
