@@ -40,7 +40,7 @@ for h in "${harnesses[@]}"; do
       FUZZ_TIMEOUT="${FUZZ_TIMEOUT:-120}" bash scripts/fuzz.sh "$chunk" "$h"; } 2>&1 )
     rc=$?
     read -r user sys wall < <(echo "$out" | awk '/^TIME/ {print $2, $3, $4}')
-    runs=$(echo "$out" | grep -o 'ok, [0-9]* runs' | grep -o '[0-9]*')
+    runs=$(echo "$out" | grep -o 'ok, [0-9]* runs' | grep -o '[0-9]*' | awk '{s += $1} END {print s + 0}')
     result=ok
     if ((rc != 0)); then
       result=FAILED
