@@ -254,11 +254,72 @@ double Rms(const Set& s, const Camera& cam, const std::vector<Rigid3>& poses) {
 }
 #endif
 
+#ifdef EYEINHAND_HAVE_OPENCV
+// The largest difference of `p` from `ref` over the free parameters (sd > 0): relative to ref, and
+// in units of sd.
+struct ParamDiff {
+  double rel = 0.0, z = 0.0;
+};
+ParamDiff MaxParamDiff(const std::vector<double>& p, const std::vector<double>& ref, const std::vector<double>& sd) {
+  ParamDiff out;
+  for (size_t k = 0; k < ref.size(); ++k) {
+    if (!(sd[k] > 0.0)) continue;  // fixed
+    const double d = std::abs(p[k] - ref[k]);
+    out.rel = std::max(out.rel, d / std::abs(ref[k]));
+    out.z = std::max(out.z, d / sd[k]);
+  }
+  return out;
+}
+
+// Which side stops short of the common optimum: each solver started at the other's answer, against
+// ours with the statistical stop off. `ours` and `cv` are the default results of the summary.
+void PrintSameOptimumRow(const Set& s, const CalibrationResult& ours, const CvResult& cv) {
+  CalibrationOptions tight_options = s.options;
+  tight_options.last_step_sd = 0.0;
+  tight_options.function_tolerance = tight_options.parameter_tolerance = 1e-15;
+  tight_options.max_iterations = 1000;
+  const CalibrationResult tight = CalibrateCamera(s.views, s.truth.width(), s.truth.height(), tight_options);
+  const bool reference = tight.IsUsable() && tight.stddev.size() == static_cast<size_t>(tight.camera.NumParams());
+  const std::vector<double>& optimum = tight.camera.params();
+  auto diff = [&](const std::vector<double>& p) {
+    if (!reference) return std::string("-");
+    const ParamDiff d = MaxParamDiff(p, optimum, tight.stddev);
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.1e/%.1e", d.rel, d.z);
+    return std::string(buf);
+  };
+  const CvResult cv_from_ours =
+      CvCalibrate(s, &optimum, cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 1000, DBL_EPSILON));
+  CalibrationOptions from_cv_options = tight_options;
+  from_cv_options.initial_camera = Camera(s.truth.model(), s.truth.width(), s.truth.height(), cv.params);
+  const CalibrationResult ours_from_cv = CalibrateCamera(s.views, s.truth.width(), s.truth.height(), from_cv_options);
+  char dc2[32] = "-";
+  if (reference) {
+    int n = 0;
+    for (const View& v : s.views) n += static_cast<int>(v.points.size());
+    const double rms_cv = Rms(s, *from_cv_options.initial_camera, cv.poses);
+    std::snprintf(dc2, sizeof dc2, "%.2e", n * (rms_cv * rms_cv - tight.rms_px * tight.rms_px));
+  }
+  std::printf("%-14s %6zu %16s %16s %18s %18s%s\n", s.name.c_str(), s.views.size(), diff(ours.camera.params()).c_str(),
+              dc2, cv_from_ours.ok ? diff(cv_from_ours.params).c_str() : "failed",
+              diff(ours_from_cv.camera.params()).c_str(),
+              tight.IsUsable() ? "" : "  (tight run: no convergence in 1000 iterations)");
+}
+#endif
+
 void PrintSummary() {
   std::printf("\n== Summary (median thread CPU time of own timing loop, 1 core; 256 points per view, "
               "noise 0.2 px) ==\n");
   std::printf("%-14s %6s %12s %12s %8s %10s %10s %12s %12s\n", "set", "views", "ours_sd_us",
               "opencv_us", "ratio", "rms_ours", "rms_cv", "max_rel_diff", "max_diff/sd");
+#ifdef EYEINHAND_HAVE_OPENCV
+  struct Compared {
+    const Set* set;
+    CalibrationResult ours;
+    CvResult cv;
+  };
+  std::vector<Compared> compared;  // the sets both solved, for the second table
+#endif
   for (size_t i = 0; i < Sets().size(); ++i) {
     const Set& s = Sets()[i];
     const CalibrationResult ours = Ours(s, true);
@@ -271,7 +332,7 @@ void PrintSummary() {
       std::printf(" %12s %8s %10.4f%s\n", "-", "-", ours.rms_px, note.c_str());
       continue;
     }
-    const CvResult cv = CvCalibrate(s);
+    CvResult cv = CvCalibrate(s);
     if (!cv.ok) {
       std::printf(" %12s %8s %10.4f %10s%s  opencv failed: %s\n", "-", "-", ours.rms_px, "-", note.c_str(),
                   cv.error.c_str());
@@ -279,15 +340,10 @@ void PrintSummary() {
     }
     const double t_cv = MedianSeconds([&] { CvCalibrate(s); }, reps);
     const Camera cv_cam(s.truth.model(), s.truth.width(), s.truth.height(), cv.params);
-    double max_rel = 0.0, max_z = 0.0;
-    for (int k = 0; k < ours.camera.NumParams(); ++k) {
-      if (ours.stddev[k] == 0.0) continue;  // fixed
-      const double d = std::abs(ours.camera.params()[k] - cv.params[k]);
-      max_rel = std::max(max_rel, d / std::abs(ours.camera.params()[k]));
-      max_z = std::max(max_z, d / ours.stddev[k]);
-    }
+    const ParamDiff d = MaxParamDiff(cv.params, ours.camera.params(), ours.stddev);
     std::printf(" %12.1f %7.1fx %10.4f %10.4f %12.2e %12.2e%s\n", t_cv * 1e6, t_cv / t_ours, ours.rms_px,
-                Rms(s, cv_cam, cv.poses), max_rel, max_z, note.c_str());
+                Rms(s, cv_cam, cv.poses), d.rel, d.z, note.c_str());
+    compared.push_back({&s, ours, std::move(cv)});
 #else
     std::printf("%s  (OpenCV not found)\n", note.c_str());
 #endif
@@ -296,55 +352,10 @@ void PrintSummary() {
               "OpenCV's call does not); max_rel_diff and max_diff/sd over the free intrinsics; rms of "
               "OpenCV's result recomputed through our projection on the same points.\n");
 #ifdef EYEINHAND_HAVE_OPENCV
-  // Which side stops short of the common optimum: both solvers started at the other's answer.
   std::printf("\n== Same optimum (free intrinsics; rel = largest relative difference, sd = in units of our sd) ==\n");
   std::printf("%-14s %6s %16s %16s %18s %18s\n", "set", "views", "ours_default", "c2_cv-c2_ours",
               "cv_from_ours", "ours_from_cv");
-  for (size_t i = 0; i < Sets().size(); ++i) {
-    const Set& s = Sets()[i];
-    if (s.views.size() > 100) continue;
-    const CvResult cv = CvCalibrate(s);
-    if (!cv.ok) continue;
-    const CalibrationResult ours = Ours(s, true);
-    CalibrationOptions tight_options = s.options;
-    tight_options.last_step_sd = 0.0;
-    tight_options.function_tolerance = tight_options.parameter_tolerance = 1e-15;
-    tight_options.max_iterations = 1000;
-    const CalibrationResult tight = CalibrateCamera(s.views, s.truth.width(), s.truth.height(), tight_options);
-    const std::vector<double> optimum(tight.camera.params().begin(), tight.camera.params().end());
-    auto diff = [&](const std::vector<double>& p) {
-      double rel = 0.0, z = 0.0;
-      if (!tight.IsUsable() || tight.stddev.size() != static_cast<size_t>(tight.camera.NumParams()))
-        return std::string("-");
-      for (int k = 0; k < tight.camera.NumParams(); ++k) {
-        if (!(tight.stddev[k] > 0.0)) continue;  // fixed
-        const double d = std::abs(p[k] - optimum[k]);
-        rel = std::max(rel, d / std::abs(optimum[k]));
-        z = std::max(z, d / tight.stddev[k]);
-      }
-      char buf[64];
-      std::snprintf(buf, sizeof buf, "%.1e/%.1e", rel, z);
-      return std::string(buf);
-    };
-    const std::vector<double> ours_default(ours.camera.params().begin(), ours.camera.params().end());
-    const CvResult cv_from_ours =
-        CvCalibrate(s, &optimum, cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 1000, DBL_EPSILON));
-    CalibrationOptions from_cv_options = tight_options;
-    from_cv_options.initial_camera = Camera(s.truth.model(), s.truth.width(), s.truth.height(), cv.params);
-    const CalibrationResult ours_from_cv =
-        CalibrateCamera(s.views, s.truth.width(), s.truth.height(), from_cv_options);
-    const std::vector<double> from_cv(ours_from_cv.camera.params().begin(), ours_from_cv.camera.params().end());
-    const Camera cv_cam(s.truth.model(), s.truth.width(), s.truth.height(), cv.params);
-    int n = 0;
-    for (const View& v : s.views) n += static_cast<int>(v.points.size());
-    const double rms_cv = Rms(s, cv_cam, cv.poses);
-    const double dc2 = n * (rms_cv * rms_cv - tight.rms_px * tight.rms_px);
-    char dc2_text[32] = "-";
-    if (tight.IsUsable()) std::snprintf(dc2_text, sizeof dc2_text, "%.2e", dc2);
-    std::printf("%-14s %6zu %16s %16s %18s %18s%s\n", s.name.c_str(), s.views.size(), diff(ours_default).c_str(), dc2_text,
-                cv_from_ours.ok ? diff(cv_from_ours.params).c_str() : "failed", diff(from_cv).c_str(),
-                tight.status == Status::kOk ? "" : "  (tight run: no convergence in 1000 iterations)");
-  }
+  for (const Compared& c : compared) PrintSameOptimumRow(*c.set, c.ours, c.cv);
   std::printf("Against our result with the statistical stop off (tolerances 1e-15, 1000 iterations): ours_default = "
               "our default stop (0.01 sd); c2_cv-c2_ours = OpenCV's default result's C2 above it (px^2, through our "
               "projection); cv_from_ours = OpenCV started at that optimum (CALIB_USE_INTRINSIC_GUESS, 1000 "

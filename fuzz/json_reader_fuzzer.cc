@@ -5,8 +5,6 @@
 // sanitizer report, a leak, a timeout) is a finding. What a reader accepts must be finite. The file
 // readers of OBS.json and DATA.json stream the file; the same text parsed whole and read by the
 // document codec must be accepted or refused alike, and give the same content.
-#include <unistd.h>
-
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -21,19 +19,13 @@
 #include "eyeinhand/io/observations_json.h"
 #include "eyeinhand/io/robot_json.h"
 #include "eyeinhand/util/error.h"
+#include "fuzz_util.h"
 
 namespace {
 
 using namespace eyeinhand;
-
-void Require(bool ok, const char* what) {
-  if (!ok) {
-    std::fprintf(stderr, "fuzz invariant violated: %s\n", what);
-    std::abort();
-  }
-}
-
-bool Finite(const Rigid3& t) { return t.rotation.allFinite() && t.translation.allFinite(); }
+using fuzz::Finite;
+using fuzz::Require;
 
 enum class Kind { kObservations, kCamera, kTarget, kPose, kRobot, kIdentify, kHandEyeData, kHandEyeResult, kMoveit };
 Kind g_kind = Kind::kObservations;
@@ -125,14 +117,6 @@ void ReadOne(const std::string& path, std::string_view text) {
   }
 }
 
-const std::string& InputPath() {
-  static const std::string path = [] {
-    const char* dir = std::getenv("EYEINHAND_FUZZ_TMP");
-    return std::string(dir ? dir : "/tmp") + "/eyeinhand_fuzz_" + std::to_string(getpid()) + ".json";
-  }();
-  return path;
-}
-
 }  // namespace
 
 // The kind comes from the executable's name, fuzz_json_<kind> (one build, one link per kind).
@@ -148,11 +132,8 @@ extern "C" int LLVMFuzzerInitialize(int* argc, char*** argv) {
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  const std::string& path = InputPath();
-  FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) std::abort();
-  if (size > 0 && std::fwrite(data, 1, size, f) != size) std::abort();
-  std::fclose(f);
+  static const std::string path = fuzz::InputPath("eyeinhand_fuzz_", ".json");
+  fuzz::WriteInput(path, data, size);
   try {
     ReadOne(path, std::string_view(reinterpret_cast<const char*>(data), size));
   } catch (const InputError&) {

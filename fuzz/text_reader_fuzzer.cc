@@ -11,8 +11,6 @@
 // exception, a crash, a sanitizer report, a leak, a timeout) is a finding. What a reader accepts
 // must be usable: a valid camera with finite parameters, finite forward kinematics, a stream of
 // strictly increasing times with finite poses and rotation matrices.
-#include <unistd.h>
-
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -24,19 +22,13 @@
 #include "eyeinhand/io/pose_formats.h"
 #include "eyeinhand/io/urdf_robot.h"
 #include "eyeinhand/util/error.h"
+#include "fuzz_util.h"
 
 namespace {
 
 using namespace eyeinhand;
-
-void Require(bool ok, const char* what) {
-  if (!ok) {
-    std::fprintf(stderr, "fuzz invariant violated: %s\n", what);
-    std::abort();
-  }
-}
-
-bool Finite(const Rigid3& t) { return t.rotation.allFinite() && t.translation.allFinite(); }
+using fuzz::Finite;
+using fuzz::Require;
 bool IsRotation(const Eigen::Matrix3d& r) {
   return (r.transpose() * r - Eigen::Matrix3d::Identity()).norm() < 1e-6 && r.determinant() > 0.0;
 }
@@ -44,17 +36,10 @@ bool IsRotation(const Eigen::Matrix3d& r) {
 enum class Kind { kCameraFile, kUrdf, kPoseStream, kVispPose };
 Kind g_kind = Kind::kCameraFile;
 
-void WriteFile(const std::string& path, const uint8_t* data, size_t size) {
-  FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) std::abort();
-  if (size > 0 && std::fwrite(data, 1, size, f) != size) std::abort();
-  std::fclose(f);
-}
-
 void ReadOne(const std::string& path, const uint8_t* data, size_t size) {
   switch (g_kind) {
     case Kind::kCameraFile: {
-      WriteFile(path, data, size);
+      fuzz::WriteInput(path, data, size);
       const Camera camera = ReadCameraFile(path);
       Require(camera.IsValid(), "valid camera");
       for (double p : camera.params()) Require(std::isfinite(p), "finite camera parameters");
@@ -72,13 +57,13 @@ void ReadOne(const std::string& path, const uint8_t* data, size_t size) {
       options.base_link = names.substr(0, space);
       options.tip_link = names.substr(space + 1);
       if (!options.IsValid()) return;
-      WriteFile(path, data + nl + 1, size - nl - 1);
+      fuzz::WriteInput(path, data + nl + 1, size - nl - 1);
       const RobotModel robot = ReadUrdfRobot(path, options);
       Require(Finite(robot.BaseFromWrist(robot.Zeros())), "finite forward kinematics");
       break;
     }
     case Kind::kPoseStream: {
-      WriteFile(path, data, size);
+      fuzz::WriteInput(path, data, size);
       for (PoseStreamFormat format : {PoseStreamFormat::kCsv, PoseStreamFormat::kTum}) {
         try {
           const PoseStream stream = ReadPoseStream(path, format);
@@ -92,20 +77,12 @@ void ReadOne(const std::string& path, const uint8_t* data, size_t size) {
       break;
     }
     case Kind::kVispPose: {
-      WriteFile(path, data, size);
+      fuzz::WriteInput(path, data, size);
       const Rigid3 pose = ReadVispPoseYaml(path);
       Require(Finite(pose) && IsRotation(pose.rotation), "finite pose");
       break;
     }
   }
-}
-
-const std::string& InputPath() {
-  static const std::string path = [] {
-    const char* dir = std::getenv("EYEINHAND_FUZZ_TMP");
-    return std::string(dir ? dir : "/tmp") + "/eyeinhand_fuzz_text_" + std::to_string(getpid());
-  }();
-  return path;
 }
 
 }  // namespace
@@ -130,7 +107,8 @@ extern "C" int LLVMFuzzerInitialize(int* argc, char*** argv) {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
-    ReadOne(InputPath(), data, size);
+    static const std::string path = fuzz::InputPath("eyeinhand_fuzz_text_", "");
+    ReadOne(path, data, size);
   } catch (const InputError&) {
   } catch (const InvalidArgument&) {
   }

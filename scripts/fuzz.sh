@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Runs every libFuzzer harness of fuzz/ for a bounded time (built by scripts/sanitize.sh --build into
-# ./build-asan). Each starts from the seed corpus fuzz/corpus/<kind> (files the demo writes, or small files of each text format) plus
-# what earlier runs found (build-asan/fuzz-corpus/<kind>), with the dictionary of its kind.
+# ./build-asan). Each starts from the seed corpus fuzz/corpus/<kind> (files the demo writes, or small
+# files of each text format) plus what earlier runs found (build-asan/fuzz-corpus/<kind>), with the
+# dictionary of its kind.
 #   scripts/fuzz.sh [SECONDS_PER_HARNESS] [HARNESS...]     default 60 s, every harness
 #   FUZZ_JOBS=N (default 2) harnesses run side by side; FUZZ_NICE=19 runs them at idle priority;
 #   FUZZ_TIMEOUT=S (default 10) the wall-clock time one input may take (raise it at idle priority

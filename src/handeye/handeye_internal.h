@@ -31,8 +31,12 @@ const Rigid3& CamFromObject(const HandEyePose& pose);
 // kMaxHandEyeTranslation. Fills status/message.
 bool CheckPoses(std::span<const HandEyePose> poses, HandEyeResult* result);
 
-// "" when every translation of `poses` (base_from_wrist, cam_from_object when present) is finite and
-// within kMaxHandEyeTranslation; else the reason, naming the pose.
+// True when t is finite and each component within kMaxHandEyeTranslation.
+bool TranslationWithinLimit(const Eigen::Vector3d& t);
+// "WHAT translation of T is beyond the limit of 1e+12 length units (kMaxHandEyeTranslation)".
+std::string TranslationLimitMessage(const std::string& what, const Eigen::Vector3d& t);
+// "" when every translation of `poses` (base_from_wrist, cam_from_object when present) is within the
+// limit; else the reason, naming the pose.
 std::string TranslationProblem(std::span<const HandEyePose> poses);
 
 // O(n) pairs (every pair up to kAllPairsUpTo poses; see handeye.h, "Scale").

@@ -132,24 +132,25 @@ namespace handeye_internal {
 
 const Rigid3& CamFromObject(const HandEyePose& pose) { return *pose.cam_from_object; }
 
+bool TranslationWithinLimit(const Eigen::Vector3d& t) {
+  return t.allFinite() && t.cwiseAbs().maxCoeff() <= kMaxHandEyeTranslation;
+}
+
+std::string TranslationLimitMessage(const std::string& what, const Eigen::Vector3d& t) {
+  char text[96];
+  std::snprintf(text, sizeof text, " translation of %g is beyond the limit of %g length units", t.cwiseAbs().maxCoeff(),
+                kMaxHandEyeTranslation);
+  return what + text + " (kMaxHandEyeTranslation)";
+}
+
 std::string TranslationProblem(std::span<const HandEyePose> poses) {
-  auto too_large = [](const Eigen::Vector3d& t) {
-    return !t.allFinite() || t.cwiseAbs().maxCoeff() > kMaxHandEyeTranslation;
-  };
   for (size_t i = 0; i < poses.size(); ++i) {
     const HandEyePose& p = poses[i];
-    const std::string label = p.name.empty() ? "#" + std::to_string(i) : "'" + p.name + "'";
-    const char* which = too_large(p.base_from_wrist.translation) ? "base_from_wrist"
-                        : p.cam_from_object && too_large(p.cam_from_object->translation) ? "cam_from_object"
-                                                                                            : nullptr;
-    if (which != nullptr) {
-      const Eigen::Vector3d& t =
-          which[0] == 'b' ? p.base_from_wrist.translation : p.cam_from_object->translation;
-      char value[32];
-      std::snprintf(value, sizeof value, "%g", t.cwiseAbs().maxCoeff());
-      return "pose " + label + ": a " + which + " translation of " + value + " is beyond the limit of " +
-             "1e12 length units (kMaxHandEyeTranslation)";
-    }
+    const std::string label = "pose " + (p.name.empty() ? "#" + std::to_string(i) : "'" + p.name + "'");
+    if (!TranslationWithinLimit(p.base_from_wrist.translation))
+      return TranslationLimitMessage(label + ": a base_from_wrist", p.base_from_wrist.translation);
+    if (p.cam_from_object && !TranslationWithinLimit(p.cam_from_object->translation))
+      return TranslationLimitMessage(label + ": a cam_from_object", p.cam_from_object->translation);
   }
   return "";
 }

@@ -54,9 +54,8 @@ ChainValidation ValidateChain(std::span<const HandEyePose> user_poses, const Rig
     v.message = std::move(why);
     return v;
   }
-  if (!wrist_from_cam.translation.allFinite() ||
-      wrist_from_cam.translation.cwiseAbs().maxCoeff() > kMaxHandEyeTranslation) {
-    v.message = "the hand-eye translation is beyond the limit of 1e12 length units (kMaxHandEyeTranslation)";
+  if (!handeye_internal::TranslationWithinLimit(wrist_from_cam.translation)) {
+    v.message = handeye_internal::TranslationLimitMessage("the hand-eye", wrist_from_cam.translation);
     return v;
   }
   std::vector<Rigid3> chain;

@@ -242,18 +242,6 @@ std::string TooLarge(const std::string& file) {
   return file + ": larger than the limit of " + std::to_string(kMaxJsonFileBytes >> 20) + " MiB";
 }
 
-json ParseText(std::string_view text, const std::string& file) {
-  if (text.size() > kMaxJsonFileBytes) throw InputError(TooLarge(file));
-  // nlohmann stops at a NUL byte as if the text ended there: refuse it instead of ignoring the rest.
-  if (const auto nul = text.find('\0'); nul != std::string_view::npos) {
-    int line = 0, column = 0;
-    LineAndColumn(text, nul, &line, &column);
-    throw InputError(file + ": NUL byte at line " + std::to_string(line) + ", column " + std::to_string(column));
-  }
-  return Parse(text.begin(), text.end(), file, nullptr,
-               [&](std::size_t offset, int* line, int* column) { LineAndColumn(text, offset, line, column); });
-}
-
 // A file read in blocks as a sequence of bytes that ends early at a NUL byte, past the size limit
 // or at a read error (which `stop` then names), and that knows the line and column of the bytes
 // just read.
@@ -386,7 +374,17 @@ JsonDocument ReadFile(const std::string& path, const JsonArrayStream* stream) {
 
 }  // namespace
 
-json ParseJsonText(std::string_view text, const std::string& file) { return ParseText(text, file); }
+json ParseJsonText(std::string_view text, const std::string& file) {
+  if (text.size() > kMaxJsonFileBytes) throw InputError(TooLarge(file));
+  // nlohmann stops at a NUL byte as if the text ended there: refuse it instead of ignoring the rest.
+  if (const auto nul = text.find('\0'); nul != std::string_view::npos) {
+    int line = 0, column = 0;
+    LineAndColumn(text, nul, &line, &column);
+    throw InputError(file + ": NUL byte at line " + std::to_string(line) + ", column " + std::to_string(column));
+  }
+  return Parse(text.begin(), text.end(), file, nullptr,
+               [&](std::size_t offset, int* line, int* column) { LineAndColumn(text, offset, line, column); });
+}
 
 JsonDocument ReadJsonFile(const std::string& path) { return ReadFile(path, nullptr); }
 
