@@ -25,7 +25,7 @@ bool ImageReadOptions::IsValid(std::string* why) const {
 
 namespace image_io_internal {
 
-std::string CheckDeclaredSize(int64_t width, int64_t height, int64_t raw_bytes, int64_t file_bytes,
+std::string CheckDeclaredSize(int64_t width, int64_t height, __int128 raw_bytes, int64_t file_bytes,
                               bool compressed, const ImageReadOptions& o) {
   if (width < 1 || height < 1)
     return "invalid image size " + std::to_string(width) + "x" + std::to_string(height);
@@ -36,7 +36,8 @@ std::string CheckDeclaredSize(int64_t width, int64_t height, int64_t raw_bytes, 
   const int64_t room = compressed ? kMaxExpansion * file_bytes + kExpansionSlack : file_bytes;
   if (raw_bytes > room)
     return "truncated file: the header declares " + std::to_string(width) + "x" + std::to_string(height) +
-           " pixels (" + std::to_string(raw_bytes) + " bytes of data) but the file has " +
+           " pixels (" + std::to_string(static_cast<int64_t>(std::min<__int128>(raw_bytes, INT64_MAX))) +
+           " bytes of data) but the file has " +
            std::to_string(file_bytes) + " bytes";
   return "";
 }

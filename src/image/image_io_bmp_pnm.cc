@@ -67,7 +67,7 @@ ImageReadResult DecodeBmp(std::span<const uint8_t> b, const std::string& name, c
   const int64_t stride = (w * bpp + 31) / 32 * 4;
   if (data_offset > b.size()) return Failure(what + "pixel data offset beyond the end of the file");
   const std::string why =
-      CheckDeclaredSize(w, h, stride * h, static_cast<int64_t>(b.size() - data_offset), false, o);
+      CheckDeclaredSize(w, h, static_cast<__int128>(stride) * h, static_cast<int64_t>(b.size() - data_offset), false, o);
   if (!why.empty()) return Failure(what + why);
 
   // Palette (bpp <= 8) as gray levels; bit fields (16/32-bit) as channel masks.
@@ -163,7 +163,7 @@ ImageReadResult DecodeNetpbm(std::span<const uint8_t> b, const std::string& name
     return Failure(name + ": malformed " + kind + " header (width, height, maxval)");
   if (maxval < 1 || maxval > 65535)
     return Failure(name + ": unsupported " + kind + " maxval " + std::to_string(maxval) + " (1..65535)");
-  const int64_t samples = static_cast<int64_t>(w) * h * channels;
+  const __int128 samples = static_cast<__int128>(w) * h * channels;
   const size_t bps = maxval > 255 ? 2 : 1;
   if (!ascii) {
     if (pos >= b.size() || !std::isspace(b[pos]))
@@ -171,12 +171,12 @@ ImageReadResult DecodeNetpbm(std::span<const uint8_t> b, const std::string& name
     ++pos;
   }
   // Binary: bps bytes a sample; ASCII: at least 2 (a separator and a digit).
-  const int64_t need = ascii ? 2 * samples : samples * static_cast<int64_t>(bps);
+  const __int128 need = ascii ? 2 * samples : samples * static_cast<__int128>(bps);
   std::string why = CheckDeclaredSize(w, h, need, static_cast<int64_t>(b.size() - pos), false, o);
   if (!why.empty()) {
     if (why.rfind("truncated", 0) == 0)
       why = "truncated " + kind + " (" + std::to_string(b.size() - pos) + " data bytes, " +
-            std::to_string(need) + (ascii ? " at least" : "") + " expected)";
+            std::to_string(static_cast<int64_t>(need)) + (ascii ? " at least" : "") + " expected)";  // within the pixel limit
     return Failure(name + ": " + why);
   }
   ImageReadResult r;

@@ -551,6 +551,12 @@ TEST(ImageFormats, BombsAndHugeHeadersAreRefusedBeforeAllocation) {
   std::string bmp = BmpBytes(1, 1, 24, {1, 2, 3}, false);
   bmp.replace(18, 4, std::string("\x30\x75\0\0", 4)).replace(22, 4, std::string("\x30\x75\0\0", 4));
   EXPECT_NE(DecodeImage(Bytes(bmp), "b.bmp").message.find("30000x30000 exceeds the limit"), std::string::npos);
+  // 2^31 - 1 columns x 2^31 - 1 rows (top-down), 24-bit: the data size (6.4e9 bytes a row) exceeds
+  // 64 bits, which the sanitizer build reports as an overflow unless it is computed in 128 bits.
+  std::string wide = BmpBytes(1, 1, 24, {1, 2, 3}, false);
+  wide.replace(18, 4, std::string("\xff\xff\xff\x7f", 4)).replace(22, 4, std::string("\x01\0\0\x80", 4));
+  EXPECT_NE(DecodeImage(Bytes(wide), "w.bmp").message.find("2147483647x2147483647 exceeds the limit"), std::string::npos)
+      << DecodeImage(Bytes(wide), "w.bmp").message;
   // A smaller configured limit refuses a real-sized image; an invalid one is an error.
   ImageReadOptions small;
   small.max_pixels = 100;

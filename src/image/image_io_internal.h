@@ -20,8 +20,10 @@ inline ImageReadResult Failure(std::string message) {
 // Checks a header's declared size before allocation: both sides positive, the pixel count within
 // options.max_pixels, and `raw_bytes` (the decoded data the header implies) within what a file of
 // `file_bytes` can hold: exactly (`compressed` false) or at most kMaxExpansion times plus
-// kExpansionSlack. Returns "" when acceptable, else the reason (without the file name).
-std::string CheckDeclaredSize(int64_t width, int64_t height, int64_t raw_bytes, int64_t file_bytes,
+// kExpansionSlack. Returns "" when acceptable, else the reason (without the file name). `raw_bytes`
+// is 128-bit: headers declare sizes (up to 2^32 per side, samples and bits per pixel) whose product
+// needs more than 64 bits; callers compute it in __int128.
+std::string CheckDeclaredSize(int64_t width, int64_t height, __int128 raw_bytes, int64_t file_bytes,
                               bool compressed, const ImageReadOptions& options);
 
 // ITU-R BT.601 luma with OpenCV's 14-bit fixed-point weights (R 4899, G 9617, B 1868, sum 16384),

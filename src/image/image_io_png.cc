@@ -130,9 +130,7 @@ ImageReadResult DecodePng(std::span<const uint8_t> bytes, const std::string& nam
   const int64_t w = Be32(&bytes[16]), h = Be32(&bytes[20]);
   const int bits = bytes[24], colour = bytes[25];
   const int channels = colour == 2 ? 3 : colour == 4 ? 2 : colour == 6 ? 4 : 1;
-  // w, h < 2^32 and bits * channels <= 64: the data size needs more than 64 bits before the limits.
-  const __int128 declared = (static_cast<__int128>(w) * bits * channels + 7) / 8 * h + h;
-  const int64_t raw_bytes = declared > INT64_MAX ? INT64_MAX : static_cast<int64_t>(declared);
+  const __int128 raw_bytes = (static_cast<__int128>(w) * bits * channels + 7) / 8 * h + h;  // + a filter byte a row
   const std::string why = CheckDeclaredSize(w, h, raw_bytes, static_cast<int64_t>(bytes.size()), /*compressed=*/true, o);
   if (!why.empty()) return Failure(name + ": cannot decode PNG: " + why);
   std::vector<uint8_t> raw;

@@ -118,7 +118,7 @@ ImageReadResult DecodeTiff(std::span<const uint8_t> bytes, const std::string& na
   if (!TIFFGetField(t, TIFFTAG_PHOTOMETRIC, &photometric))
     photometric = spp >= 3 ? PHOTOMETRIC_RGB : PHOTOMETRIC_MINISBLACK;
   const std::string size_why =
-      CheckDeclaredSize(w, h, (static_cast<int64_t>(w) * spp * bits + 7) / 8 * h, static_cast<int64_t>(bytes.size()),
+      CheckDeclaredSize(w, h, (static_cast<__int128>(w) * spp * bits + 7) / 8 * h, static_cast<int64_t>(bytes.size()),
                         compression != COMPRESSION_NONE, o);
   if (!size_why.empty()) return Failure(name + ": cannot decode TIFF: " + size_why);
   if (format != SAMPLEFORMAT_UINT)

@@ -1,6 +1,7 @@
 #include "eyeinhand/io/urdf_robot.h"
 
 #include <console_bridge/console.h>
+#include <tinyxml2.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <Eigen/Geometry>
@@ -9,6 +10,8 @@
 #include <fstream>
 #include <mutex>
 #include <sstream>
+#include <string_view>
+#include <unordered_map>
 #include <vector>
 
 #include "eyeinhand/util/error.h"
@@ -55,11 +58,80 @@ Rigid3 FromUrdfPose(const urdf::Pose& p, double scale) {
                 scale * Eigen::Vector3d(p.position.x, p.position.y, p.position.z));
 }
 
+// The first byte offset at which `text` is not UTF-8 (a lead byte and its continuation bytes, no
+// overlong two-byte forms, no surrogates, nothing above U+10FFFF), or npos.
+std::size_t InvalidUtf8At(std::string_view text) {
+  const auto* b = reinterpret_cast<const unsigned char*>(text.data());
+  const std::size_t n = text.size();
+  for (std::size_t i = 0; i < n;) {
+    const unsigned c = b[i];
+    const int len = c < 0x80 ? 1 : (c >= 0xc2 && c <= 0xdf) ? 2 : (c & 0xf0) == 0xe0 ? 3 : (c >= 0xf0 && c <= 0xf4) ? 4 : 0;
+    if (len == 0 || i + len > n) return i;
+    for (int k = 1; k < len; ++k)
+      if ((b[i + k] & 0xc0) != 0x80) return i;
+    if ((c == 0xe0 && b[i + 1] < 0xa0) || (c == 0xed && b[i + 1] >= 0xa0) || (c == 0xf0 && b[i + 1] < 0x90) ||
+        (c == 0xf4 && b[i + 1] >= 0x90))
+      return i;  // overlong, surrogate or beyond U+10FFFF
+    i += len;
+  }
+  return std::string_view::npos;
+}
+
+// What urdfdom is not given: text that is not UTF-8 or not well-formed XML (its XML parser,
+// TinyXML 1, reads past the end of the text on some such input), a link that is the child of two
+// joints, or links on a loop of parents. urdfdom does not detect loops (ros/urdfdom#154), and its
+// links hold their children by shared_ptr, so a loop keeps them alive after the model is dropped,
+// on its own error paths too (a leak of each such file). The reason, or "".
+std::string UrdfTextProblem(const std::string& xml) {
+  if (const std::size_t at = InvalidUtf8At(xml); at != std::string_view::npos)
+    return "not UTF-8 at byte " + std::to_string(at);
+  tinyxml2::XMLDocument doc;
+  if (doc.Parse(xml.data(), xml.size()) != tinyxml2::XML_SUCCESS)
+    return std::string("not well-formed XML: ") + OneLine(doc.ErrorStr());
+  const tinyxml2::XMLElement* robot = doc.FirstChildElement("robot");
+  if (robot == nullptr) return "";  // urdfdom names it
+  auto link_of = [](const tinyxml2::XMLElement* joint, const char* which) -> const char* {
+    const tinyxml2::XMLElement* e = joint->FirstChildElement(which);
+    return e ? e->Attribute("link") : nullptr;
+  };
+  std::unordered_map<std::string, std::pair<std::string, std::string>> parent_of;  // child -> (parent, joint)
+  for (const tinyxml2::XMLElement* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
+    const char* parent = link_of(j, "parent");
+    const char* child = link_of(j, "child");
+    if (!parent || !child) continue;  // urdfdom names the joint
+    const char* name = j->Attribute("name") ? j->Attribute("name") : "";
+    const auto [it, added] = parent_of.emplace(child, std::make_pair(std::string(parent), std::string(name)));
+    if (!added)
+      return "link '" + std::string(child) + "' is the child of two joints ('" + it->second.second + "' and '" + name +
+             "')";
+  }
+  // Each link has at most one parent now: a walk up from each link, marking what it passes, finds
+  // every loop in O(links).
+  enum Mark { kOnWalk = 1, kDone = 2 };
+  std::unordered_map<std::string, int> mark;
+  for (const auto& [start, unused] : parent_of) {
+    std::vector<const std::string*> walk;
+    for (const std::string* link = &start; link;) {
+      int& m = mark[*link];
+      if (m == kDone) break;
+      if (m == kOnWalk) return "the links form a loop through link '" + *link + "' (a URDF is a tree)";
+      m = kOnWalk;
+      walk.push_back(link);
+      const auto up = parent_of.find(*link);
+      link = up == parent_of.end() ? nullptr : &up->second.first;
+    }
+    for (const std::string* l : walk) mark[*l] = kDone;
+  }
+  return "";
+}
+
 }  // namespace
 
 RobotModel RobotFromUrdfString(const std::string& xml, const std::string& file, const UrdfChainOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError(file + ": " + why);
+  if (const std::string why = UrdfTextProblem(xml); !why.empty())
+    throw InputError(file + ": not a valid URDF: " + why);
   urdf::ModelInterfaceSharedPtr model;
   {
     std::lock_guard<std::mutex> lock(ParseMutex());

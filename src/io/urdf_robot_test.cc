@@ -94,6 +94,32 @@ TEST(Urdf, ErrorsNameTheLinkOrJoint) {
   EXPECT_EQ(bad.rfind("r.urdf: not a valid URDF", 0), 0u) << bad;
   EXPECT_EQ(bad.find('\n'), std::string::npos);
   EXPECT_THROW(ReadUrdfRobot("/no/such/file.urdf", Chain("a", "b")), InputError);
+  // Links on a loop, or a link with two parents: refused before urdfdom, whose links would keep
+  // each other alive (the sanitizer build's leak check covers that).
+  const std::string loop = R"(<robot name="r"><link name="a"/><link name="b"/><link name="c"/><link name="t"/>
+    <joint name="j1" type="revolute"><parent link="b"/><child link="c"/><axis xyz="0 0 1"/>
+      <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+    <joint name="j2" type="revolute"><parent link="c"/><child link="b"/><axis xyz="0 0 1"/>
+      <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+    <joint name="j3" type="fixed"><parent link="a"/><child link="t"/></joint></robot>)";
+  EXPECT_NE(Error(loop, Chain("a", "t")).find("the links form a loop through link '"), std::string::npos)
+      << Error(loop, Chain("a", "t"));
+  const std::string two_parents = R"(<robot name="r"><link name="a"/><link name="b"/><link name="c"/>
+    <joint name="j1" type="fixed"><parent link="a"/><child link="c"/></joint>
+    <joint name="j2" type="fixed"><parent link="b"/><child link="c"/></joint></robot>)";
+  EXPECT_NE(Error(two_parents, Chain("a", "c")).find("link 'c' is the child of two joints ('j1' and 'j2')"),
+            std::string::npos)
+      << Error(two_parents, Chain("a", "c"));
+  // What urdfdom's XML parser must not see (it read past the end of a fuzzed file ending in lone
+  // UTF-8 lead bytes): text that is not UTF-8, or not well-formed.
+  const std::string valid = R"(<robot name="r"><link name="a"/><link name="b"/>
+    <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+      <limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>)";
+  EXPECT_EQ(Error(valid, Chain("a", "b")), "");
+  EXPECT_NE(Error(valid + "\n\xe8\xe8", Chain("a", "b")).find("r.urdf: not a valid URDF: not UTF-8 at byte"),
+            std::string::npos);
+  EXPECT_EQ(Error("<!-- caf\xc3\xa9 -->" + valid, Chain("a", "b")), "");  // UTF-8 is fine
+  EXPECT_NE(Error(valid.substr(0, valid.size() - 3), Chain("a", "b")).find("not well-formed XML"), std::string::npos);
   const std::string fixed_only = R"(<robot name="r"><link name="a"/><link name="b"/>
     <joint name="f" type="fixed"><parent link="a"/><child link="b"/></joint></robot>)";
   EXPECT_NE(Error(fixed_only, Chain("a", "b")).find("no movable joint"), std::string::npos);

@@ -9,7 +9,9 @@
 // reading per joint). The tip link's frame is the wrist (flange) frame. URDF lengths are metres;
 // `length_scale` multiplies them (1000 gives millimetres).
 //
-// Errors are one-line InputError "FILE: ..." naming the link or joint. The parser's own messages
+// Errors are one-line InputError "FILE: ..." naming the link or joint. Text that is not UTF-8 or
+// not well-formed XML, a link with two parent joints and links on a loop are refused before urdfdom
+// parses the file (it does not check loops, and its XML parser mishandles some malformed text). The parser's own messages
 // (urdfdom) are captured into that error, never printed.
 #pragma once
 
