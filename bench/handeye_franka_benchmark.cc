@@ -6,8 +6,15 @@
 // closed forms and OpenCV's, which return X only). Printed: RMS of the predicted corners against the
 // detected ones over the 8 held-out images, and the median image RMS. Then the uncertainty: the
 // jackknife sd of X over the 8 leave-one-out refine solutions, sqrt((n-1)/n sum (x_i - mean)^2),
-// against the sd refine reports on all 8 stations.
+// against the sd refine reports on all 8 stations, and the two estimates it is the larger of (the
+// noise model's and the per-station sandwich).
 //
+// Part 1b, the same check on simulated data of this geometry under the noise model fitted to it:
+// each trial keeps the 8 robot poses, X and Z estimated, draws pixel noise and isotropic robot
+// errors at the estimated sds, and repeats the leave-one-out. Printed: the mean e^T C^-1 e / 6 of
+// the error of X for the model-based and the reported covariance, per rotation axis the RMS over the
+// trials of the error, of the sds and of the jackknife sd, and the share of trials whose jackknife /
+// model-sd ratio (geometric mean of the three rotation axes) is at least the real data's.
 // Part 2, ViSP's 2018 pose pairs (INDEX.md section 13, 8 stations, poses only): the same
 // leave-one-out, predicting the held-out station's target pose cam_from_object; printed: the RMS and
 // median over the stations of its rotation (deg) and translation (mm) errors.
@@ -23,6 +30,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -108,6 +116,90 @@ double MedianOf(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const size_t n = v.size();
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// Leave-one-out refine solutions and their jackknife sds (rotation deg, translation).
+bool Jackknife(const std::vector<HandEyePose>& poses, const Camera& camera, Eigen::Vector3d* jk_r,
+               Eigen::Vector3d* jk_t) {
+  const int n = static_cast<int>(poses.size());
+  HandEyeOptions o;
+  o.detect_outliers = false;
+  std::vector<Rigid3> xs;
+  for (int i = 0; i < n; ++i) {
+    std::vector<HandEyePose> train;
+    for (int j = 0; j < n; ++j)
+      if (j != i) train.push_back(poses[j]);
+    const HandEyeResult r = CalibrateHandEye(train, o, &camera);
+    if (!r.IsUsable()) return false;
+    xs.push_back(r.wrist_from_cam);
+  }
+  const Rigid3 mean_x = MeanRigid(xs);
+  Eigen::Vector3d var_t = Eigen::Vector3d::Zero(), var_r = Eigen::Vector3d::Zero();
+  for (const Rigid3& x : xs) {
+    var_t += (x.translation - mean_x.translation).cwiseAbs2();
+    var_r += VectorFromRotation(x.rotation * mean_x.rotation.transpose()).cwiseAbs2();
+  }
+  const double f = (n - 1.0) / n;
+  *jk_t = (f * var_t).cwiseSqrt();
+  *jk_r = (f * var_r).cwiseSqrt() * DegFromRad(1.0);
+  return true;
+}
+
+Eigen::Vector3d RotationSdDeg(const Matrix6d& c) { return c.diagonal().head<3>().cwiseMax(0.0).cwiseSqrt() * DegFromRad(1.0); }
+
+void SimulateFitted(const std::vector<HandEyePose>& poses, const Camera& camera, const HandEyeResult& fit,
+                    double real_ratio, int trials) {
+  std::mt19937 rng(12345);
+  std::normal_distribution<double> nd;
+  auto nv = [&]() { return Eigen::Vector3d(nd(rng), nd(rng), nd(rng)); };
+  HandEyeOptions o;
+  o.detect_outliers = false;
+  const Rigid3 x0 = fit.wrist_from_cam, z0 = fit.base_from_object;
+  double chi2_model = 0.0, chi2_reported = 0.0;
+  int used = 0, above = 0;
+  Eigen::Vector3d err2 = Eigen::Vector3d::Zero(), model2 = err2, reported2 = err2, jk2 = err2;
+  for (int t = 0; t < trials; ++t) {
+    std::vector<HandEyePose> sim = poses;
+    for (HandEyePose& p : sim) {
+      const Rigid3 cam_from_object = (p.base_from_wrist * x0).Inverse() * z0;
+      for (PointObservation& ob : p.points) {
+        Eigen::Vector2d px;
+        camera.Project(cam_from_object * ob.object, &px);
+        ob.image = px + *fit.noise.pixel * Eigen::Vector2d(nd(rng), nd(rng));
+      }
+      p.base_from_wrist.rotation = RotationFromVector(fit.noise.robot_rotation * nv()) * p.base_from_wrist.rotation;
+      p.base_from_wrist.translation += fit.noise.robot_translation * nv();
+      const PoseResult pr = EstimatePose(camera, p.points);
+      if (pr.IsUsable()) p.cam_from_object = pr.cam_from_object;
+    }
+    const HandEyeResult r = CalibrateHandEye(sim, o, &camera);
+    Eigen::Vector3d jk_r, jk_t;
+    if (!r.IsUsable() || !r.has_covariance || !Jackknife(sim, camera, &jk_r, &jk_t)) continue;
+    ++used;
+    Vector6d e;
+    e.head<3>() = VectorFromRotation(r.wrist_from_cam.rotation * x0.rotation.transpose());
+    e.tail<3>() = r.wrist_from_cam.translation - x0.translation;
+    chi2_model += e.dot(r.model_covariance.ldlt().solve(e));
+    chi2_reported += e.dot(r.covariance.ldlt().solve(e));
+    err2 += (e.head<3>() * DegFromRad(1.0)).cwiseAbs2();
+    const Eigen::Vector3d m = RotationSdDeg(r.model_covariance);
+    model2 += m.cwiseAbs2();
+    reported2 += RotationSdDeg(r.covariance).cwiseAbs2();
+    jk2 += jk_r.cwiseAbs2();
+    above += std::cbrt(jk_r.cwiseQuotient(m).prod()) >= real_ratio;
+  }
+  if (used == 0) return;
+  std::printf("\nsimulated at the fitted noise (%d of %d trials): mean e^T C^-1 e / 6 model %.3f, reported %.3f\n", used,
+              trials, chi2_model / used / 6.0, chi2_reported / used / 6.0);
+  auto rms = [used](const Eigen::Vector3d& s2) { return (s2 / used).cwiseSqrt(); };
+  const Eigen::Vector3d a = rms(err2), b = rms(model2), c = rms(reported2), d = rms(jk2);
+  std::printf("%-28s %10s %10s %10s\n", "RMS over the trials", "rx deg", "ry deg", "rz deg");
+  std::printf("%-28s %10.4f %10.4f %10.4f\n", "error of X", a.x(), a.y(), a.z());
+  std::printf("%-28s %10.4f %10.4f %10.4f\n", "noise-model sd", b.x(), b.y(), b.z());
+  std::printf("%-28s %10.4f %10.4f %10.4f\n", "reported sd", c.x(), c.y(), c.z());
+  std::printf("%-28s %10.4f %10.4f %10.4f\n", "jackknife sd", d.x(), d.y(), d.z());
+  std::printf("trials with a jackknife / noise-model rotation sd ratio >= the real data's %.3f: %.1f%%\n", real_ratio,
+              100.0 * above / used);
 }
 
 // Part 2: ViSP 2018 pose pairs, leave-one-out prediction of each station's target pose.
@@ -294,11 +386,18 @@ int main(int argc, char** argv) {
               full.wrist_from_cam.translation.z(), TranslationDistance(full.wrist_from_cam, visp),
               DegFromRad(RotationDistance(full.wrist_from_cam, visp)));
   std::printf("%-28s %8s %8s %8s %10s %10s %10s\n", "sd", "tx mm", "ty mm", "tz mm", "rx deg", "ry deg", "rz deg");
-  std::printf("%-28s %8.3f %8.3f %8.3f %10.4f %10.4f %10.4f\n", "reported (all stations)", full.translation_sd.x(),
-              full.translation_sd.y(), full.translation_sd.z(), full.rotation_sd_deg.x(), full.rotation_sd_deg.y(),
-              full.rotation_sd_deg.z());
+  auto print_sd = [](const char* what, const Matrix6d& c) {
+    const Vector6d sd = c.diagonal().cwiseMax(0.0).cwiseSqrt();
+    std::printf("%-28s %8.3f %8.3f %8.3f %10.4f %10.4f %10.4f\n", what, sd(3), sd(4), sd(5), DegFromRad(sd(0)),
+                DegFromRad(sd(1)), DegFromRad(sd(2)));
+  };
+  print_sd("reported (all stations)", full.covariance);
+  print_sd("  noise model", full.model_covariance);
+  if (full.has_robust_covariance) print_sd("  sandwich (per station)", full.robust_covariance);
   std::printf("%-28s %8.3f %8.3f %8.3f %10.4f %10.4f %10.4f\n", "jackknife (leave-one-out)", jk_t.x(), jk_t.y(),
               jk_t.z(), jk_r.x(), jk_r.y(), jk_r.z());
+  const double real_ratio = std::cbrt(jk_r.cwiseQuotient(RotationSdDeg(full.model_covariance)).prod());
+  SimulateFitted(poses, camera, full, real_ratio, 200);
   const std::filesystem::path data = dir.parent_path();
   if (const int rc = Visp2018(data); rc != 0) return rc;
   return MoveitEyeToHand(data);

@@ -119,6 +119,9 @@ enum class CameraNoise {
 struct NoiseSpec {
   double robot_rot_deg = 0.0, robot_trans = 0.0, cam_rot_deg = 0.0, cam_trans = 0.0;
   CameraNoise camera = CameraNoise::kAboutTarget;
+  // An anisotropic robot rotation error about the flange origin, sd per axis of the base frame
+  // (R_A <- Exp(n) R_A): e.g. a deflection under gravity, about the horizontal axes.
+  Eigen::Vector3d robot_rot_base_deg = Eigen::Vector3d::Zero();
 };
 
 inline Rigid3 PerturbRight(const Rigid3& t, double rot_sd_rad, double trans_sd, std::mt19937& rng) {
@@ -132,6 +135,11 @@ inline void AddNoise(std::vector<HandEyePose>* poses, const NoiseSpec& n, std::m
   std::normal_distribution<double> g(0.0, 1.0);
   for (HandEyePose& p : *poses) {
     p.base_from_wrist = PerturbRight(p.base_from_wrist, RadFromDeg(n.robot_rot_deg), n.robot_trans, rng);
+    if (!n.robot_rot_base_deg.isZero()) {
+      const Eigen::Vector3d a(g(rng), g(rng), g(rng));
+      p.base_from_wrist.rotation =
+          RotationFromVector(RadFromDeg(1.0) * n.robot_rot_base_deg.cwiseProduct(a)) * p.base_from_wrist.rotation;
+    }
     const Eigen::Vector3d w(g(rng), g(rng), g(rng)), d(g(rng), g(rng), g(rng));
     const Eigen::Matrix3d e = RotationFromVector(RadFromDeg(n.cam_rot_deg) * w);
     Rigid3& b = *p.cam_from_object;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -28,6 +29,9 @@ struct MonteCarlo {
   std::vector<double> best_linear_rot, best_linear_trans;  // per trial, of each linear solver: medians below
   std::vector<std::vector<double>> lin_rot, lin_trans;
   HandEyeNoiseEstimate last_noise;
+  // Points: per trial, tr(model^-1 robust) / 6 and e^T model^-1 e.
+  std::vector<double> robust_ratio;
+  double mean_chi2_model = 0.0;
 };
 
 const HandEyeMethod kLinear[] = {HandEyeMethod::kTsai, HandEyeMethod::kParkMartin, HandEyeMethod::kDaniilidis,
@@ -66,6 +70,15 @@ MonteCarlo RunTrials(const Scene& base, const NoiseSpec& noise, HandEyeMount mou
     EXPECT_TRUE(r.has_covariance);
     const auto e = PoseError(r.wrist_from_cam, s.wrist_from_cam);
     chi2 += e.dot(r.covariance.ldlt().solve(e));
+    if (points) {
+      EXPECT_TRUE(r.has_robust_covariance);
+      const Eigen::LDLT<Matrix6d> model(r.model_covariance);
+      mc.robust_ratio.push_back(model.solve(r.robust_covariance).trace() / 6.0);
+      mc.mean_chi2_model += e.dot(model.solve(e)) / trials;
+      // The reported covariance is at least the model's in every direction.
+      EXPECT_GT(Eigen::SelfAdjointEigenSolver<Matrix6d>(r.covariance - r.model_covariance).eigenvalues().minCoeff(),
+                -1e-9 * r.model_covariance.trace());
+    }
     mc.rot_deg.push_back(RotErrDeg(r.wrist_from_cam, s.wrist_from_cam));
     mc.trans.push_back(TransErr(r.wrist_from_cam, s.wrist_from_cam));
     mc.last_noise = r.noise;
@@ -178,11 +191,36 @@ TEST(HandEyeML, PointsWithRobotNoise) {
   const NoiseSpec robot{0.1, 0.5, 0.0, 0.0, CameraNoise::kAboutTarget};
   const MonteCarlo mc = RunTrials(s, robot, HandEyeMount::kEyeInHand, 60, true, 0.3, 6);
   ExpectHonestAndBest(mc, "points, robot 0.1 deg / 0.5 mm, 0.3 px");
+  // The sandwich is unbiased under the model (CR2's leverage correction; without it the mean would
+  // be about 1 - 12 / 60, the stations' mean leverage): the mean of tr(model^-1 robust) / 6 is 1 to
+  // 3 standard errors of the mean over the trials, plus the few percent by which the model-based
+  // covariance is inflated for the error of the estimated variances.
+  double mean = 0.0, sq = 0.0;
+  for (double v : mc.robust_ratio) mean += v / mc.robust_ratio.size();
+  for (double v : mc.robust_ratio) sq += (v - mean) * (v - mean) / (mc.robust_ratio.size() - 1.0);
+  const double se = std::sqrt(sq / mc.robust_ratio.size());
+  std::printf("tr(model^-1 robust) / 6: mean %.3f, standard error %.3f\n", mean, se);
+  EXPECT_NEAR(mean, 1.0, 3.0 * se + 0.05);
   ASSERT_TRUE(mc.last_noise.pixel.has_value());
   // One trial's estimates: 540 pixel residuals, 30 robot components each: loose statistical bounds.
   EXPECT_NEAR(*mc.last_noise.pixel, 0.3, 0.3 * 0.2);
   EXPECT_NEAR(DegFromRad(mc.last_noise.robot_rotation), 0.1, 0.1 * 0.6);
   EXPECT_NEAR(mc.last_noise.robot_translation, 0.5, 0.5 * 0.6);
+}
+
+// Robot rotation errors that are not the model's isotropic ones: large about the base's horizontal
+// axes, small about its vertical (a deflection under gravity), 10 stations on points. The model-based
+// covariance is then overconfident; the reported one (the larger of it and the per-station
+// sandwich) is honest. Under the model itself (PointsWithRobotNoise) the sandwich is unbiased for
+// the same covariance: tr(model^-1 robust) / 6 averages 1, to its sampling error over the trials.
+TEST(HandEyeML, PointsAnisotropicRobotRotation) {
+  std::mt19937 rng(43);
+  const Scene s = MakeViewingScene(rng, 10, 35.0, true);
+  NoiseSpec robot{0.0, 0.3, 0.0, 0.0, CameraNoise::kAboutTarget};
+  robot.robot_rot_base_deg = Eigen::Vector3d(0.4, 0.02, 0.02);
+  const MonteCarlo mc = RunTrials(s, robot, HandEyeMount::kEyeInHand, 100, true, 0.3, 8);
+  std::printf("model-based covariance alone: mean chi2 / 6 %.3f\n", mc.mean_chi2_model / 6.0);
+  ExpectHonestAndBest(mc, "points, anisotropic robot rotation");
 }
 
 TEST(HandEyeML, EyeToHandPoints) {

@@ -50,6 +50,17 @@
 // extrapolation s + q d / (1 - q) (d the last change) jumps to its limit, which the following plain
 // steps then confirm. The pixel sums of each station (its 6 x 6 normal matrix in the twist of C)
 // are kept, so re-weighting the system (the covariance's variance derivatives) projects no point.
+// Covariance on the points: the model-based one (above) and a cluster-robust (sandwich) one, each
+// station a cluster. With u_i the station's contribution to the reduced gradient (its nuisance
+// eliminated) and S_i to the reduced normal matrix S, the model says Cov(u_i) = S_i - S_i S^-1 S_i
+// at the solution (the residuals are projected); the bias-reduced sandwich (Bell and McCaffrey's
+// CR2) rescales each u_i by the inverse square root of that projection: with S_i = B_i B_i^T and
+// u_i = B_i y_i, K_i = B_i^T S^-1 B_i (the station's leverage),
+//   V = S^-1 (sum_i B_i (I - K_i)^-1/2 y_i y_i^T (I - K_i)^-1/2 B_i^T) S^-1,
+// unbiased for S^-1 when the model holds, and for the true covariance of the estimate when the
+// per-station errors have another covariance than the model's (stations independent). With a few
+// stations V is noisy (a sum of n terms): it is no replacement for the model, and the reported
+// covariance is the larger of the two in every direction.
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -781,6 +792,63 @@ HandEyeResult RefineOnPoses(std::span<const HandEyePose> poses, const HandEyeRes
 
 // ---- points: errors in variables ---------------------------------------------------------------
 
+// One station's factors for the sandwich: S_i = b b^T, u_i = b y (b: parameters x rank).
+struct ClusterFactor {
+  Eigen::MatrixXd b;
+  Eigen::VectorXd y;
+};
+
+// S_i = b b^T and u_i = b y from S_i and u_i (eigenvalues below 1e-12 of the largest dropped: u_i lies
+// in the range of S_i).
+ClusterFactor FactorFromScore(const Eigen::MatrixXd& si, const Eigen::VectorXd& ui) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(si);
+  const Eigen::VectorXd& ev = es.eigenvalues();
+  const double top = ev.maxCoeff();
+  ClusterFactor f;
+  int r = 0;
+  for (int k = 0; k < ev.size(); ++k) r += ev(k) > 1e-12 * top;
+  f.b.resize(si.rows(), r);
+  f.y.resize(r);
+  for (int k = 0, c = 0; k < ev.size(); ++k)
+    if (ev(k) > 1e-12 * top) {
+      const double root = std::sqrt(ev(k));
+      f.b.col(c) = es.eigenvectors().col(k) * root;
+      f.y(c++) = es.eigenvectors().col(k).dot(ui) / root;
+    }
+  return f;
+}
+
+// The CR2 sandwich V of the note at the top from S^-1 and the stations' factors. A leverage at 1
+// (a station alone determines a direction: no residual to see its error in) is capped at 0.999.
+Eigen::MatrixXd ClusterRobustCovariance(const Eigen::MatrixXd& sinv, const std::vector<ClusterFactor>& clusters) {
+  const int p = static_cast<int>(sinv.rows());
+  Eigen::MatrixXd meat = Eigen::MatrixXd::Zero(p, p);
+  for (const ClusterFactor& c : clusters) {
+    if (c.y.size() == 0) continue;
+    const Eigen::MatrixXd k = c.b.transpose() * sinv * c.b;
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (k + k.transpose()));
+    Eigen::VectorXd scale = es.eigenvalues();
+    for (int j = 0; j < scale.size(); ++j) scale(j) = 1.0 / std::sqrt(std::max(1.0 - scale(j), 1e-3));
+    const Eigen::VectorXd yt = es.eigenvectors() * scale.asDiagonal() * (es.eigenvectors().transpose() * c.y);
+    const Eigen::VectorXd u = c.b * yt;
+    meat.noalias() += u * u.transpose();
+  }
+  return sinv * meat * sinv;
+}
+
+// The larger of two covariances direction by direction: c^1/2 max(I, c^-1/2 v c^-1/2) c^1/2 (c
+// positive definite; c itself when it is not).
+Matrix6d DirectionwiseMax(const Matrix6d& c, const Matrix6d& v) {
+  const Eigen::LLT<Matrix6d> llt(c);
+  if (llt.info() != Eigen::Success) return c;
+  const Matrix6d l = llt.matrixL();
+  const Matrix6d m = llt.matrixL().solve(llt.matrixL().solve(v).transpose());
+  const Eigen::SelfAdjointEigenSolver<Matrix6d> es(0.5 * (m + m.transpose()));
+  const Vector6d lambda = es.eigenvalues().cwiseMax(1.0);
+  const Matrix6d out = l * es.eigenvectors() * lambda.asDiagonal() * es.eigenvectors().transpose() * l.transpose();
+  return 0.5 * (out + out.transpose());
+}
+
 struct Station {
   Rigid3 robot0;                           // measured base_from_wrist
   Eigen::Vector3d phi = Eigen::Vector3d::Zero(), rho = Eigen::Vector3d::Zero();  // correction
@@ -792,6 +860,8 @@ struct StationPixels {
   Matrix6d h;
   Vector6d g;
   Eigen::Matrix<double, Eigen::Dynamic, 6> hcx;  // camera parameters x twist (refine_intrinsics)
+  Eigen::MatrixXd hcc;                           // camera parameters' own sums (refine_intrinsics)
+  Eigen::VectorXd gc;
 };
 
 struct PointSystem {
@@ -803,6 +873,8 @@ struct PointSystem {
   std::vector<Eigen::LDLT<Matrix6d>> nll;
   std::vector<Eigen::Matrix<double, Eigen::Dynamic, 6>> ngl;
   std::vector<Vector6d> gl;
+  bool keep_clusters = false;            // fill `clusters` in the assembly (the final system)
+  std::vector<ClusterFactor> clusters;  // per station, for the sandwich
   double c2_px = 0.0, c2_rot = 0.0, c2_trans = 0.0;  // unweighted sums of squares
   int num_px = 0;
   bool ok = true;
@@ -897,6 +969,8 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
         h.setZero();
         gx.setZero();
         hcx.setZero(nc, 6);
+        sp.hcc.setZero(nc, nc);
+        sp.gc.setZero(nc);
       }
       for (const PointObservation& o : poses[i].points) {
         const Eigen::Vector3d xc = c * o.object;
@@ -915,10 +989,14 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
         gx.noalias() += jx.transpose() * r;
         if (intr) {
           for (int k = 0; k < nc; ++k) jc.col(k) /= pscale[k];
-          hcc.noalias() += jc.transpose() * jc;
+          sp.hcc.noalias() += jc.transpose() * jc;
           hcx.noalias() += jc.transpose() * jx;
-          gc.noalias() += jc.transpose() * r;
+          sp.gc.noalias() += jc.transpose() * r;
         }
+      }
+      if (with_jac && intr) {
+        hcc += sp.hcc;
+        gc += sp.gc;
       }
     }
   };
@@ -930,6 +1008,7 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
     sys->nll.resize(n);
     sys->ngl.assign(n, Eigen::Matrix<double, Eigen::Dynamic, 6>::Zero(ng, 6));
     sys->gl.assign(n, Vector6d::Zero());
+    if (sys->keep_clusters) sys->clusters.assign(n, ClusterFactor{});
     const double w_px = 1.0 / s2_px;
     for (int i = 0; i < n; ++i) {
       const Rigid3 a = st[i].Robot();  // base_from_wrist
@@ -970,6 +1049,39 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
         sys->ngl[i].bottomRows(nc) = w_px * hcx.lazyProduct(da);
       }
       sys->nll[i].compute(nll);
+      if (sys->keep_clusters) {
+        // The station's reduced gradient u_i and normal matrix S_i (its robot correction eliminated).
+        if (!intr) {
+          // Through the twist of C: S_i = dg^T H dg, u_i = dg^T v with H = w h - (w h da) N_ll^-1
+          // (w h da)^T (positive definite: the inverse of the twist's covariance from the pixels and
+          // the robot prior) and v = w g - (w h da) N_ll^-1 g_l; so b = dg^T L, y = L^-1 v (H = L L^T).
+          const Matrix6d whda = w_px * (h * da);
+          const Matrix6d hr = w_px * h - whda * sys->nll[i].solve(whda.transpose());
+          const Vector6d v = w_px * gx - whda * sys->nll[i].solve(sys->gl[i]);
+          const Eigen::LLT<Matrix6d> lh(0.5 * (hr + hr.transpose()));
+          if (lh.info() == Eigen::Success) {
+            ClusterFactor& cf = sys->clusters[i];
+            const Matrix6d lm = lh.matrixL();
+            cf.b = dg.transpose() * lm;
+            cf.y = lh.matrixL().solve(v);
+            continue;
+          }
+        }
+        Eigen::MatrixXd si = Eigen::MatrixXd::Zero(ng, ng);
+        Eigen::VectorXd ui = Eigen::VectorXd::Zero(ng);
+        si.topLeftCorner<12, 12>() = w_px * dgh * dg;
+        ui.head<12>() = w_px * (dg.transpose() * gx);
+        if (intr) {
+          si.block(12, 0, nc, 12) = w_px * hcx.lazyProduct(dg);
+          si.block(0, 12, 12, nc) = si.block(12, 0, nc, 12).transpose();
+          si.bottomRightCorner(nc, nc) = w_px * sys->px[i].hcc;
+          ui.tail(nc) = w_px * sys->px[i].gc;
+        }
+        const Eigen::Matrix<double, 6, Eigen::Dynamic> q = sys->nll[i].solve(sys->ngl[i].transpose());
+        si.noalias() -= sys->ngl[i] * q;
+        ui.noalias() -= q.transpose() * sys->gl[i];
+        sys->clusters[i] = FactorFromScore(0.5 * (si + si.transpose()), ui);
+      }
     }
     if (intr) {
       sys->s.bottomRightCorner(nc, nc) += w_px * sys->hcc;
@@ -1110,8 +1222,10 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
     if (!accepted && max_change < 1e-4) break;
   }
   if (!converged && last_step_sd2 < 1e-4) converged = true;  // 0.01 sd: the estimate has settled
-  // Final system at the solution for the covariance.
+  // Final system at the solution for the covariance (and the stations' factors of the sandwich).
+  sys.keep_clusters = options.compute_covariance;
   build(true, &sys);
+  sys.keep_clusters = false;
   if (sys.ok) sldlt.compute(sys.s);
   result.wrist_from_cam = x;
   result.base_from_object = z;
@@ -1160,6 +1274,13 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
     add(free_r, red_r, &s2_r);
     add(free_t, red_t, &s2_t);
     result.covariance *= 1.0 + std::max(extra, 0.0) / 6.0;
+    result.model_covariance = result.covariance;
+    if (static_cast<int>(sys.clusters.size()) == n) {
+      result.robust_covariance = ClusterRobustCovariance(sinv, sys.clusters).topLeftCorner<6, 6>();
+      result.has_robust_covariance = result.robust_covariance.allFinite();
+      if (result.has_robust_covariance)
+        result.covariance = DirectionwiseMax(result.model_covariance, result.robust_covariance);
+    }
     FillSd(&result);
   }
   const int num_points = sys.num_px / 2;

@@ -185,6 +185,16 @@ struct HandEyeResult : ResultStatus {
   Matrix6d covariance = Matrix6d::Zero();
   Eigen::Vector3d rotation_sd_deg = Eigen::Vector3d::Zero();
   Eigen::Vector3d translation_sd = Eigen::Vector3d::Zero();
+  // Points refinement: `covariance` is the larger, direction by direction, of two estimates (in the
+  // metric of the model-based one, the eigenvalues of model^-1/2 robust model^-1/2 below 1 are
+  // raised to 1): model_covariance, from the noise model (inverse normal matrix at the estimated
+  // variances, inflated for their error), and robust_covariance, the cluster-robust (sandwich)
+  // estimate from each station's own contribution to the gradient, which holds whatever the
+  // per-station error's covariance (anisotropic or pose-dependent robot errors, camera-pose errors)
+  // as long as stations are independent. has_robust_covariance is false on poses only.
+  Matrix6d model_covariance = Matrix6d::Zero();
+  Matrix6d robust_covariance = Matrix6d::Zero();
+  bool has_robust_covariance = false;
   double variance_factor = 0.0;  // C2 / (m - n) of the refinement (about 1 when the noise model fits)
   HandEyeNoiseEstimate noise;    // noise levels of the refinement (given or estimated)
 
