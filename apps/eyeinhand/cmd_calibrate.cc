@@ -106,30 +106,6 @@ void PrintText(const std::string& obs_path, const CalibrationResult& r,
   }
 }
 
-// The projection sd over the image (calib/projection_uncertainty.h): a kGridCols-wide grid with the
-// image's aspect ratio.
-constexpr int kGridCols = 16;
-
-ProjectionUncertaintyGrid UncertaintyGrid(const CalibrationResult& r, double distance) {
-  const int rows = std::max(2, static_cast<int>(std::lround(kGridCols * double(r.camera.height()) /
-                                                            r.camera.width())));
-  return ProjectionUncertaintyOverImage(r, distance, kGridCols, rows);
-}
-
-nlohmann::json UncertaintyJson(const ProjectionUncertaintyGrid& g) {
-  nlohmann::json pixels = nlohmann::json::array(), sd = nlohmann::json::array();
-  for (std::size_t k = 0; k < g.pixels.size(); ++k) {
-    pixels.push_back({JsonNumber(g.pixels[k].x()), JsonNumber(g.pixels[k].y())});
-    sd.push_back(JsonNumber(g.sd_px[k]));
-  }
-  return {{"distance", JsonNumber(g.distance)},  // null at infinity
-          {"at_infinity", std::isinf(g.distance)},
-          {"grid", {{"cols", g.cols}, {"rows", g.rows}, {"pixels", std::move(pixels)}, {"sd_px", std::move(sd)}}},
-          {"median_sd_px", JsonNumber(g.median_sd_px)},
-          {"worst_sd_px", JsonNumber(g.worst_sd_px)},
-          {"worst_pixel", {JsonNumber(g.worst_pixel.x()), JsonNumber(g.worst_pixel.y())}}};
-}
-
 void PrintUncertainty(const ProjectionUncertaintyGrid& g, bool default_distance) {
   const std::string at = std::isinf(g.distance) ? std::string("infinity")
                                                 : Fmt("%.6g", g.distance) +
@@ -234,7 +210,7 @@ int RunCompareModels(const CalibrateArgs& a) {
       continue;
     }
     const double cv = CrossValidationRms(obs.views, obs.width, obs.height, options);
-    const ProjectionUncertaintyGrid grid = UncertaintyGrid(r, MedianViewDistance(r, obs.views));
+    const ProjectionUncertaintyGrid grid = ResultProjectionUncertainty(r, obs.views);
     std::printf("%-16s %5d %6d %12.6g %12.6g %14s %12s  %s\n", std::string(CameraModelName(model)).c_str(),
                 r.num_free_params - 6 * static_cast<int>(r.views.size()), r.dof, r.rms_px,
                 r.sigma_px, std::isnan(cv) ? "n/a" : Fmt("%.6g", cv).c_str(),
@@ -332,15 +308,11 @@ int RunCalibrate(const CalibrateArgs& a) {
       }
     }
 
-    nlohmann::json j = CalibrationResultToJson(result, options, obs.views);
-    j["observations"] = a.obs_path;
     // The projection sd over the image, when there is a covariance (not after --linear-only).
-    ProjectionUncertaintyGrid grid;
-    if (!result.linear_only) {
-      const double distance = given_distance > 0.0 ? given_distance : MedianViewDistance(result, obs.views);
-      grid = UncertaintyGrid(result, distance);
-      if (grid.IsUsable()) j["projection_uncertainty"] = UncertaintyJson(grid);
-    }
+    const ProjectionUncertaintyGrid grid =
+        ResultProjectionUncertainty(result, obs.views, given_distance > 0.0 ? given_distance : 0.0);
+    nlohmann::json j = CalibrationResultToJson(result, options, obs.views, grid);
+    j["observations"] = a.obs_path;
     if (!a.out.empty()) {
       // RESULT.json, or the camera alone in another tool's format (an error, and no file, when the
       // format cannot hold the model).

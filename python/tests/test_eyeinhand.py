@@ -1,6 +1,8 @@
 """pytest suite of the Python module (run by ctest as python.pytest)."""
+import json
 import math
 import os
+import subprocess
 
 import numpy as np
 import pytest
@@ -83,6 +85,31 @@ def test_calibrate_recovers_the_camera_within_its_sd():
     np.testing.assert_allclose(res[:, 2:], img - cam.project(obj @ c.cam_from_object[0][:3, :3].T
                                                                + c.cam_from_object[0][:3, 3]), atol=1e-9)
     assert math.isclose(math.sqrt((res[:, 2:] ** 2).sum(axis=1).mean()), r["views"][0]["rms_px"], rel_tol=1e-12)
+
+
+def test_to_dict_holds_the_projection_uncertainty_that_calibrate_writes(tmp_path):
+    """to_dict() is RESULT.json: the projection sd grid too, equal to the CLI's on the same points, at
+    the distance from the camera to the points' centroid (one view: its median view distance)."""
+    _, _, obj, img = report_scene()
+    r = eyeinhand.calibrate([(obj, img)], 256, 256).to_dict()
+    pu = r["projection_uncertainty"]
+    assert pu["grid"]["cols"] == 16 and pu["grid"]["rows"] == 16 and not pu["at_infinity"]
+    pose = np.array(r["views"][0]["cam_from_object"])
+    centroid = obj.mean(axis=0)
+    assert math.isclose(pu["distance"], np.linalg.norm(pose[:3, :3] @ centroid + pose[:3, 3]), rel_tol=1e-12)
+    sd = np.array(pu["grid"]["sd_px"], float)
+    assert np.all(sd > 0) and pu["worst_sd_px"] == sd.max() and sd.min() <= pu["median_sd_px"] <= sd.max()
+    obs = tmp_path / "OBS.json"
+    obs.write_text(json.dumps({"image_size": [256, 256], "views": [{"name": "view0", "points": [
+        {"object": o.tolist(), "image": i.tolist()} for o, i in zip(obj, img)]}]}))
+    out = tmp_path / "RESULT.json"
+    run = subprocess.run([os.environ["EYEINHAND_CLI"], "calibrate", "--out", str(out), str(obs)],
+                         capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    cli = json.loads(out.read_text())["projection_uncertainty"]
+    assert cli["grid"]["pixels"] == pu["grid"]["pixels"]
+    np.testing.assert_allclose(cli["grid"]["sd_px"], sd, rtol=1e-9)
+    assert math.isclose(cli["distance"], pu["distance"], rel_tol=1e-12)
 
 
 def test_calibrate_bad_input():

@@ -111,7 +111,7 @@ ProjectionUncertaintyGrid ProjectionUncertaintyOverImage(const CalibrationResult
   return grid;
 }
 
-double MedianViewDistance(const CalibrationResult& calibration, const std::vector<View>& views) {
+double MedianViewDistance(const CalibrationResult& calibration, std::span<const View> views) {
   std::vector<double> d;
   for (size_t j = 0; j < views.size() && j < calibration.views.size(); ++j) {
     if (views[j].points.empty()) continue;

@@ -1,5 +1,6 @@
 #include "eyeinhand/io/observations_json.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -310,6 +311,33 @@ json CalibrationResultToJson(const CalibrationResult& result, const CalibrationO
 
 json CalibrationResultToJson(const CalibrationResult& result, const CalibrationOptions& options,
                              std::span<const View> views) {
+  return CalibrationResultToJson(result, options, views, ResultProjectionUncertainty(result, views));
+}
+
+ProjectionUncertaintyGrid ResultProjectionUncertainty(const CalibrationResult& result,
+                                                      std::span<const View> views, double distance) {
+  if (distance == 0.0) distance = MedianViewDistance(result, views);
+  const double aspect = result.camera.width() > 0 ? double(result.camera.height()) / result.camera.width() : 1.0;
+  const int rows = std::clamp(static_cast<int>(std::lround(kResultUncertaintyGridCols * aspect)), 2, 1000);
+  return ProjectionUncertaintyOverImage(result, distance, kResultUncertaintyGridCols, rows);
+}
+
+json ProjectionUncertaintyToJson(const ProjectionUncertaintyGrid& g) {
+  json pixels = json::array(), sd = json::array();
+  for (std::size_t k = 0; k < g.pixels.size(); ++k) {
+    pixels.push_back({JsonNumber(g.pixels[k].x()), JsonNumber(g.pixels[k].y())});
+    sd.push_back(JsonNumber(g.sd_px[k]));
+  }
+  return {{"distance", JsonNumber(g.distance)},  // null at infinity
+          {"at_infinity", std::isinf(g.distance)},
+          {"grid", {{"cols", g.cols}, {"rows", g.rows}, {"pixels", std::move(pixels)}, {"sd_px", std::move(sd)}}},
+          {"median_sd_px", JsonNumber(g.median_sd_px)},
+          {"worst_sd_px", JsonNumber(g.worst_sd_px)},
+          {"worst_pixel", {JsonNumber(g.worst_pixel.x()), JsonNumber(g.worst_pixel.y())}}};
+}
+
+json CalibrationResultToJson(const CalibrationResult& result, const CalibrationOptions& options,
+                             std::span<const View> views, const ProjectionUncertaintyGrid& uncertainty) {
   EYEINHAND_CHECK(views.size() == result.views.size(), "one view per calibrated view");
   json j = CalibrationResultToJson(result, options);
   for (std::size_t i = 0; i < views.size(); ++i) {
@@ -325,6 +353,7 @@ json CalibrationResultToJson(const CalibrationResult& result, const CalibrationO
     }
     j["views"][i]["residuals_px"] = std::move(points);
   }
+  if (uncertainty.IsUsable()) j["projection_uncertainty"] = ProjectionUncertaintyToJson(uncertainty);
   return j;
 }
 

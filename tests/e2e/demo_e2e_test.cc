@@ -4,7 +4,9 @@
 // summary and the output files agree with it, and a broken stage fails with exit 3 and a message
 // naming the stage.
 #include <gtest/gtest.h>
+#include <Eigen/Core>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -132,6 +134,38 @@ TEST(DemoE2e, ChessboardPathWritesTheBoardImagesAndAnObsJsonThatCalibrateReprodu
     ASSERT_GT(sd, 0.0) << p;
     EXPECT_NEAR(b["camera"][p].get<double>(), a["camera"][p].get<double>(), 1e-3 * sd) << p;
   }
+  // The demo's RESULT.json holds the projection uncertainty grid calibrate writes, at the median
+  // distance from the camera to the views' point centroids (computed here from the poses).
+  ASSERT_TRUE(a.contains("projection_uncertainty"));
+  const nlohmann::json& pa = a["projection_uncertainty"];
+  const nlohmann::json& pb = b["projection_uncertainty"];
+  std::vector<double> distances;
+  for (std::size_t i = 0; i < obs.views.size(); ++i) {
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (const PointObservation& p : obs.views[i].points) centroid += p.object;
+    centroid /= static_cast<double>(obs.views[i].points.size());
+    const nlohmann::json& m = a["views"][i]["cam_from_object"];
+    Eigen::Vector3d in_cam;
+    for (int r = 0; r < 3; ++r) {
+      in_cam[r] = m[r][3].get<double>();
+      for (int c = 0; c < 3; ++c) in_cam[r] += m[r][c].get<double>() * centroid[c];
+    }
+    distances.push_back(in_cam.norm());
+  }
+  std::sort(distances.begin(), distances.end());
+  EXPECT_NEAR(pa["distance"].get<double>(), 0.5 * (distances[5] + distances[6]), 1e-9 * distances[5]);
+  EXPECT_FALSE(pa["at_infinity"].get<bool>());
+  ASSERT_EQ(pa["grid"]["cols"], 16);
+  ASSERT_EQ(pa["grid"]["sd_px"].size(), pb["grid"]["sd_px"].size());
+  double worst = 0.0;
+  for (std::size_t k = 0; k < pa["grid"]["sd_px"].size(); ++k) {
+    const double sa = pa["grid"]["sd_px"][k].get<double>(), sb = pb["grid"]["sd_px"][k].get<double>();
+    worst = std::max(worst, sa);
+    // The two fits agree to 1e-3 sd, a relative change of the parameters of 1e-3 sd / value (below
+    // 1e-5 here), which moves the sd grid by as little: 1e-6 of it.
+    EXPECT_NEAR(sa, sb, 1e-6 * sb) << k;
+  }
+  EXPECT_EQ(worst, pa["worst_sd_px"].get<double>());
   // The corners carry image_cov: --ignore-image-cov gives exactly the fit of the same points with
   // every image_cov removed, and that fit differs from the weighted one.
   nlohmann::json stripped = nlohmann::json::parse(ReadFile(path("OBS.json")));

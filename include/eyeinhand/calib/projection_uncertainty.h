@@ -28,6 +28,7 @@
 
 #include <Eigen/Core>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -71,6 +72,6 @@ ProjectionUncertaintyGrid ProjectionUncertaintyOverImage(const CalibrationResult
 
 // The distance the calibration saw its points at: the median over the views of the distance
 // from the camera to the centroid of the view's object points (0 without views).
-double MedianViewDistance(const CalibrationResult& calibration, const std::vector<View>& views);
+double MedianViewDistance(const CalibrationResult& calibration, std::span<const View> views);
 
 }  // namespace eyeinhand

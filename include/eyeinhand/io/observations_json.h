@@ -10,7 +10,7 @@
 // "view<i>", i counted from 0); every number finite; every image point inside the image with a margin
 // of one pixel: -1 <= u <= w, -1 <= v <= h (pixel (0, 0) is the centre of the top-left pixel,
 // docs/conventions.md; the margin accepts detectors that put the origin at the pixel corner).
-// Unknown members are ignored (room for extensions).
+// A member that is not one of these is an error that names it and the nearest known key.
 //
 // CAMERA.json, a camera: {"model": "rr0994", "image_size": [w, h], "fx", "fy", "cx", "cy", "kd"} or
 // {"model": "opencv", ..., "k1", "k2", "p1", "p2", "k3"}; missing distortion coefficients are 0.
@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "eyeinhand/calib/calibrate.h"
+#include "eyeinhand/calib/projection_uncertainty.h"
 #include "eyeinhand/camera/camera.h"
 #include "eyeinhand/geometry/rigid3.h"
 #include "eyeinhand/io/json_util.h"
@@ -74,9 +75,26 @@ nlohmann::json CalibrationResultToJson(const CalibrationResult& result,
                                        const CalibrationOptions& options);
 // The same, with each view's points as "residuals_px": [[u, v, du, dv], ...]: the measured pixel
 // and the residual measured - modelled (px) of every point of views[i], which must be the views the
-// result was calibrated on, in order (InvalidArgument otherwise).
+// result was calibrated on, in order (InvalidArgument otherwise), and "projection_uncertainty":
+// `uncertainty` when it is usable (absent otherwise).
+nlohmann::json CalibrationResultToJson(const CalibrationResult& result,
+                                       const CalibrationOptions& options, std::span<const View> views,
+                                       const ProjectionUncertaintyGrid& uncertainty);
+// RESULT.json in full: the same with ResultProjectionUncertainty(result, views) at the median view
+// distance (what `calibrate --out`, the demo and Python's Calibration.to_dict() write).
 nlohmann::json CalibrationResultToJson(const CalibrationResult& result,
                                        const CalibrationOptions& options, std::span<const View> views);
+
+// RESULT.json's projection sd grid (calib/projection_uncertainty.h): kResultUncertaintyGridCols
+// columns and rows in the image's aspect ratio (at least 2), for points at `distance` (> 0, or
+// +infinity), or at MedianViewDistance(result, views) when `distance` is 0. Not usable when the
+// result carries no covariance (a linear-only calibration).
+inline constexpr int kResultUncertaintyGridCols = 16;
+ProjectionUncertaintyGrid ResultProjectionUncertainty(const CalibrationResult& result,
+                                                      std::span<const View> views, double distance = 0.0);
+// "projection_uncertainty" of RESULT.json (docs/formats.md): distance (null at infinity),
+// at_infinity, grid {cols, rows, pixels, sd_px}, median_sd_px, worst_sd_px, worst_pixel.
+nlohmann::json ProjectionUncertaintyToJson(const ProjectionUncertaintyGrid& grid);
 
 // POSE.json: one entry per view (views[i] and poses[i] go together); for a single view the pose is
 // repeated at the top level ("rotation_vector_deg", "translation", "cam_from_object").
