@@ -396,6 +396,18 @@ int main(int argc, char** argv) {
   if (full.has_robust_covariance) print_sd("  sandwich (per station)", full.robust_covariance);
   std::printf("%-28s %8.3f %8.3f %8.3f %10.4f %10.4f %10.4f\n", "jackknife (leave-one-out)", jk_t.x(), jk_t.y(),
               jk_t.z(), jk_r.x(), jk_r.y(), jk_r.z());
+  // Chain residual rotation of each station, Log(R of base_from_wrist X cam_from_object Z^-1), in the
+  // base frame: RMS per axis.
+  Eigen::Vector3d chain2 = Eigen::Vector3d::Zero();
+  for (const HandEyePose& p : poses)
+    chain2 += VectorFromRotation((p.base_from_wrist * full.wrist_from_cam * *p.cam_from_object *
+                                  full.base_from_object.Inverse())
+                                     .rotation)
+                  .cwiseAbs2() /
+              n;
+  const Eigen::Vector3d chain_rms = chain2.cwiseSqrt() * DegFromRad(1.0);
+  std::printf("chain residual rotation, RMS about the base axes x y z: %.3f %.3f %.3f deg\n", chain_rms.x(),
+              chain_rms.y(), chain_rms.z());
   const double real_ratio = std::cbrt(jk_r.cwiseQuotient(RotationSdDeg(full.model_covariance)).prod());
   SimulateFitted(poses, camera, full, real_ratio, 200);
   const std::filesystem::path data = dir.parent_path();
