@@ -837,14 +837,17 @@ Eigen::MatrixXd ClusterRobustCovariance(const Eigen::MatrixXd& sinv, const std::
 }
 
 // The larger of two covariances direction by direction: c^1/2 max(I, c^-1/2 v c^-1/2) c^1/2 (c
-// positive definite; c itself when it is not).
-Matrix6d DirectionwiseMax(const Matrix6d& c, const Matrix6d& v) {
+// positive definite; c itself when it is not). *widest: the largest sd ratio, sqrt of the largest
+// eigenvalue of c^-1/2 v c^-1/2 (at least 1).
+Matrix6d DirectionwiseMax(const Matrix6d& c, const Matrix6d& v, double* widest) {
+  *widest = 1.0;
   const Eigen::LLT<Matrix6d> llt(c);
   if (llt.info() != Eigen::Success) return c;
   const Matrix6d l = llt.matrixL();
   const Matrix6d m = llt.matrixL().solve(llt.matrixL().solve(v).transpose());
   const Eigen::SelfAdjointEigenSolver<Matrix6d> es(0.5 * (m + m.transpose()));
   const Vector6d lambda = es.eigenvalues().cwiseMax(1.0);
+  *widest = std::sqrt(lambda.maxCoeff());
   const Matrix6d out = l * es.eigenvectors() * lambda.asDiagonal() * es.eigenvectors().transpose() * l.transpose();
   return 0.5 * (out + out.transpose());
 }
@@ -1232,6 +1235,7 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
   result.iterations = iterations;
   result.refined_on_points = true;
   if (intr) result.camera = cam;
+  double widened = 1.0;  // largest sd ratio of the reported covariance to the model's
   if (options.compute_covariance && sys.ok && sldlt.info() == Eigen::Success) {
     const Eigen::MatrixXd sinv = sldlt.solve(Eigen::MatrixXd::Identity(ng, ng));
     result.covariance = sinv.topLeftCorner<6, 6>();
@@ -1279,7 +1283,7 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
       result.robust_covariance = ClusterRobustCovariance(sinv, sys.clusters).topLeftCorner<6, 6>();
       result.has_robust_covariance = result.robust_covariance.allFinite();
       if (result.has_robust_covariance)
-        result.covariance = DirectionwiseMax(result.model_covariance, result.robust_covariance);
+        result.covariance = DirectionwiseMax(result.model_covariance, result.robust_covariance, &widened);
     }
     FillSd(&result);
   }
@@ -1301,6 +1305,9 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
       << " (estimated: pixel " << *ne.pixel << " px, robot " << DegFromRad(ne.robot_rotation) << " deg, "
       << ne.robot_translation << "): " << (converged ? "converged" : "no convergence") << " in " << iterations
       << " iterations; RMS " << *result.rms_px << " px";
+  if (widened > 1.05)
+    msg << "; the stations disagree more than the noise model says: sd widened up to " << widened
+        << "x (per-station sandwich)";
   result.message = msg.str();
   return result;
 }
