@@ -217,6 +217,10 @@ nlohmann::json HandEyeResultToJson(const HandEyeResult& r) {
   if (r.has_covariance) {
     j["stddev"] = {{"rotation_deg", Vec3(r.rotation_sd_deg)}, {"translation", Vec3(r.translation_sd)}};
     j["covariance"] = JsonMatrix(r.covariance);
+    if (r.has_robust_covariance) {
+      j["model_covariance"] = JsonMatrix(r.model_covariance);
+      j["robust_covariance"] = JsonMatrix(r.robust_covariance);
+    }
     j["variance_factor"] = JsonNumber(r.variance_factor);
   } else {
     j["stddev"] = nullptr;
@@ -323,7 +327,8 @@ HandEyeFile ReadHandEyeFile(const std::string& path) {
 HandEyeFile HandEyeFileFromJson(const JsonField& root) {
   // Every key HandEyeResultToJson and `eyeinhand handeye` write (X.json is an output read back).
   root.AllowOnly({"method", "status", "message", "wrist_from_cam", "rotation_vector_deg", "rotation_angle_deg",
-                  "translation", "stddev", "covariance", "variance_factor", "base_from_object",
+                  "translation", "stddev", "covariance", "model_covariance", "robust_covariance", "variance_factor",
+                  "base_from_object",
                   "base_from_object_rotation_vector_deg", "base_from_object_translation", "refined_on_points",
                   "rotation_condition", "translation_condition", "num_poses", "pairs_used", "pairs_dropped",
                   "rms_rotation_deg", "rms_translation", "rms_px", "iterations", "outliers", "residuals", "camera",

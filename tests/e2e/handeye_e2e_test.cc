@@ -1,5 +1,6 @@
 // eyeinhand handeye / validate end to end on simulated scenes (RR-0994 §4.2 protocol).
 #include <gtest/gtest.h>
+#include <Eigen/Eigenvalues>
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -89,6 +90,26 @@ TEST(HandEyeCli, PointsWithCamera) {
   EXPECT_TRUE(j["refined_on_points"].get<bool>());
   EXPECT_EQ(j["poses_from_points"], 8);
   EXPECT_LT(j["rms_px"].get<double>(), 0.6);
+  // The reported covariance is the larger, in every direction, of the noise model's and the
+  // per-station sandwich, both written beside it: C - M and C - V positive semi-definite.
+  auto matrix = [&](const char* key) {
+    Eigen::Matrix<double, 6, 6> m;
+    for (int a = 0; a < 6; ++a)
+      for (int b = 0; b < 6; ++b) m(a, b) = j[key][a][b].get<double>();
+    return m;
+  };
+  const Eigen::Matrix<double, 6, 6> c = matrix("covariance"), model = matrix("model_covariance"),
+                                    robust = matrix("robust_covariance");
+  for (const Eigen::Matrix<double, 6, 6>* other : {&model, &robust}) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(c - *other);
+    EXPECT_GE(eig.eigenvalues().minCoeff(), -1e-9 * c.trace());
+  }
+  EXPECT_GT((c - model).norm() + (c - robust).norm(), 0.0);
+  // X.json with both reads back (validate).
+  const std::string x = (dir / "x.json").string();
+  ASSERT_EQ(RunCli("handeye " + data + " --out " + x).exit_code, 0);
+  const CliResult v = RunCli("validate " + data + " --handeye " + x);
+  EXPECT_EQ(v.exit_code, 0) << v.err;
   fs::remove_all(dir);
 }
 
