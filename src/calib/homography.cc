@@ -38,7 +38,7 @@ double HomographyCostAndSums(const Vector9d& h, std::span<const Eigen::Vector2d>
                              std::span<const Eigen::Vector2d> u, HomographyNormalSums* JtJ,
                              Vector9d* Jtr) {
   double cost = 0.0;
-  *JtJ = HomographyNormalSums();
+  HomographyNormalSums sums;  // local: the sums stay in registers (JtJ could alias the points)
   Eigen::Vector3d gx = Eigen::Vector3d::Zero(), gy = Eigen::Vector3d::Zero(),
                   gz = Eigen::Vector3d::Zero();
   for (size_t i = 0; i < x.size(); ++i) {
@@ -51,11 +51,12 @@ double HomographyCostAndSums(const Vector9d& h, std::span<const Eigen::Vector2d>
     const double rx = px - u[i].x(), ry = py - u[i].y();
     cost += rx * rx + ry * ry;
     const Eigen::Vector3d a(X * iw, Y * iw, iw);
-    JtJ->Add(a, px, py);
+    sums.Add(a, px, py);
     gx += rx * a;
     gy += ry * a;
     gz -= (px * rx + py * ry) * a;
   }
+  *JtJ = sums;
   *Jtr << gx, gy, gz;
   return cost;
 }
@@ -159,6 +160,9 @@ HomographyResult EstimateHomography(std::span<const Eigen::Vector2d> plane_point
     const Matrix9d JtJ = h * h.transpose() + sums.Matrix();
     const Vector9d step = -JtJ.ldlt().solve(Jtr);
     if (!step.allFinite()) break;
+    // The Gauss-Newton model's decrease -step^T J^T r: below 1e-14 of the cost (the cost's own
+    // rounding is ~n eps of it), no trial point can show an improvement.
+    if (!(-step.dot(Jtr) > 1e-14 * cost)) break;
     double scale = 1.0;
     bool improved = false;
     for (int k = 0; k < 8; ++k, scale *= 0.5) {
@@ -286,7 +290,7 @@ PlanarInitResult InitializeFromPlanarViews(const std::vector<View>& views, Camer
   }
 
   // Closed form for K' = N K (zero skew).
-  double fx, fy, cx, cy;  // of K'
+  double fx = 0.0, fy = 0.0, cx = 0.0, cy = 0.0;  // of K'
   const char* kTooSimilar =
       "planar initialisation: the views do not determine the intrinsics (views too similar or "
       "fronto-parallel: tilt the board differently between views)";
