@@ -6,11 +6,14 @@
 // calibrate_init.cc. The Jacobians are analytic (camera/camera_models.h, geometry/rotation.h).
 #include "eyeinhand/calib/calibrate.h"
 
+#include <Eigen/Eigenvalues>
+
 #include "calib_internal.h"
 #include "schur_solver.h"
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <sstream>
 #include <utility>
 
@@ -117,6 +120,111 @@ double StoppingTolerance(double floor, double last_step_sd, int dof) {
   return std::max(floor, last_step_sd * last_step_sd / std::max(1, dof));
 }
 
+// The floor of the damping (relative to diag H) after a successful step.
+constexpr double kMinLambda = 1e-12;
+
+// Whether the stop can be trusted to be at the minimum. Levenberg-Marquardt stops on a step damped
+// by the current lambda (>= kMinLambda diag H); along a combination of parameters that the views
+// barely determine (the rational model's numerator and denominator nearly sharing a factor) the
+// damping alone makes that step short, so the run can stop many sigma^2 of C2 above the minimum of
+// that long flat valley. Two signs, either one flags the result:
+//   - the correlation matrix of the free intrinsics has an eigenvalue below kUndeterminedEigenvalue
+//     (a combination whose sd is below 1/1000 of what the parameters' own sd imply: the damping
+//     at the stop, ~1e-8..1e-6 of diag H, is then of the size of that direction's curvature);
+//   - the step at the floor damping still predicts a decrease above `tolerance_c2`.
+// The parameters named are those of the flat direction (the eigenvector's or the step's entries of
+// at least a tenth of the largest, in units of their sd). `cov_c` is the covariance of the free
+// intrinsics over sigma^2 (empty: computed here). Fills result's nearly_undetermined and
+// remaining_decrease_c2 and appends the explanation to its message.
+constexpr double kUndeterminedEigenvalue = 1e-6;
+
+template <typename Model>
+void DiagnoseStop(const StructuredSolver<Model>& solver, const IntrinsicsMap& map,
+                  const CalibrationProblem<Model>& problem,
+                  const typename CalibrationProblem<Model>::State& state, const Linearization& last,
+                  double tolerance_c2, double sigma2, bool converged, MatC cov_c,
+                  CalibrationResult* result) {
+  const int nf = map.num_free;
+  if (nf == 0) return;
+  std::vector<Matrix6d> cov_p;
+  std::string why;
+  if (cov_c.size() == 0 && !solver.Covariance(last, &cov_c, &cov_p, &why)) return;
+  Eigen::VectorXd scale(nf);
+  for (int f = 0; f < nf; ++f) scale(f) = cov_c(f, f) > 0.0 ? 1.0 / std::sqrt(cov_c(f, f)) : 0.0;
+  const Eigen::MatrixXd corr = scale.asDiagonal() * cov_c * scale.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(corr);
+  std::vector<double> weight(nf, 0.0);  // |entry| of the flat direction, in units of sd
+  double predicted = 0.0;
+  bool flat = eig.info() == Eigen::Success && eig.eigenvalues()(0) < kUndeterminedEigenvalue;
+  if (flat) {
+    for (int f = 0; f < nf; ++f) weight[f] = std::abs(eig.eigenvectors()(f, 0));
+  }
+  // `last` may be one step old (the last step is taken on C2 alone, and it decreased C2 by at
+  // most the stop's tolerance): when even its undamped step predicts no more, so does the state's.
+  typename CalibrationProblem<Model>::Step step;
+  Linearization lin;
+  if (problem.Solve(last, kMinLambda, &step) && problem.PredictedDecrease(last, step) > tolerance_c2 &&
+      problem.Linearize(state, &lin) && problem.Solve(lin, kMinLambda, &step)) {
+    const double p = problem.PredictedDecrease(lin, step);
+    if (p > tolerance_c2) {
+      predicted = p;
+      if (!flat)
+        for (int f = 0; f < nf; ++f) weight[f] = std::abs(step.dc(f)) * scale(f) / std::sqrt(sigma2);
+      flat = true;
+    }
+  }
+  if (!flat) return;
+  const double w_max = *std::max_element(weight.begin(), weight.end());
+  std::vector<int> moved;  // free indices
+  for (int f = 0; f < nf; ++f)
+    if (weight[f] >= 0.1 * w_max && w_max > 0.0) moved.push_back(f);
+  double max_corr = 0.0;
+  for (int a : moved)
+    for (int b : moved)
+      if (a < b) max_corr = std::max(max_corr, std::abs(corr(a, b)));
+  result->remaining_decrease_c2 = predicted;
+  result->nearly_undetermined.clear();
+  const auto names = result->camera.ParamNames();
+  for (int f : moved)
+    for (int i = 0; i < static_cast<int>(names.size()); ++i)
+      if (map.free_of_full[i] == f) {
+        result->nearly_undetermined.emplace_back(names[i]);
+        break;  // equal_focal: fx names the shared focal length
+      }
+  std::ostringstream msg;
+  msg.precision(3);
+  msg << "; ";
+  for (size_t k = 0; k < result->nearly_undetermined.size(); ++k)
+    msg << (k ? ", " : "") << result->nearly_undetermined[k];
+  msg << " are nearly undetermined by these views";
+  if (result->nearly_undetermined.size() > 1) {
+    msg << " (correlation up to ";
+    if (max_corr > 0.9999)
+      msg << "1 - " << std::setprecision(2) << 1.0 - max_corr << ")";
+    else
+      msg << std::setprecision(4) << max_corr << ")";
+  }
+  msg << std::setprecision(3);
+  if (predicted > 0.0)
+    msg << (converged ? ": not at the minimum, the" : ": the") << " undamped step still predicts a C2 decrease of "
+        << predicted << " px^2 (" << predicted / sigma2 << " sigma^2)";
+  else
+    msg << ": along them C2 is so flat that the stop may lie sigma^2 above its minimum";
+  msg << "; fix some of them";
+  std::vector<std::string> suggestion;
+  for (const char* name : {"k4", "k5", "k6"})
+    if (std::find(result->nearly_undetermined.begin(), result->nearly_undetermined.end(), name) !=
+        result->nearly_undetermined.end())
+      suggestion.emplace_back(name);
+  if (!suggestion.empty()) {
+    msg << " (the rational denominator: fix ";
+    for (size_t k = 0; k < suggestion.size(); ++k) msg << (k ? "," : "") << suggestion[k];
+    msg << ")";
+  }
+  msg << " or add views that fill the image";
+  result->message += msg.str();
+}
+
 // Levenberg-Marquardt on the structured problem; params and poses are updated in place.
 template <typename Model>
 SolveOutcome SolveStructured(const StructuredSolver<Model>& solver, const IntrinsicsMap& map,
@@ -131,7 +239,7 @@ SolveOutcome SolveStructured(const StructuredSolver<Model>& solver, const Intrin
   lm.parameter_tolerance = parameter_tolerance;
   lm.zero_c2 = 1e-26 * static_cast<double>(std::max<size_t>(1, solver.NumPoints()));
   lm.initial_lambda = 1e-6;
-  lm.min_lambda = 1e-12;
+  lm.min_lambda = kMinLambda;
   lm.progress = progress;
   typename CalibrationProblem<Model>::State state{std::move(*params), std::move(*poses)};
   const LevenbergMarquardtOutcome lmo = RunLevenbergMarquardt(problem, &state, &out.lin, lm);
@@ -322,6 +430,15 @@ CalibrationResult CalibrateWithModel(const std::vector<View>& views, int width, 
   result.weighted_sigma = std::sqrt(result.weighted_c2 / result.dof);
   result.status = outcome.status;
   result.message = outcome.message;
+  const CalibrationProblem<Model> problem{solver, map};
+  const typename CalibrationProblem<Model>::State final_state{params, poses};
+  const double s2 = result.weighted_sigma * result.weighted_sigma;
+  // A remaining decrease that matters: more than (0.1 sigma)^2, a step of 0.1 sd (the stopping
+  // rule itself stops on steps of last_step_sd = 0.01 sd).
+  const double stop_c2 = std::max(
+      0.01 * s2, StoppingTolerance(options.function_tolerance, options.last_step_sd, result.dof) * result.weighted_c2);
+  if (outcome.status == Status::kNoConvergence)
+    DiagnoseStop(solver, map, problem, final_state, outcome.lin, stop_c2, s2, false, MatC(), &result);
   if (outcome.status != Status::kOk) return result;
   std::string why;
   if (!result.camera.IsValid(&why)) {
@@ -341,7 +458,6 @@ CalibrationResult CalibrateWithModel(const std::vector<View>& views, int width, 
   if (options.compute_covariance) {
     // sigma^2 (J^T J)^-1 with J the (whitened) Jacobian of the criterion and sigma^2 its value
     // over the degrees of freedom.
-    const double s2 = result.weighted_sigma * result.weighted_sigma;
     const int k = result.camera.NumParams();
     result.covariance = Eigen::MatrixXd::Zero(k, k);
     for (int a = 0; a < k; ++a)
@@ -365,6 +481,7 @@ CalibrationResult CalibrateWithModel(const std::vector<View>& views, int width, 
   msg << "converged in " << result.iterations << " iterations, RMS " << result.rms_px << " px";
   if (result.weighted) msg << " (points weighted by their image_cov)";
   result.message = msg.str();
+  DiagnoseStop(solver, map, problem, final_state, outcome.lin, stop_c2, s2, true, cov_c, &result);
   return result;
 }
 

@@ -833,5 +833,96 @@ TEST(CalibrateCamera, ImageCovarianceThatIsNotPositiveDefiniteIsRefused) {
   EXPECT_EQ(pa.cam_from_object.translation, pb.cam_from_object.translation);
 }
 
+// The stop is at the minimum or says it is not. Levenberg-Marquardt stops when a damped step
+// predicts a decrease below (last_step_sd sigma)^2; in the long, nearly flat valley of a rational
+// model whose numerator and denominator nearly share a factor, the damping alone makes that step
+// short. On planar views other than the benchmark's: a result that names no undetermined parameter
+// ends within 0.01 sigma^2 of C2's minimum (a long run without the statistical stop: 1e-4 sigma^2
+// per last step, with linear convergence a few times that), and one that names them (the message
+// says "not at the minimum") is above that minimum by more than the stop's tolerance.
+TEST(CalibrateCamera, SaysWhenTheStopIsNotAtTheMinimum) {
+  struct Case {
+    Camera truth;
+    std::map<std::string, std::optional<double>> fixed;
+    int side;       // corners per row and column of the board
+    double pitch;
+    double depth;   // of the board centre, +-20 %
+    int num_views;
+  };
+  const Camera rational(CameraModelId::kRational, 1280, 960,
+                        {640, 641, 642, 478, 0.62, 0.11, 8e-4, -6e-4, 0.004, 0.95, 0.25, 0.02, 0, 0, 0, 0, 0});
+  const std::vector<Case> cases = {
+      {rational, {}, 10, 30.0, 350.0, 12},
+      {rational, {}, 14, 20.0, 450.0, 20},
+      {rational, {}, 16, 17.78, 450.0, 20},
+      {rational, {{"k4", 0.0}, {"k5", 0.0}, {"k6", 0.0}}, 14, 20.0, 450.0, 20},
+      {Camera(CameraModelId::kOpenCv, 640, 480, {832.5, 832.53, 303.959, 206.585, -0.228601, 0.190353, 0, 0, 0, 0}),
+       {{"k3", 0.0}, {"p1", 0.0}, {"p2", 0.0}}, 10, 20.0, 550.0, 6},
+      {Camera(CameraModelId::kFisheye, 1280, 960, {330, 331, 642, 478, 0.03, -0.01, 0.004, -0.001}), {}, 12, 20.0,
+       350.0, 15}};
+  std::mt19937 rng(31);
+  std::normal_distribution<double> noise(0.0, 0.2);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int flagged = 0, unflagged = 0;
+  for (const Case& c : cases) {
+    const std::string name = std::string(CameraModelName(c.truth.model())) + " " + std::to_string(c.num_views) +
+                             " views" + (c.fixed.count("k4") ? ", k4..k6 fixed" : "");
+    const int w = c.truth.width(), h = c.truth.height();
+    const double half = 0.5 * (c.side - 1) * c.pitch;
+    const auto board = Grid(c.side, c.side, c.pitch, {0.0});
+    std::vector<View> views;
+    for (int tries = 0; static_cast<int>(views.size()) < c.num_views; ++tries) {
+      ASSERT_LT(tries, 100000) << name << ": the board does not fit in the image";
+      // Tilted up to 0.7 rad, its centre up to 0.15 depth off the axis.
+      const Eigen::Matrix3d R = RotationFromAxisAngle(Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized(),
+                                                      0.35 * (1.0 + u(rng)));
+      const Eigen::Vector3d centre(0.15 * c.depth * u(rng), 0.15 * c.depth * u(rng), c.depth * (1.0 + 0.2 * u(rng)));
+      const Rigid3 pose(R, centre - R * Eigen::Vector3d(half, half, 0.0));
+      auto obs = Observe(c.truth, pose, board);
+      bool inside = obs.size() == board.size();
+      for (const auto& o : obs)
+        inside = inside && o.image.x() > 0 && o.image.y() > 0 && o.image.x() < w - 1 && o.image.y() < h - 1;
+      if (!inside) continue;
+      for (auto& o : obs) o.image += Eigen::Vector2d(noise(rng), noise(rng));
+      views.push_back(View{"v" + std::to_string(views.size()), obs});
+    }
+    CalibrationOptions options;
+    options.model = c.truth.model();
+    options.fixed = c.fixed;
+    const CalibrationResult r = CalibrateCamera(views, w, h, options);
+    if (r.status == Status::kNoConvergence) {  // not silent: the status says so
+      std::printf("%s: %s\n", name.c_str(), r.message.c_str());
+      continue;
+    }
+    ASSERT_TRUE(r.IsUsable()) << name << ": " << r.message;
+    CalibrationOptions long_run = options;
+    long_run.last_step_sd = 0.0;
+    long_run.function_tolerance = long_run.parameter_tolerance = 1e-15;
+    long_run.max_iterations = 3000;
+    long_run.initial_camera = r.camera;
+    const CalibrationResult m = CalibrateCamera(views, w, h, long_run);
+    ASSERT_LE(m.c2, r.c2 * (1.0 + 1e-12)) << name << ": " << m.message;
+    const double sigma2 = r.sigma_px * r.sigma_px;
+    const double tolerance = 0.01 * sigma2;  // CalibrationResult::remaining_decrease_c2's threshold
+    std::printf("%s: C2 %.6f, minimum %.6f (%d more iterations, %s): %.3g sigma^2 above; %s\n", name.c_str(), r.c2,
+                m.c2, m.iterations, m.IsUsable() ? "converged" : "not converged", (r.c2 - m.c2) / sigma2,
+                r.message.c_str());
+    if (r.nearly_undetermined.empty()) {
+      ++unflagged;
+      EXPECT_EQ(r.remaining_decrease_c2, 0.0) << name;
+      EXPECT_EQ(r.message.find("nearly undetermined"), std::string::npos) << name << ": " << r.message;
+      EXPECT_LE(r.c2 - m.c2, 0.01 * sigma2) << name;
+    } else {
+      ++flagged;
+      EXPECT_NE(r.message.find("nearly undetermined"), std::string::npos) << name << ": " << r.message;
+      for (const std::string& p : r.nearly_undetermined) EXPECT_NE(r.message.find(p), std::string::npos) << p;
+      if (r.remaining_decrease_c2 > 0.0) EXPECT_GT(r.c2 - m.c2, tolerance) << name;
+    }
+  }
+  // Both answers occur on these sets, so both branches above are exercised.
+  EXPECT_GT(flagged, 0);
+  EXPECT_GT(unflagged, 0);
+}
+
 }  // namespace
 }  // namespace eyeinhand

@@ -115,7 +115,18 @@ struct CalibrationResult : ResultStatus {
   bool weighted = false;
   double weighted_c2 = 0.0;
   double weighted_sigma = 0.0;
-
+  // Free parameters that the views barely determine, in a combination along which C2 is so flat
+  // that the Levenberg-Marquardt stop may lie well above its minimum (e.g. the rational model's
+  // numerator and denominator nearly sharing a factor): the correlation matrix of the free
+  // intrinsics has an eigenvalue below 1e-6, or the Gauss-Newton step with the least damping still
+  // predicts a decrease of the criterion above (0.1 sigma)^2. nearly_undetermined names the
+  // parameters of that direction (entries of at least a tenth of the largest, in units of their
+  // sd), remaining_decrease_c2 is that predicted decrease (0 when only the correlation flags it),
+  // and the message says so and suggests what to fix. Set for a converged result and for
+  // kNoConvergence; empty and 0 otherwise. A result that names none ends within a small
+  // fraction of sigma^2 of C2's minimum.
+  double remaining_decrease_c2 = 0.0;
+  std::vector<std::string> nearly_undetermined;
 };
 
 CalibrationResult CalibrateCamera(const std::vector<View>& views, int width, int height,
