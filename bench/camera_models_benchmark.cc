@@ -326,7 +326,11 @@ void PrintSummary() {
     const int reps = s.views.size() > 100 ? 5 : 21;
     const double t_ours = MedianSeconds([&] { Ours(s, true); }, reps);
     std::printf("%-14s %6zu %12.1f", s.name.c_str(), s.views.size(), t_ours * 1e6);
-    const std::string note = ours.IsUsable() ? "" : "  ours: " + ours.message;
+    std::string note = ours.IsUsable() ? "" : "  ours: " + ours.message;
+    if (ours.IsUsable() && !ours.nearly_undetermined.empty()) {
+      note = "  ours: nearly undetermined:";
+      for (const std::string& name : ours.nearly_undetermined) note += " " + name;
+    }
 #ifdef EYEINHAND_HAVE_OPENCV
     if (s.views.size() > 100) {
       std::printf(" %12s %8s %10.4f%s\n", "-", "-", ours.rms_px, note.c_str());
