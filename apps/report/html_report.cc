@@ -24,8 +24,8 @@ namespace {
 // (HandEyeFileFromJson).
 const std::initializer_list<std::string_view> kCalibrationKeys = {
     "c2", "camera", "covariance", "dof", "equal_focal", "fixed", "iterations", "linear_only", "max_px", "message",
-    "num_free_params", "num_points", "observations", "projection_uncertainty", "rms_px", "sigma_px", "status", "stddev",
-    "views"};
+    "nearly_undetermined", "num_free_params", "num_points", "observations", "projection_uncertainty",
+    "remaining_decrease_c2", "rms_px", "sigma_px", "status", "stddev", "views"};
 const std::initializer_list<std::string_view> kProjectionUncertaintyKeys = {"at_infinity", "distance", "grid",
                                                                             "median_sd_px", "worst_pixel", "worst_sd_px"};
 const std::initializer_list<std::string_view> kProjectionGridKeys = {"cols", "pixels", "rows", "sd_px"};

@@ -306,6 +306,8 @@ json CalibrationResultToJson(const CalibrationResult& result, const CalibrationO
   j["fixed"] = std::move(fixed);
   j["equal_focal"] = options.equal_focal;
   j["linear_only"] = result.linear_only;
+  j["nearly_undetermined"] = result.nearly_undetermined;
+  j["remaining_decrease_c2"] = JsonNumber(result.remaining_decrease_c2);
   return j;
 }
 

@@ -166,6 +166,16 @@ TEST(DemoE2e, ChessboardPathWritesTheBoardImagesAndAnObsJsonThatCalibrateReprodu
     EXPECT_NEAR(sa, sb, 1e-6 * sb) << k;
   }
   EXPECT_EQ(worst, pa["worst_sd_px"].get<double>());
+  // Nothing nearly undetermined with k1 k2 p1 p2; the rational model's numerator and denominator
+  // are, on these 12 views with a lens of k1 k2 only: RESULT.json names them (k4 among them).
+  EXPECT_TRUE(b["nearly_undetermined"].empty());
+  EXPECT_EQ(b["remaining_decrease_c2"].get<double>(), 0.0);
+  const std::string rational = (d.dir / "rational.json").string();
+  ASSERT_EQ(RunCli("calibrate --model opencv-rational --out " + rational + " " + path("OBS.json")).exit_code, 0);
+  const nlohmann::json rj = nlohmann::json::parse(ReadFile(rational));
+  const std::vector<std::string> flagged = rj["nearly_undetermined"].get<std::vector<std::string>>();
+  EXPECT_NE(std::find(flagged.begin(), flagged.end(), "k4"), flagged.end()) << rj["nearly_undetermined"];
+  EXPECT_NE(rj["message"].get<std::string>().find("nearly undetermined"), std::string::npos);
   // The corners carry image_cov: --ignore-image-cov gives exactly the fit of the same points with
   // every image_cov removed, and that fit differs from the weighted one.
   nlohmann::json stripped = nlohmann::json::parse(ReadFile(path("OBS.json")));
