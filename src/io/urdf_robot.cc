@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
@@ -88,6 +89,28 @@ std::string UrdfTextProblem(const std::string& xml) {
   tinyxml2::XMLDocument doc;
   if (doc.Parse(xml.data(), xml.size()) != tinyxml2::XML_SUCCESS)
     return std::string("not well-formed XML: ") + OneLine(doc.ErrorStr());
+  // urdfdom logs parts of the text it could not read through console_bridge as the printf format
+  // itself: a '%' in a name, an attribute or an element's text (comments are never logged) would
+  // be a conversion reading or writing through arguments that are not there.
+  std::vector<const tinyxml2::XMLNode*> nodes = {&doc};
+  while (!nodes.empty()) {
+    const tinyxml2::XMLNode* node = nodes.back();
+    nodes.pop_back();
+    const tinyxml2::XMLElement* e = node->ToElement();
+    const tinyxml2::XMLText* text = node->ToText();
+    const auto where = [&](const std::string& what) {
+      return "'%' in " + what + " (line " + std::to_string(node->GetLineNum()) +
+             "): not supported (urdfdom would print it as a printf format)";
+    };
+    if (e && std::strchr(e->Name(), '%')) return where("the element name <" + std::string(e->Name()) + ">");
+    if (e)
+      for (const tinyxml2::XMLAttribute* a = e->FirstAttribute(); a; a = a->Next())
+        if (std::strchr(a->Name(), '%') || std::strchr(a->Value(), '%'))
+          return where("attribute '" + std::string(a->Name()) + "' of <" + e->Name() + ">");
+    if (text && std::strchr(text->Value(), '%')) return where("the text of an element");
+    if (e || node == &doc)
+      for (const tinyxml2::XMLNode* c = node->FirstChild(); c; c = c->NextSibling()) nodes.push_back(c);
+  }
   const tinyxml2::XMLElement* robot = doc.FirstChildElement("robot");
   if (robot == nullptr) return "";  // urdfdom names it
   auto link_of = [](const tinyxml2::XMLElement* joint, const char* which) -> const char* {

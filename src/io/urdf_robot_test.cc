@@ -120,6 +120,18 @@ TEST(Urdf, ErrorsNameTheLinkOrJoint) {
             std::string::npos);
   EXPECT_EQ(Error("<!-- caf\xc3\xa9 -->" + valid, Chain("a", "b")), "");  // UTF-8 is fine
   EXPECT_NE(Error(valid.substr(0, valid.size() - 3), Chain("a", "b")).find("not well-formed XML"), std::string::npos);
+  // urdfdom prints what it cannot parse as a printf format (fuzz_text_urdf: a SEGV writing through
+  // "%n" in an rpy it could not read): a '%' outside comments is refused before it, one in a
+  // comment is harmless.
+  std::string percent = valid;
+  percent.replace(percent.find("<axis"), 5, "<origin rpy=\"0 %n 0\"/><axis");
+  EXPECT_NE(Error(percent, Chain("a", "b")).find("'%' in attribute 'rpy' of <origin> (line 2): not supported"),
+            std::string::npos)
+      << Error(percent, Chain("a", "b"));
+  std::string percent_name = valid;
+  percent_name.replace(percent_name.find("name=\"j1\""), 9, "name=\"j%s\"");
+  EXPECT_NE(Error(percent_name, Chain("a", "b")).find("'%' in attribute 'name' of <joint>"), std::string::npos);
+  EXPECT_EQ(Error("<!-- 50% scale -->" + valid, Chain("a", "b")), "");
   const std::string fixed_only = R"(<robot name="r"><link name="a"/><link name="b"/>
     <joint name="f" type="fixed"><parent link="a"/><child link="b"/></joint></robot>)";
   EXPECT_NE(Error(fixed_only, Chain("a", "b")).find("no movable joint"), std::string::npos);

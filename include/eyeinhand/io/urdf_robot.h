@@ -10,9 +10,10 @@
 // `length_scale` multiplies them (1000 gives millimetres).
 //
 // Errors are one-line InputError "FILE: ..." naming the link or joint. Text that is not UTF-8 or
-// not well-formed XML, a link with two parent joints and links on a loop are refused before urdfdom
-// parses the file (it does not check loops, and its XML parser mishandles some malformed text). The parser's own messages
-// (urdfdom) are captured into that error, never printed.
+// not well-formed XML, a '%' outside comments, a link with two parent joints and links on a loop
+// are refused before urdfdom parses the file (it does not check loops, its XML parser mishandles
+// some malformed text, and it logs text it cannot parse as a printf format). The parser's own
+// messages (urdfdom) are captured into that error, never printed.
 #pragma once
 
 #include <string>
