@@ -31,6 +31,7 @@
 #include <filesystem>
 #include <functional>
 #include <random>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -118,7 +119,22 @@ double MedianOf(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-// Leave-one-out refine solutions and their jackknife sds (rotation deg, translation).
+// Jackknife sds of the leave-one-out solutions xs, sqrt((n-1)/n sum (x_i - mean)^2): rotation (deg,
+// about the mean rotation) and translation.
+void JackknifeSd(std::span<const Rigid3> xs, Eigen::Vector3d* jk_r, Eigen::Vector3d* jk_t) {
+  const double n = static_cast<double>(xs.size());
+  const Rigid3 mean_x = MeanRigid(xs);
+  Eigen::Vector3d var_t = Eigen::Vector3d::Zero(), var_r = Eigen::Vector3d::Zero();
+  for (const Rigid3& x : xs) {
+    var_t += (x.translation - mean_x.translation).cwiseAbs2();
+    var_r += VectorFromRotation(x.rotation * mean_x.rotation.transpose()).cwiseAbs2();
+  }
+  const double f = (n - 1.0) / n;
+  *jk_t = (f * var_t).cwiseSqrt();
+  *jk_r = (f * var_r).cwiseSqrt() * DegFromRad(1.0);
+}
+
+// Leave-one-out refine solutions and their jackknife sds.
 bool Jackknife(const std::vector<HandEyePose>& poses, const Camera& camera, Eigen::Vector3d* jk_r,
                Eigen::Vector3d* jk_t) {
   const int n = static_cast<int>(poses.size());
@@ -133,15 +149,7 @@ bool Jackknife(const std::vector<HandEyePose>& poses, const Camera& camera, Eige
     if (!r.IsUsable()) return false;
     xs.push_back(r.wrist_from_cam);
   }
-  const Rigid3 mean_x = MeanRigid(xs);
-  Eigen::Vector3d var_t = Eigen::Vector3d::Zero(), var_r = Eigen::Vector3d::Zero();
-  for (const Rigid3& x : xs) {
-    var_t += (x.translation - mean_x.translation).cwiseAbs2();
-    var_r += VectorFromRotation(x.rotation * mean_x.rotation.transpose()).cwiseAbs2();
-  }
-  const double f = (n - 1.0) / n;
-  *jk_t = (f * var_t).cwiseSqrt();
-  *jk_r = (f * var_r).cwiseSqrt() * DegFromRad(1.0);
+  JackknifeSd(xs, jk_r, jk_t);
   return true;
 }
 
@@ -365,18 +373,8 @@ int main(int argc, char** argv) {
     std::printf("refine on all stations: %s\n", full.message.c_str());
     return 3;
   }
-  Eigen::Vector3d mean_t = Eigen::Vector3d::Zero();
-  for (const Rigid3& x : loo_refine) mean_t += x.translation / n;
-  std::vector<Rigid3> xs(loo_refine.begin(), loo_refine.end());
-  const Rigid3 mean_x = MeanRigid(xs);
-  Eigen::Vector3d var_t = Eigen::Vector3d::Zero(), var_r = Eigen::Vector3d::Zero();
-  for (const Rigid3& x : loo_refine) {
-    var_t += (x.translation - mean_t).cwiseAbs2();
-    var_r += VectorFromRotation(x.rotation * mean_x.rotation.transpose()).cwiseAbs2();
-  }
-  const double f = (n - 1.0) / n;
-  const Eigen::Vector3d jk_t = (f * var_t).cwiseSqrt();
-  const Eigen::Vector3d jk_r = (f * var_r).cwiseSqrt() * DegFromRad(1.0);
+  Eigen::Vector3d jk_r, jk_t;
+  JackknifeSd(loo_refine, &jk_r, &jk_t);
   std::printf("\nrefine on all %d stations: %s\n", n, full.message.c_str());
   // ViSP's published eMc (INDEX.md section 11), m and theta-u.
   const Rigid3 visp = Rigid3::FromRotationVector(Eigen::Vector3d(0.001783530191, 0.009173747947, 1.581782359),

@@ -8,6 +8,7 @@
 #include <pybind11/stl.h>
 
 #include <ctime>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "eyeinhand/calib/calibrate.h"
@@ -104,6 +105,13 @@ struct Calibration {
   CalibrationResult result;
   CalibrationOptions options;
   std::vector<View> views;  // the views calibrated on (RESULT.json's residuals_px)
+  // RESULT.json, built on the first to_dict() or [key] (its projection uncertainty grid is the
+  // costly part) and kept: the result does not change.
+  const nlohmann::json& Json() const {
+    if (!json) json = CalibrationResultToJson(result, options, views);
+    return *json;
+  }
+  mutable std::optional<nlohmann::json> json;
 };
 
 Calibration Calibrate(const std::vector<std::pair<Points3, Points2>>& views, int width, int height,
@@ -269,9 +277,9 @@ PYBIND11_MODULE(eyeinhand, m) {
       .def_property_readonly("c2", [](const Calibration& c) { return c.result.c2; })
       .def_property_readonly("dof", [](const Calibration& c) { return c.result.dof; })
       .def_property_readonly("iterations", [](const Calibration& c) { return c.result.iterations; })
-      .def("to_dict", [](const Calibration& c) { return ToPython(CalibrationResultToJson(c.result, c.options, c.views)); })
+      .def("to_dict", [](const Calibration& c) { return ToPython(c.Json()); })
       .def("__getitem__", [](const Calibration& c, const std::string& key) {
-        const nlohmann::json j = CalibrationResultToJson(c.result, c.options, c.views);
+        const nlohmann::json& j = c.Json();
         if (!j.contains(key)) throw py::key_error(key);
         return ToPython(j[key]);
       });

@@ -309,8 +309,7 @@ int RunCalibrate(const CalibrateArgs& a) {
     }
 
     // The projection sd over the image, when there is a covariance (not after --linear-only).
-    const ProjectionUncertaintyGrid grid =
-        ResultProjectionUncertainty(result, obs.views, given_distance > 0.0 ? given_distance : 0.0);
+    const ProjectionUncertaintyGrid grid = ResultProjectionUncertainty(result, obs.views, given_distance);
     nlohmann::json j = CalibrationResultToJson(result, options, obs.views, grid);
     j["observations"] = a.obs_path;
     if (!a.out.empty()) {

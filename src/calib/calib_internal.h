@@ -3,6 +3,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
 #include <span>
 
 #include <string>
@@ -14,6 +16,12 @@
 #include "eyeinhand/geometry/rigid3.h"
 
 namespace eyeinhand::internal {
+
+// Rows of a `cols`-wide grid over a width x height image in the image's aspect ratio (at least 2):
+// the default of ProjectionDiffOptions::rows and of ProjectionUncertaintyOverImage.
+inline int ImageGridRows(int cols, int width, int height) {
+  return width > 0 ? std::max(2, static_cast<int>(std::lround(cols * double(height) / width))) : 2;
+}
 
 // Centroid, singular values (descending) and right singular vectors (columns, det +1) of the
 // centred object points, computed by a streaming Givens QR of the N x 3 centred matrix (no heap,

@@ -6,6 +6,7 @@
 #include <limits>
 #include <numbers>
 
+#include "calib_internal.h"
 #include "eyeinhand/geometry/rotation.h"
 
 namespace eyeinhand {
@@ -135,9 +136,7 @@ ProjectionDiff CompareProjections(const Camera& a, const Camera& b, const Projec
     return out;
   }
   const int cols = options.cols;
-  const int rows = options.rows > 0
-                       ? options.rows
-                       : std::max(2, static_cast<int>(std::lround(cols * double(a.height()) / a.width())));
+  const int rows = options.rows > 0 ? options.rows : internal::ImageGridRows(cols, a.width(), a.height());
   std::vector<Eigen::Vector2d> pixels;
   std::vector<Eigen::Vector3d> rays;
   const double w = a.width() - 1.0, h = a.height() - 1.0;

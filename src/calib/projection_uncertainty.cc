@@ -1,5 +1,7 @@
 #include "eyeinhand/calib/projection_uncertainty.h"
 
+#include "calib_internal.h"
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -64,6 +66,7 @@ std::optional<Eigen::Matrix2d> ProjectionCovariance(const CalibrationResult& cal
 ProjectionUncertaintyGrid ProjectionUncertaintyOverImage(const CalibrationResult& calibration,
                                                          double distance, int cols, int rows) {
   ProjectionUncertaintyGrid grid;
+  if (rows == 0) rows = internal::ImageGridRows(cols, calibration.camera.width(), calibration.camera.height());
   if (cols < 2 || rows < 2 || cols > 1000 || rows > 1000) {
     grid.message = "the grid needs 2 to 1000 columns and rows";
     return grid;

@@ -1,6 +1,5 @@
 #include "eyeinhand/io/observations_json.h"
 
-#include <algorithm>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -319,9 +318,7 @@ json CalibrationResultToJson(const CalibrationResult& result, const CalibrationO
 ProjectionUncertaintyGrid ResultProjectionUncertainty(const CalibrationResult& result,
                                                       std::span<const View> views, double distance) {
   if (distance == 0.0) distance = MedianViewDistance(result, views);
-  const double aspect = result.camera.width() > 0 ? double(result.camera.height()) / result.camera.width() : 1.0;
-  const int rows = std::clamp(static_cast<int>(std::lround(kResultUncertaintyGridCols * aspect)), 2, 1000);
-  return ProjectionUncertaintyOverImage(result, distance, kResultUncertaintyGridCols, rows);
+  return ProjectionUncertaintyOverImage(result, distance, kResultUncertaintyGridCols, /*rows=*/0);
 }
 
 json ProjectionUncertaintyToJson(const ProjectionUncertaintyGrid& g) {

@@ -153,8 +153,7 @@ std::string UrdfTextProblem(const std::string& xml) {
 RobotModel RobotFromUrdfString(const std::string& xml, const std::string& file, const UrdfChainOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError(file + ": " + why);
-  if (const std::string why = UrdfTextProblem(xml); !why.empty())
-    throw InputError(file + ": not a valid URDF: " + why);
+  if (why = UrdfTextProblem(xml); !why.empty()) throw InputError(file + ": not a valid URDF: " + why);
   urdf::ModelInterfaceSharedPtr model;
   {
     std::lock_guard<std::mutex> lock(ParseMutex());

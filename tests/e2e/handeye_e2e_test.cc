@@ -1,5 +1,6 @@
 // eyeinhand handeye / validate end to end on simulated scenes (RR-0994 §4.2 protocol).
 #include <gtest/gtest.h>
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
 #include <filesystem>
@@ -104,7 +105,18 @@ TEST(HandEyeCli, PointsWithCamera) {
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(c - *other);
     EXPECT_GE(eig.eigenvalues().minCoeff(), -1e-9 * c.trace());
   }
-  EXPECT_GT((c - model).norm() + (c - robust).norm(), 0.0);
+  // And no larger: in the model's metric (L^-1 . L^-T, model = L L^T) each direction takes the
+  // model's or the sandwich's value, so the excesses over the two have disjoint supports:
+  // (C - M)~ (C - V)~ = 0.
+  const Eigen::LLT<Eigen::Matrix<double, 6, 6>> llt(model);
+  ASSERT_EQ(llt.info(), Eigen::Success);
+  auto whiten = [&](const Eigen::Matrix<double, 6, 6>& m) -> Eigen::Matrix<double, 6, 6> {
+    const Eigen::Matrix<double, 6, 6> half = llt.matrixL().solve(m);
+    return llt.matrixL().solve(half.transpose());
+  };
+  const Eigen::Matrix<double, 6, 6> over_model = whiten(c - model), over_robust = whiten(c - robust);
+  EXPECT_LE((over_model * over_robust).norm(), 1e-8 * (1.0 + over_model.norm()) * (1.0 + over_robust.norm()))
+      << over_model.norm() << " " << over_robust.norm();
   // X.json with both reads back (validate).
   const std::string x = (dir / "x.json").string();
   ASSERT_EQ(RunCli("handeye " + data + " --out " + x).exit_code, 0);

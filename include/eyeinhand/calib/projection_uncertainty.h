@@ -66,7 +66,8 @@ struct ProjectionUncertaintyGrid : ResultStatus {
   Eigen::Vector2d worst_pixel = Eigen::Vector2d::Zero();
 };
 
-// cols, rows >= 2 and at most 1000; distance > 0 (or +infinity).
+// cols, rows >= 2 and at most 1000 (rows 0: in the image's aspect ratio, as ProjectionDiffOptions);
+// distance > 0 (or +infinity).
 ProjectionUncertaintyGrid ProjectionUncertaintyOverImage(const CalibrationResult& calibration,
                                                          double distance, int cols, int rows);
 
