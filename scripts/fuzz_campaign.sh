@@ -2,24 +2,43 @@
 # A long fuzzing campaign that counts CPU time, not wall time: runs the given fuzz/ harnesses (default
 # every one in build-asan/fuzz) one after the other through scripts/fuzz.sh, each in chunks of CHUNK s
 # (default 1200) wall clock at idle priority (FUZZ_NICE, default 19) until it has TARGET s (default
-# 3600) of CPU time (user + system, the harness and its children) at the current commit; stops early
-# when the file STOP beside the ledger exists, and moves to the next harness after a finding.
+# 3600) of CPU time (user + system, the harness and its children) that counts at the current commit;
+# stops early when the file STOP beside the ledger exists, and moves to the next harness after a
+# finding. A chunk run at an earlier commit counts when none of the files that decide what the
+# harness runs changed since (scripts/fuzz_closure.py: the harness's link closure in build-asan and
+# the headers it includes); a change to code the harness never links (a solver) keeps its hours.
 # Each chunk is one line of the ledger (LEDGER, default build-asan/fuzz-ledger.tsv):
 #   harness  commit  start(UTC)  cpu_s  wall_s  runs  ok|FAILED  worker
 # A failed chunk (a finding: see scripts/fuzz.sh) is not counted and its output is appended to
 # LEDGER.failures. Run two workers with disjoint harness lists to use two cores:
 #   WORKER=1 scripts/fuzz_campaign.sh fuzz_image fuzz_json_camera &  WORKER=2 scripts/fuzz_campaign.sh ...
-#   scripts/fuzz_campaign.sh --summary      CPU hours, runs and findings per harness and commit
+#   scripts/fuzz_campaign.sh --summary      per harness and commit: CPU hours, runs, findings, and
+#                                           whether those hours count at the current commit
 set -uo pipefail
 cd "$(dirname "$0")/.."
 ledger=${LEDGER:-$PWD/build-asan/fuzz-ledger.tsv}
 commit=$(git rev-parse --short HEAD)
+# unchanged_since HARNESS COMMIT: true when the harness's files are the same at COMMIT and HEAD.
+declare -A closure_of
+unchanged_since() {
+  local h=$1 c=$2
+  [[ "$c" == "$commit" ]] && return 0
+  if [[ -z "${closure_of[$h]:-}" ]]; then
+    closure_of[$h]=$(python3 scripts/fuzz_closure.py build-asan "$h") || exit 2
+  fi
+  # shellcheck disable=SC2086
+  git cat-file -e "$c^{commit}" 2>/dev/null && git diff --quiet "$c" HEAD -- ${closure_of[$h]}
+}
 if [[ "${1:-}" == "--summary" ]]; then
   [[ -f "$ledger" ]] || { echo "no ledger at $ledger" >&2; exit 2; }
-  printf "%-28s %-9s %8s %12s %7s %9s\n" harness commit cpu_h runs chunks findings
+  printf "%-28s %-9s %8s %12s %7s %9s %s\n" harness commit cpu_h runs chunks findings "counts at $commit"
   awk -F'\t' '{k=$1"\t"$2; if ($7=="ok") {cpu[k]+=$4; runs[k]+=$6; n[k]++} else bad[k]++; seen[k]=1}
-    END {for (k in seen) {split(k, a, "\t"); printf "%-28s %-9s %8.2f %12d %7d %9d\n", a[1], a[2], cpu[k]/3600, runs[k], n[k], bad[k]}}' \
-    "$ledger" | sort
+    END {for (k in seen) {split(k, a, "\t"); printf "%s\t%s\t%.2f\t%d\t%d\t%d\n", a[1], a[2], cpu[k]/3600, runs[k], n[k], bad[k]}}' \
+    "$ledger" | sort | while IFS=$'\t' read -r h c cpu runs n bad; do
+    counts=no
+    unchanged_since "$h" "$c" && counts=yes
+    printf "%-28s %-9s %8.2f %12d %7d %9d %s\n" "$h" "$c" "$cpu" "$runs" "$n" "$bad" "$counts"
+  done
   exit 0
 fi
 chunk=${CHUNK:-1200}
@@ -28,12 +47,23 @@ harnesses=("$@")
 if ((${#harnesses[@]} == 0)); then
   for f in build-asan/fuzz/fuzz_*; do [[ -x "$f" ]] && harnesses+=("$(basename "$f")"); done
 fi
+# cpu_of HARNESS: the CPU seconds of its chunks without a finding that count at HEAD.
 cpu_of() {
-  awk -F'\t' -v h="$1" -v c="$commit" '$1 == h && $2 == c && $7 == "ok" {s += $4} END {printf "%d", s + 0}' \
-    "$ledger" 2>/dev/null || echo 0
+  local h=$1 total=0 c s
+  [[ -f "$ledger" ]] || { echo 0; return; }
+  while IFS=$'\t' read -r c s; do
+    unchanged_since "$h" "$c" && total=$((total + s))
+  done < <(awk -F'\t' -v h="$h" '$1 == h && $7 == "ok" {s[$2] += $4} END {for (c in s) printf "%s\t%d\n", c, s[c]}' "$ledger")
+  echo "$total"
 }
 stop=$(dirname "$ledger")/STOP
 for h in "${harnesses[@]}"; do
+  unchanged_since "$h" none 2>/dev/null  # computes the closure once, before the first chunk
+  # shellcheck disable=SC2086
+  if [[ -n "$(git status --porcelain -- ${closure_of[$h]})" ]]; then
+    echo "fuzz_campaign.sh: $h: its sources have uncommitted changes; commit them first (the ledger names a commit)" >&2
+    exit 2
+  fi
   while [[ ! -e "$stop" ]] && (( $(cpu_of "$h") < target )); do
     t0=$(date -u +%H:%M:%S)
     out=$( { /usr/bin/time -f "TIME %U %S %e" env FUZZ_NICE="${FUZZ_NICE:-19}" FUZZ_JOBS=1 \
