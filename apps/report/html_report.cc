@@ -381,8 +381,8 @@ std::string CalibrationSection(const JsonDocument& doc) {
     int cells[kCells][kCells] = {};
     for (const ViewPoints& vp : points)
       for (std::size_t k = 0; k < vp.u.size(); ++k) {
-        const int cx = std::clamp(static_cast<int>((vp.u[k] + 0.5) / w * kCells), 0, kCells - 1);
-        const int cy = std::clamp(static_cast<int>((vp.v[k] + 0.5) / h * kCells), 0, kCells - 1);
+        const int cx = BinIndex(vp.u[k], {-0.5, w - 0.5}, kCells);
+        const int cy = BinIndex(vp.v[k], {-0.5, h - 0.5}, kCells);
         ++cells[cy][cx];
       }
     int hit = 0;

@@ -159,6 +159,22 @@ TEST(Report, CalibrationWithoutResidualsHasTheDistortionFieldAndSaysWhatIsMissin
   EXPECT_NE(html.find("no <code>residuals_px</code>"), std::string::npos);
 }
 
+TEST(Report, PointsAndResidualsFarOutsideTheImageStillPlot) {
+  // A hand-edited or mutated RESULT.json: a point at 1e306 px and a residual of 1e308 px. The
+  // coverage cells and the histogram bins were ints cast from such doubles (undefined behaviour,
+  // reported by UBSan in the mutation campaign).
+  json j = NoisyCalibration().j;
+  json& res = j["views"][0]["residuals_px"];
+  const int n = static_cast<int>(res.size());
+  res[0][0] = 1e306;
+  res[1][1] = -1e306;
+  res[2][2] = 1e308;
+  const std::string html = ResultSection({"edited.json", j});
+  EXPECT_EQ(Figures(html, "coverage"), std::vector<int>{n});
+  EXPECT_EQ(Figures(html, "residual-vectors"), std::vector<int>{n});
+  EXPECT_GE(Figures(html, "residual-histogram")[0], 2);
+}
+
 TEST(Report, DistortionFieldIsTheModelsDisplacement) {
   json j = NoisyCalibration().j;
   // 16 x 16 grid on the 256 x 256 image, plus the principal point: all dots without distortion.
@@ -348,6 +364,16 @@ TEST(SvgPlot, MapsTheDataRangeOntoThePlotArea) {
   EXPECT_LT(image.Y(0.0), image.Y(5.0));
   EXPECT_NEAR(image.X(10.0) - image.X(0.0), 2.0 * (image.Y(5.0) - image.Y(0.0)), 1e-9);
   EXPECT_EQ(Histogram({0.0, 0.1, 0.5, 0.99, 1.0, 2.0, NAN}, {0.0, 1.0}, 2), (std::vector<int>{2, 3}));
+  // Any double lands in a bin: a point at 1e306 px (a mutated file) is in the last cell, not cast to int.
+  EXPECT_EQ(BinIndex(0.49, {0.0, 1.0}, 2), 0);
+  EXPECT_EQ(BinIndex(0.51, {0.0, 1.0}, 2), 1);
+  EXPECT_EQ(BinIndex(1e306, {-0.5, 639.5}, 8), 7);
+  EXPECT_EQ(BinIndex(-1e306, {-0.5, 639.5}, 8), 0);
+  EXPECT_EQ(BinIndex(INFINITY, {-0.5, 639.5}, 8), 7);
+  EXPECT_EQ(BinIndex(NAN, {-0.5, 639.5}, 8), 0);
+  EXPECT_EQ(BinIndex(1.0, {-1.5e308, 1.5e308}, 4), 2);  // the range's width overflows a double
+  EXPECT_EQ(BinIndex(1.0, {1.0, 1.0}, 4), 0);           // empty range
+  EXPECT_EQ(Histogram({-1e308, 1e308}, {-1.5e308, 1.5e308}, 4), (std::vector<int>{1, 0, 0, 1}));
   EXPECT_EQ(HtmlEscape("a<b & \"c\"'"), "a&lt;b &amp; &quot;c&quot;&#39;");
   EXPECT_EQ(std::strtod(ExactNum(0.1 + 0.2).c_str(), nullptr), 0.1 + 0.2);
 }

@@ -221,13 +221,19 @@ std::string SvgPlot::Figure(const std::string& caption, const std::string& id) c
   return out;
 }
 
+int BinIndex(double x, Range range, int bins) {
+  // Halves first: hi - lo overflows for a range of +-1e308.
+  const double fraction = (0.5 * x - 0.5 * range.lo) / (0.5 * range.hi - 0.5 * range.lo);
+  const double last = std::max(bins, 1) - 1.0;
+  if (!(fraction > 0.0)) return 0;  // also NaN: an empty or inverted range, or x NaN
+  return static_cast<int>(std::min(fraction * (last + 1.0), last));
+}
+
 std::vector<int> Histogram(const std::vector<double>& values, Range range, int bins) {
   std::vector<int> counts(std::max(bins, 1), 0);
-  const double w = (range.hi - range.lo) / counts.size();
   for (double v : values) {
     if (!std::isfinite(v) || v < range.lo || v > range.hi) continue;
-    const int b = std::min(static_cast<int>((v - range.lo) / w), static_cast<int>(counts.size()) - 1);
-    ++counts[b];
+    ++counts[BinIndex(v, range, bins)];
   }
   return counts;
 }

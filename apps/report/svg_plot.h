@@ -70,6 +70,10 @@ class SvgPlot {
   int marks_ = 0;
 };
 
+// The bin of `x` among `bins` equal bins over `range`, clamped to [0, bins - 1] (0 for NaN); safe for
+// any double and any range (no conversion of an out-of-range value to int).
+int BinIndex(double x, Range range, int bins);
+
 // A histogram of `values` in `bins` equal bins over `range`: counts per bin.
 std::vector<int> Histogram(const std::vector<double>& values, Range range, int bins);
 
