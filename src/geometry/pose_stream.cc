@@ -79,14 +79,17 @@ TimeOffsetResult EstimateTimeOffset(const std::vector<StampedPose>& a, const std
   const double step = options.grid_step;
   // b on its own grid; a on the same grid widened by max_offset each side (lag l: a index k + l).
   const double tb0 = b.front().time;
-  const int nb = static_cast<int>(std::floor((b.back().time - tb0) / step)) + 1;
-  const int max_lag = static_cast<int>(std::ceil(options.max_offset / step));
-  const double span_a = a.back().time - a.front().time;
-  if (static_cast<double>(nb) + 2.0 * max_lag > 5e7 || span_a / step > 5e7) {
+  // The grid's size is checked in double before any conversion to int (a span of 1e12 s would not fit).
+  const double steps_b = std::floor((b.back().time - tb0) / step) + 1.0;
+  const double lags = std::ceil(options.max_offset / step);
+  const double steps_a = (a.back().time - a.front().time) / step;
+  if (!(steps_b + 2.0 * lags <= 5e7) || !(steps_a <= 5e7)) {
     r.status = Status::kInvalidInput;
     r.message = "the streams span more than 5e7 grid steps";
     return r;
   }
+  const int nb = static_cast<int>(steps_b);
+  const int max_lag = static_cast<int>(lags);
   const std::vector<double> wb = AngularSpeed(b, tb0, nb, options);
   const std::vector<double> wa = AngularSpeed(a, tb0 - max_lag * step, nb + 2 * max_lag, options);
   std::vector<double> corr(2 * max_lag + 1, -2.0);

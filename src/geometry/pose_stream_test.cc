@@ -100,5 +100,20 @@ TEST(PoseStream, LargeOffsetWithinTheRangeAndNoOverlap) {
   EXPECT_EQ(EstimateTimeOffset(a, far).status, Status::kDegenerate);
 }
 
+TEST(PoseStream, AStreamSpanningTooManyGridStepsIsRefusedBeforeAnyAllocation) {
+  // Stamps in nanoseconds read as seconds, or one stamp off by 1e12: the grid would not fit an int
+  // (the size was cast before it was checked: a negative grid size).
+  const std::vector<StampedPose> a = Sample(0.0, 10.0, 0.02, 0.0, Rigid3(), 0.0, 0.0, 1);
+  for (const double last : {1e7, 1e12, 1e300}) {
+    std::vector<StampedPose> b = a;
+    b.back().time = last;
+    for (const bool swap : {false, true}) {
+      const TimeOffsetResult r = swap ? EstimateTimeOffset(b, a) : EstimateTimeOffset(a, b);
+      EXPECT_EQ(r.status, Status::kInvalidInput) << last;
+      EXPECT_NE(r.message.find("5e7 grid steps"), std::string::npos) << r.message;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace eyeinhand
