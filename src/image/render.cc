@@ -9,6 +9,12 @@
 namespace eyeinhand {
 namespace {
 
+// v clamped to [lo, hi] in double, then converted: a projected coordinate far outside the image
+// (a disk seen at a grazing angle just in front of the camera) does not fit an int. NaN gives lo.
+int ClampedIndex(double v, int lo, int hi) {
+  return v > lo ? static_cast<int>(std::min(v, static_cast<double>(hi))) : lo;
+}
+
 // Largest image RenderTarget makes: it holds about 18 bytes per pixel while rendering (~600 MB).
 constexpr long long kMaxRenderPixels = 1LL << 25;
 
@@ -216,10 +222,10 @@ PlanarRenderResult RenderPlanarPolygons(const Camera& camera, const Rigid3& cam_
       lo = lo.cwiseMin(q);
       hi = hi.cwiseMax(q);
     }
-    const int x0 = std::clamp(static_cast<int>(std::floor(lo.x())) - 1, 0, w);
-    const int x1 = std::clamp(static_cast<int>(std::ceil(hi.x())) + 2, 0, w);
-    const int y0 = std::clamp(static_cast<int>(std::floor(lo.y())) - 1, 0, h);
-    const int y1 = std::clamp(static_cast<int>(std::ceil(hi.y())) + 2, 0, h);
+    const int x0 = ClampedIndex(std::floor(lo.x()) - 1, 0, w);
+    const int x1 = ClampedIndex(std::ceil(hi.x()) + 2, 0, w);
+    const int y0 = ClampedIndex(std::floor(lo.y()) - 1, 0, h);
+    const int y1 = ClampedIndex(std::ceil(hi.y()) + 2, 0, h);
     const double d = poly.level - options.background;
     for (int y = y0; y < y1; ++y)
       for (int x = x0; x < x1; ++x) {

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <numbers>
 #include <random>
 
@@ -237,6 +239,26 @@ TEST(RenderChessboard, CurvedEdgesUnderDistortion) {
   for (size_t i = 0; i < a.image.pixels.size(); ++i)
     worst_straight = std::max(worst_straight, std::abs(c.image.pixels[i] - b.image.pixels[i]));
   EXPECT_GT(worst_straight, 20 * 64);
+}
+
+// A board almost in the camera's centre plane: its squares project to coordinates near 1e12 px,
+// which do not fit an int (the bounding box was converted before it was clamped to the image, and
+// the square covering the whole image was dropped). The black square under the principal point
+// covers every pixel.
+TEST(RenderChessboard, ASquareProjectingFarBeyondTheImageStillCoversIt) {
+  ChessboardTarget t;
+  RenderOptions o;
+  o.background = 0.9;
+  o.disk = 0.1;
+  o.bit_depth = 16;
+  const Camera cam = ChessCamera(0.0);
+  // The square [-25, 0] x [-25, 0] (black, as in the test above) centred on the optical axis at z = 1e-8.
+  const Rigid3 pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(12.5, 12.5, 1e-8));
+  const auto r = RenderChessboard(cam, pose, t, o);
+  ASSERT_TRUE(r.IsUsable()) << r.message;
+  const auto [lo, hi] = std::minmax_element(r.image.pixels.begin(), r.image.pixels.end());
+  EXPECT_LE(*hi, std::lround(0.1 * 65535) + 1);
+  EXPECT_GE(*lo, std::lround(0.1 * 65535) - 1);
 }
 
 TEST(RenderChessboard, RefusesBadInput) {
