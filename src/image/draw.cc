@@ -43,7 +43,9 @@ RgbImage ToRgb(const GrayImage& gray) {
 
 void DrawLine(RgbImage* img, Eigen::Vector2d a, Eigen::Vector2d b, const RgbImage::Colour& c) {
   const double len = (b - a).norm();
-  if (!std::isfinite(len) || len > 1e5) return;
+  // Longer lines, or ends far outside any image, are not drawn: a pixel index must fit an int
+  // (a point at 1e12 px would wrap around into the image).
+  if (!std::isfinite(len) || len > 1e5 || a.cwiseAbs().maxCoeff() > 1e6) return;
   const int n = std::max(1, static_cast<int>(std::ceil(len)));
   for (int k = 0; k <= n; ++k) {
     const Eigen::Vector2d p = a + (b - a) * (static_cast<double>(k) / n);
