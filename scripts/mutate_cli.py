@@ -2,7 +2,8 @@
 """Mutation campaign of every eyeinhand subcommand.
 
 Makes valid inputs with the CLI itself (render -> detect -> calibrate, zeros -> IDENTIFY.json, the
-report's camera/pose/target; DATA.json from fuzz/corpus, X.json by handeye), then runs each
+report's camera/pose/target; DATA.json from fuzz/corpus, X.json by handeye; two unsynchronised pose
+streams of a simulated hand-eye, checked by handeye's csv mode), then runs each
 subcommand on mutated copies of its input files and on extreme option values, and classifies every
 run:
 
@@ -100,6 +101,59 @@ def run(cli, args, timeout, cwd):
         return None, b"", b""
 
 
+def qmul(a, b):
+    """Hamilton product of quaternions (x, y, z, w)."""
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return (aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz)
+
+
+def qrot(q, v):
+    x, y, z, _ = qmul(qmul(q, (v[0], v[1], v[2], 0.0)), (-q[0], -q[1], -q[2], q[3]))
+    return (x, y, z)
+
+
+def qexp(r):
+    import math
+    th = math.sqrt(sum(c * c for c in r))
+    s = math.sin(th / 2) / th if th > 1e-12 else 0.5
+    return (r[0] * s, r[1] * s, r[2] * s, math.cos(th / 2))
+
+
+def compose(a, b):
+    """(q, t) of a * b."""
+    return qmul(a[0], b[0]), tuple(x + y for x, y in zip(qrot(a[0], b[1]), a[1]))
+
+
+def inverse(a):
+    q = (-a[0][0], -a[0][1], -a[0][2], a[0][3])
+    return q, tuple(-c for c in qrot(q, a[1]))
+
+
+def write_streams(robot_csv, camera_csv):
+    """A robot stream at 100 Hz and a camera stream (the camera's pose in the target) at 30 Hz whose
+    clock reads 0.05 s late, over 20 s, for a rigid hand-eye: `handeye --poses-format csv`'s input."""
+    import math
+    wrist_from_cam = (qexp((0.1, -0.2, 0.3)), (10.0, 20.0, 30.0))
+    base_from_object = (qexp((0.0, 0.0, 0.5)), (700.0, 0.0, 0.0))
+
+    def base_from_wrist(t):
+        w = (0.5 * math.sin(0.7 * t), 0.4 * math.cos(1.1 * t), 0.3 * math.sin(0.4 * t + 1.0))
+        return qexp(w), (500 + 100 * math.sin(0.5 * t), 50 * math.cos(0.3 * t), 400 + 20 * math.sin(t))
+
+    with open(robot_csv, "w") as f:
+        f.write("# t, x, y, z, qx, qy, qz, qw\n")
+        for k in range(2000):
+            q, t = base_from_wrist(0.01 * k)
+            f.write(", ".join("%.9g" % v for v in (0.01 * k, *t, *q)) + "\n")
+    with open(camera_csv, "w") as f:
+        for k in range(1, 590):
+            t = k / 30.0
+            q, p = compose(inverse(base_from_object), compose(base_from_wrist(t), wrist_from_cam))
+            f.write(", ".join("%.9g" % v for v in (t - 0.05, *p, *q)) + "\n")
+
+
 def classify(code, out, err, outputs):
     if code is None:
         return "hang"
@@ -155,6 +209,12 @@ def main():
     robot = json.load(open(w("ident.json")))["robot"]
     json.dump(robot, open(w("robot.json"), "w"))
     shutil.copy(os.path.join(here, "..", "tests", "data", "panda_on_rail.urdf"), w("robot.urdf"))
+    write_streams(w("robot.csv"), w("camera.csv"))
+    streams = ["handeye", "--poses-format", "csv", "--robot-poses", w("robot.csv"), "--camera-poses",
+               w("camera.csv"), "--method", "park"]
+    code, _, err = run(cli, streams, 600, work)
+    if code != 0:
+        sys.exit("setup failed: %s: %s" % (" ".join(streams), err.decode()))
     # subcommand -> (argument template with {NAME} for mutated files, the files mutated)
     cases = {
         "calibrate": (["calibrate", "{obs.json}", "--out", "OUT.json"], ["obs.json"]),
@@ -165,6 +225,8 @@ def main():
         "detect": (["detect", "{s0.png}", "--target", "{target.json}", "--out", "OUT.json"], ["s0.png", "target.json"]),
         "handeye": (["handeye", "{data.json}", "--out", "OUT.json"], ["data.json"]),
         "validate": (["validate", "{data.json}", "--handeye", "{x.json}", "--out", "OUT.json"], ["data.json", "x.json"]),
+        "handeye-streams": (["handeye", "--poses-format", "csv", "--robot-poses", "{robot.csv}", "--camera-poses",
+                             "{camera.csv}", "--method", "park", "--out", "OUT.json"], ["robot.csv", "camera.csv"]),
         "identify": (["identify", "{ident.json}", "--out", "OUT.json"], ["ident.json"]),
         "robot-ik": (["robot", "ik", "--robot", "{robot.json}", "--pose", "500,0,800,10,20,30"], ["robot.json"]),
         "robot-fk": (["robot", "fk", "--robot", "{robot.json}", "--joints-deg", "10,20,30,40,50,60"], ["robot.json"]),
@@ -181,6 +243,10 @@ def main():
         ["robot", "ik", "--pose", "500,0,800,0,{X},0"],
         ["robot", "fk", "--joints-deg", "{X},0,0,0,0,0"],
         ["demo", "--quiet", "--poses", "{X}"],
+        ["handeye", "--poses-format", "csv", "--robot-poses", w("robot.csv"), "--camera-poses", w("camera.csv"),
+         "--time-offset", "{X}", "--out", "OUT.json"],
+        ["handeye", "--poses-format", "csv", "--robot-poses", w("robot.csv"), "--camera-poses", w("camera.csv"),
+         "--max-gap", "{X}", "--out", "OUT.json"],
     ]
     option_values = ["0", "-1", "1e-300", "1e308", "nan", "inf", "32768", "0.001", "1e19", "7", "100000"]
     counts = {}
