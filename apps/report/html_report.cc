@@ -347,16 +347,18 @@ std::string CalibrationSection(const JsonDocument& doc) {
       }
     }
     // Logarithmic colour scale: the corners are often 10-100 times worse than the centre.
-    const double log_span = top > bottom ? std::log(top / bottom) : 0.0;
+    // Differences of logarithms: top / bottom overflows for sd values of 1e308 and 1e-308.
+    const double log_span = top > bottom ? std::log(top) - std::log(bottom) : 0.0;
     const std::string at =
         (*pu)["at_infinity"].Bool() ? "at infinity" : "at distance " + Num((*pu)["distance"].Number());
     SvgPlot plot("projection-uncertainty", 360, HeightForImage(360, w, h), {-0.5, w - 0.5}, {-0.5, h - 0.5}, true, true);
     const double cw = w / (cols - 1), ch = h / (rows - 1);
     for (std::size_t k = 0; k < us.size(); ++k) {
       // White (the best value) to dark red (the worst), on log(sd).
-      const double a = std::isfinite(sds[k]) && sds[k] > 0.0 && log_span > 0.0
-                           ? std::clamp(std::log(sds[k] / bottom) / log_span, 0.0, 1.0)
+      const double t = std::isfinite(sds[k]) && sds[k] > 0.0 && log_span > 0.0
+                           ? (std::log(sds[k]) - std::log(bottom)) / log_span
                            : 0.0;
+      const double a = t > 0.0 ? std::min(t, 1.0) : 0.0;  // in [0, 1], never NaN: it becomes an int
       char fill[40];
       std::snprintf(fill, sizeof fill, "rgb(%d, %d, %d)", 255 - static_cast<int>(75 * a), 255 - static_cast<int>(230 * a),
                     255 - static_cast<int>(225 * a));

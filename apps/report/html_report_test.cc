@@ -175,6 +175,23 @@ TEST(Report, PointsAndResidualsFarOutsideTheImageStillPlot) {
   EXPECT_GE(Figures(html, "residual-histogram")[0], 2);
 }
 
+TEST(Report, ProjectionUncertaintyOfAnyScalePlotsEveryCell) {
+  // sd values of 1e308 and 1e-308 px side by side: their ratio overflows, and the colour's NaN
+  // became an int (UBSan, mutation campaign).
+  json j = NoisyCalibration().j;
+  ASSERT_TRUE(j.contains("projection_uncertainty"));
+  json& sd = j["projection_uncertainty"]["grid"]["sd_px"];
+  const int cells = static_cast<int>(sd.size());
+  ASSERT_GE(cells, 4);
+  EXPECT_EQ(Figures(ResultSection({"RESULT.json", j}), "projection-uncertainty"), std::vector<int>{cells});
+  sd[0] = 1e308;
+  sd[1] = 1e-308;
+  sd[2] = nullptr;
+  const std::string html = ResultSection({"edited.json", j});
+  EXPECT_EQ(Figures(html, "projection-uncertainty"), std::vector<int>{cells});
+  EXPECT_EQ(html.find("rgb(-"), std::string::npos);  // colours within 0..255
+}
+
 TEST(Report, DistortionFieldIsTheModelsDisplacement) {
   json j = NoisyCalibration().j;
   // 16 x 16 grid on the 256 x 256 image, plus the principal point: all dots without distortion.
