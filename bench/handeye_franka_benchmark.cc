@@ -10,8 +10,8 @@
 // noise model's and the per-station sandwich).
 //
 // Part 1b, the same check on simulated data of this geometry under the noise model fitted to it:
-// each trial keeps the 8 robot poses, X and Z estimated, draws pixel noise and isotropic robot
-// errors at the estimated sds, and repeats the leave-one-out. Printed: the mean e^T C^-1 e / 6 of
+// each trial keeps the 8 robot poses, X and Z estimated, draws pixel noise and robot errors at the
+// estimated sds (rotation per base axis when refine selected that model), and repeats the leave-one-out. Printed: the mean e^T C^-1 e / 6 of
 // the error of X for the model-based and the reported covariance, per rotation axis the RMS over the
 // trials of the error, of the sds and of the jackknife sd, and the share of trials whose jackknife /
 // model-sd ratio (geometric mean of the three rotation axes) is at least the real data's.
@@ -175,7 +175,9 @@ void SimulateFitted(const std::vector<HandEyePose>& poses, const Camera& camera,
         camera.Project(cam_from_object * ob.object, &px);
         ob.image = px + *fit.noise.pixel * Eigen::Vector2d(nd(rng), nd(rng));
       }
-      p.base_from_wrist.rotation = RotationFromVector(fit.noise.robot_rotation * nv()) * p.base_from_wrist.rotation;
+      const Eigen::Vector3d rot_sd = fit.noise.robot_rotation_base_axes.value_or(
+          Eigen::Vector3d::Constant(fit.noise.robot_rotation));
+      p.base_from_wrist.rotation = RotationFromVector(rot_sd.cwiseProduct(nv())) * p.base_from_wrist.rotation;
       p.base_from_wrist.translation += fit.noise.robot_translation * nv();
       const PoseResult pr = EstimatePose(camera, p.points);
       if (pr.IsUsable()) p.cam_from_object = pr.cam_from_object;

@@ -32,6 +32,7 @@ struct MonteCarlo {
   // Points: per trial, tr(model^-1 robust) / 6 and e^T model^-1 e.
   std::vector<double> robust_ratio;
   double mean_chi2_model = 0.0;
+  int vertical_selected = 0;  // trials whose robot rotation model has base z separate
 };
 
 const HandEyeMethod kLinear[] = {HandEyeMethod::kTsai, HandEyeMethod::kParkMartin, HandEyeMethod::kDaniilidis,
@@ -40,7 +41,8 @@ const HandEyeMethod kLinear[] = {HandEyeMethod::kTsai, HandEyeMethod::kParkMarti
 // Trials on one geometry, fresh noise per trial; the default method with every noise component
 // estimated; e^T C^-1 e of wrist_from_cam (base_from_cam).
 MonteCarlo RunTrials(const Scene& base, const NoiseSpec& noise, HandEyeMount mount, int trials, bool points,
-               double pixel_sd, uint32_t seed) {
+               double pixel_sd, uint32_t seed,
+               HandEyeRobotRotationModel rotation_model = HandEyeRobotRotationModel::kSelect) {
   std::mt19937 rng(seed);
   MonteCarlo mc;
   mc.lin_rot.resize(4);
@@ -48,6 +50,7 @@ MonteCarlo RunTrials(const Scene& base, const NoiseSpec& noise, HandEyeMount mou
   HandEyeOptions o;
   o.mount = mount;
   o.detect_outliers = false;
+  o.robot_rotation_model = rotation_model;
   double chi2 = 0.0;
   for (int t = 0; t < trials; ++t) {
     Scene s = base;
@@ -82,6 +85,7 @@ MonteCarlo RunTrials(const Scene& base, const NoiseSpec& noise, HandEyeMount mou
     mc.rot_deg.push_back(RotErrDeg(r.wrist_from_cam, s.wrist_from_cam));
     mc.trans.push_back(TransErr(r.wrist_from_cam, s.wrist_from_cam));
     mc.last_noise = r.noise;
+    mc.vertical_selected += r.noise.robot_rotation_base_axes.has_value();
     for (int k = 0; k < 4; ++k) {
       HandEyeOptions lo = o;
       lo.method = kLinear[k];
@@ -191,6 +195,7 @@ TEST(HandEyeML, PointsWithRobotNoise) {
   const NoiseSpec robot{0.1, 0.5, 0.0, 0.0, CameraNoise::kAboutTarget};
   const MonteCarlo mc = RunTrials(s, robot, HandEyeMount::kEyeInHand, 60, true, 0.3, 6);
   ExpectHonestAndBest(mc, "points, robot 0.1 deg / 0.5 mm, 0.3 px");
+  std::printf("vertical model selected in %d trials\n", mc.vertical_selected);
   // The sandwich is unbiased under the model (CR2's leverage correction; without it the mean would
   // be about 1 - 12 / 60, the stations' mean leverage): the mean of tr(model^-1 robust) / 6 is 1 to
   // 3 standard errors of the mean over the trials, plus the few percent by which the model-based
@@ -219,8 +224,22 @@ TEST(HandEyeML, PointsAnisotropicRobotRotation) {
   NoiseSpec robot{0.0, 0.3, 0.0, 0.0, CameraNoise::kAboutTarget};
   robot.robot_rot_base_deg = Eigen::Vector3d(0.4, 0.02, 0.02);
   const MonteCarlo mc = RunTrials(s, robot, HandEyeMount::kEyeInHand, 100, true, 0.3, 8);
-  std::printf("model-based covariance alone: mean chi2 / 6 %.3f\n", mc.mean_chi2_model / 6.0);
+  std::printf("model-based covariance alone: mean chi2 / 6 %.3f, vertical selected %d\n", mc.mean_chi2_model / 6.0, mc.vertical_selected);
   ExpectHonestAndBest(mc, "points, anisotropic robot rotation");
+}
+
+// Robot rotation errors of an upright robot deflecting under gravity: 0.3 degree about the base's
+// horizontal axes, 0.03 about its vertical, 10 stations on points.
+TEST(HandEyeML, PointsVerticalRobotRotation) {
+  std::mt19937 rng(47);
+  const Scene s = MakeViewingScene(rng, 10, 35.0, true);
+  NoiseSpec robot{0.0, 0.5, 0.0, 0.0, CameraNoise::kAboutTarget};
+  robot.robot_rot_base_deg = Eigen::Vector3d(0.3, 0.3, 0.03);
+  const MonteCarlo iso = RunTrials(s, robot, HandEyeMount::kEyeInHand, 100, true, 0.3, 9, HandEyeRobotRotationModel::kIsotropic);
+  const MonteCarlo sel = RunTrials(s, robot, HandEyeMount::kEyeInHand, 100, true, 0.3, 9);
+  std::printf("isotropic: chi2/6 %.3f model %.3f, median %.4f deg %.3f mm\n", iso.mean_chi2 / 6, iso.mean_chi2_model / 6, Median(iso.rot_deg), Median(iso.trans));
+  std::printf("select: chi2/6 %.3f model %.3f, median %.4f deg %.3f mm, selected %d\n", sel.mean_chi2 / 6, sel.mean_chi2_model / 6, Median(sel.rot_deg), Median(sel.trans), sel.vertical_selected);
+  ExpectHonestAndBest(sel, "points, vertical robot rotation");
 }
 
 TEST(HandEyeML, EyeToHandPoints) {

@@ -65,6 +65,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "eyeinhand/geometry/rotation.h"
@@ -79,6 +80,7 @@ namespace {
 using Matrix12d = Eigen::Matrix<double, 12, 12>;
 using Vector12d = Eigen::Matrix<double, 12, 1>;
 using Matrix63d = Eigen::Matrix<double, 6, 3>;
+using Vector5d = Eigen::Matrix<double, 5, 1>;
 
 void LeftUpdate(const Eigen::Vector3d& dw, const Eigen::Vector3d& dt, Rigid3* t) {
   t->rotation = RotationFromVector(dw) * t->rotation;
@@ -853,7 +855,10 @@ Matrix6d DirectionwiseMax(const Matrix6d& c, const Matrix6d& v, double* widest) 
 }
 
 struct Station {
-  Rigid3 robot0;                           // measured base_from_wrist
+  Rigid3 robot0;                           // measured base_from_wrist (eye-to-hand: wrist_from_base)
+  // Rotation from the frame of phi to the base frame: I, or (eye-to-hand, phi about the flange
+  // axes) the measured base_from_wrist rotation (the sign of phi is irrelevant to its variance).
+  Eigen::Matrix3d base_from_phi = Eigen::Matrix3d::Identity();
   Eigen::Vector3d phi = Eigen::Vector3d::Zero(), rho = Eigen::Vector3d::Zero();  // correction
   Rigid3 Robot() const { return Rigid3(RotationFromVector(phi) * robot0.rotation, robot0.translation + rho); }
 };
@@ -878,27 +883,29 @@ struct PointSystem {
   std::vector<Vector6d> gl;
   bool keep_clusters = false;            // fill `clusters` in the assembly (the final system)
   std::vector<ClusterFactor> clusters;  // per station, for the sandwich
-  double c2_px = 0.0, c2_rot = 0.0, c2_trans = 0.0;  // unweighted sums of squares
+  double c2_px = 0.0, c2_trans = 0.0;  // unweighted sums of squares
+  Eigen::Vector3d c2_rot = Eigen::Vector3d::Zero();  // per base axis
   int num_px = 0;
   bool ok = true;
 };
 
-// The plain fixed-point iterates of the variance components since their last extrapolation. Near
+// The plain fixed-point iterates of the variance components (pixel, robot rotation about the three
+// base axes, robot translation) since their last extrapolation. Near
 // the limit the errors of all components shrink by the same factor q each step (the dominant
-// eigenvalue of the iteration), so the three are extrapolated together: when the last three plain
+// eigenvalue of the iteration), so they are extrapolated together: when the last three plain
 // iterates of every component that still moves (by more than 0.1 %) change by factors q in (0, 0.9),
 // with last changes below 20 %, Add replaces each by Aitken's delta^2 limit s + q d / (1 - q) (d its last change).
 class VarianceHistory {
  public:
-  void Add(Eigen::Vector3d* v) {
+  void Add(Vector5d* v) {
     s_[count_ < 3 ? count_ : 2] = *v;
     if (count_ < 3) ++count_;
     if (count_ < 3) return;
-    const Eigen::Vector3d d1 = s_[1] - s_[0], d2 = s_[2] - s_[1];
+    const Vector5d d1 = s_[1] - s_[0], d2 = s_[2] - s_[1];
     s_[0] = s_[1];
     s_[1] = s_[2];
-    Eigen::Vector3d limit = *v;
-    for (int k = 0; k < 3; ++k) {
+    Vector5d limit = *v;
+    for (int k = 0; k < 5; ++k) {
       if (!(std::abs(d2(k)) > 1e-3 * std::abs((*v)(k)))) continue;  // settled (or fixed)
       const double q = d2(k) / d1(k);
       if (!(q > 0.0 && q < 0.9) || !(std::abs(d2(k)) < 0.2 * std::abs((*v)(k)))) return;
@@ -909,9 +916,36 @@ class VarianceHistory {
   }
 
  private:
-  Eigen::Vector3d s_[3];
+  Vector5d s_[3];
   int count_ = 0;
 };
+
+// Robot rotation models of the points refinement: the groups of base axes sharing one variance.
+enum class RotationModel { kIsotropic, kVertical, kPerAxis };
+
+std::vector<std::vector<int>> RotationAxisGroups(RotationModel m) {
+  switch (m) {
+    case RotationModel::kIsotropic:
+      return {{0, 1, 2}};
+    case RotationModel::kVertical:
+      return {{0, 1}, {2}};
+    case RotationModel::kPerAxis:
+      break;
+  }
+  return {{0}, {1}, {2}};
+}
+
+const char* ModelName(RotationModel m) {
+  switch (m) {
+    case RotationModel::kIsotropic:
+      return "isotropic";
+    case RotationModel::kVertical:
+      return "base z separate";
+    case RotationModel::kPerAxis:
+      break;
+  }
+  return "per base axis";
+}
 
 HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeResult& initial,
                              const HandEyeOptions& options, const Camera& camera_in) {
@@ -924,18 +958,22 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
   Camera cam = camera_in;
   Rigid3 x = initial.wrist_from_cam, z = initial.base_from_object;
   std::vector<Station> st(n);
-  for (int i = 0; i < n; ++i)
+  for (int i = 0; i < n; ++i) {
     st[i].robot0 = eth ? poses[i].base_from_wrist.Inverse() : poses[i].base_from_wrist;
+    if (eth) st[i].base_from_phi = poses[i].base_from_wrist.rotation;
+  }
 
-  // Variances: pixel, robot rotation, robot translation.
+  // Variances: pixel, robot rotation about the base axes x, y, z (equal within each group of axes of
+  // the rotation model), robot translation.
   const double length = LengthScale(poses);
   double s2_px = 1.0;
-  double s2_r = options.noise.robot_rotation ? std::pow(*options.noise.robot_rotation, 2) : 1e-6;
+  Eigen::Vector3d s2_r = Eigen::Vector3d::Constant(
+      options.noise.robot_rotation ? std::pow(*options.noise.robot_rotation, 2) : 1e-6);
   double s2_t = options.noise.robot_translation ? std::pow(*options.noise.robot_translation, 2)
                                                 : std::pow(1e-3 * length, 2);
   const bool free_r = !options.noise.robot_rotation, free_t = !options.noise.robot_translation;
   const double floor_r = 1e-24, floor_t = 1e-24 * length * length;
-  s2_r = std::max(s2_r, floor_r);
+  s2_r = s2_r.cwiseMax(floor_r);
   s2_t = std::max(s2_t, floor_t);
 
   // Camera parameters scaled so that their columns weigh like the pose columns (see the start).
@@ -945,7 +983,8 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
   // normal equations (the only pass over the points).
   auto linearise = [&](bool with_jac, PointSystem* sys) {
     sys->ok = true;
-    sys->c2_px = sys->c2_rot = sys->c2_trans = 0.0;
+    sys->c2_px = sys->c2_trans = 0.0;
+    sys->c2_rot.setZero();
     sys->num_px = 0;
     if (with_jac) {
       sys->px.resize(n);
@@ -959,7 +998,7 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
       const Rigid3 a = st[i].Robot();  // base_from_wrist
       const Rigid3 a_chain = eth ? a.Inverse() : a;
       const Rigid3 c = (a_chain * x).Inverse() * z;  // cam_from_object
-      sys->c2_rot += st[i].phi.squaredNorm();
+      sys->c2_rot += (st[i].base_from_phi * st[i].phi).cwiseAbs2();
       sys->c2_trans += st[i].rho.squaredNorm();
       StationPixels dummy;
       StationPixels& sp = with_jac ? sys->px[i] : dummy;
@@ -1040,12 +1079,16 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
       }
       const Eigen::Matrix<double, 12, 6> dgh = dg.transpose() * h;
       Matrix6d nll = w_px * (da.transpose() * h * da);
-      nll.diagonal() += Vector6d(1 / s2_r, 1 / s2_r, 1 / s2_r, 1 / s2_t, 1 / s2_t, 1 / s2_t);
+      // Prior information of phi: R^T diag(1 / s2_r) R, R = base_from_phi (1 / s2_r I when isotropic).
+      const Eigen::Matrix3d& rb = st[i].base_from_phi;
+      const Eigen::Matrix3d prior_r = rb.transpose() * s2_r.cwiseInverse().asDiagonal() * rb;
+      nll.topLeftCorner<3, 3>() += prior_r;
+      nll.diagonal().tail<3>().array() += 1 / s2_t;
       sys->s.topLeftCorner<12, 12>().noalias() += w_px * dgh * dg;
       sys->b.head<12>().noalias() += w_px * (dg.transpose() * gx);
       sys->ngl[i].topRows<12>() = w_px * dgh * da;
       sys->gl[i] = w_px * (da.transpose() * gx);
-      sys->gl[i].head<3>() += st[i].phi / s2_r;
+      sys->gl[i].head<3>() += prior_r * st[i].phi;
       sys->gl[i].tail<3>() += st[i].rho / s2_t;
       if (intr) {
         sys->s.block(12, 0, nc, 12).noalias() += w_px * hcx.lazyProduct(dg);
@@ -1103,7 +1146,7 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
     if (with_jac && sys->ok) assemble(sys);
   };
   auto cost = [&](const PointSystem& sys) {
-    return sys.c2_px / s2_px + sys.c2_rot / s2_r + sys.c2_trans / s2_t;
+    return sys.c2_px / s2_px + sys.c2_rot.cwiseQuotient(s2_r).sum() + sys.c2_trans / s2_t;
   };
 
   if (intr) {
@@ -1136,100 +1179,209 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
   }
   s2_px = std::max(sys.c2_px / std::max(sys.num_px, 1), 1e-12);
 
-  int iterations = 0;
-  bool converged = false;
-  double last_step_sd2 = 1e300;
-  const int max_iter = std::max(options.max_iterations, 1);
-  Eigen::LDLT<Eigen::MatrixXd> sldlt;
-  VarianceHistory history;
-  for (int it = 0; it < max_iter; ++it) {
-    ++iterations;
-    if (options.progress) options.progress(it, max_iter);
-    build(true, &sys);
-    if (!sys.ok) break;
-    const double c0 = cost(sys);
-    sldlt.compute(sys.s);
-    if (sldlt.info() != Eigen::Success) break;
-    const Eigen::VectorXd dgv = -sldlt.solve(sys.b);
-    std::vector<Vector6d> dl(n);
-    for (int i = 0; i < n; ++i) dl[i] = -sys.nll[i].solve(sys.gl[i] + sys.ngl[i].transpose() * dgv);
-
-    // Variance components from this linearisation: redundancies of the prior groups from the
-    // station blocks of N^-1: (N^-1)_ll = N_ll^-1 + N_ll^-1 N_lg S^-1 N_gl N_ll^-1.
-    double tr_r = 0.0, tr_t = 0.0;
-    const Eigen::MatrixXd sinv = sldlt.solve(Eigen::MatrixXd::Identity(ng, ng));
+  // Redundancies of the robot prior groups, rotation per base axis and translation, from the
+  // station blocks of N^-1 at the system `s` (S^-1 given): (N^-1)_ll = N_ll^-1 + N_ll^-1 N_lg S^-1
+  // N_gl N_ll^-1; r_k = n_k - tr(N^-1 N_k).
+  auto redundancies = [&](const PointSystem& s, const Eigen::MatrixXd& sinv, Eigen::Vector3d* red_r, double* red_t) {
+    Eigen::Vector3d tr_r = Eigen::Vector3d::Zero();
+    double tr_t = 0.0;
     for (int i = 0; i < n; ++i) {
-      const Eigen::Matrix<double, 6, Eigen::Dynamic> q = sys.nll[i].solve(sys.ngl[i].transpose());
-      const Matrix6d blk = sys.nll[i].solve(Matrix6d::Identity()) + q.lazyProduct(sinv).lazyProduct(q.transpose());
-      tr_r += blk.topLeftCorner<3, 3>().trace();
+      const Eigen::Matrix<double, 6, Eigen::Dynamic> q = s.nll[i].solve(s.ngl[i].transpose());
+      const Matrix6d blk = s.nll[i].solve(Matrix6d::Identity()) + q.lazyProduct(sinv).lazyProduct(q.transpose());
+      const Eigen::Matrix3d& rb = st[i].base_from_phi;
+      tr_r += (rb * blk.topLeftCorner<3, 3>() * rb.transpose()).diagonal();
       tr_t += blk.bottomRightCorner<3, 3>().trace();
     }
-    const double num_params = ng + 6.0 * n;
-    const double red_r = 3.0 * n - tr_r / s2_r, red_t = 3.0 * n - tr_t / s2_t;
-    const double red_px = sys.num_px - (num_params - (3.0 * n - red_r) - (3.0 * n - red_t));
+    *red_r = Eigen::Vector3d::Constant(n) - tr_r.cwiseQuotient(s2_r);
+    *red_t = 3.0 * n - tr_t / s2_t;
+  };
+  int iterations = 0;
+  const int max_iter = std::max(options.max_iterations, 1);
+  Eigen::LDLT<Eigen::MatrixXd> sldlt;
+  // Gauss-Newton steps of the estimate and fixed-point steps of the variances from the current
+  // state, until both settle, with the robot rotation variance pooled over the groups of base axes
+  // of `model` (RotationAxisGroups). True when converged.
+  auto iterate = [&](RotationModel model) {
+    const std::vector<std::vector<int>> groups = RotationAxisGroups(model);
+    bool converged = false;
+    double last_step_sd2 = 1e300;
+    VarianceHistory history;
+    for (int it = 0; it < max_iter; ++it) {
+      ++iterations;
+      if (options.progress) options.progress(it, max_iter);
+      build(true, &sys);
+      if (!sys.ok) break;
+      const double c0 = cost(sys);
+      sldlt.compute(sys.s);
+      if (sldlt.info() != Eigen::Success) break;
+      const Eigen::VectorXd dgv = -sldlt.solve(sys.b);
+      std::vector<Vector6d> dl(n);
+      for (int i = 0; i < n; ++i) dl[i] = -sys.nll[i].solve(sys.gl[i] + sys.ngl[i].transpose() * dgv);
 
-    // Step with halving until the cost at the current variances decreases.
-    const Rigid3 x0 = x, z0 = z;
-    const std::vector<Station> st0 = st;
-    const std::vector<double> p0 = cam.params();
-    double step = 1.0;
-    bool accepted = false;
-    PointSystem trial;
-    for (int h = 0; h < 8; ++h) {
-      x = x0;
-      z = z0;
-      st = st0;
-      LeftUpdate(step * dgv.segment<3>(0), step * dgv.segment<3>(3), &x);
-      LeftUpdate(step * dgv.segment<3>(6), step * dgv.segment<3>(9), &z);
-      for (int k = 0; k < nc; ++k) cam.mutable_params()[k] = p0[k] + step * dgv(12 + k) / pscale[k];
-      for (int i = 0; i < n; ++i) {
-        st[i].phi = VectorFromRotation(RotationFromVector(step * dl[i].head<3>()) * RotationFromVector(st[i].phi));
-        st[i].rho += step * dl[i].tail<3>();
+      // Variance components from this linearisation: redundancies of the prior groups from the
+      // station blocks of N^-1: (N^-1)_ll = N_ll^-1 + N_ll^-1 N_lg S^-1 N_gl N_ll^-1.
+      Eigen::Vector3d red_r;
+      double red_t = 0.0;
+      redundancies(sys, sldlt.solve(Eigen::MatrixXd::Identity(ng, ng)), &red_r, &red_t);
+      const double num_params = ng + 6.0 * n;
+      const double red_px = sys.num_px - (num_params - (3.0 * n - red_r.sum()) - (3.0 * n - red_t));
+
+      // Step with halving until the cost at the current variances decreases.
+      const Rigid3 x0 = x, z0 = z;
+      const std::vector<Station> st0 = st;
+      const std::vector<double> p0 = cam.params();
+      double step = 1.0;
+      bool accepted = false;
+      PointSystem trial;
+      for (int h = 0; h < 8; ++h) {
+        x = x0;
+        z = z0;
+        st = st0;
+        LeftUpdate(step * dgv.segment<3>(0), step * dgv.segment<3>(3), &x);
+        LeftUpdate(step * dgv.segment<3>(6), step * dgv.segment<3>(9), &z);
+        for (int k = 0; k < nc; ++k) cam.mutable_params()[k] = p0[k] + step * dgv(12 + k) / pscale[k];
+        for (int i = 0; i < n; ++i) {
+          st[i].phi = VectorFromRotation(RotationFromVector(step * dl[i].head<3>()) * RotationFromVector(st[i].phi));
+          st[i].rho += step * dl[i].tail<3>();
+        }
+        build(false, &trial);
+        if (trial.ok && cost(trial) <= c0 * (1.0 + 1e-12)) {
+          accepted = true;
+          break;
+        }
+        step *= 0.5;
       }
-      build(false, &trial);
-      if (trial.ok && cost(trial) <= c0 * (1.0 + 1e-12)) {
-        accepted = true;
+      if (!accepted) {
+        x = x0;
+        z = z0;
+        st = st0;
+        std::copy(p0.begin(), p0.end(), cam.mutable_params().begin());
+      }
+      const double step_sd2 = -dgv.dot(sys.b);  // reduced quadratic form of the global step
+      const PointSystem& now = accepted ? trial : sys;
+      // Group estimates |e_k|^2 / r_k: pixels, robot rotation (pooled over each group of axes),
+      // robot translation.
+      Vector5d cur, next, floors;
+      cur << s2_px, s2_r, s2_t;
+      floors << 1e-12, floor_r, floor_r, floor_r, floor_t;
+      next = cur;
+      if (red_px > 1e-9) next(0) = now.c2_px / red_px;
+      if (free_r) {
+        for (const std::vector<int>& g : groups) {
+          double c2 = 0.0, red = 0.0;
+          for (int k : g) {
+            c2 += now.c2_rot(k);
+            red += red_r(k);
+          }
+          if (red > 1e-9)
+            for (int k : g) next(1 + k) = c2 / red;
+        }
+      }
+      if (free_t && red_t > 1e-9) next(4) = now.c2_trans / red_t;
+      next = next.cwiseMax(floors);
+      history.Add(&next);
+      next = next.cwiseMax(floors);
+      const double max_change = ((next - cur).cwiseAbs().cwiseQuotient(cur)).maxCoeff();
+      s2_px = next(0);
+      s2_r = next.segment<3>(1);
+      s2_t = next(4);
+      const bool rounding = dgv.head<3>().norm() + dgv.segment<3>(6).norm() < 1e-13 &&
+                            dgv.segment<3>(3).norm() + dgv.segment<3>(9).norm() < 1e-13 * length;
+      last_step_sd2 = rounding ? 0.0 : step_sd2;
+      if ((step_sd2 < 1e-6 && max_change < 1e-3) || rounding) {
+        converged = true;
         break;
       }
-      step *= 0.5;
+      if (!accepted && max_change < 1e-4) break;
     }
-    if (!accepted) {
-      x = x0;
-      z = z0;
-      st = st0;
-      std::copy(p0.begin(), p0.end(), cam.mutable_params().begin());
+    return converged || last_step_sd2 < 1e-4;  // 0.01 sd: the estimate has settled
+  };
+  // REML log-likelihood of the model at the state in `sys` (assembled, S factored in sldlt):
+  // -1/2 (log det Sigma + log det N + r^T Sigma^-1 r) over the pixels and the robot priors (the
+  // pseudo-observations delta_i = 0), N the full normal matrix (log det N = sum_i log det N_ll,i +
+  // log det S). The camera columns' scaling shifts it by a constant.
+  auto reml = [&](const PointSystem& s) {
+    double ld = s.num_px * std::log(s2_px) + n * (s2_r.array().log().sum() + 3.0 * std::log(s2_t));
+    for (int i = 0; i < n; ++i) ld += s.nll[i].vectorD().array().log().sum();
+    ld += sldlt.vectorD().array().log().sum();
+    return -0.5 * (ld + cost(s));
+  };
+  // The robot rotation model: isotropic; then, when the rotation variance is estimated, the models
+  // with more components in turn, each from the previous solution, a model kept when its REML
+  // exceeds the previous one's by more than its extra components (Akaike's criterion; robot
+  // rotation errors anisotropic in the base frame, e.g. a deflection under gravity about the
+  // horizontal axes). A model named in the options is fitted after the isotropic start and kept.
+  bool converged = iterate(RotationModel::kIsotropic);
+  bool final_built = false;  // sys and sldlt hold the final state's system
+  RotationModel model = RotationModel::kIsotropic;
+  const HandEyeRobotRotationModel wanted = options.robot_rotation_model;
+  std::ostringstream selection;  // REML gains of the models tried, for the message
+  selection.precision(3);
+  if (free_r && converged && wanted != HandEyeRobotRotationModel::kIsotropic) {
+    // Also the final system when the state stays (the covariance's, with the stations' factors).
+    auto reml_now = [&]() {
+      sys.keep_clusters = options.compute_covariance;
+      build(true, &sys);
+      sys.keep_clusters = false;
+      final_built = sys.ok;
+      if (!sys.ok) return -std::numeric_limits<double>::infinity();
+      sldlt.compute(sys.s);
+      return sldlt.info() == Eigen::Success ? reml(sys) : -std::numeric_limits<double>::infinity();
+    };
+    double ll = reml_now();
+    std::vector<RotationModel> tries;
+    if (wanted == HandEyeRobotRotationModel::kVerticalSeparate) tries = {RotationModel::kVertical};
+    if (wanted == HandEyeRobotRotationModel::kSelect && std::isfinite(ll)) {
+      // Screen (a score test at the isotropic solution, so that isotropic data cost no second fit):
+      // with theta the pooled variance, d = |e_z|^2 / theta - r_z (the vertical group's excess; the
+      // horizontal one's is -d) and Var(|e_g|^2 / theta) ~ 2 r_g, T = d^2 (1 / r_xy + 1 / r_z) / 2
+      // is about chi-square(1) when the errors are isotropic. The vertical model is fitted when
+      // T > 1: its likelihood-ratio statistic 2 (l_v - l_i), about T, must exceed 2 to be kept.
+      Eigen::Vector3d red_r;
+      double red_t = 0.0;
+      redundancies(sys, sldlt.solve(Eigen::MatrixXd::Identity(ng, ng)), &red_r, &red_t);
+      const double r_xy = red_r(0) + red_r(1), r_z = red_r(2);
+      const double d = sys.c2_rot(2) / s2_r(2) - r_z;
+      const double score = r_xy > 0.5 && r_z > 0.5 ? 0.5 * d * d * (1.0 / r_xy + 1.0 / r_z) : 0.0;
+      if (score > 1.0) tries = {RotationModel::kVertical};
     }
-    const double step_sd2 = -dgv.dot(sys.b);  // reduced quadratic form of the global step
-    double max_change = 0.0;
-    const PointSystem& now = accepted ? trial : sys;
-    const bool is_free[3] = {true, free_r, free_t};
-    const double c2s[3] = {now.c2_px, now.c2_rot, now.c2_trans}, reds[3] = {red_px, red_r, red_t},
-                 floors[3] = {1e-12, floor_r, floor_t};
-    double* s2s[3] = {&s2_px, &s2_r, &s2_t};
-    Eigen::Vector3d next(s2_px, s2_r, s2_t);
-    for (int k = 0; k < 3; ++k)
-      if (is_free[k] && reds[k] > 1e-9) next(k) = std::max(c2s[k] / reds[k], floors[k]);
-    history.Add(&next);
-    for (int k = 0; k < 3; ++k) {
-      const double v = std::max(next(k), floors[k]);
-      max_change = std::max(max_change, std::abs(v - *s2s[k]) / *s2s[k]);
-      *s2s[k] = v;
+    if (wanted == HandEyeRobotRotationModel::kPerBaseAxis) tries = {RotationModel::kPerAxis};
+    for (RotationModel m : tries) {
+      const Rigid3 x0 = x, z0 = z;
+      const std::vector<Station> st0 = st;
+      const std::vector<double> p0 = cam.params();
+      const double s2_px0 = s2_px, s2_t0 = s2_t;
+      const Eigen::Vector3d s2_r0 = s2_r;
+      final_built = false;
+      const bool conv = iterate(m);
+      const double ll_m = conv ? reml_now() : -std::numeric_limits<double>::infinity();
+      const int extra = static_cast<int>(RotationAxisGroups(m).size() - RotationAxisGroups(model).size());
+      const bool keep = conv && (wanted != HandEyeRobotRotationModel::kSelect || ll_m - ll > extra);
+      if (wanted == HandEyeRobotRotationModel::kSelect)
+        selection << (selection.tellp() > 0 ? ", " : "") << ModelName(m) << " " << std::showpos << ll_m - ll
+                  << std::noshowpos << (keep ? " (kept)" : "");
+      if (keep) {
+        model = m;
+        ll = ll_m;
+      } else {
+        final_built = false;
+        x = x0;
+        z = z0;
+        st = st0;
+        std::copy(p0.begin(), p0.end(), cam.mutable_params().begin());
+        s2_px = s2_px0;
+        s2_r = s2_r0;
+        s2_t = s2_t0;
+      }
     }
-    const bool rounding = dgv.head<3>().norm() + dgv.segment<3>(6).norm() < 1e-13 &&
-                          dgv.segment<3>(3).norm() + dgv.segment<3>(9).norm() < 1e-13 * length;
-    last_step_sd2 = rounding ? 0.0 : step_sd2;
-    if ((step_sd2 < 1e-6 && max_change < 1e-3) || rounding) {
-      converged = true;
-      break;
-    }
-    if (!accepted && max_change < 1e-4) break;
   }
-  if (!converged && last_step_sd2 < 1e-4) converged = true;  // 0.01 sd: the estimate has settled
   // Final system at the solution for the covariance (and the stations' factors of the sandwich).
-  sys.keep_clusters = options.compute_covariance;
-  build(true, &sys);
-  sys.keep_clusters = false;
-  if (sys.ok) sldlt.compute(sys.s);
+  if (!final_built) {
+    sys.keep_clusters = options.compute_covariance;
+    build(true, &sys);
+    sys.keep_clusters = false;
+    if (sys.ok) sldlt.compute(sys.s);
+  }
   result.wrist_from_cam = x;
   result.base_from_object = z;
   result.iterations = iterations;
@@ -1244,15 +1396,11 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
     // system re-weighted with theta (the pose path's expression; the groups are disjoint residual
     // sets, so their estimates are taken as independent, Var(theta_k) = 2 theta_k^2 / r_k with r_k
     // the group's redundancy). d^2 f by central differences of the re-weighted system.
-    double tr_r = 0.0, tr_t = 0.0;
-    for (int i = 0; i < n; ++i) {
-      const Eigen::Matrix<double, 6, Eigen::Dynamic> q = sys.nll[i].solve(sys.ngl[i].transpose());
-      const Matrix6d blk = sys.nll[i].solve(Matrix6d::Identity()) + q.lazyProduct(sinv).lazyProduct(q.transpose());
-      tr_r += blk.topLeftCorner<3, 3>().trace();
-      tr_t += blk.bottomRightCorner<3, 3>().trace();
-    }
-    const double red_r = 3.0 * n - tr_r / s2_r, red_t = 3.0 * n - tr_t / s2_t;
-    const double red_px = sys.num_px - (ng + 6.0 * n - (3.0 * n - red_r) - (3.0 * n - red_t));
+    // One component per group of rotation axes of the model (its axes moved together).
+    Eigen::Vector3d red_r;
+    double red_t = 0.0;
+    redundancies(sys, sinv, &red_r, &red_t);
+    const double red_px = sys.num_px - (ng + 6.0 * n - (3.0 * n - red_r.sum()) - (3.0 * n - red_t));
     const Matrix6d c_x = result.covariance;
     auto f = [&]() {
       PointSystem w = sys;  // the same linearisation, re-weighted
@@ -1263,20 +1411,42 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
       return (c_x * cw.inverse()).trace();
     };
     double extra = 0.0;
-    auto add = [&](bool is_free, double red, double* s2) {
+    // d^2 f along the variances `dir` (relative steps) at the component of variance s0 and
+    // redundancy red.
+    auto add = [&](bool is_free, double red, double s0, const Vector5d& dir) {
       if (!is_free || !(red > 1.0)) return;
-      const double s0 = *s2, h = 0.05 * s0;
-      *s2 = s0 + h;
+      Vector5d v0;
+      v0 << s2_px, s2_r, s2_t;
+      auto set = [&](const Vector5d& v) {
+        s2_px = v(0);
+        s2_r = v.segment<3>(1);
+        s2_t = v(4);
+      };
+      const double h = 0.05;
+      set(v0 + h * v0.cwiseProduct(dir));
       const double fp = f();
-      *s2 = s0 - h;
+      set(v0 - h * v0.cwiseProduct(dir));
       const double fm = f();
-      *s2 = s0;
-      const double d2 = (fp - 2.0 * 6.0 + fm) / (h * h);
+      set(v0);
+      const double d2 = (fp - 2.0 * 6.0 + fm) / (h * h * s0 * s0);
       if (std::isfinite(d2)) extra += 0.5 * (2.0 * s0 * s0 / red) * d2;
     };
-    add(true, red_px, &s2_px);
-    add(free_r, red_r, &s2_r);
-    add(free_t, red_t, &s2_t);
+    auto unit = [](int k) {
+      Vector5d u = Vector5d::Zero();
+      u(k) = 1.0;
+      return u;
+    };
+    add(true, red_px, s2_px, unit(0));
+    for (const std::vector<int>& g : RotationAxisGroups(model)) {
+      double red = 0.0;
+      Vector5d dir = Vector5d::Zero();
+      for (int k : g) {
+        red += red_r(k);
+        dir(1 + k) = 1.0;
+      }
+      add(free_r, red, s2_r(g.front()), dir);
+    }
+    add(free_t, red_t, s2_t, unit(4));
     result.covariance *= 1.0 + std::max(extra, 0.0) / 6.0;
     result.model_covariance = result.covariance;
     if (static_cast<int>(sys.clusters.size()) == n) {
@@ -1295,16 +1465,24 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
   HandEyeNoiseEstimate& ne = result.noise;
   ne.estimated = true;
   ne.pixel = std::sqrt(s2_px);
-  ne.robot_rotation = std::sqrt(s2_r);
+  ne.robot_rotation = std::sqrt(s2_r.mean());
+  if (model != RotationModel::kIsotropic) ne.robot_rotation_base_axes = s2_r.cwiseSqrt();
   ne.robot_translation = std::sqrt(s2_t);
   ne.translation = ne.robot_translation;
   result.status = converged ? Status::kOk : Status::kNoConvergence;
   std::ostringstream msg;
   msg.precision(4);
   msg << "refine on " << num_points << " target points of " << n << " poses, robot poses as nuisances"
-      << " (estimated: pixel " << *ne.pixel << " px, robot " << DegFromRad(ne.robot_rotation) << " deg, "
-      << ne.robot_translation << "): " << (converged ? "converged" : "no convergence") << " in " << iterations
+      << " (estimated: pixel " << *ne.pixel << " px, robot ";
+  if (model != RotationModel::kIsotropic) {
+    const Eigen::Vector3d d = ne.robot_rotation_base_axes->unaryExpr([](double v) { return DegFromRad(v); });
+    msg << d.x() << " / " << d.y() << " / " << d.z() << " deg about the base x / y / z";
+  } else {
+    msg << DegFromRad(ne.robot_rotation) << " deg";
+  }
+  msg << ", " << ne.robot_translation << "): " << (converged ? "converged" : "no convergence") << " in " << iterations
       << " iterations; RMS " << *result.rms_px << " px";
+  if (selection.tellp() > 0) msg << "; robot rotation model " << ModelName(model) << " (REML gain over the previous: " << selection.str() << ")";
   if (widened > 1.05)
     msg << "; the stations disagree more than the noise model says: sd widened up to " << widened
         << "x (per-station sandwich)";

@@ -109,6 +109,11 @@ struct HandEyeNoise {
   std::optional<double> camera_rotation, target_rotation, camera_translation;
 };
 
+// Robot rotation noise of the points refinement (when estimated): one variance for the three axes;
+// one for the base x and y axes and one for z (a robot standing upright, deflecting under gravity
+// about the horizontal axes); one per base axis; or kSelect (see HandEyeOptions).
+enum class HandEyeRobotRotationModel { kSelect, kIsotropic, kVerticalSeparate, kPerBaseAxis };
+
 struct HandEyeOptions {
   HandEyeMethod method = HandEyeMethod::kRefine;
   HandEyeMount mount = HandEyeMount::kEyeInHand;
@@ -120,6 +125,10 @@ struct HandEyeOptions {
   double min_condition = 1e-2;
 
   HandEyeNoise noise;  // pose-based refinement; robot_* also the prior of the points refinement
+  // Points refinement with the robot rotation noise estimated: kSelect fits the isotropic model, then
+  // kVerticalSeparate and kPerBaseAxis, and keeps a model when its REML likelihood exceeds the best
+  // so far by more than its extra variance components (Akaike's criterion).
+  HandEyeRobotRotationModel robot_rotation_model = HandEyeRobotRotationModel::kSelect;
 
   // Refinement on target points (needs points in every pose and a camera).
   bool use_points = true;
@@ -151,6 +160,9 @@ struct HandEyeNoiseEstimate {
   // combined sd (sqrt(robot^2 + camera^2)) when either was estimated.
   double translation = 0.0;
   std::optional<double> pixel;  // points refinement: pixel sd
+  // Points refinement, when the per-axis robot rotation model was selected: the robot rotation sd
+  // about the base axes x, y, z (robot_rotation is then their RMS).
+  std::optional<Eigen::Vector3d> robot_rotation_base_axes;
   bool estimated = false;       // some component came from the residuals
 };
 
