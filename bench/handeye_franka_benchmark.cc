@@ -3,7 +3,8 @@
 // method is solved on the other 7 stations and predicts the held-out image's 54 corners:
 // cam_from_object = (base_from_wrist * wrist_from_cam)^-1 * base_from_object, base_from_object the
 // method's own (eyeinhand refine, shah) or the mean chain over the 7 training stations (the other
-// closed forms and OpenCV's, which return X only). Printed: RMS of the predicted corners against the
+// closed forms and OpenCV's, which return X only); refine also with the isotropic robot rotation
+// model (the default selects its model from the data). Printed: RMS of the predicted corners against the
 // detected ones over the 8 held-out images, and the median image RMS. Then the uncertainty: the
 // jackknife sd of X over the 8 leave-one-out refine solutions, sqrt((n-1)/n sum (x_i - mean)^2),
 // against the sd refine reports on all 8 stations, and the two estimates it is the larger of (the
@@ -323,7 +324,18 @@ int main(int argc, char** argv) {
     poses.push_back(p);
   }
 
-  const std::vector<Entry> entries = Entries(HandEyeMount::kEyeInHand);
+  std::vector<Entry> entries = Entries(HandEyeMount::kEyeInHand);
+  // The default's robot rotation model is selected by the data; the isotropic one for comparison.
+  entries.insert(entries.begin() + 1,
+                 {"  refine, isotropic", [](const std::vector<HandEyePose>& train, const Camera& camera, Rigid3* x, Rigid3* z) {
+                    HandEyeOptions o;
+                    o.detect_outliers = false;
+                    o.robot_rotation_model = HandEyeRobotRotationModel::kIsotropic;
+                    const HandEyeResult r = CalibrateHandEye(train, o, &camera);
+                    *x = r.wrist_from_cam;
+                    *z = r.base_from_object;
+                    return r.IsUsable();
+                  }});
 #ifndef EYEINHAND_HAVE_OPENCV
   std::printf("(OpenCV not found: eyeinhand only)\n");
 #endif

@@ -195,7 +195,10 @@ TEST(HandEyeML, PointsWithRobotNoise) {
   const NoiseSpec robot{0.1, 0.5, 0.0, 0.0, CameraNoise::kAboutTarget};
   const MonteCarlo mc = RunTrials(s, robot, HandEyeMount::kEyeInHand, 60, true, 0.3, 6);
   ExpectHonestAndBest(mc, "points, robot 0.1 deg / 0.5 mm, 0.3 px");
-  std::printf("vertical model selected in %d trials\n", mc.vertical_selected);
+  // Isotropic errors: the vertical model is kept when 2 (l_v - l_i) > 2, about chi-square(1) here:
+  // p = 0.157 per trial; 3 binomial sd above the mean at most.
+  std::printf("vertical model kept in %d of 60 trials\n", mc.vertical_selected);
+  EXPECT_LT(mc.vertical_selected, 60 * 0.157 + 3.0 * std::sqrt(60 * 0.157 * 0.843));
   // The sandwich is unbiased under the model (CR2's leverage correction; without it the mean would
   // be about 1 - 12 / 60, the stations' mean leverage): the mean of tr(model^-1 robust) / 6 is 1 to
   // 3 standard errors of the mean over the trials, plus the few percent by which the model-based
@@ -237,9 +240,19 @@ TEST(HandEyeML, PointsVerticalRobotRotation) {
   robot.robot_rot_base_deg = Eigen::Vector3d(0.3, 0.3, 0.03);
   const MonteCarlo iso = RunTrials(s, robot, HandEyeMount::kEyeInHand, 100, true, 0.3, 9, HandEyeRobotRotationModel::kIsotropic);
   const MonteCarlo sel = RunTrials(s, robot, HandEyeMount::kEyeInHand, 100, true, 0.3, 9);
-  std::printf("isotropic: chi2/6 %.3f model %.3f, median %.4f deg %.3f mm\n", iso.mean_chi2 / 6, iso.mean_chi2_model / 6, Median(iso.rot_deg), Median(iso.trans));
-  std::printf("select: chi2/6 %.3f model %.3f, median %.4f deg %.3f mm, selected %d\n", sel.mean_chi2 / 6, sel.mean_chi2_model / 6, Median(sel.rot_deg), Median(sel.trans), sel.vertical_selected);
+  std::printf("isotropic model: chi2 / 6 %.3f, median %.4f deg %.3f mm\n", iso.mean_chi2 / 6, Median(iso.rot_deg),
+              Median(iso.trans));
+  std::printf("selected model: chi2 / 6 %.3f, median %.4f deg %.3f mm, vertical kept in %d of 100\n",
+              sel.mean_chi2 / 6, Median(sel.rot_deg), Median(sel.trans), sel.vertical_selected);
   ExpectHonestAndBest(sel, "points, vertical robot rotation");
+  ExpectHonestAndBest(iso, "points, vertical robot rotation, isotropic model");
+  // A tenfold sd ratio with 10 stations: the vertical model is kept in most trials, and it makes X
+  // more accurate than the isotropic model on the same trials (medians of paired trials: the
+  // vertical model's error is below the isotropic one's in more than half of them).
+  EXPECT_GT(sel.vertical_selected, 50);
+  int better = 0;
+  for (size_t t = 0; t < sel.rot_deg.size(); ++t) better += sel.rot_deg[t] < iso.rot_deg[t];
+  EXPECT_GT(better, 50 + 3 * 5) << "trials where the selected model's rotation error is smaller";
 }
 
 TEST(HandEyeML, EyeToHandPoints) {

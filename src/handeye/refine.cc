@@ -50,6 +50,14 @@
 // extrapolation s + q d / (1 - q) (d the last change) jumps to its limit, which the following plain
 // steps then confirm. The pixel sums of each station (its 6 x 6 normal matrix in the twist of C)
 // are kept, so re-weighting the system (the covariance's variance derivatives) projects no point.
+// The robot rotation prior has variances per base axis (eye-to-hand, phi about the flange axes:
+// R^T diag(s^2) R, R the measured base_from_wrist rotation), pooled over groups of axes: one group
+// (isotropic), {x, y} and {z} (an upright arm deflecting about the horizontal axes), or one per
+// axis; each group's variance is |e_g|^2 / r_g. The default fits the isotropic model, screens it by
+// a score test of the vertical group's excess, and fits the vertical model when the screen fires,
+// keeping it when its REML log-likelihood -1/2 (log det Sigma + log det N + r^T Sigma^-1 r) (N the
+// full normal matrix, log det N = sum_i log det N_ll,i + log det S) gains more than its one extra
+// component (Akaike).
 // Covariance on the points: the model-based one (above) and a cluster-robust (sandwich) one, each
 // station a cluster. With u_i the station's contribution to the reduced gradient (its nuisance
 // eliminated) and S_i to the reduced normal matrix S, the model says Cov(u_i) = S_i - S_i S^-1 S_i
