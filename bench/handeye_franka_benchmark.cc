@@ -3,15 +3,16 @@
 // method is solved on the other 7 stations and predicts the held-out image's 54 corners:
 // cam_from_object = (base_from_wrist * wrist_from_cam)^-1 * base_from_object, base_from_object the
 // method's own (eyeinhand refine, shah) or the mean chain over the 7 training stations (the other
-// closed forms and OpenCV's, which return X only). Printed: RMS of the predicted corners against the
+// closed forms and OpenCV's, which return X only); refine also with the isotropic robot rotation
+// model (the default selects its model from the data). Printed: RMS of the predicted corners against the
 // detected ones over the 8 held-out images, and the median image RMS. Then the uncertainty: the
 // jackknife sd of X over the 8 leave-one-out refine solutions, sqrt((n-1)/n sum (x_i - mean)^2),
 // against the sd refine reports on all 8 stations, and the two estimates it is the larger of (the
 // noise model's and the per-station sandwich).
 //
 // Part 1b, the same check on simulated data of this geometry under the noise model fitted to it:
-// each trial keeps the 8 robot poses, X and Z estimated, draws pixel noise and isotropic robot
-// errors at the estimated sds, and repeats the leave-one-out. Printed: the mean e^T C^-1 e / 6 of
+// each trial keeps the 8 robot poses, X and Z estimated, draws pixel noise and robot errors at the
+// estimated sds (rotation per base axis when refine selected that model), and repeats the leave-one-out. Printed: the mean e^T C^-1 e / 6 of
 // the error of X for the model-based and the reported covariance, per rotation axis the RMS over the
 // trials of the error, of the sds and of the jackknife sd, and the share of trials whose jackknife /
 // model-sd ratio (geometric mean of the three rotation axes) is at least the real data's.
@@ -175,7 +176,9 @@ void SimulateFitted(const std::vector<HandEyePose>& poses, const Camera& camera,
         camera.Project(cam_from_object * ob.object, &px);
         ob.image = px + *fit.noise.pixel * Eigen::Vector2d(nd(rng), nd(rng));
       }
-      p.base_from_wrist.rotation = RotationFromVector(fit.noise.robot_rotation * nv()) * p.base_from_wrist.rotation;
+      const Eigen::Vector3d rot_sd = fit.noise.robot_rotation_base_axes.value_or(
+          Eigen::Vector3d::Constant(fit.noise.robot_rotation));
+      p.base_from_wrist.rotation = RotationFromVector(rot_sd.cwiseProduct(nv())) * p.base_from_wrist.rotation;
       p.base_from_wrist.translation += fit.noise.robot_translation * nv();
       const PoseResult pr = EstimatePose(camera, p.points);
       if (pr.IsUsable()) p.cam_from_object = pr.cam_from_object;
@@ -321,7 +324,18 @@ int main(int argc, char** argv) {
     poses.push_back(p);
   }
 
-  const std::vector<Entry> entries = Entries(HandEyeMount::kEyeInHand);
+  std::vector<Entry> entries = Entries(HandEyeMount::kEyeInHand);
+  // The default's robot rotation model is selected by the data; the isotropic one for comparison.
+  entries.insert(entries.begin() + 1,
+                 {"  refine, isotropic", [](const std::vector<HandEyePose>& train, const Camera& camera, Rigid3* x, Rigid3* z) {
+                    HandEyeOptions o;
+                    o.detect_outliers = false;
+                    o.robot_rotation_model = HandEyeRobotRotationModel::kIsotropic;
+                    const HandEyeResult r = CalibrateHandEye(train, o, &camera);
+                    *x = r.wrist_from_cam;
+                    *z = r.base_from_object;
+                    return r.IsUsable();
+                  }});
 #ifndef EYEINHAND_HAVE_OPENCV
   std::printf("(OpenCV not found: eyeinhand only)\n");
 #endif
