@@ -30,6 +30,7 @@ struct HandEyeArgs {
   bool refine_intrinsics = false;
   double min_pair_rotation_deg = 2.0;
   std::string mount = "eye-in-hand";
+  std::string robot_rotation_model = "select";
   std::vector<double> robot_noise, camera_noise;
   std::optional<double> target_noise_deg;
   HandEyeInputFix fix;
@@ -41,6 +42,14 @@ struct HandEyeArgs {
   PoseInputOptions pose_input;  // --poses-format instead of DATA.json
   bool quiet = false;
 };
+
+// --robot-rotation-model's names (CLI11 has checked them).
+HandEyeRobotRotationModel RobotRotationModelFromName(const std::string& name) {
+  if (name == "isotropic") return HandEyeRobotRotationModel::kIsotropic;
+  if (name == "vertical") return HandEyeRobotRotationModel::kVerticalSeparate;
+  if (name == "per-axis") return HandEyeRobotRotationModel::kPerBaseAxis;
+  return HandEyeRobotRotationModel::kSelect;
+}
 
 std::string ParentFrame(const HandEyeArgs& a) {
   if (a.parent_frame) return *a.parent_frame;
@@ -88,6 +97,7 @@ int RunHandEye(const HandEyeArgs& a) {
   options.refine_intrinsics = a.refine_intrinsics;
   options.min_pair_rotation = RadFromDeg(a.min_pair_rotation_deg);
   options.mount = *HandEyeMountFromName(a.mount);
+  options.robot_rotation_model = RobotRotationModelFromName(a.robot_rotation_model);
   if (!a.robot_noise.empty()) {
     if (a.robot_noise.size() != 2) throw CommandError{kExitBadInput, "--robot-noise: expected DEG,LENGTH"};
     options.noise.robot_rotation = RadFromDeg(a.robot_noise[0]);
@@ -233,6 +243,11 @@ CLI::App* Setup(CLI::App& sub, HandEyeArgs* a) {
       ->capture_default_str();
   sub.add_option("--mount", a->mount, "camera on the wrist (eye-in-hand) or fixed in the base frame (eye-to-hand)")
       ->check(CLI::IsMember({"eye-in-hand", "eye-to-hand"}))
+      ->capture_default_str();
+  sub.add_option("--robot-rotation-model", a->robot_rotation_model,
+                 "robot rotation noise of the points refinement: one variance (isotropic), base x/y and z "
+                 "apart (vertical), one per base axis (per-axis), or chosen by the data (select)")
+      ->check(CLI::IsMember({"select", "isotropic", "vertical", "per-axis"}))
       ->capture_default_str();
   sub.add_option("--robot-noise", a->robot_noise,
                  "robot pose noise sd, fixed: DEG,LENGTH (rotation about the flange; else estimated)")

@@ -242,6 +242,8 @@ nlohmann::json HandEyeResultToJson(const HandEyeResult& r) {
       nj["camera_translation"] = JsonNumber(n.camera_translation);
     }
     nj["pixel"] = OptionalNumber(n.pixel);
+    if (n.robot_rotation_base_axes)
+      nj["robot_rotation_base_axes_deg"] = Vec3(*n.robot_rotation_base_axes * DegFromRad(1.0));
     j["noise"] = nj;
   }
   j["refined_on_points"] = r.refined_on_points;

@@ -125,6 +125,40 @@ TEST(HandEyeCli, PointsWithCamera) {
   fs::remove_all(dir);
 }
 
+// --robot-rotation-model: per-axis writes the robot rotation sd about each base axis, whose RMS is
+// robot_rotation_deg; isotropic writes none; an unknown name is bad input.
+TEST(HandEyeCli, RobotRotationModelOption) {
+  const auto dir = TempDir("handeye_rot_model");
+  HandEyeSimOptions o;
+  o.protocol = HandEyeProtocol::kWristRotations;
+  o.num_poses = 8;
+  o.max_rotation_deg = 6.0;
+  o.with_points = true;
+  o.pixel_sd = 0.3;
+  o.robot_rotation_sd_deg = 0.2;
+  o.robot_translation_sd = 0.2;
+  HandEyeSimScene s = SimulateHandEye(o);
+  for (auto& p : s.poses) p.cam_from_object.reset();
+  const std::string data = WriteData(dir, s, true);
+  const CliResult per_axis = RunCli("handeye " + data + " --robot-rotation-model per-axis --format json");
+  ASSERT_EQ(per_axis.exit_code, 0) << per_axis.err;
+  const auto j = nlohmann::json::parse(per_axis.out);
+  ASSERT_TRUE(j["refined_on_points"].get<bool>());
+  const nlohmann::json& axes = j["noise"]["robot_rotation_base_axes_deg"];
+  ASSERT_EQ(axes.size(), 3u) << j["noise"].dump();
+  double ss = 0.0;
+  for (const auto& a : axes) ss += a.get<double>() * a.get<double>();
+  EXPECT_NEAR(std::sqrt(ss / 3.0), j["noise"]["robot_rotation_deg"].get<double>(),
+              1e-9 * j["noise"]["robot_rotation_deg"].get<double>());
+  const CliResult iso = RunCli("handeye " + data + " --robot-rotation-model isotropic --format json");
+  ASSERT_EQ(iso.exit_code, 0) << iso.err;
+  EXPECT_FALSE(nlohmann::json::parse(iso.out)["noise"].contains("robot_rotation_base_axes_deg"));
+  const CliResult bad = RunCli("handeye " + data + " --robot-rotation-model sideways");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_TRUE(bad.out.empty());
+  fs::remove_all(dir);
+}
+
 TEST(HandEyeCli, DegenerateExitsThree) {
   const auto dir = TempDir("handeye_deg");
   HandEyeSimScene s = PoseScene();
