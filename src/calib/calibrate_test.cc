@@ -840,6 +840,36 @@ TEST(CalibrateCamera, ImageCovarianceThatIsNotPositiveDefiniteIsRefused) {
 // ends within 0.01 sigma^2 of C2's minimum (a long run without the statistical stop: 1e-4 sigma^2
 // per last step, with linear convergence a few times that), and one that names them (the message
 // says "not at the minimum") is above that minimum by more than the stop's tolerance.
+// Whether the rational camera's radial map r N(r^2) / D(r^2) is defined and increasing over the
+// radii of the views' points at their poses, by a dense scan of r^2 (independent of the model's own
+// validity region): a calibration must never end on a camera that folds or has a pole among them.
+bool RationalMapIncreasesOverPoints(const Camera& cam, const std::vector<View>& views,
+                                    const std::vector<Rigid3>& cam_from_object) {
+  double s_max = 0.0;
+  for (size_t j = 0; j < views.size(); ++j)
+    for (const PointObservation& o : views[j].points) {
+      const Eigen::Vector3d x = cam_from_object[j] * o.object;
+      s_max = std::max(s_max, (x.head<2>() / x.z()).squaredNorm());
+    }
+  const auto& p = cam.params();
+  double prev = 0.0;
+  const int steps = 200000;
+  for (int i = 1; i <= steps; ++i) {
+    const double s = s_max * i / steps;
+    const double d = 1 + s * (p[9] + s * (p[10] + s * p[11]));
+    const double v = std::sqrt(s) * (1 + s * (p[4] + s * (p[5] + s * p[8]))) / d;
+    if (!(d > 0.0) || !(v > prev)) return false;
+    prev = v;
+  }
+  return true;
+}
+
+std::vector<Rigid3> PosesOf(const CalibrationResult& r) {
+  std::vector<Rigid3> poses;
+  for (const ViewCalibration& v : r.views) poses.push_back(v.cam_from_object);
+  return poses;
+}
+
 TEST(CalibrateCamera, SaysWhenTheStopIsNotAtTheMinimum) {
   struct Case {
     Camera truth;
@@ -890,6 +920,9 @@ TEST(CalibrateCamera, SaysWhenTheStopIsNotAtTheMinimum) {
     options.model = c.truth.model();
     options.fixed = c.fixed;
     const CalibrationResult r = CalibrateCamera(views, w, h, options);
+    const bool rational_model = c.truth.model() == CameraModelId::kRational;
+    if (rational_model && (r.IsUsable() || r.status == Status::kNoConvergence))
+      EXPECT_TRUE(RationalMapIncreasesOverPoints(r.camera, views, PosesOf(r))) << name;
     if (r.status == Status::kNoConvergence) {  // not silent: the status says so
       std::printf("%s: %s\n", name.c_str(), r.message.c_str());
       continue;
@@ -902,6 +935,9 @@ TEST(CalibrateCamera, SaysWhenTheStopIsNotAtTheMinimum) {
     long_run.initial_camera = r.camera;
     const CalibrationResult m = CalibrateCamera(views, w, h, long_run);
     ASSERT_LE(m.c2, r.c2 * (1.0 + 1e-12)) << name << ": " << m.message;
+    // The reference is a camera too: no pole or fold among the points (a long run drifts towards
+    // a numerator and denominator sharing a root, where both sit within a hair of each other).
+    if (rational_model) EXPECT_TRUE(RationalMapIncreasesOverPoints(m.camera, views, PosesOf(m))) << name;
     const double sigma2 = r.sigma_px * r.sigma_px;
     const double tolerance = 0.01 * sigma2;  // CalibrationResult::remaining_decrease_c2's threshold
     std::printf("%s: C2 %.6f, minimum %.6f (%d more iterations, %s): %.3g sigma^2 above; %s\n", name.c_str(), r.c2,

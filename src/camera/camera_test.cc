@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -188,6 +190,45 @@ TEST(Camera, PointsBeyondTheFoldAreRefused) {
                           Camera(CameraModelId::kDoubleSphere, 752, 480, {313, 313, 376, 240, -0.18, 0.59}),
                           Camera(CameraModelId::kEucm, 752, 480, {460, 459, 365, 249, 0.63, 1.05})})
     EXPECT_TRUE(std::isinf(c.MaxValidRadius2())) << CameraModelName(c.model());
+}
+
+// The rational model with a numerator and denominator nearly sharing a root (what a calibration
+// drifts to when the views do not determine the denominator): here the denominator is negative
+// (a pole pair) only for r^2 within 1e-5 of s0, where the numerator has a double root, so that the
+// radial map is smooth on both sides; s0 lies between two radii of the 256-angle grid. The validity
+// region must end where a dense scan of the map first sees it stop increasing or undefined.
+TEST(Camera, RationalFoldNextToANearlyCancelledPoleIsFound) {
+  const double t = std::tan(M_PI / 2 * 82.5 / 257.0), s0 = t * t, d = 1e-5;
+  const double p1 = s0 - d, p2 = s0 + d;
+  // N = (1 - s/s0)^2 (1 + 0.2 s), D = (1 - s/p1)(1 - s/p2)(1 + 0.1 s): the coefficients of s..s^3.
+  auto cubic = [](double a, double b, double c) {  // (1 - s/a)(1 - s/b)(1 + c s)
+    const double e1 = 1 / a + 1 / b, e2 = 1 / (a * b);
+    return std::array<double, 3>{c - e1, e2 - c * e1, c * e2};
+  };
+  const auto n = cubic(s0, s0, 0.2), den = cubic(p1, p2, 0.1);
+  const Camera cam(CameraModelId::kRational, 1280, 960,
+                   {640, 640, 640, 480, n[0], n[1], 0, 0, n[2], den[0], den[1], den[2], 0, 0, 0, 0, 0});
+  auto map = [&](double s, double* value) {
+    const double D = 1 + s * (den[0] + s * (den[1] + s * den[2]));
+    *value = std::sqrt(s) * (1 + s * (n[0] + s * (n[1] + s * n[2]))) / D;
+    return D > 0.0;
+  };
+  const int steps = 2000000;
+  const double from = s0 - 0.01, ds = 0.02 / steps;
+  double fold = std::numeric_limits<double>::infinity(), prev = 0.0, v = 0.0;
+  ASSERT_TRUE(map(from, &prev));
+  for (int i = 1; i <= steps && std::isinf(fold); ++i, prev = v)
+    if (!map(from + i * ds, &v) || !(v > prev)) fold = from + (i - 1) * ds;
+  ASSERT_TRUE(std::isfinite(fold));
+  EXPECT_NEAR(cam.MaxValidRadius2(), fold, 2.0 * ds);
+  Eigen::Vector2d pixel;
+  EXPECT_TRUE(cam.Project(Eigen::Vector3d(std::sqrt(fold - 1e-4), 0, 1), &pixel));
+  EXPECT_FALSE(cam.Project(Eigen::Vector3d(0, std::sqrt(s0), 1), &pixel));  // on the pole pair
+  EXPECT_FALSE(cam.Project(Eigen::Vector3d(std::sqrt(s0 + 1e-3), 0, 1), &pixel));  // smooth again, beyond it
+  // Without the pair, r (1 + 0.2 r^2) / (1 + 0.1 r^2) increases everywhere: the fold is the pair's.
+  const Camera smooth(CameraModelId::kRational, 1280, 960,
+                      {640, 640, 640, 480, 0.2, 0, 0, 0, 0, 0.1, 0, 0, 0, 0, 0, 0, 0});
+  EXPECT_TRUE(std::isinf(smooth.MaxValidRadius2()));
 }
 
 // Wide-angle models project and invert rays up to 85 degrees off the axis, in every direction.

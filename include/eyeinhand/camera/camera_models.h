@@ -100,6 +100,59 @@ inline T Atan(const T& x) {
     return r;
   }
 }
+
+// c[0] + c[1] x + ... + c[n] x^n (Horner).
+inline double Polynomial(const double* c, int n, double x) {
+  double v = c[n];
+  for (int i = n - 1; i >= 0; --i) v = v * x + c[i];
+  return v;
+}
+
+// The real roots in (a, b] of the polynomial c of degree n <= kMaxRootDegree, ascending, stored in
+// roots (at most n); returns their count. The roots of the derivative (found the same way) split
+// (a, b] into pieces on which the polynomial is monotonic, each holding at most one root, found by
+// bisection to rounding; so a narrow dip below zero between two close roots is found as surely as
+// a wide one (down to rounding). A root of even multiplicity is found only where the value is 0 in floating point.
+constexpr int kMaxRootDegree = 8;
+inline int RealRoots(const double* c, int n, double a, double b, double* roots) {
+  while (n > 0 && c[n] == 0.0) --n;
+  if (n <= 0 || !(b > a)) return 0;
+  if (n == 1) {
+    const double x = -c[0] / c[1];
+    if (!(x > a && x <= b)) return 0;
+    roots[0] = x;
+    return 1;
+  }
+  double derivative[kMaxRootDegree], critical[kMaxRootDegree];
+  for (int i = 1; i <= n; ++i) derivative[i - 1] = i * c[i];
+  const int num_critical = RealRoots(derivative, n - 1, a, b, critical);
+  int count = 0;
+  double x0 = a, f0 = Polynomial(c, n, a);
+  for (int k = 0; k <= num_critical; ++k) {
+    const double x1 = k < num_critical ? critical[k] : b;
+    if (!(x1 > x0)) continue;
+    const double f1 = Polynomial(c, n, x1);
+    if (f1 == 0.0) {
+      roots[count++] = x1;
+    } else if (f0 != 0.0 && (f0 < 0.0) != (f1 < 0.0)) {
+      double lo = x0, hi = x1;  // the sign of f0 at lo, of f1 at hi
+      for (int it = 0; it < 200; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        if (!(mid > lo && mid < hi)) break;
+        const double fm = Polynomial(c, n, mid);
+        if (fm == 0.0) {
+          lo = hi = mid;
+          break;
+        }
+        ((fm < 0.0) == (f0 < 0.0) ? lo : hi) = mid;
+      }
+      roots[count++] = lo;  // (the last point with f0's sign, or the exact root)
+    }
+    x0 = x1;
+    f0 = f1;
+  }
+  return count;
+}
 }  // namespace camera_math
 
 // The pinhole start of the inverse: m with fx m_x + skew m_y + cx = u, fy m_y + cy = v.
@@ -275,6 +328,23 @@ struct RationalModel {
     return r * (1.0 + r2 * (p[kK1] + r2 * (p[kK2] + r2 * p[kK3]))) / den;
   }
   static double RadialScale(const double*) { return 1.0; }
+  // The validity region exactly (MaxValidRadius2 uses it instead of its grid): with s = r^2,
+  // N(s) = 1 + k1 s + k2 s^2 + k3 s^3 and D(s) = 1 + k4 s + k5 s^2 + k6 s^3, the radial map
+  // r N / D has the derivative P(s) / D(s)^2 with P = N D + 2 s (N' D - N D') (degree <= 6), so
+  // the map stops increasing at the first root in (0, max_r2] of D (a pole) or of P (a fold). A
+  // numerator and denominator nearly sharing a root put a pole and a fold within a hair of each
+  // other, which no grid of radii resolves; the roots are isolated exactly (RealRoots).
+  static double FoldRadius2(const double* p, double max_r2) {
+    const double n[4] = {1.0, p[kK1], p[kK2], p[kK3]}, d[4] = {1.0, p[kK4], p[kK5], p[kK6]};
+    double poly[7] = {};
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) poly[i + j] += (1.0 + 2.0 * (i - j)) * n[i] * d[j];  // s^(i+j)
+    double roots[6];
+    double first = std::numeric_limits<double>::infinity();
+    if (camera_math::RealRoots(d, 3, 0.0, max_r2, roots) > 0) first = roots[0];
+    if (camera_math::RealRoots(poly, 6, 0.0, max_r2, roots) > 0) first = std::min(first, roots[0]);
+    return first;
+  }
 
   template <typename T>
   static void ParamRows(const double* p, const T& x, const T& y, T* ju, T* jv) {
@@ -564,7 +634,8 @@ struct EucmModel {
 // Squared radius (in the model's radial variable, Model::Radius2) of the validity region: the
 // ball around the axis in which the radial map Model::RadialProfile increases, found on a grid of
 // 256 field angles up to 90 degrees and refined by bisection on the sign of its derivative
-// (to 1e-12 relative). Infinity when the map increases everywhere.
+// (to 1e-12 relative); a model with FoldRadius2 (the rational one) gives it exactly up to that
+// field angle. Infinity when the map increases everywhere.
 namespace camera_math {
 // tan(pi/2 i / 257), i = 0..256: the field-angle grid of MaxValidRadius2 (computed once).
 inline const std::array<double, 257>& TanGrid() {
@@ -583,6 +654,9 @@ double MaxValidRadius2(const double* p) {
   const double scale = Model::RadialScale(p);
   const std::array<double, 257>& tan_grid = camera_math::TanGrid();
   auto radius = [&](int i) { return scale * tan_grid[i]; };
+  if constexpr (requires { Model::FoldRadius2(p, 0.0); }) {
+    return Model::FoldRadius2(p, radius(kSteps) * radius(kSteps));
+  }
   auto increasing = [&](double r) {
     const double h = 1e-7 * (r + scale * 1e-3);
     const double a = Model::RadialProfile(p, r - h), b = Model::RadialProfile(p, r + h);
