@@ -37,7 +37,7 @@ run_one() {
   dict=fuzz/json.dict
   [[ "$h" == fuzz_image ]] && dict=fuzz/image.dict
   [[ "$h" == fuzz_text_* ]] && dict=fuzz/text.dict
-  log=build-asan/fuzz-artifacts/$h.log
+  log=build-asan/fuzz-artifacts/$h${WORKER:+.w$WORKER}.log  # two campaign workers may fuzz one harness
   nice -n "${FUZZ_NICE:-0}" build-asan/fuzz/"$h" "$corpus" $seeds -dict="$dict" -max_total_time="$seconds" \
     -timeout="${FUZZ_TIMEOUT:-10}" -rss_limit_mb=2048 -malloc_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
     -artifact_prefix=build-asan/fuzz-artifacts/"$h"- >"$log" 2>&1

@@ -24,8 +24,9 @@ HARNESS_OBJECTS = {
     "fuzz_text_": "fuzz/CMakeFiles/fuzz_text_reader.dir/text_reader_fuzzer.cc.o",
     "fuzz_image": "fuzz/CMakeFiles/fuzz_image.dir/image_reader_fuzzer.cc.o",
 }
-# Files that change every harness without being compiled into it.
-ALWAYS = ["CMakeLists.txt", "fuzz/CMakeLists.txt", "scripts/fuzz.sh", "scripts/sanitize.sh"]
+# Files that change every harness without being compiled into it: the build's flags and sanitizers.
+# (scripts/fuzz.sh, the runner, changes how inputs are explored, not the code that runs them.)
+ALWAYS = ["CMakeLists.txt", "fuzz/CMakeLists.txt", "scripts/sanitize.sh"]
 DEFINED = set("TDBRGSVWiu")
 
 
