@@ -466,7 +466,8 @@ PYBIND11_MODULE(eyeinhand, m) {
         "Disk-grid centroids (rows*cols x 2, row-major, NaN where not found)");
 
   m.def("handeye",
-        [](const py::object& data, const std::string& method) {
+        [](const py::object& data, const std::string& method, const std::string& mount,
+           const std::string& robot_rotation_model) {
           const nlohmann::json j = FromPython(data, "data");
           HandEyeData d = HandEyeDataFromJson(JsonField(j, "data"));
           EstimateMissingCamFromObject(&d);
@@ -474,6 +475,14 @@ PYBIND11_MODULE(eyeinhand, m) {
           const auto me = HandEyeMethodFromName(method);
           if (!me) throw InputError("method '" + method + "': unknown hand-eye method");
           options.method = *me;
+          const auto mo = HandEyeMountFromName(mount);
+          if (!mo) throw InputError("mount '" + mount + "': expected 'eye-in-hand' or 'eye-to-hand'");
+          options.mount = *mo;
+          const auto rm = HandEyeRobotRotationModelFromName(robot_rotation_model);
+          if (!rm)
+            throw InputError("robot_rotation_model '" + robot_rotation_model +
+                             "': expected 'select', 'isotropic', 'vertical' or 'per-axis'");
+          options.robot_rotation_model = *rm;
           const HandEyeResult r = CalibrateHandEye(d.poses, options, d.camera ? &*d.camera : nullptr);
           if (!r.IsUsable()) {
             if (r.status == Status::kInvalidInput) throw InputError(OneLine(r.message));
@@ -481,8 +490,10 @@ PYBIND11_MODULE(eyeinhand, m) {
           }
           return ToPython(HandEyeResultToJson(r));
         },
-        py::arg("data"), py::arg("method") = "refine",
-        "Hand-eye calibration of a DATA.json dict; returns the X.json dict");
+        py::arg("data"), py::arg("method") = "refine", py::arg("mount") = "eye-in-hand",
+        py::arg("robot_rotation_model") = "select",
+        "Hand-eye calibration of a DATA.json dict (as `eyeinhand handeye --mount M --robot-rotation-model R`); "
+        "returns the X.json dict");
 
   m.def("validate",
         [](const py::object& data, const Eigen::Matrix4d& wrist_from_cam) {

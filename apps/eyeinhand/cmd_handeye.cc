@@ -43,14 +43,6 @@ struct HandEyeArgs {
   bool quiet = false;
 };
 
-// --robot-rotation-model's names (CLI11 has checked them).
-HandEyeRobotRotationModel RobotRotationModelFromName(const std::string& name) {
-  if (name == "isotropic") return HandEyeRobotRotationModel::kIsotropic;
-  if (name == "vertical") return HandEyeRobotRotationModel::kVerticalSeparate;
-  if (name == "per-axis") return HandEyeRobotRotationModel::kPerBaseAxis;
-  return HandEyeRobotRotationModel::kSelect;
-}
-
 std::string ParentFrame(const HandEyeArgs& a) {
   if (a.parent_frame) return *a.parent_frame;
   return DefaultParentFrame(HandEyeMountFromName(a.mount).value_or(HandEyeMount::kEyeInHand));
@@ -97,7 +89,7 @@ int RunHandEye(const HandEyeArgs& a) {
   options.refine_intrinsics = a.refine_intrinsics;
   options.min_pair_rotation = RadFromDeg(a.min_pair_rotation_deg);
   options.mount = *HandEyeMountFromName(a.mount);
-  options.robot_rotation_model = RobotRotationModelFromName(a.robot_rotation_model);
+  options.robot_rotation_model = *HandEyeRobotRotationModelFromName(a.robot_rotation_model);  // CLI11 checked it
   if (!a.robot_noise.empty()) {
     if (a.robot_noise.size() != 2) throw CommandError{kExitBadInput, "--robot-noise: expected DEG,LENGTH"};
     options.noise.robot_rotation = RadFromDeg(a.robot_noise[0]);

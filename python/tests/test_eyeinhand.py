@@ -162,6 +162,34 @@ def test_handeye_and_validate_on_a_consistent_chain():
     assert isinstance(v, dict) and v
 
 
+def test_handeye_eye_to_hand_and_bad_options():
+    # Camera fixed in the base frame, target on the gripper: base_from_wrist(i) * wrist_from_object
+    # = base_from_cam * cam_from_object(i); X.json's rotation_vector_deg / translation are base_from_cam's.
+    rng = np.random.default_rng(5)
+    base_from_cam = np.eye(4)
+    base_from_cam[:3, :3] = rotation([2.0, 0.3, -0.4])
+    base_from_cam[:3, 3] = [900.0, 200.0, 700.0]
+    wrist_from_object = np.eye(4)
+    wrist_from_object[:3, 3] = [0.0, 20.0, 80.0]
+    poses = []
+    for _ in range(8):
+        base_from_wrist = np.eye(4)
+        base_from_wrist[:3, :3] = rotation(rng.normal(0, 0.5, 3))
+        base_from_wrist[:3, 3] = rng.normal(0, 100, 3) + [500, 0, 500]
+        cam_from_object = np.linalg.inv(base_from_cam) @ base_from_wrist @ wrist_from_object
+        poses.append({"base_from_wrist": base_from_wrist.tolist(), "cam_from_object": cam_from_object.tolist()})
+    x = eyeinhand.handeye({"poses": poses}, method="park", mount="eye-to-hand")
+    assert x["mount"] == "eye-to-hand"
+    got = np.eye(4)
+    got[:3, :3] = rotation(np.radians(x["rotation_vector_deg"]))
+    got[:3, 3] = x["translation"]
+    np.testing.assert_allclose(got, base_from_cam, atol=1e-6)
+    with pytest.raises(ValueError, match="mount 'sideways'"):
+        eyeinhand.handeye({"poses": poses}, mount="sideways")
+    with pytest.raises(ValueError, match="robot_rotation_model 'diagonal'"):
+        eyeinhand.handeye({"poses": poses}, robot_rotation_model="diagonal")
+
+
 def test_shared_opencv_file_reads():
     path = os.path.join(os.environ.get("EYEINHAND_SHARED_DATA_DIR", ""), "opencv_samples_left_reference",
                         "left_intrinsics.yml")

@@ -47,6 +47,24 @@ std::optional<HandEyeMount> HandEyeMountFromName(std::string_view name) {
   return std::nullopt;
 }
 
+std::string_view HandEyeRobotRotationModelName(HandEyeRobotRotationModel model) {
+  switch (model) {
+    case HandEyeRobotRotationModel::kSelect: return "select";
+    case HandEyeRobotRotationModel::kIsotropic: return "isotropic";
+    case HandEyeRobotRotationModel::kVerticalSeparate: return "vertical";
+    case HandEyeRobotRotationModel::kPerBaseAxis: return "per-axis";
+  }
+  return "select";
+}
+
+std::optional<HandEyeRobotRotationModel> HandEyeRobotRotationModelFromName(std::string_view name) {
+  for (HandEyeRobotRotationModel m : {HandEyeRobotRotationModel::kSelect, HandEyeRobotRotationModel::kIsotropic,
+                                      HandEyeRobotRotationModel::kVerticalSeparate,
+                                      HandEyeRobotRotationModel::kPerBaseAxis})
+    if (HandEyeRobotRotationModelName(m) == name) return m;
+  return std::nullopt;
+}
+
 std::vector<HandEyePose> ChainFormPoses(std::span<const HandEyePose> poses, HandEyeMount mount) {
   std::vector<HandEyePose> out(poses.begin(), poses.end());
   if (mount == HandEyeMount::kEyeToHand)

@@ -113,6 +113,9 @@ struct HandEyeNoise {
 // one for the base x and y axes and one for z (a robot standing upright, deflecting under gravity
 // about the horizontal axes); one per base axis; or kSelect (see HandEyeOptions).
 enum class HandEyeRobotRotationModel { kSelect, kIsotropic, kVerticalSeparate, kPerBaseAxis };
+// "select", "isotropic", "vertical", "per-axis".
+std::string_view HandEyeRobotRotationModelName(HandEyeRobotRotationModel model);
+std::optional<HandEyeRobotRotationModel> HandEyeRobotRotationModelFromName(std::string_view name);
 
 struct HandEyeOptions {
   HandEyeMethod method = HandEyeMethod::kRefine;
