@@ -139,6 +139,18 @@ def test_render_then_detect_finds_every_disk():
     assert np.nanmax(np.linalg.norm(d["image_points"] - centres, axis=1)) < 0.1
 
 
+def chain_poses(rng, cam_from_object_of):
+    """DATA.json poses at 8 random robot poses, with cam_from_object from each base_from_wrist."""
+    poses = []
+    for _ in range(8):
+        base_from_wrist = np.eye(4)
+        base_from_wrist[:3, :3] = rotation(rng.normal(0, 0.5, 3))
+        base_from_wrist[:3, 3] = rng.normal(0, 100, 3) + [500, 0, 500]
+        poses.append({"base_from_wrist": base_from_wrist.tolist(),
+                      "cam_from_object": cam_from_object_of(base_from_wrist).tolist()})
+    return poses
+
+
 def test_handeye_and_validate_on_a_consistent_chain():
     rng = np.random.default_rng(4)
     wrist_from_cam = np.eye(4)
@@ -146,13 +158,7 @@ def test_handeye_and_validate_on_a_consistent_chain():
     wrist_from_cam[:3, 3] = [50.0, -30.0, 40.0]
     base_from_object = np.eye(4)
     base_from_object[:3, 3] = [600.0, 100.0, 0.0]
-    poses = []
-    for _ in range(8):
-        base_from_wrist = np.eye(4)
-        base_from_wrist[:3, :3] = rotation(rng.normal(0, 0.5, 3))
-        base_from_wrist[:3, 3] = rng.normal(0, 100, 3) + [500, 0, 500]
-        cam_from_object = np.linalg.inv(base_from_wrist @ wrist_from_cam) @ base_from_object
-        poses.append({"base_from_wrist": base_from_wrist.tolist(), "cam_from_object": cam_from_object.tolist()})
+    poses = chain_poses(rng, lambda base_from_wrist: np.linalg.inv(base_from_wrist @ wrist_from_cam) @ base_from_object)
     x = eyeinhand.handeye({"poses": poses}, method="park")
     got = np.eye(4)
     got[:3, :3] = rotation(np.radians(x["rotation_vector_deg"]))
@@ -171,13 +177,7 @@ def test_handeye_eye_to_hand_and_bad_options():
     base_from_cam[:3, 3] = [900.0, 200.0, 700.0]
     wrist_from_object = np.eye(4)
     wrist_from_object[:3, 3] = [0.0, 20.0, 80.0]
-    poses = []
-    for _ in range(8):
-        base_from_wrist = np.eye(4)
-        base_from_wrist[:3, :3] = rotation(rng.normal(0, 0.5, 3))
-        base_from_wrist[:3, 3] = rng.normal(0, 100, 3) + [500, 0, 500]
-        cam_from_object = np.linalg.inv(base_from_cam) @ base_from_wrist @ wrist_from_object
-        poses.append({"base_from_wrist": base_from_wrist.tolist(), "cam_from_object": cam_from_object.tolist()})
+    poses = chain_poses(rng, lambda base_from_wrist: np.linalg.inv(base_from_cam) @ base_from_wrist @ wrist_from_object)
     x = eyeinhand.handeye({"poses": poses}, method="park", mount="eye-to-hand")
     assert x["mount"] == "eye-to-hand"
     got = np.eye(4)

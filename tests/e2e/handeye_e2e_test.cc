@@ -74,17 +74,25 @@ TEST(HandEyeCli, AllMethodsText) {
   fs::remove_all(dir);
 }
 
-TEST(HandEyeCli, PointsWithCamera) {
-  const auto dir = TempDir("handeye_pts");
+// DATA.json of 8 wrist-rotation poses with target points (0.3 px) and a camera, robot noise
+// robot_sd (degrees and mm); no cam_from_object: the CLI estimates them from the points.
+std::string WritePointsData(const fs::path& dir, double robot_sd) {
   HandEyeSimOptions o;
   o.protocol = HandEyeProtocol::kWristRotations;
   o.num_poses = 8;
   o.max_rotation_deg = 6.0;
   o.with_points = true;
   o.pixel_sd = 0.3;
+  o.robot_rotation_sd_deg = robot_sd;
+  o.robot_translation_sd = robot_sd;
   HandEyeSimScene s = SimulateHandEye(o);
-  for (auto& p : s.poses) p.cam_from_object.reset();  // the CLI estimates them from the points
-  const std::string data = WriteData(dir, s, true);
+  for (auto& p : s.poses) p.cam_from_object.reset();
+  return WriteData(dir, s, true);
+}
+
+TEST(HandEyeCli, PointsWithCamera) {
+  const auto dir = TempDir("handeye_pts");
+  const std::string data = WritePointsData(dir, 0.0);
   const CliResult r = RunCli("handeye " + data + " --format json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
@@ -129,17 +137,7 @@ TEST(HandEyeCli, PointsWithCamera) {
 // robot_rotation_deg; isotropic writes none; an unknown name is bad input.
 TEST(HandEyeCli, RobotRotationModelOption) {
   const auto dir = TempDir("handeye_rot_model");
-  HandEyeSimOptions o;
-  o.protocol = HandEyeProtocol::kWristRotations;
-  o.num_poses = 8;
-  o.max_rotation_deg = 6.0;
-  o.with_points = true;
-  o.pixel_sd = 0.3;
-  o.robot_rotation_sd_deg = 0.2;
-  o.robot_translation_sd = 0.2;
-  HandEyeSimScene s = SimulateHandEye(o);
-  for (auto& p : s.poses) p.cam_from_object.reset();
-  const std::string data = WriteData(dir, s, true);
+  const std::string data = WritePointsData(dir, 0.2);
   const CliResult per_axis = RunCli("handeye " + data + " --robot-rotation-model per-axis --format json");
   ASSERT_EQ(per_axis.exit_code, 0) << per_axis.err;
   const auto j = nlohmann::json::parse(per_axis.out);
