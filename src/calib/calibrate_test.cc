@@ -833,13 +833,6 @@ TEST(CalibrateCamera, ImageCovarianceThatIsNotPositiveDefiniteIsRefused) {
   EXPECT_EQ(pa.cam_from_object.translation, pb.cam_from_object.translation);
 }
 
-// The stop is at the minimum or says it is not. Levenberg-Marquardt stops when a damped step
-// predicts a decrease below (last_step_sd sigma)^2; in the long, nearly flat valley of a rational
-// model whose numerator and denominator nearly share a factor, the damping alone makes that step
-// short. On planar views other than the benchmark's: a result that names no undetermined parameter
-// ends within 0.01 sigma^2 of C2's minimum (a long run without the statistical stop: 1e-4 sigma^2
-// per last step, with linear convergence a few times that), and one that names them (the message
-// says "not at the minimum") is above that minimum by more than the stop's tolerance.
 // Whether the rational camera's radial map r N(r^2) / D(r^2) is defined and increasing over the
 // radii of the views' points at their poses, by a dense scan of r^2 (independent of the model's own
 // validity region): a calibration must never end on a camera that folds or has a pole among them.
@@ -870,6 +863,13 @@ std::vector<Rigid3> PosesOf(const CalibrationResult& r) {
   return poses;
 }
 
+// The stop is at the minimum or says it is not. Levenberg-Marquardt stops when a damped step
+// predicts a decrease below (last_step_sd sigma)^2; in the long, nearly flat valley of a rational
+// model whose numerator and denominator nearly share a factor, the damping alone makes that step
+// short. On planar views other than the benchmark's: a result that names no undetermined parameter
+// ends within 0.01 sigma^2 of C2's minimum (a long run without the statistical stop: 1e-4 sigma^2
+// per last step, with linear convergence a few times that), and one that names them (the message
+// says "not at the minimum") is above that minimum by more than the stop's tolerance.
 TEST(CalibrateCamera, SaysWhenTheStopIsNotAtTheMinimum) {
   struct Case {
     Camera truth;
