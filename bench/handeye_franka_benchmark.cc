@@ -64,12 +64,14 @@ Rigid3 MeanChain(const std::vector<HandEyePose>& poses, const Rigid3& x) {
   return MeanRigid(chain);
 }
 
-Solver Ours(HandEyeMethod m, HandEyeMount mount = HandEyeMount::kEyeInHand) {
-  return [m, mount](const std::vector<HandEyePose>& poses, const Camera& camera, Rigid3* x, Rigid3* z) {
+Solver Ours(HandEyeMethod m, HandEyeMount mount = HandEyeMount::kEyeInHand,
+            HandEyeRobotRotationModel model = HandEyeRobotRotationModel::kSelect) {
+  return [m, mount, model](const std::vector<HandEyePose>& poses, const Camera& camera, Rigid3* x, Rigid3* z) {
     HandEyeOptions o;
     o.method = m;
     o.mount = mount;
     o.detect_outliers = false;
+    o.robot_rotation_model = model;
     const HandEyeResult r = CalibrateHandEye(poses, o, m == HandEyeMethod::kRefine ? &camera : nullptr);
     *x = r.wrist_from_cam;
     *z = r.base_from_object;
@@ -228,7 +230,13 @@ int Visp2018(const std::filesystem::path& data) {
   std::printf("\nViSP 2018 pose pairs: leave-one-out prediction of the held-out target pose, %d stations\n", n);
   std::printf("%-22s %12s %12s %12s %12s\n", "method", "RMS deg", "median deg", "RMS mm", "median mm");
   const Camera none;
-  for (const Entry& e : Entries(HandEyeMount::kEyeInHand)) {
+  std::vector<Entry> entries = Entries(HandEyeMount::kEyeInHand);
+  // The default selects the robot rotation model; the two models forced, for comparison.
+  entries.insert(entries.begin() + 1, {{"  refine, isotropic", Ours(HandEyeMethod::kRefine, HandEyeMount::kEyeInHand,
+                                                                    HandEyeRobotRotationModel::kIsotropic)},
+                                       {"  refine, vertical", Ours(HandEyeMethod::kRefine, HandEyeMount::kEyeInHand,
+                                                                   HandEyeRobotRotationModel::kVerticalSeparate)}});
+  for (const Entry& e : entries) {
     std::vector<double> rot, trans;
     for (int i = 0; i < n; ++i) {
       std::vector<HandEyePose> train;
@@ -326,16 +334,8 @@ int main(int argc, char** argv) {
 
   std::vector<Entry> entries = Entries(HandEyeMount::kEyeInHand);
   // The default's robot rotation model is selected by the data; the isotropic one for comparison.
-  entries.insert(entries.begin() + 1,
-                 {"  refine, isotropic", [](const std::vector<HandEyePose>& train, const Camera& camera, Rigid3* x, Rigid3* z) {
-                    HandEyeOptions o;
-                    o.detect_outliers = false;
-                    o.robot_rotation_model = HandEyeRobotRotationModel::kIsotropic;
-                    const HandEyeResult r = CalibrateHandEye(train, o, &camera);
-                    *x = r.wrist_from_cam;
-                    *z = r.base_from_object;
-                    return r.IsUsable();
-                  }});
+  entries.insert(entries.begin() + 1, {"  refine, isotropic", Ours(HandEyeMethod::kRefine, HandEyeMount::kEyeInHand,
+                                                                   HandEyeRobotRotationModel::kIsotropic)});
 #ifndef EYEINHAND_HAVE_OPENCV
   std::printf("(OpenCV not found: eyeinhand only)\n");
 #endif

@@ -178,6 +178,45 @@ TEST(HandEyeML, PosesRobotDominant) {
   const Scene s = MakeViewingScene(rng, 10, 40.0, false);
   const MonteCarlo mc = RunTrials(s, kRobotDominant, HandEyeMount::kEyeInHand, 200, false, 0.0, 3);
   ExpectHonestAndBest(mc, "eye-in-hand, robot dominant");
+  // Isotropic robot errors: the vertical model is kept when 2 (l_v - l_i) > 2, about chi-square(1):
+  // p = 0.157 per trial; 3 binomial sd above the mean at most.
+  std::printf("vertical model kept in %d of 200 trials\n", mc.vertical_selected);
+  EXPECT_LT(mc.vertical_selected, 200 * 0.157 + 3.0 * std::sqrt(200 * 0.157 * 0.843));
+}
+
+// Pose-only, robot rotation errors of an upright robot deflecting under gravity: 0.3 degree about
+// the base's horizontal axes, 0.03 about its vertical, the robot the dominant error (camera 0.02 deg
+// / 0.05 mm about the target), 10 poses; eye-in-hand and eye-to-hand (there the robot's error is
+// about the base axes while the chain's rotation is in the flange frame).
+void ExpectVerticalModelKeptAndBetter(const Scene& s, HandEyeMount mount, uint32_t seed, const char* what) {
+  NoiseSpec robot{0.0, 0.5, 0.02, 0.05, CameraNoise::kAboutTarget};
+  robot.robot_rot_base_deg = Eigen::Vector3d(0.3, 0.3, 0.03);
+  const MonteCarlo iso = RunTrials(s, robot, mount, 100, false, 0.0, seed, HandEyeRobotRotationModel::kIsotropic);
+  const MonteCarlo sel = RunTrials(s, robot, mount, 100, false, 0.0, seed);
+  std::printf("%s: isotropic model: chi2 / 6 %.3f, median %.4f deg %.3f mm\n", what, iso.mean_chi2 / 6,
+              Median(iso.rot_deg), Median(iso.trans));
+  std::printf("%s: selected model: chi2 / 6 %.3f, median %.4f deg %.3f mm, vertical kept in %d of 100\n", what,
+              sel.mean_chi2 / 6, Median(sel.rot_deg), Median(sel.trans), sel.vertical_selected);
+  ExpectHonestAndBest(sel, what);
+  // A tenfold sd ratio with 10 poses: the vertical model is kept in most trials, and it makes X more
+  // accurate than the isotropic model on the same trials (sign test, 3 sd above half).
+  EXPECT_GT(sel.vertical_selected, 50) << what;
+  int better = 0;
+  for (size_t t = 0; t < sel.rot_deg.size(); ++t) better += sel.rot_deg[t] < iso.rot_deg[t];
+  EXPECT_GT(better, 50 + 3 * 5) << what << ": trials where the selected model's rotation error is smaller";
+  ASSERT_TRUE(sel.last_noise.robot_rotation_base_axes.has_value()) << what;
+}
+
+TEST(HandEyeML, PosesVerticalRobotRotation) {
+  std::mt19937 rng(51);
+  ExpectVerticalModelKeptAndBetter(MakeViewingScene(rng, 10, 40.0, false), HandEyeMount::kEyeInHand, 11,
+                                   "poses, vertical robot rotation");
+}
+
+TEST(HandEyeML, EyeToHandPosesVerticalRobotRotation) {
+  std::mt19937 rng(52);
+  ExpectVerticalModelKeptAndBetter(MakeEyeToHandScene(rng, 10, 40.0, false), HandEyeMount::kEyeToHand, 12,
+                                   "eye-to-hand poses, vertical robot rotation");
 }
 
 TEST(HandEyeML, EyeToHandPoses) {
@@ -253,6 +292,26 @@ TEST(HandEyeML, PointsVerticalRobotRotation) {
   int better = 0;
   for (size_t t = 0; t < sel.rot_deg.size(); ++t) better += sel.rot_deg[t] < iso.rot_deg[t];
   EXPECT_GT(better, 50 + 3 * 5) << "trials where the selected model's rotation error is smaller";
+}
+
+// The same errors eye-to-hand: the robot's rotation errors are about the base axes, the stations'
+// corrections are taken there too.
+TEST(HandEyeML, EyeToHandPointsVerticalRobotRotation) {
+  std::mt19937 rng(53);
+  const Scene s = MakeEyeToHandScene(rng, 10, 35.0, true);
+  NoiseSpec robot{0.0, 0.5, 0.0, 0.0, CameraNoise::kAboutTarget};
+  robot.robot_rot_base_deg = Eigen::Vector3d(0.3, 0.3, 0.03);
+  const MonteCarlo iso = RunTrials(s, robot, HandEyeMount::kEyeToHand, 60, true, 0.3, 13, HandEyeRobotRotationModel::kIsotropic);
+  const MonteCarlo sel = RunTrials(s, robot, HandEyeMount::kEyeToHand, 60, true, 0.3, 13);
+  std::printf("isotropic model: chi2 / 6 %.3f, median %.4f deg %.3f mm\n", iso.mean_chi2 / 6, Median(iso.rot_deg),
+              Median(iso.trans));
+  std::printf("selected model: chi2 / 6 %.3f, median %.4f deg %.3f mm, vertical kept in %d of 60\n",
+              sel.mean_chi2 / 6, Median(sel.rot_deg), Median(sel.trans), sel.vertical_selected);
+  ExpectHonestAndBest(sel, "eye-to-hand points, vertical robot rotation");
+  ExpectHonestAndBest(iso, "eye-to-hand points, vertical robot rotation, isotropic model");
+  // The tenfold ratio about the base axes is seen (with the corrections' axes taken in the flange
+  // frame it is kept in about a third of the trials).
+  EXPECT_GT(sel.vertical_selected, 45);
 }
 
 TEST(HandEyeML, EyeToHandPoints) {

@@ -50,8 +50,8 @@
 // extrapolation s + q d / (1 - q) (d the last change) jumps to its limit, which the following plain
 // steps then confirm. The pixel sums of each station (its 6 x 6 normal matrix in the twist of C)
 // are kept, so re-weighting the system (the covariance's variance derivatives) projects no point.
-// The robot rotation prior has variances per base axis (eye-to-hand, phi about the flange axes:
-// R^T diag(s^2) R, R the measured base_from_wrist rotation), pooled over groups of axes: one group
+// The robot rotation prior has variances per base axis (phi is about the base axes on both mounts:
+// R_A <- Exp(phi) R_A), pooled over groups of axes: one group
 // (isotropic), {x, y} and {z} (an upright arm deflecting about the horizontal axes), or one per
 // axis; each group's variance is |e_g|^2 / r_g. The default fits the isotropic model, screens it by
 // a score test of the vertical group's excess, and fits the vertical model when the screen fires,
@@ -115,8 +115,41 @@ Vector6d PoseResidual(const Rigid3& a, const Rigid3& b, const Rigid3& x, const R
   return r;
 }
 
-// Variance components of the pose refinement.
-enum PoseComponent { kRobotRot, kCamRot, kTargetRot, kTrans, kNumPoseComponents };
+// Variance components of the pose refinement. The robot rotation has one component per group of
+// base axes of its model (RotationAxisGroups): kRobotRot (all axes, or the first group) and, for the
+// anisotropic models, kRobotRot2 and kRobotRot3.
+enum PoseComponent { kRobotRot, kCamRot, kTargetRot, kTrans, kRobotRot2, kRobotRot3, kNumPoseComponents };
+// The component of robot rotation group a.
+constexpr int RobotComponent(int a) { return a == 0 ? kRobotRot : kRobotRot2 + (a - 1); }
+using ComponentSquare = Eigen::Matrix<double, kNumPoseComponents, kNumPoseComponents>;
+using ComponentColumn = Eigen::Matrix<double, kNumPoseComponents, 1>;
+
+// Robot rotation models: the groups of base axes sharing one variance.
+enum class RotationModel { kIsotropic, kVertical, kPerAxis };
+
+std::vector<std::vector<int>> RotationAxisGroups(RotationModel m) {
+  switch (m) {
+    case RotationModel::kIsotropic:
+      return {{0, 1, 2}};
+    case RotationModel::kVertical:
+      return {{0, 1}, {2}};
+    case RotationModel::kPerAxis:
+      break;
+  }
+  return {{0}, {1}, {2}};
+}
+
+const char* ModelName(RotationModel m) {
+  switch (m) {
+    case RotationModel::kIsotropic:
+      return "isotropic";
+    case RotationModel::kVertical:
+      return "base z separate";
+    case RotationModel::kPerAxis:
+      break;
+  }
+  return "per base axis";
+}
 // Matrices and vectors over a subset of the components (no heap).
 using ComponentMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kNumPoseComponents, kNumPoseComponents>;
 using ComponentVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kNumPoseComponents, 1>;
@@ -125,11 +158,20 @@ using ComponentVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kNumPoseComp
 // G_camera = [I; -As(u)] R_A'X, G_target = [I; 0] R_A'X, G_translation = [0; I]. Every quantity of
 // the refinement is invariant to a rotation of one component's three columns (C_i = sum theta G G^T,
 // traces and norms of G^T (.) G blocks), so the factor R_A'X is dropped below.
+// With an anisotropic robot rotation model, robot group a has G_a = G_robot P_a, P_a the projector
+// onto the group's base axes in the frame of phi (P_a = M^T E_a M, M the rotation from the frame of
+// phi to the base: I eye-in-hand, the measured base_from_wrist rotation eye-to-hand; E_a the
+// diagonal 0/1 mask of the group's axes): C_i's robot part is G_robot (sum_a theta_a P_a) G_robot^T,
+// rotation errors with variance theta_a about the group's base axes. Projectors keep three columns
+// per component (G_a G_a^T = G_robot P_a G_robot^T since P_a P_a^T = P_a).
 struct PoseLevers {
   Eigen::Vector3d v, u;
+  int groups = 1;           // robot rotation groups; 1: isotropic (no projectors)
+  Eigen::Matrix3d proj[3];  // groups > 1: P_a
 };
 
-PoseLevers NoiseLevers(const Rigid3& a_chain, const Rigid3& b, const Rigid3& x, bool eye_to_hand) {
+PoseLevers NoiseLevers(const Rigid3& a_chain, const Rigid3& b, const Rigid3& x, bool eye_to_hand,
+                       const std::vector<std::vector<int>>& groups) {
   PoseLevers n;
   if (!eye_to_hand) {
     n.v = a_chain.rotation * (x.rotation * b.translation + x.translation);  // T_W - T_A
@@ -138,22 +180,42 @@ PoseLevers NoiseLevers(const Rigid3& a_chain, const Rigid3& b, const Rigid3& x, 
     n.v = a.rotation.transpose() * ((x * b).translation - a.translation);
   }
   n.u = a_chain.rotation * (x.rotation * b.translation);
+  n.groups = static_cast<int>(groups.size());
+  if (n.groups > 1) {
+    for (int a = 0; a < n.groups; ++a) {
+      n.proj[a].setZero();
+      for (int k : groups[a]) {
+        // M^T e_k: e_k eye-in-hand; eye-to-hand row k of base_from_wrist's rotation = column k of
+        // the chain pose's (wrist_from_base).
+        const Eigen::Vector3d axis = eye_to_hand ? Eigen::Vector3d(a_chain.rotation.col(k)) : Eigen::Vector3d::Unit(k);
+        n.proj[a].noalias() += axis * axis.transpose();
+      }
+    }
+  }
   return n;
 }
 
-// G^T M for the stacked G = [G_robot G_camera G_target G_translation] (rotation factors dropped):
-// rows [M1 + As(v) M2; M1 + As(u) M2; M1; M2] for M = [M1; M2].
+// G^T M for the stacked G = [G_robot G_camera G_target G_translation G_robot2 G_robot3] (rotation
+// factors dropped; the blocks of robot groups past the model's left unset): rows [M1 + As(v) M2;
+// M1 + As(u) M2; M1; M2] for M = [M1; M2], each robot group's rows P_a (M1 + As(v) M2).
 template <int C>
-Eigen::Matrix<double, 12, C> GtM(const PoseLevers& l, const Eigen::Matrix<double, 6, C>& m) {
-  Eigen::Matrix<double, 12, C> out;
+Eigen::Matrix<double, 3 * kNumPoseComponents, C> GtM(const PoseLevers& l, const Eigen::Matrix<double, 6, C>& m) {
+  Eigen::Matrix<double, 3 * kNumPoseComponents, C> out;
   const auto m1 = m.template topRows<3>();
   const auto m2 = m.template bottomRows<3>();
-  out.template middleRows<3>(0) = m1 + Skew(l.v).lazyProduct(m2);
+  const Eigen::Matrix<double, 3, C> robot = m1 + Skew(l.v).lazyProduct(m2);
+  if (l.groups == 1) {
+    out.template middleRows<3>(0) = robot;
+  } else {
+    for (int a = 0; a < l.groups; ++a) out.template middleRows<3>(3 * RobotComponent(a)) = l.proj[a].lazyProduct(robot);
+  }
   out.template middleRows<3>(3) = m1 + Skew(l.u).lazyProduct(m2);
   out.template middleRows<3>(6) = m1;
   out.template middleRows<3>(9) = m2;
   return out;
 }
+
+bool InverseSpd6(const Matrix6d& c, Matrix6d* w, double* log_det);
 
 // W = C^-1 and log det C of the pose covariance C = sum_k theta_k G_k G_k^T + diag(floor) (floor:
 // one value for the rotation rows, one for the translation rows); false when C is not positive
@@ -162,7 +224,24 @@ Eigen::Matrix<double, 12, C> GtM(const PoseLevers& l, const Eigen::Matrix<double
 //   D = theta_r (|v|^2 I - v v^T) + theta_c (|u|^2 I - u u^T) + (theta_T + floor_T) I,
 // inverted by blocks: S = D + As(w) As(w) / a (the Schur complement of a I), W22 = S^-1,
 // W12 = -As(w) S^-1 / a, W11 = I / a + W12 As(w) / a; log det C = 3 log a + log det S.
+// Anisotropic robot rotation (Sigma_r = sum_a theta_a P_a): C = [[Sigma_r + (theta_c + theta_t +
+// floor_r) I, Sigma_r As(v) + theta_c As(u)], [its transpose, -As(v) Sigma_r As(v) + theta_c (|u|^2 I
+// - u u^T) + (theta_T + floor_T) I]], inverted by Cholesky.
 bool PoseWeight(const PoseLevers& l, const double* theta, const Vector6d& floor, Matrix6d* wm, double* log_det) {
+  if (l.groups > 1) {
+    Eigen::Matrix3d sr = Eigen::Matrix3d::Zero();
+    for (int a = 0; a < l.groups; ++a) sr.noalias() += theta[RobotComponent(a)] * l.proj[a];
+    const Eigen::Matrix3d sv = Skew(l.v), su = Skew(l.u);
+    Matrix6d c;
+    c.topLeftCorner<3, 3>() = sr;
+    c.topLeftCorner<3, 3>().diagonal().array() += theta[kCamRot] + theta[kTargetRot] + floor(0);
+    const Eigen::Matrix3d off = sr * sv + theta[kCamRot] * su;
+    c.topRightCorner<3, 3>() = off;
+    c.bottomLeftCorner<3, 3>() = off.transpose();
+    c.bottomRightCorner<3, 3>() = -(sv * sr * sv) - theta[kCamRot] * (su * su);
+    c.bottomRightCorner<3, 3>().diagonal().array() += theta[kTrans] + floor(3);
+    return InverseSpd6(c, wm, log_det);
+  }
   const double a = theta[kRobotRot] + theta[kCamRot] + theta[kTargetRot] + floor(0);
   if (!(a > 0.0)) return false;
   const Eigen::Vector3d w = theta[kRobotRot] * l.v + theta[kCamRot] * l.u;
@@ -222,13 +301,13 @@ struct PoseLinear {
 };
 
 void Linearise(std::span<const HandEyePose> poses, const Rigid3& x, const Rigid3& z, bool eye_to_hand,
-               std::vector<PoseLinear>* lin) {
+               const std::vector<std::vector<int>>& groups, std::vector<PoseLinear>* lin) {
   lin->resize(poses.size());
   for (size_t i = 0; i < poses.size(); ++i) {
     const HandEyePose& p = poses[i];
     PoseLinear& l = (*lin)[i];
     l.e = PoseResidual(p.base_from_wrist, *p.cam_from_object, x, z, &l.j);
-    l.g = NoiseLevers(p.base_from_wrist, *p.cam_from_object, x, eye_to_hand);
+    l.g = NoiseLevers(p.base_from_wrist, *p.cam_from_object, x, eye_to_hand, groups);
   }
 }
 
@@ -305,9 +384,10 @@ struct PosePass {
   Matrix12d n, l, linv, ninv;  // N = L L^T; L^-1 and N^-1 on full passes
   Vector12d grad, dx;
   double c2 = 0.0, ll = 0.0;
-  Eigen::Matrix4d f = Eigen::Matrix4d::Zero();
-  Eigen::Matrix4d g = Eigen::Matrix4d::Zero();  // y^T P Q_k P Q_l P y
-  Eigen::Vector4d d = Eigen::Vector4d::Zero(), s = Eigen::Vector4d::Zero(), share = Eigen::Vector4d::Zero();
+  int groups = 1;  // robot rotation groups of the linearisation; components 0 .. kTrans + groups - 1
+  ComponentSquare f = ComponentSquare::Zero();
+  ComponentSquare g = ComponentSquare::Zero();  // y^T P Q_k P Q_l P y
+  ComponentColumn d = ComponentColumn::Zero(), s = ComponentColumn::Zero(), share = ComponentColumn::Zero();
   Matrix12d at[kNumPoseComponents];
   std::vector<Matrix6d> w;      // per pose (full passes)
   std::vector<Matrix6x12> t;    // W J (during the pass), then W J L^-T
@@ -320,7 +400,8 @@ struct PosePass {
 
 // The 3 x 3 blocks G_k^T M G_l (k <= l) of a symmetric 6 x 6 M = [[A, B], [B^T, D]]. The rows
 // G_k^T M = [X_k, Y_k] are [A + As(v) B^T, B + As(v) D] (robot), the same with u (camera), [A, B]
-// (target) and [B^T, D] (translation); [X, Y] G_l is X - Y As(v), X - Y As(u), X and Y.
+// (target) and [B^T, D] (translation); [X, Y] G_l is X - Y As(v), X - Y As(u), X and Y. Robot
+// groups (G_a = G_robot P_a): P_a (robot block) P_b and P_a (robot block with l).
 struct ComponentBlocks {
   Eigen::Matrix3d b[kNumPoseComponents][kNumPoseComponents];  // k <= l
   // <block kl, other's block kl>, either order (the block lk is the transpose of kl).
@@ -346,6 +427,23 @@ ComponentBlocks Blocks(const PoseLevers& g, const Matrix6d& m) {
   out.b[kTargetRot][kTargetRot] = a;
   out.b[kTargetRot][kTrans] = c;
   out.b[kTrans][kTrans] = d;
+  if (g.groups > 1) {
+    const Eigen::Matrix3d rr = out.b[kRobotRot][kRobotRot];
+    const Eigen::Matrix3d rl[3] = {out.b[kRobotRot][kCamRot], out.b[kRobotRot][kTargetRot], out.b[kRobotRot][kTrans]};
+    for (int ga = 0; ga < g.groups; ++ga) {
+      const int ka = RobotComponent(ga);
+      const Eigen::Matrix3d prr = g.proj[ga] * rr;
+      for (int gb = ga; gb < g.groups; ++gb) out.b[ka][RobotComponent(gb)] = prr * g.proj[gb];
+      for (int l = kCamRot; l <= kTrans; ++l) {
+        const Eigen::Matrix3d pl = g.proj[ga] * rl[l - kCamRot];
+        if (ka < l) {
+          out.b[ka][l] = pl;
+        } else {
+          out.b[l][ka] = pl.transpose();
+        }
+      }
+    }
+  }
   return out;
 }
 
@@ -372,6 +470,8 @@ void RunPosePass(const std::vector<PoseLinear>& lin, const double theta_eff[kNum
                  const Vector6d& floor, bool full, PosePass* p) {
   const size_t n = lin.size();
   p->ok = false;
+  p->groups = n > 0 ? lin.front().g.groups : 1;
+  const int nk = kTrans + p->groups;  // components in use
   p->n.setZero();
   p->grad.setZero();
   p->c2 = 0.0;
@@ -440,8 +540,8 @@ void RunPosePass(const std::vector<PoseLinear>& lin, const double theta_eff[kNum
     }
     const ComponentBlocks h = Blocks(g.g, p->w[i]);
     const ComponentBlocks v = Blocks(g.g, Matrix6d(t.lazyProduct(t.transpose())));
-    const Eigen::Matrix<double, 12, 1> r = GtM<1>(g.g, Vector6d(p->we[i] + wj * p->dx));
-    const Matrix12d tgt = GtM<12>(g.g, t).transpose();  // T^T G
+    const Eigen::Matrix<double, 3 * kNumPoseComponents, 1> r = GtM<1>(g.g, Vector6d(p->we[i] + wj * p->dx));
+    const Eigen::Matrix<double, 12, 3 * kNumPoseComponents> tgt = GtM<12>(g.g, t).transpose();  // T^T G
     // Q_k P y = G_k b_k (b_k = G_k^T W r): its W-products with the other components and J^T W G_k b_k.
     const PoseLevers& lv = g.g;
     const Eigen::Vector3d b0 = r.segment<3>(0), b1 = r.segment<3>(3), b2 = r.segment<3>(6), b3 = r.segment<3>(9);
@@ -450,26 +550,30 @@ void RunPosePass(const std::vector<PoseLinear>& lin, const double theta_eff[kNum
     gb[kCamRot] << b1, -lv.u.cross(b1);
     gb[kTargetRot] << b2, Eigen::Vector3d::Zero();
     gb[kTrans] << Eigen::Vector3d::Zero(), b3;
-    for (int k = 0; k < kNumPoseComponents; ++k) {
+    for (int ga = 1; ga < p->groups; ++ga) {
+      const Eigen::Vector3d ba = r.segment<3>(3 * RobotComponent(ga));
+      gb[RobotComponent(ga)] << ba, -lv.v.cross(ba);
+    }
+    for (int k = 0; k < nk; ++k) {
       c.col(k).noalias() += wj.transpose() * gb[k];
-      for (int l = k; l < kNumPoseComponents; ++l)
+      for (int l = k; l < nk; ++l)
         p->g(k, l) += r.segment<3>(3 * k).dot(h.b[k][l] * r.segment<3>(3 * l));
     }
-    for (int k = 0; k < kNumPoseComponents; ++k) {
+    for (int k = 0; k < nk; ++k) {
       const auto tk = tgt.middleCols<3>(3 * k);
       p->share(k) += h.b[k][k].trace();
       p->d(k) += h.b[k][k].trace() - v.b[k][k].trace();
       p->s(k) += r.segment<3>(3 * k).squaredNorm();
       p->at[k].noalias() += tk.lazyProduct(tk.transpose());
-      for (int l = k; l < kNumPoseComponents; ++l) {
+      for (int l = k; l < nk; ++l) {
         const Eigen::Matrix3d& vkl = v.b[k][l];
         p->f(k, l) += (h.b[k][l] - vkl).squaredNorm() - vkl.squaredNorm();
       }
     }
   }
   const Eigen::Matrix<double, 12, kNumPoseComponents> lc = p->linv.triangularView<Eigen::Lower>() * c;
-  for (int k = 0; k < kNumPoseComponents; ++k)
-    for (int l = k; l < kNumPoseComponents; ++l) {
+  for (int k = 0; k < nk; ++k)
+    for (int l = k; l < nk; ++l) {
       p->f(k, l) += (p->at[k].array() * p->at[l].array()).sum();
       p->f(l, k) = p->f(k, l);
       p->g(k, l) -= lc.col(k).dot(lc.col(l));
@@ -547,8 +651,8 @@ ComponentMatrix SymmetricPseudoInverse(const ComponentMatrix& a) {
 // g - f / 2 with g_kl = y^T P Q_k P Q_l P y), when it is positive definite there (Newton: quadratic
 // convergence where Fisher scoring converges linearly, with a rate set by how far the data's g is
 // from its expectation f, slow with few poses); else the expected information f (Fisher scoring).
-Eigen::Matrix4d NewtonOrFisher(const PosePass& p, const std::vector<int>& free_list) {
-  const Eigen::Matrix4d observed = 2.0 * p.g - p.f;
+ComponentSquare NewtonOrFisher(const PosePass& p, const std::vector<int>& free_list) {
+  const ComponentSquare observed = 2.0 * p.g - p.f;
   const int m = static_cast<int>(free_list.size());
   ComponentMatrix e(m, m);
   ComponentVector sc(m);
@@ -571,7 +675,7 @@ Eigen::Matrix4d NewtonOrFisher(const PosePass& p, const std::vector<int>& free_l
 // components that would fall to their floor or below are set to the floor and the step of the others
 // re-solved with that change. False when the step is not finite.
 template <typename Floor>
-bool ScoringStep(const PosePass& p, const Eigen::Matrix4d& info, const double* theta, const std::vector<int>& free_list,
+bool ScoringStep(const PosePass& p, const ComponentSquare& info, const double* theta, const std::vector<int>& free_list,
                  Floor&& floor_of, double* out) {
   for (int k = 0; k < kNumPoseComponents; ++k) out[k] = theta[k];
   std::vector<int> set = free_list, clamped;
@@ -615,8 +719,8 @@ HandEyeResult RefineOnPoses(std::span<const HandEyePose> poses, const HandEyeRes
 
   // Fixed and free components. Translation: fixed part from the given sds, free when either is not
   // given.
-  double theta[kNumPoseComponents];
-  bool free[kNumPoseComponents];
+  double theta[kNumPoseComponents] = {};
+  bool free[kNumPoseComponents] = {};
   auto sq = [](double v) { return v * v; };
   const std::optional<double> rot_given[3] = {given.robot_rotation, given.camera_rotation, given.target_rotation};
   for (int k = 0; k < 3; ++k) {
@@ -629,9 +733,6 @@ HandEyeResult RefineOnPoses(std::span<const HandEyePose> poses, const HandEyeRes
   theta[kTrans] = trans_free ? 0.0 : trans_fixed;
   bool any_free = false;
   for (bool f : free) any_free |= f;
-  std::vector<int> free_list;
-  for (int k = 0; k < kNumPoseComponents; ++k)
-    if (free[k]) free_list.push_back(k);
 
   // Start of the free components from the raw residuals.
   const double length = LengthScale(poses);
@@ -659,88 +760,189 @@ HandEyeResult RefineOnPoses(std::span<const HandEyePose> poses, const HandEyeRes
     if (trans_free) out[kTrans] += trans_fixed;
   };
 
+  // The free components of a robot rotation model: the robot's groups past the first join kRobotRot.
+  auto free_components = [&](RotationModel model) {
+    std::vector<int> list;
+    for (int k = 0; k <= kTrans; ++k)
+      if (free[k]) list.push_back(k);
+    if (free[kRobotRot])
+      for (int a = 1; a < static_cast<int>(RotationAxisGroups(model).size()); ++a) list.push_back(RobotComponent(a));
+    return list;
+  };
+
   std::vector<PoseLinear> lin;
   PosePass pass, trial;
   int iterations = 0;
-  bool converged = false;
-  double last_step_sd2 = 1e300;
   const int max_iter = std::max(options.max_iterations, 1);
-  for (int it = 0; it < max_iter; ++it) {
-    ++iterations;
-    if (options.progress) options.progress(it, max_iter);
-    Linearise(poses, x, z, eth, &lin);
-    double th_eff[kNumPoseComponents];
-    effective(theta, th_eff);
-    RunPosePass(lin, th_eff, floor_diag, any_free, &pass);
-    if (!pass.ok) break;
-    const Vector12d dx = pass.dx;
-    // Variance components at this linearisation: a projected Newton (observed information) or
-    // Fisher-scoring step on the REML likelihood (NewtonOrFisher; a component that would drop below
-    // its floor is set there and the others re-solved), halved until it raises the likelihood; failing that, Foerstner's
-    // fixed-point step theta_k s_k / d_k if it raises the likelihood, else no change. A step that
-    // changes no component's share of the covariance by more than 1e-4 is taken unchecked.
-    double max_change = 0.0;
-    if (any_free) {
-      auto fraction = [&](const double* cand) {
-        double f = 0.0;
-        for (int k : free_list) f = std::max(f, std::abs(cand[k] - theta[k]) * pass.share(k) / (6.0 * n));
-        return f;
-      };
-      auto raises = [&](const double* cand) {
-        if (fraction(cand) < 1e-4) return true;
-        double cand_eff[kNumPoseComponents];
-        effective(cand, cand_eff);
-        RunPosePass(lin, cand_eff, floor_diag, false, &trial);
-        return trial.ok && trial.ll > pass.ll;
-      };
-      double scored[kNumPoseComponents], next[kNumPoseComponents];
-      for (int k = 0; k < kNumPoseComponents; ++k) next[k] = theta[k];
-      bool accept = false;
-      const Eigen::Matrix4d info = NewtonOrFisher(pass, free_list);
-      if (ScoringStep(pass, info, theta, free_list, floor_of, scored)) {
-        for (double alpha = 1.0; alpha > 0.05 && !accept; alpha *= 0.5) {
-          double cand[kNumPoseComponents];
-          for (int k = 0; k < kNumPoseComponents; ++k)
-            cand[k] = std::max(theta[k] + alpha * (scored[k] - theta[k]), floor_of(k));
-          if (raises(cand)) {
-            accept = true;
-            for (int k = 0; k < kNumPoseComponents; ++k) next[k] = cand[k];
+  struct Fit {
+    bool converged = false;
+    double last_step_sd2 = 1e300;
+  };
+  // Gauss-Newton steps of (X, Z) and scoring steps of the free variance components of `model`
+  // from the current state (x, z, theta) until both settle; lin and pass hold the last
+  // linearisation.
+  auto iterate = [&](RotationModel model) {
+    const std::vector<std::vector<int>> groups = RotationAxisGroups(model);
+    const std::vector<int> free_list = free_components(model);
+    Fit fit;
+    for (int it = 0; it < max_iter; ++it) {
+      ++iterations;
+      if (options.progress) options.progress(iterations - 1, max_iter);
+      Linearise(poses, x, z, eth, groups, &lin);
+      double th_eff[kNumPoseComponents];
+      effective(theta, th_eff);
+      RunPosePass(lin, th_eff, floor_diag, any_free, &pass);
+      if (!pass.ok) break;
+      const Vector12d dx = pass.dx;
+      // Variance components at this linearisation: a projected Newton (observed information) or
+      // Fisher-scoring step on the REML likelihood (NewtonOrFisher; a component that would drop below
+      // its floor is set there and the others re-solved), halved until it raises the likelihood; failing that, Foerstner's
+      // fixed-point step theta_k s_k / d_k if it raises the likelihood, else no change. A step that
+      // changes no component's share of the covariance by more than 1e-4 is taken unchecked.
+      double max_change = 0.0;
+      if (any_free) {
+        auto fraction = [&](const double* cand) {
+          double f = 0.0;
+          for (int k : free_list) f = std::max(f, std::abs(cand[k] - theta[k]) * pass.share(k) / (6.0 * n));
+          return f;
+        };
+        auto raises = [&](const double* cand) {
+          if (fraction(cand) < 1e-4) return true;
+          double cand_eff[kNumPoseComponents];
+          effective(cand, cand_eff);
+          RunPosePass(lin, cand_eff, floor_diag, false, &trial);
+          return trial.ok && trial.ll > pass.ll;
+        };
+        double scored[kNumPoseComponents], next[kNumPoseComponents];
+        for (int k = 0; k < kNumPoseComponents; ++k) next[k] = theta[k];
+        bool accept = false;
+        const ComponentSquare info = NewtonOrFisher(pass, free_list);
+        if (ScoringStep(pass, info, theta, free_list, floor_of, scored)) {
+          for (double alpha = 1.0; alpha > 0.05 && !accept; alpha *= 0.5) {
+            double cand[kNumPoseComponents];
+            for (int k = 0; k < kNumPoseComponents; ++k)
+              cand[k] = std::max(theta[k] + alpha * (scored[k] - theta[k]), floor_of(k));
+            if (raises(cand)) {
+              accept = true;
+              for (int k = 0; k < kNumPoseComponents; ++k) next[k] = cand[k];
+            }
           }
         }
+        if (!accept) {
+          double cand[kNumPoseComponents];
+          for (int k = 0; k < kNumPoseComponents; ++k) cand[k] = theta[k];
+          for (int k : free_list)
+            if (pass.d(k) > 0.0) cand[k] = std::max(theta[k] * pass.s(k) / pass.d(k), floor_of(k));
+          if (raises(cand))
+            for (int k = 0; k < kNumPoseComponents; ++k) next[k] = cand[k];
+        }
+        max_change = fraction(next);
+        for (int k = 0; k < kNumPoseComponents; ++k) theta[k] = next[k];
       }
-      if (!accept) {
-        double cand[kNumPoseComponents];
-        for (int k = 0; k < kNumPoseComponents; ++k) cand[k] = theta[k];
-        for (int k : free_list)
-          if (pass.d(k) > 0.0) cand[k] = std::max(theta[k] * pass.s(k) / pass.d(k), floor_of(k));
-        if (raises(cand))
-          for (int k = 0; k < kNumPoseComponents; ++k) next[k] = cand[k];
+      LeftUpdate(dx.segment<3>(0), dx.segment<3>(3), &x);
+      LeftUpdate(dx.segment<3>(6), dx.segment<3>(9), &z);
+      // Stop when the estimate is far below its sd from its limit and the variances are stable (a
+      // component that has collapsed to its floor counts as stable): the step is below 0.001 sd, or the
+      // steps shrink fast (ratio q = |dx_k| / |dx_k-1| below 0.5, in sd) and what is left after this
+      // one, about |dx_k| q / (1 - q), is below 0.003 sd.
+      const double step_sd2 = -dx.dot(pass.grad);  // dx^T N dx
+      const double q = fit.last_step_sd2 > 0.0 ? std::sqrt(step_sd2 / fit.last_step_sd2) : 1.0;
+      const bool settled = step_sd2 < 1e-6 || (q < 0.5 && step_sd2 * std::pow(q / (1.0 - q), 2) < 1e-5);
+      // Exact data: the step is at rounding level of the parameters.
+      const double tiny = 1e-13;
+      const bool rounding = dx.segment<3>(0).norm() + dx.segment<3>(6).norm() < tiny &&
+                            dx.segment<3>(3).norm() + dx.segment<3>(9).norm() < tiny * length;
+      fit.last_step_sd2 = rounding ? 0.0 : step_sd2;
+      if ((settled && max_change < 1e-3) || rounding || (it >= 10 && settled)) {
+        fit.converged = true;
+        break;
       }
-      max_change = fraction(next);
-      for (int k = 0; k < kNumPoseComponents; ++k) theta[k] = next[k];
     }
-    LeftUpdate(dx.segment<3>(0), dx.segment<3>(3), &x);
-    LeftUpdate(dx.segment<3>(6), dx.segment<3>(9), &z);
-    // Stop when the estimate is far below its sd from its limit and the variances are stable (a
-    // component that has collapsed to its floor counts as stable): the step is below 0.001 sd, or the
-    // steps shrink fast (ratio q = |dx_k| / |dx_k-1| below 0.5, in sd) and what is left after this
-    // one, about |dx_k| q / (1 - q), is below 0.003 sd.
-    const double step_sd2 = -dx.dot(pass.grad);  // dx^T N dx
-    const double q = last_step_sd2 > 0.0 ? std::sqrt(step_sd2 / last_step_sd2) : 1.0;
-    const bool settled = step_sd2 < 1e-6 || (q < 0.5 && step_sd2 * std::pow(q / (1.0 - q), 2) < 1e-5);
-    // Exact data: the step is at rounding level of the parameters.
-    const double tiny = 1e-13;
-    const bool rounding = dx.segment<3>(0).norm() + dx.segment<3>(6).norm() < tiny &&
-                          dx.segment<3>(3).norm() + dx.segment<3>(9).norm() < tiny * length;
-    last_step_sd2 = rounding ? 0.0 : step_sd2;
-    if ((settled && max_change < 1e-3) || rounding || (it >= 10 && settled)) {
-      converged = true;
-      break;
+    return fit;
+  };
+  // REML log-likelihood of `model` at the current state.
+  auto reml_at = [&](RotationModel model) {
+    std::vector<PoseLinear> l;
+    Linearise(poses, x, z, eth, RotationAxisGroups(model), &l);
+    double th_eff[kNumPoseComponents];
+    effective(theta, th_eff);
+    RunPosePass(l, th_eff, floor_diag, false, &trial);
+    return trial.ok ? trial.ll : -std::numeric_limits<double>::infinity();
+  };
+
+  // The robot rotation model, as on the points: the isotropic fit first; then, when the robot
+  // rotation variance is estimated (and not at its floor), the vertical model (base z separate) when
+  // a score test at the isotropic solution fires, kept when its REML log-likelihood gains more than
+  // its one extra component (Akaike). The score test: at the isotropic solution theta_xy = theta_z =
+  // theta_r, with U the REML score of the vertical model's active components ((s - d) / 2) and F its
+  // Fisher information (f / 2), T = U^T F^-1 U is about chi-square(1) when the errors are
+  // isotropic (U is zero along the isotropic model's directions); the vertical model is fitted when
+  // T > 1. A model named in the options is fitted after the isotropic start and kept.
+  Fit fit = iterate(RotationModel::kIsotropic);
+  RotationModel model = RotationModel::kIsotropic;
+  const HandEyeRobotRotationModel wanted = options.robot_rotation_model;
+  std::ostringstream selection;  // REML gain of the model tried, for the message
+  selection.precision(3);
+  if (free[kRobotRot] && fit.converged && wanted != HandEyeRobotRotationModel::kIsotropic &&
+      theta[kRobotRot] > 1e3 * floor_rot) {
+    std::vector<RotationModel> tries;
+    if (wanted == HandEyeRobotRotationModel::kVerticalSeparate) tries = {RotationModel::kVertical};
+    if (wanted == HandEyeRobotRotationModel::kPerBaseAxis) tries = {RotationModel::kPerAxis};
+    if (wanted == HandEyeRobotRotationModel::kSelect) {
+      std::vector<PoseLinear> l;
+      Linearise(poses, x, z, eth, RotationAxisGroups(RotationModel::kVertical), &l);
+      theta[kRobotRot2] = theta[kRobotRot];
+      double th_eff[kNumPoseComponents];
+      effective(theta, th_eff);
+      RunPosePass(l, th_eff, floor_diag, true, &trial);
+      theta[kRobotRot2] = 0.0;
+      std::vector<int> active;
+      for (int k : free_components(RotationModel::kVertical))
+        if (k == kRobotRot2 || theta[k] > 1e3 * floor_of(k)) active.push_back(k);
+      const int ka = static_cast<int>(active.size());
+      ComponentMatrix fa(ka, ka);
+      ComponentVector u(ka);
+      for (int a = 0; a < ka; ++a) {
+        u(a) = trial.s(active[a]) - trial.d(active[a]);
+        for (int b = 0; b < ka; ++b) fa(a, b) = trial.f(active[a], active[b]);
+      }
+      const double score = trial.ok ? 0.5 * u.dot(SymmetricPseudoInverse(fa) * u) : 0.0;
+      if (score > 1.0) tries = {RotationModel::kVertical};
+    }
+    for (RotationModel m : tries) {
+      const double ll = reml_at(model);
+      const Rigid3 x0 = x, z0 = z;
+      double theta0[kNumPoseComponents];
+      std::copy(theta, theta + kNumPoseComponents, theta0);
+      const std::vector<PoseLinear> lin0 = lin;
+      const PosePass pass0 = pass;
+      const Fit fit0 = fit;
+      for (int a = 1; a < static_cast<int>(RotationAxisGroups(m).size()); ++a) theta[RobotComponent(a)] = theta[kRobotRot];
+      const Fit fm = iterate(m);
+      const double ll_m = fm.converged ? reml_at(m) : -std::numeric_limits<double>::infinity();
+      const int extra = static_cast<int>(RotationAxisGroups(m).size() - RotationAxisGroups(model).size());
+      const bool keep = fm.converged && (wanted != HandEyeRobotRotationModel::kSelect || ll_m - ll > extra);
+      if (wanted == HandEyeRobotRotationModel::kSelect)
+        selection << ModelName(m) << " " << std::showpos << ll_m - ll << std::noshowpos << (keep ? " (kept)" : "");
+      if (keep) {
+        model = m;
+        fit = fm;
+      } else {
+        x = x0;
+        z = z0;
+        std::copy(theta0, theta0 + kNumPoseComponents, theta);
+        lin = lin0;
+        pass = pass0;
+        fit = fit0;
+      }
     }
   }
+  const std::vector<std::vector<int>> groups = RotationAxisGroups(model);
+  const std::vector<int> free_list = free_components(model);
+  const bool converged = fit.converged;
   // The estimate has converged when its last step is far below its sd (0.01 sd) even if the
   // variance iteration has not settled.
-  const bool estimate_converged = converged || last_step_sd2 < 1e-4;
+  const bool estimate_converged = converged || fit.last_step_sd2 < 1e-4;
   result.wrist_from_cam = x;
   result.base_from_object = z;
   result.iterations = iterations;
@@ -776,6 +978,13 @@ HandEyeResult RefineOnPoses(std::span<const HandEyePose> poses, const HandEyeRes
   HandEyeNoiseEstimate& ne = result.noise;
   ne.estimated = any_free;
   ne.robot_rotation = std::sqrt(theta[kRobotRot]);
+  if (model != RotationModel::kIsotropic) {
+    Eigen::Vector3d var;
+    for (size_t a = 0; a < groups.size(); ++a)
+      for (int k : groups[a]) var(k) = theta[RobotComponent(static_cast<int>(a))];
+    ne.robot_rotation_base_axes = var.cwiseSqrt();
+    ne.robot_rotation = std::sqrt(var.mean());
+  }
   ne.camera_rotation = std::sqrt(theta[kCamRot]);
   ne.target_rotation = std::sqrt(theta[kTargetRot]);
   ne.translation = std::sqrt(theta[kTrans] + (trans_free ? trans_fixed : 0.0));
@@ -790,12 +999,20 @@ HandEyeResult RefineOnPoses(std::span<const HandEyePose> poses, const HandEyeRes
   result.status = estimate_converged ? Status::kOk : Status::kNoConvergence;
   std::ostringstream msg;
   msg.precision(3);
-  msg << "refine on " << n << " poses (" << (any_free ? "noise estimated" : "noise given") << ": robot "
-      << DegFromRad(ne.robot_rotation) << " deg, camera about its centre " << DegFromRad(ne.camera_rotation)
+  msg << "refine on " << n << " poses (" << (any_free ? "noise estimated" : "noise given") << ": robot ";
+  if (ne.robot_rotation_base_axes) {
+    const Eigen::Vector3d d = ne.robot_rotation_base_axes->unaryExpr([](double v) { return DegFromRad(v); });
+    msg << d.x() << " / " << d.y() << " / " << d.z() << " deg about the base x / y / z";
+  } else {
+    msg << DegFromRad(ne.robot_rotation) << " deg";
+  }
+  msg << ", camera about its centre " << DegFromRad(ne.camera_rotation)
       << " deg, target about its origin " << DegFromRad(ne.target_rotation) << " deg, translation "
       << ne.translation << "): "
       << (converged ? "converged" : estimate_converged ? "converged (variances to > 1e-4)" : "no convergence")
       << " in " << iterations << " iterations";
+  if (selection.tellp() > 0)
+    msg << "; robot rotation model " << ModelName(model) << " (REML gain over isotropic: " << selection.str() << ")";
   result.message = msg.str();
   return result;
 }
@@ -863,10 +1080,7 @@ Matrix6d DirectionwiseMax(const Matrix6d& c, const Matrix6d& v, double* widest) 
 }
 
 struct Station {
-  Rigid3 robot0;                           // measured base_from_wrist (eye-to-hand: wrist_from_base)
-  // Rotation from the frame of phi to the base frame: I, or (eye-to-hand, phi about the flange
-  // axes) the measured base_from_wrist rotation (the sign of phi is irrelevant to its variance).
-  Eigen::Matrix3d base_from_phi = Eigen::Matrix3d::Identity();
+  Rigid3 robot0;  // measured base_from_wrist (the chain pose's inverse eye-to-hand)
   Eigen::Vector3d phi = Eigen::Vector3d::Zero(), rho = Eigen::Vector3d::Zero();  // correction
   Rigid3 Robot() const { return Rigid3(RotationFromVector(phi) * robot0.rotation, robot0.translation + rho); }
 };
@@ -928,33 +1142,6 @@ class VarianceHistory {
   int count_ = 0;
 };
 
-// Robot rotation models of the points refinement: the groups of base axes sharing one variance.
-enum class RotationModel { kIsotropic, kVertical, kPerAxis };
-
-std::vector<std::vector<int>> RotationAxisGroups(RotationModel m) {
-  switch (m) {
-    case RotationModel::kIsotropic:
-      return {{0, 1, 2}};
-    case RotationModel::kVertical:
-      return {{0, 1}, {2}};
-    case RotationModel::kPerAxis:
-      break;
-  }
-  return {{0}, {1}, {2}};
-}
-
-const char* ModelName(RotationModel m) {
-  switch (m) {
-    case RotationModel::kIsotropic:
-      return "isotropic";
-    case RotationModel::kVertical:
-      return "base z separate";
-    case RotationModel::kPerAxis:
-      break;
-  }
-  return "per base axis";
-}
-
 HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeResult& initial,
                              const HandEyeOptions& options, const Camera& camera_in) {
   HandEyeResult result = initial;
@@ -968,7 +1155,6 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
   std::vector<Station> st(n);
   for (int i = 0; i < n; ++i) {
     st[i].robot0 = eth ? poses[i].base_from_wrist.Inverse() : poses[i].base_from_wrist;
-    if (eth) st[i].base_from_phi = poses[i].base_from_wrist.rotation;
   }
 
   // Variances: pixel, robot rotation about the base axes x, y, z (equal within each group of axes of
@@ -1006,7 +1192,7 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
       const Rigid3 a = st[i].Robot();  // base_from_wrist
       const Rigid3 a_chain = eth ? a.Inverse() : a;
       const Rigid3 c = (a_chain * x).Inverse() * z;  // cam_from_object
-      sys->c2_rot += (st[i].base_from_phi * st[i].phi).cwiseAbs2();
+      sys->c2_rot += st[i].phi.cwiseAbs2();
       sys->c2_trans += st[i].rho.squaredNorm();
       StationPixels dummy;
       StationPixels& sp = with_jac ? sys->px[i] : dummy;
@@ -1087,9 +1273,8 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
       }
       const Eigen::Matrix<double, 12, 6> dgh = dg.transpose() * h;
       Matrix6d nll = w_px * (da.transpose() * h * da);
-      // Prior information of phi: R^T diag(1 / s2_r) R, R = base_from_phi (1 / s2_r I when isotropic).
-      const Eigen::Matrix3d& rb = st[i].base_from_phi;
-      const Eigen::Matrix3d prior_r = rb.transpose() * s2_r.cwiseInverse().asDiagonal() * rb;
+      // Prior information of phi (about the base axes): diag(1 / s2_r).
+      const Eigen::Matrix3d prior_r = s2_r.cwiseInverse().asDiagonal();
       nll.topLeftCorner<3, 3>() += prior_r;
       nll.diagonal().tail<3>().array() += 1 / s2_t;
       sys->s.topLeftCorner<12, 12>().noalias() += w_px * dgh * dg;
@@ -1196,8 +1381,7 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
     for (int i = 0; i < n; ++i) {
       const Eigen::Matrix<double, 6, Eigen::Dynamic> q = s.nll[i].solve(s.ngl[i].transpose());
       const Matrix6d blk = s.nll[i].solve(Matrix6d::Identity()) + q.lazyProduct(sinv).lazyProduct(q.transpose());
-      const Eigen::Matrix3d& rb = st[i].base_from_phi;
-      tr_r += (rb * blk.topLeftCorner<3, 3>() * rb.transpose()).diagonal();
+      tr_r += blk.topLeftCorner<3, 3>().diagonal();
       tr_t += blk.bottomRightCorner<3, 3>().trace();
     }
     *red_r = Eigen::Vector3d::Constant(n) - tr_r.cwiseQuotient(s2_r);
