@@ -1,6 +1,7 @@
 // libFuzzer harness for the readers of other tools' text formats: the fuzzer's bytes are written to
-// a file and read with the reader of one kind, named by the executable (fuzz_text_<kind>, one per
-// kind, fuzz/CMakeLists.txt):
+// a file and read with the reader of one kind, fixed when the harness is compiled
+// (EYEINHAND_FUZZ_KIND, one executable fuzz_text_<kind> per kind, fuzz/CMakeLists.txt, so that each
+// holds only its own reader's code):
 //   camera_file  ReadCameraFile (OpenCV YAML/XML, ROS camera_info, ViSP XML, Kalibr camchain, JSON;
 //                the format detected from the content)
 //   urdf         ReadUrdfRobot; the input's first line names the chain ("BASE_LINK TIP_LINK"), the
@@ -34,76 +35,52 @@ bool IsRotation(const Eigen::Matrix3d& r) {
 }
 
 enum class Kind { kCameraFile, kUrdf, kPoseStream, kVispPose };
-Kind g_kind = Kind::kCameraFile;
+#ifndef EYEINHAND_FUZZ_KIND
+#error "compile with -DEYEINHAND_FUZZ_KIND=<one of Kind's enumerators> (fuzz/CMakeLists.txt)"
+#endif
+constexpr Kind kKind = Kind::EYEINHAND_FUZZ_KIND;
 
 void ReadOne(const std::string& path, const uint8_t* data, size_t size) {
-  switch (g_kind) {
-    case Kind::kCameraFile: {
-      fuzz::WriteInput(path, data, size);
-      const Camera camera = ReadCameraFile(path);
-      Require(camera.IsValid(), "valid camera");
-      for (double p : camera.params()) Require(std::isfinite(p), "finite camera parameters");
-      break;
-    }
-    case Kind::kUrdf: {
-      // First line: the chain's base and tip links; the rest: the URDF.
-      const std::string text(reinterpret_cast<const char*>(data), size);
-      const std::size_t nl = text.find('\n');
-      if (nl == std::string::npos) return;
-      const std::string names = text.substr(0, nl);
-      const std::size_t space = names.find(' ');
-      if (space == std::string::npos) return;
-      UrdfChainOptions options;
-      options.base_link = names.substr(0, space);
-      options.tip_link = names.substr(space + 1);
-      if (!options.IsValid()) return;
-      fuzz::WriteInput(path, data + nl + 1, size - nl - 1);
-      const RobotModel robot = ReadUrdfRobot(path, options);
-      Require(Finite(robot.BaseFromWrist(robot.Zeros())), "finite forward kinematics");
-      break;
-    }
-    case Kind::kPoseStream: {
-      fuzz::WriteInput(path, data, size);
-      for (PoseStreamFormat format : {PoseStreamFormat::kCsv, PoseStreamFormat::kTum}) {
-        try {
-          const PoseStream stream = ReadPoseStream(path, format);
-          Require(IsTimeSorted(stream.poses), "strictly increasing times");
-          for (const StampedPose& p : stream.poses)
-            Require(std::isfinite(p.time) && Finite(p.pose) && IsRotation(p.pose.rotation), "finite poses");
-        } catch (const InputError&) {
-        } catch (const InvalidArgument&) {
-        }
+  if constexpr (kKind == Kind::kCameraFile) {
+    fuzz::WriteInput(path, data, size);
+    const Camera camera = ReadCameraFile(path);
+    Require(camera.IsValid(), "valid camera");
+    for (double p : camera.params()) Require(std::isfinite(p), "finite camera parameters");
+  } else if constexpr (kKind == Kind::kUrdf) {
+    // First line: the chain's base and tip links; the rest: the URDF.
+    const std::string text(reinterpret_cast<const char*>(data), size);
+    const std::size_t nl = text.find('\n');
+    if (nl == std::string::npos) return;
+    const std::string names = text.substr(0, nl);
+    const std::size_t space = names.find(' ');
+    if (space == std::string::npos) return;
+    UrdfChainOptions options;
+    options.base_link = names.substr(0, space);
+    options.tip_link = names.substr(space + 1);
+    if (!options.IsValid()) return;
+    fuzz::WriteInput(path, data + nl + 1, size - nl - 1);
+    const RobotModel robot = ReadUrdfRobot(path, options);
+    Require(Finite(robot.BaseFromWrist(robot.Zeros())), "finite forward kinematics");
+  } else if constexpr (kKind == Kind::kPoseStream) {
+    fuzz::WriteInput(path, data, size);
+    for (PoseStreamFormat format : {PoseStreamFormat::kCsv, PoseStreamFormat::kTum}) {
+      try {
+        const PoseStream stream = ReadPoseStream(path, format);
+        Require(IsTimeSorted(stream.poses), "strictly increasing times");
+        for (const StampedPose& p : stream.poses)
+          Require(std::isfinite(p.time) && Finite(p.pose) && IsRotation(p.pose.rotation), "finite poses");
+      } catch (const InputError&) {
+      } catch (const InvalidArgument&) {
       }
-      break;
     }
-    case Kind::kVispPose: {
-      fuzz::WriteInput(path, data, size);
-      const Rigid3 pose = ReadVispPoseYaml(path);
-      Require(Finite(pose) && IsRotation(pose.rotation), "finite pose");
-      break;
-    }
+  } else if constexpr (kKind == Kind::kVispPose) {
+    fuzz::WriteInput(path, data, size);
+    const Rigid3 pose = ReadVispPoseYaml(path);
+    Require(Finite(pose) && IsRotation(pose.rotation), "finite pose");
   }
 }
 
 }  // namespace
-
-// The kind comes from the executable's name, fuzz_text_<kind> (one build, one link per kind).
-extern "C" int LLVMFuzzerInitialize(int* argc, char*** argv) {
-  std::string name = (*argc > 0) ? (*argv)[0] : "";
-  name = name.substr(name.find_last_of('/') + 1);
-  static const std::pair<const char*, Kind> kKinds[] = {{"fuzz_text_camera_file", Kind::kCameraFile},
-                                                        {"fuzz_text_urdf", Kind::kUrdf},
-                                                        {"fuzz_text_pose_stream", Kind::kPoseStream},
-                                                        {"fuzz_text_visp_pose", Kind::kVispPose}};
-  for (const auto& [n, k] : kKinds)
-    if (name == n) {
-      g_kind = k;
-      return 0;
-    }
-  std::fprintf(stderr, "%s: the name must be fuzz_text_<kind> (camera_file, urdf, pose_stream, visp_pose)\n",
-               name.c_str());
-  std::exit(2);
-}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {

@@ -5,25 +5,32 @@ Paths are relative to the source tree the build was configured from.
 
     scripts/fuzz_closure.py BUILD_DIR HARNESS      one path per line, relative to the repository
 
-Starting from the harness's own object file, follows every undefined symbol to the library object
-files that define it (transitively: the link closure at object-file granularity, as a static link
-would pull them in), then lists the sources of those objects and every repository header they
-include (the compiler's depfiles, *.o.d), plus the build files of the harness. Code outside this
-closure (a solver the readers never call) cannot change what the harness executes, so
+Starting from the harness's own object file, finds the library objects a static link pulls in
+(undefined symbols to their definers), then follows relocations symbol by symbol through those
+objects (clang's coverage instrumentation gives every function its own section) from the harness's
+functions and the static initialisers: an object counts when code or data defined in it is
+reachable. The closure lists the sources of those objects and every repository header they include
+(the compiler's depfiles, *.o.d), plus the build files. Code outside it (a solver a reader never
+calls, even in the same file's neighbour object) cannot change what the harness executes, so
 scripts/fuzz_campaign.sh counts the CPU time of a chunk run at an earlier commit when none of
-these files changed since. Needs `nm` (binutils).
+these files changed since. Needs `nm` and `readelf` (binutils).
 """
 import collections
 import os
 import subprocess
 import sys
 
-# Which object file holds each harness's LLVMFuzzerTestOneInput (see fuzz/CMakeLists.txt).
-HARNESS_OBJECTS = {
-    "fuzz_json_": "fuzz/CMakeFiles/fuzz_json_reader.dir/json_reader_fuzzer.cc.o",
-    "fuzz_text_": "fuzz/CMakeFiles/fuzz_text_reader.dir/text_reader_fuzzer.cc.o",
-    "fuzz_image": "fuzz/CMakeFiles/fuzz_image.dir/image_reader_fuzzer.cc.o",
-}
+# Which object file holds each harness's LLVMFuzzerTestOneInput (see fuzz/CMakeLists.txt: one
+# compilation per harness).
+HARNESS_SOURCES = {"fuzz_json_": "json_reader_fuzzer.cc", "fuzz_text_": "text_reader_fuzzer.cc",
+                   "fuzz_image": "image_reader_fuzzer.cc"}
+
+
+def harness_object(harness):
+    source = next((s for p, s in HARNESS_SOURCES.items() if harness.startswith(p)), None)
+    return None if source is None else f"fuzz/CMakeFiles/{harness}.dir/{source}.o"
+
+
 # Files that change every harness without being compiled into it: the build's flags and sanitizers.
 # (scripts/fuzz.sh, the runner, changes how inputs are explored, not the code that runs them.)
 ALWAYS = ["CMakeLists.txt", "fuzz/CMakeLists.txt", "scripts/sanitize.sh"]
@@ -84,6 +91,130 @@ def sources_of(obj, root):
     return files
 
 
+# Relocations that say nothing about which code runs: debug information, unwind tables, and the
+# sanitizers' own bookkeeping (coverage counters, globals registration).
+SKIPPED_SECTIONS = (".rela.debug", ".rela.eh_frame", ".rela.gcc_except_table", ".rela__sancov",
+                    ".rela.init_array", ".rela.fini_array", ".rela.data.rel.ro..L__unnamed")
+RUNTIME_PREFIXES = ("__sancov", "__asan", "__ubsan", "__sanitizer", "__odr_asan", "___asan")
+PC_RELATIVE = ("R_X86_64_PC32", "R_X86_64_PLT32", "R_X86_64_GOTPCREL", "R_X86_64_GOTPCRELX",
+               "R_X86_64_REX_GOTPCRELX", "R_X86_64_PC64")
+
+
+class Elf:
+    """One object file's sized symbols per section and its relocations (from readelf)."""
+
+    def __init__(self, path):
+        out = subprocess.run(["readelf", "-sW", path], capture_output=True, text=True)
+        rel = subprocess.run(["readelf", "-rW", path], capture_output=True, text=True)
+        if out.returncode != 0 or rel.returncode != 0:
+            fail(f"readelf failed on {path}")
+        self.symbols = {}  # index -> (name, type, bind, section index or 'UND', value, size)
+        self.in_section = collections.defaultdict(list)  # section index -> [(value, size, index)]
+        for line in out.stdout.splitlines():
+            f = line.split()
+            if len(f) < 7 or not f[0].endswith(":") or not f[0][:-1].isdigit():
+                continue
+            index = int(f[0][:-1])
+            name = f[7] if len(f) > 7 else ""
+            value, size, ndx = int(f[1], 16), int(f[2], 0), f[6]
+            self.symbols[index] = (name, f[3], f[4], ndx, value, size)
+            if ndx.isdigit() and size > 0 and f[3] in ("FUNC", "OBJECT"):
+                self.in_section[int(ndx)].append((value, size, index))
+        for entries in self.in_section.values():
+            entries.sort()
+        self.relocs = collections.defaultdict(list)  # section name -> [(offset, type, symbol, addend)]
+        section, skip = None, True
+        for line in rel.stdout.splitlines():
+            if line.startswith("Relocation section '"):
+                section = line.split("'")[1]
+                skip = section.startswith(SKIPPED_SECTIONS)
+                continue
+            if skip:
+                continue
+            f = line.split()
+            if len(f) < 3 or len(f[0]) != 16:
+                continue
+            try:
+                offset, info = int(f[0], 16), int(f[1], 16)
+            except ValueError:
+                continue
+            addend = 0
+            if len(f) >= 2 and f[-2] in "+-" and len(f) >= 6:
+                addend = int(f[-1], 16) * (1 if f[-2] == "+" else -1)
+            self.relocs[section[len(".rela"):]].append((offset, f[2], info >> 32, addend))
+        names = subprocess.run(["readelf", "-SW", path], capture_output=True, text=True).stdout
+        self.section_name = {}
+        for line in names.splitlines():
+            if line.strip().startswith("[") and "]" in line:
+                number, _, rest = line.strip()[1:].partition("]")
+                if number.strip().isdigit() and rest.split():
+                    self.section_name[int(number)] = rest.split()[0]
+
+    def node_at(self, section, offset):
+        """The sized symbol of `section` covering `offset` (None: unsized data such as literals)."""
+        for value, size, index in self.in_section.get(section, ()):
+            if value <= offset < value + size:
+                return index
+        return None
+
+
+def reached_objects(start, linked):
+    """The objects holding code or data reachable from the harness object's functions.
+
+    Follows relocations symbol by symbol (function sections: clang's coverage instrumentation puts
+    each function in its own section), from every function of the harness's object and the static
+    initialisers of every linked object. An object counts when one of its own (not weak: inline or
+    template code comes from a header that the referring object's depfile lists) symbols is reached.
+    """
+    elves = {o: Elf(o) for o in linked}
+    strong, weak = {}, collections.defaultdict(list)
+    for o, elf in elves.items():
+        for index, (name, kind, bind, ndx, _, _) in elf.symbols.items():
+            if ndx.isdigit() and bind == "GLOBAL":
+                strong[name] = (o, index)
+            elif ndx.isdigit() and bind == "WEAK":
+                weak[name].append((o, index))
+    roots = [(start, i) for i, s in elves[start].symbols.items() if s[1] == "FUNC" and s[3].isdigit()]
+    for o, elf in elves.items():
+        roots += [(o, i) for i, s in elf.symbols.items() if s[0].startswith("_GLOBAL__sub_I_")]
+    seen, todo, objects = set(roots), list(roots), {start}
+    while todo:
+        o, index = todo.pop()
+        elf = elves[o]
+        if isinstance(index, tuple):  # a section's unsized data: all of its relocations
+            section, value, size = elf.section_name.get(index[1], ""), 0, 0
+        else:
+            name, kind, bind, ndx, value, size = elf.symbols[index]
+            if bind != "WEAK":
+                objects.add(o)
+            section = elf.section_name.get(int(ndx), "") if ndx.isdigit() else ""
+        for offset, rtype, target, addend in elf.relocs.get(section, ()):
+            if size > 0 and not value <= offset < value + size:
+                continue
+            tname, tkind, tbind, tndx, _, _ = elf.symbols.get(target, ("", "", "", "UND", 0, 0))
+            if tname.startswith(RUNTIME_PREFIXES):
+                continue
+            nodes = []
+            if tkind == "SECTION" and tndx.isdigit():
+                at = addend + 4 if rtype in PC_RELATIVE else addend
+                hit = elf.node_at(int(tndx), at)
+                if hit is None and at != addend:
+                    hit = elf.node_at(int(tndx), addend)
+                # Unsized data (literals, jump tables): its relocations as one node of the section.
+                nodes.append((o, hit) if hit is not None else (o, ("section", int(tndx))))
+            elif tndx.isdigit() and tbind == "LOCAL":
+                nodes.append((o, target))
+            elif tname in strong:
+                nodes.append(strong[tname])
+            elif tname in weak:
+                nodes.append(next((n for n in weak[tname] if n[0] == o), weak[tname][0]))
+            for node in nodes:
+                if node not in seen:
+                    seen.add(node)
+                    todo.append(node)
+    return objects
+
+
 def source_dir(build):
     """The source tree the build was configured from (CMakeCache.txt)."""
     try:
@@ -101,7 +232,7 @@ def main():
         fail("usage: fuzz_closure.py BUILD_DIR HARNESS")
     build, harness = os.path.realpath(sys.argv[1]), sys.argv[2]
     root = source_dir(build)
-    start = next((o for p, o in HARNESS_OBJECTS.items() if harness.startswith(p)), None)
+    start = harness_object(harness)
     if start is None:
         fail(f"unknown harness '{harness}'")
     start = os.path.join(build, start)
@@ -109,14 +240,26 @@ def main():
         fail(f"no object {start}: build the harnesses first (scripts/sanitize.sh --readers)")
     objects = library_objects(build) + [start]
     strong, weak, undefined = symbols(objects)
-    seen, todo = {start}, [start]
+    defines = collections.defaultdict(set)
+    for table in (strong, weak):
+        for name, definers in table.items():
+            for definer in definers:
+                defines[definer].add(name)
+    # The objects a static link pulls in: a symbol already defined by a pulled-in object pulls
+    # nothing more; a strong definition wins; an inline function or template instantiation (weak in
+    # every object that uses it) pulls one definer, not all of them.
+    linked, todo, resolved = {start}, [start], set(defines[start])
     while todo:
-        obj = todo.pop()
-        for name in undefined.get(obj, ()):
-            for definer in strong.get(name) or weak.get(name, []):
-                if definer not in seen:
-                    seen.add(definer)
+        obj = todo.pop(0)
+        for name in sorted(undefined.get(obj, ())):
+            if name in resolved:
+                continue
+            for definer in strong.get(name) or weak.get(name, [])[:1]:
+                if definer not in linked:
+                    linked.add(definer)
                     todo.append(definer)
+                    resolved |= defines[definer]
+    seen = reached_objects(start, sorted(linked))
     files = set(ALWAYS)
     for obj in seen:
         files.update(sources_of(obj, root))
