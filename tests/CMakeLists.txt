@@ -20,3 +20,14 @@ if(OpenCV_FOUND)
 else()
   message(STATUS "OpenCV not found: the OpenCV camera-file cross-check is not built")
 endif()
+
+# The fuzz campaign's closure of a harness (scripts/fuzz_closure.py) on a small tree compiled as the
+# fuzz build compiles (needs clang and binutils; skipped without clang).
+find_program(EYEINHAND_CLANGXX NAMES clang++ clang++-14)
+find_program(EYEINHAND_READELF readelf)
+if(EYEINHAND_CLANGXX AND EYEINHAND_READELF AND EXISTS /usr/bin/python3)
+  add_test(NAME tools.fuzz_closure
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/fuzz_closure_test.py ${EYEINHAND_CLANGXX})
+else()
+  message(STATUS "clang++ or readelf not found: the fuzz-closure test is not built")
+endif()
