@@ -4,9 +4,13 @@
 # (default 1200) wall clock at idle priority (FUZZ_NICE, default 19) until it has TARGET s (default
 # 3600) of CPU time (user + system, the harness and its children) that counts at the current commit;
 # stops early when the file STOP beside the ledger exists, and moves to the next harness after a
-# finding. A chunk run at an earlier commit counts when none of the files that decide what the
-# harness runs changed since (scripts/fuzz_closure.py: the harness's link closure in build-asan and
-# the headers it includes); a change to code the harness never links (a solver) keeps its hours.
+# finding. A chunk run at an earlier commit counts when the harness runs the same code now: the
+# fingerprint of the code it can reach (scripts/fuzz_closure.py --fingerprint: the bytes of every
+# reachable function and datum in build-asan, relocations by what they point at), recorded in
+# LEDGER.fingerprints for each harness and commit it ran at, equals build-asan's; for a commit
+# without one, when none of the files of the harness's closure changed since. A change to code the
+# harness cannot reach (a solver, a function beside a reader, a line number) keeps its hours; build
+# build-asan at HEAD before a campaign or a summary.
 # Each chunk is one line of the ledger (LEDGER, default build-asan/fuzz-ledger.tsv):
 #   harness  commit  start(UTC)  cpu_s  wall_s  runs  ok|FAILED  worker
 # A failed chunk (a finding: see scripts/fuzz.sh) is not counted and its output is appended to
@@ -18,13 +22,30 @@ set -uo pipefail
 cd "$(dirname "$0")/.."
 ledger=${LEDGER:-$PWD/build-asan/fuzz-ledger.tsv}
 commit=$(git rev-parse --short HEAD)
-# unchanged_since HARNESS COMMIT: true when the harness's files are the same at COMMIT and HEAD.
-declare -A closure_of
+fingerprints=$ledger.fingerprints
+# fingerprint_of HARNESS: the digest of the code the harness can reach in build-asan (computed once).
+declare -A closure_of fingerprint_now
+fingerprint_of() {
+  local h=$1
+  if [[ -z "${fingerprint_now[$h]:-}" ]]; then
+    fingerprint_now[$h]=$(python3 scripts/fuzz_closure.py --fingerprint build-asan "$h") || exit 2
+  fi
+  echo "${fingerprint_now[$h]}"
+}
+# unchanged_since HARNESS COMMIT: true when the harness runs the same code at COMMIT and HEAD: the
+# fingerprint recorded when COMMIT's chunks ran equals build-asan's (the same instructions and data);
+# for a commit without a recorded fingerprint, when the files of its closure are the same.
+# unchanged_since HARNESS none: computes the closure and the fingerprint.
 unchanged_since() {
-  local h=$1 c=$2
+  local h=$1 c=$2 recorded
   [[ "$c" == "$commit" ]] && return 0
   if [[ -z "${closure_of[$h]:-}" ]]; then
     closure_of[$h]=$(python3 scripts/fuzz_closure.py build-asan "$h") || exit 2
+  fi
+  recorded=$(awk -F'\t' -v h="$h" -v c="$c" '$1 == h && $2 == c {f = $3} END {print f}' "$fingerprints" 2>/dev/null)
+  if [[ -n "$recorded" ]]; then
+    [[ "$recorded" == "$(fingerprint_of "$h")" ]]
+    return
   fi
   # shellcheck disable=SC2086
   git cat-file -e "$c^{commit}" 2>/dev/null && git diff --quiet "$c" HEAD -- ${closure_of[$h]}
@@ -59,6 +80,11 @@ cpu_of() {
 stop=$(dirname "$ledger")/STOP
 for h in "${harnesses[@]}"; do
   unchanged_since "$h" none 2>/dev/null  # computes the closure once, before the first chunk
+  # What this build of the harness runs, recorded beside the ledger for later commits to compare.
+  fp=$(fingerprint_of "$h")
+  if ! awk -F'\t' -v h="$h" -v c="$commit" '$1 == h && $2 == c {found = 1} END {exit !found}' "$fingerprints" 2>/dev/null; then
+    printf '%s\t%s\t%s\n' "$h" "$commit" "$fp" >>"$fingerprints"
+  fi
   # shellcheck disable=SC2086
   if [[ -n "$(git status --porcelain -- ${closure_of[$h]})" ]]; then
     echo "fuzz_campaign.sh: $h: its sources have uncommitted changes; commit them first (the ledger names a commit)" >&2

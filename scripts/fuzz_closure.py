@@ -3,20 +3,27 @@
 
 Paths are relative to the source tree the build was configured from.
 
-    scripts/fuzz_closure.py BUILD_DIR HARNESS      one path per line, relative to the repository
+    scripts/fuzz_closure.py BUILD_DIR HARNESS                one path per line, relative to the repository
+    scripts/fuzz_closure.py --fingerprint BUILD_DIR HARNESS  a digest of the code the harness can reach
 
 Starting from the harness's own object file, finds the library objects a static link pulls in
 (undefined symbols to their definers), then follows relocations symbol by symbol through those
 objects (clang's coverage instrumentation gives every function its own section) from the harness's
 functions and the static initialisers: an object counts when code or data defined in it is
 reachable. The closure lists the sources of those objects and every repository header they include
-(the compiler's depfiles, *.o.d), plus the build files. Code outside it (a solver a reader never
-calls, even in the same file's neighbour object) cannot change what the harness executes, so
-scripts/fuzz_campaign.sh counts the CPU time of a chunk run at an earlier commit when none of
-these files changed since. Needs `nm` and `readelf` (binutils).
+(the compiler's depfiles, *.o.d), plus the build files. The fingerprint digests what those reached
+symbols are: every reached function's and datum's bytes, each relocation by what it points at (a
+global name, a local symbol's bytes, a literal's bytes), never by an address or a symbol number, and
+the sanitizers' source locations without their line numbers; plus the harness's link line. Equal
+fingerprints: the harness runs the same instructions on the same data. scripts/fuzz_campaign.sh
+counts the CPU time of a chunk run at an earlier commit when its recorded fingerprint equals the
+current build's (or, for a commit without one, when none of the closure's files changed since).
+Needs `nm` and `readelf` (binutils); scripts/fuzz_closure_test.py tests both.
 """
 import collections
+import hashlib
 import os
+import re
 import subprocess
 import sys
 
@@ -96,6 +103,7 @@ def sources_of(obj, root):
 SKIPPED_SECTIONS = (".rela.debug", ".rela.eh_frame", ".rela.gcc_except_table", ".rela__sancov",
                     ".rela.init_array", ".rela.fini_array", ".rela.data.rel.ro..L__unnamed")
 RUNTIME_PREFIXES = ("__sancov", "__asan", "__ubsan", "__sanitizer", "__odr_asan", "___asan")
+FINGERPRINT_VERSION = 1
 PC_RELATIVE = ("R_X86_64_PC32", "R_X86_64_PLT32", "R_X86_64_GOTPCREL", "R_X86_64_GOTPCRELX",
                "R_X86_64_REX_GOTPCRELX", "R_X86_64_PC64")
 
@@ -143,12 +151,28 @@ class Elf:
                 addend = int(f[-1], 16) * (1 if f[-2] == "+" else -1)
             self.relocs[section[len(".rela"):]].append((offset, f[2], info >> 32, addend))
         names = subprocess.run(["readelf", "-SW", path], capture_output=True, text=True).stdout
-        self.section_name = {}
+        self.section_name, self.section_data = {}, {}
         for line in names.splitlines():
             if line.strip().startswith("[") and "]" in line:
                 number, _, rest = line.strip()[1:].partition("]")
-                if number.strip().isdigit() and rest.split():
-                    self.section_name[int(number)] = rest.split()[0]
+                f = rest.split()
+                if number.strip().isdigit() and len(f) >= 5:
+                    self.section_name[int(number)] = f[0]
+                    self.section_data[int(number)] = (f[1], int(f[3], 16), int(f[4], 16))
+        self.path, self._bytes = path, None
+
+    def read(self, section, start, length):
+        """`length` bytes of `section` from `start` (zeros for NOBITS), clipped to the section."""
+        kind, offset, size = self.section_data.get(section, ("NOBITS", 0, 0))
+        start, end = max(0, start), min(size, start + max(0, length))
+        if end <= start:
+            return b""
+        if kind == "NOBITS":
+            return bytes(end - start)
+        if self._bytes is None:
+            with open(self.path, "rb") as f:
+                self._bytes = f.read()
+        return self._bytes[offset + start:offset + end]
 
     def node_at(self, section, offset):
         """The sized symbol of `section` covering `offset` (None: unsized data such as literals)."""
@@ -212,7 +236,94 @@ def reached_objects(start, linked):
                 if node not in seen:
                     seen.add(node)
                     todo.append(node)
-    return objects
+    return objects, seen, elves
+
+
+def target_of(elf, rtype, target, addend):
+    """What a relocation points at: (section, offset) for section symbols and unsized local labels,
+    the symbol index for sized local symbols, the name for global ones."""
+    tname, tkind, tbind, tndx, tvalue, tsize = elf.symbols.get(target, ("", "", "", "UND", 0, 0))
+    if tndx.isdigit() and (tkind == "SECTION" or (tbind == "LOCAL" and tsize == 0)):
+        at = (addend + 4 if rtype in PC_RELATIVE else addend) + (tvalue if tkind != "SECTION" else 0)
+        return ("at", int(tndx), at)
+    if tndx.isdigit() and tbind == "LOCAL":
+        return ("local", target)
+    return ("name", tname, addend)
+
+
+def masked_location(elf, section, at, data):
+    """Sanitizer data in a writable section that starts with a source location {file, line, column}
+    (a relocation at its first byte): the line and column zeroed, since a line that moved is not a
+    change of code."""
+    sname = elf.section_name.get(section, "")
+    starts_with_pointer = any(r[0] == at for r in elf.relocs.get(sname, ()))
+    if sname.startswith(".data") and starts_with_pointer and len(data) >= 16:
+        return data[:8] + bytes(8) + data[16:]
+    return data
+
+
+def literal(elf, section, at):
+    """What an unsized datum is (a string, a constant, the compiler's data for a sanitizer check):
+    its section's kind, the 16 bytes at it (the widest constant), a string up to its NUL (read-only
+    data), and what the relocations among those 16 bytes point at (by name, or by the string)."""
+    sname = elf.section_name.get(section, "")
+    window = masked_location(elf, section, at, elf.read(section, at, 16))
+    text = b"" if sname.startswith(".data") else elf.read(section, at, 4096).split(b"\0", 1)[0]
+    pointers = []
+    for offset, rtype, target, addend in elf.relocs.get(sname, ()):
+        if at <= offset < at + 16:
+            t = target_of(elf, rtype, target, addend)
+            if t[0] == "at":
+                pointed = elf.read(t[1], t[2], 4096).split(b"\0", 1)[0].hex()
+            elif t[0] == "local":
+                pointed = re.sub(r"\d+$", "", elf.symbols[t[1]][0])
+            else:
+                pointed = f"{t[1]}{t[2]:+d}"
+            pointers.append(f"{offset - at}:{pointed}")
+    return f"{sname}:{window.hex()}:{text.hex()}:{','.join(pointers)}"
+
+
+def fingerprint(seen, elves):
+    """A digest of the code and data reachable from the harness: the bytes of every reached function
+    and object, with each relocation by what it points at (a global name; a local symbol's own bytes;
+    a literal's bytes), never by an address or a symbol number that an edit elsewhere in the file
+    would shift. Equal digests: the harness runs the same instructions on the same data."""
+    shallow = {}
+
+    def digest_of(o, index, deep):
+        key = (o, index, deep)
+        if key in shallow:
+            return shallow[key]
+        elf = elves[o]
+        name, kind, bind, ndx, value, size = elf.symbols[index]
+        section = int(ndx)
+        h = hashlib.sha256()
+        h.update(re.sub(r"\d+$", "", name).encode() if bind == "LOCAL" else name.encode())
+        data = elf.read(section, value, size)
+        relocs = [r for r in elf.relocs.get(elf.section_name.get(section, ""), ()) if value <= r[0] < value + size]
+        if kind == "OBJECT" and name.startswith("__unnamed"):
+            data = masked_location(elf, section, value, data)
+        h.update(data)
+        for offset, rtype, target, addend in relocs:
+            t = target_of(elf, rtype, target, addend)
+            if t[0] == "name":
+                what = f"{t[1]}{t[2]:+d}"
+            elif t[0] == "local":
+                what = digest_of(o, t[1], False) if deep else re.sub(r"\d+$", "", elf.symbols[t[1]][0])
+            else:
+                hit = elf.node_at(t[1], t[2])
+                if hit is not None:
+                    hv = elf.symbols[hit][4]
+                    what = (digest_of(o, hit, False) if deep else "sym") + f"@{t[2] - hv}"
+                else:
+                    what = literal(elf, t[1], t[2])
+            h.update(f"|{offset - value} {rtype} {what}".encode())
+        shallow[key] = h.hexdigest()
+        return shallow[key]
+
+    # A set: identical data reached twice (the sanitizers' per-function type records) counts once.
+    digests = sorted({digest_of(o, index, True) for o, index in seen if not isinstance(index, tuple)})
+    return hashlib.sha256("\n".join(digests).encode()).hexdigest()
 
 
 def source_dir(build):
@@ -228,9 +339,13 @@ def source_dir(build):
 
 
 def main():
-    if len(sys.argv) != 3:
-        fail("usage: fuzz_closure.py BUILD_DIR HARNESS")
-    build, harness = os.path.realpath(sys.argv[1]), sys.argv[2]
+    args = sys.argv[1:]
+    want_fingerprint = bool(args) and args[0] == "--fingerprint"
+    if want_fingerprint:
+        args = args[1:]
+    if len(args) != 2:
+        fail("usage: fuzz_closure.py [--fingerprint] BUILD_DIR HARNESS")
+    build, harness = os.path.realpath(args[0]), args[1]
     root = source_dir(build)
     start = harness_object(harness)
     if start is None:
@@ -259,7 +374,15 @@ def main():
                     linked.add(definer)
                     todo.append(definer)
                     resolved |= defines[definer]
-    seen = reached_objects(start, sorted(linked))
+    seen, nodes, elves = reached_objects(start, sorted(linked))
+    if want_fingerprint:
+        # The harness's link line (flags, runtime) is part of what runs; paths are the build's own.
+        link = os.path.join(build, "fuzz", "CMakeFiles", f"{harness}.dir", "link.txt")
+        with open(link) as f:
+            flags = f.read().replace(build, "BUILD").replace(root, "SOURCE")
+        # The leading number is this digest's version: a changed rule must not match old records.
+        print(f"{FINGERPRINT_VERSION}:" + hashlib.sha256((fingerprint(nodes, elves) + flags).encode()).hexdigest())
+        return
     files = set(ALWAYS)
     for obj in seen:
         files.update(sources_of(obj, root))
