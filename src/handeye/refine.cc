@@ -27,6 +27,12 @@
 // fallback): nearly collinear components (robot and target rotation with a short lever) converge in
 // a few steps where the fixed point creeps. Everything is accumulated pose by pose, O(n) time and
 // memory.
+// Robot rotation models (as on the points, below): the robot's rotation variance per group of base
+// axes, one component per group with G_g = G_robot P_g (P_g the projector onto the group's axes in
+// the frame of the residual's rotation). The default fits the isotropic model, screens it by the
+// efficient score statistic U^T F^-1 U of the vertical model's components at its solution
+// (U = (s - d) / 2, F = f / 2 below; about chi-square(1) under isotropy), fits the vertical model
+// when it exceeds 1 and keeps it when its REML log-likelihood gains more than 1 (Akaike).
 // N^-1 at the solution is the covariance, inflated for the error of the estimated variances by the
 // second-order mean of e^T C_hat^-1 e over 6:
 //   1 + (1/12) sum_kl Cov(theta_k, theta_l) tr(C_X d^2(C_X^-1) / dtheta_k dtheta_l),  Cov = 2 F^-1.
@@ -215,7 +221,23 @@ Eigen::Matrix<double, 3 * kNumPoseComponents, C> GtM(const PoseLevers& l, const 
   return out;
 }
 
-bool InverseSpd6(const Matrix6d& c, Matrix6d* w, double* log_det);
+// S^-1 and det S of a symmetric 3 x 3 S by the adjugate, with the leading minors as the
+// positive-definiteness test; false when S is not positive definite.
+bool InverseSpd3(const Eigen::Matrix3d& sm, Eigen::Matrix3d* si, double* det) {
+  const double c00 = sm(1, 1) * sm(2, 2) - sm(1, 2) * sm(1, 2);
+  const double c01 = sm(0, 2) * sm(1, 2) - sm(0, 1) * sm(2, 2);
+  const double c02 = sm(0, 1) * sm(1, 2) - sm(0, 2) * sm(1, 1);
+  *det = sm(0, 0) * c00 + sm(0, 1) * c01 + sm(0, 2) * c02;
+  if (!(sm(0, 0) > 0.0) || !(sm(0, 0) * sm(1, 1) - sm(0, 1) * sm(0, 1) > 0.0) || !(*det > 0.0)) return false;
+  (*si)(0, 0) = c00;
+  (*si)(0, 1) = (*si)(1, 0) = c01;
+  (*si)(0, 2) = (*si)(2, 0) = c02;
+  (*si)(1, 1) = sm(0, 0) * sm(2, 2) - sm(0, 2) * sm(0, 2);
+  (*si)(1, 2) = (*si)(2, 1) = sm(0, 1) * sm(0, 2) - sm(0, 0) * sm(1, 2);
+  (*si)(2, 2) = sm(0, 0) * sm(1, 1) - sm(0, 1) * sm(0, 1);
+  *si /= *det;
+  return true;
+}
 
 // W = C^-1 and log det C of the pose covariance C = sum_k theta_k G_k G_k^T + diag(floor) (floor:
 // one value for the rotation rows, one for the translation rows); false when C is not positive
@@ -224,23 +246,41 @@ bool InverseSpd6(const Matrix6d& c, Matrix6d* w, double* log_det);
 //   D = theta_r (|v|^2 I - v v^T) + theta_c (|u|^2 I - u u^T) + (theta_T + floor_T) I,
 // inverted by blocks: S = D + As(w) As(w) / a (the Schur complement of a I), W22 = S^-1,
 // W12 = -As(w) S^-1 / a, W11 = I / a + W12 As(w) / a; log det C = 3 log a + log det S.
-// Anisotropic robot rotation (Sigma_r = sum_a theta_a P_a): C = [[Sigma_r + (theta_c + theta_t +
-// floor_r) I, Sigma_r As(v) + theta_c As(u)], [its transpose, -As(v) Sigma_r As(v) + theta_c (|u|^2 I
-// - u u^T) + (theta_T + floor_T) I]], inverted by Cholesky.
+// Anisotropic robot rotation (Sigma_r = sum_g theta_g P_g, the projectors a partition of I):
+//   C = [[A, B], [B^T, D]],  A = Sigma_r + c I = sum_g (theta_g + c) P_g (c = theta_c + theta_t +
+//   floor_r),  B = Sigma_r As(v) + theta_c As(u),  D = -As(v) Sigma_r As(v) + theta_c (|u|^2 I -
+//   u u^T) + (theta_T + floor_T) I,
+// with A^-1 = sum_g P_g / (theta_g + c), S = D - B^T A^-1 B, W22 = S^-1, W12 = -A^-1 B S^-1,
+// W11 = A^-1 - W12 B^T A^-1; log det C = sum_g rank(P_g) log(theta_g + c) + log det S.
 bool PoseWeight(const PoseLevers& l, const double* theta, const Vector6d& floor, Matrix6d* wm, double* log_det) {
   if (l.groups > 1) {
-    Eigen::Matrix3d sr = Eigen::Matrix3d::Zero();
-    for (int a = 0; a < l.groups; ++a) sr.noalias() += theta[RobotComponent(a)] * l.proj[a];
+    const double c = theta[kCamRot] + theta[kTargetRot] + floor(0);
+    Eigen::Matrix3d sr = Eigen::Matrix3d::Zero(), ainv = Eigen::Matrix3d::Zero();
+    double log_det_a = 0.0;
+    for (int g = 0; g < l.groups; ++g) {
+      const double th = theta[RobotComponent(g)], ag = th + c;
+      if (!(ag > 0.0)) return false;
+      sr.noalias() += th * l.proj[g];
+      ainv.noalias() += l.proj[g] / ag;
+      log_det_a += std::round(l.proj[g].trace()) * std::log(ag);
+    }
     const Eigen::Matrix3d sv = Skew(l.v), su = Skew(l.u);
-    Matrix6d c;
-    c.topLeftCorner<3, 3>() = sr;
-    c.topLeftCorner<3, 3>().diagonal().array() += theta[kCamRot] + theta[kTargetRot] + floor(0);
-    const Eigen::Matrix3d off = sr * sv + theta[kCamRot] * su;
-    c.topRightCorner<3, 3>() = off;
-    c.bottomLeftCorner<3, 3>() = off.transpose();
-    c.bottomRightCorner<3, 3>() = -(sv * sr * sv) - theta[kCamRot] * (su * su);
-    c.bottomRightCorner<3, 3>().diagonal().array() += theta[kTrans] + floor(3);
-    return InverseSpd6(c, wm, log_det);
+    const Eigen::Matrix3d b = sr * sv + theta[kCamRot] * su;
+    Eigen::Matrix3d d = -(sv * sr * sv) - theta[kCamRot] * (su * su);
+    d.diagonal().array() += theta[kTrans] + floor(3);
+    const Eigen::Matrix3d aib = ainv * b;
+    const Eigen::Matrix3d sm = d - b.transpose() * aib;
+    Eigen::Matrix3d si;
+    double det = 0.0;
+    if (!InverseSpd3(0.5 * (sm + sm.transpose()), &si, &det)) return false;
+    const Eigen::Matrix3d w12 = -aib * si;
+    wm->bottomRightCorner<3, 3>() = si;
+    wm->topRightCorner<3, 3>() = w12;
+    wm->bottomLeftCorner<3, 3>() = w12.transpose();
+    const Eigen::Matrix3d w11 = ainv - w12 * aib.transpose();
+    wm->topLeftCorner<3, 3>() = 0.5 * (w11 + w11.transpose());
+    *log_det = log_det_a + std::log(det);
+    return std::isfinite(*log_det);
   }
   const double a = theta[kRobotRot] + theta[kCamRot] + theta[kTargetRot] + floor(0);
   if (!(a > 0.0)) return false;
@@ -250,20 +290,9 @@ bool PoseWeight(const PoseLevers& l, const double* theta, const Vector6d& floor,
   Eigen::Matrix3d sm = (w * w.transpose()) / a - theta[kRobotRot] * (l.v * l.v.transpose()) -
                        theta[kCamRot] * (l.u * l.u.transpose());
   sm.diagonal().array() += tr;
-  // S^-1 by the adjugate (S symmetric), with the leading minors as the positive-definiteness test.
-  const double c00 = sm(1, 1) * sm(2, 2) - sm(1, 2) * sm(1, 2);
-  const double c01 = sm(0, 2) * sm(1, 2) - sm(0, 1) * sm(2, 2);
-  const double c02 = sm(0, 1) * sm(1, 2) - sm(0, 2) * sm(1, 1);
-  const double det = sm(0, 0) * c00 + sm(0, 1) * c01 + sm(0, 2) * c02;
-  if (!(sm(0, 0) > 0.0) || !(sm(0, 0) * sm(1, 1) - sm(0, 1) * sm(0, 1) > 0.0) || !(det > 0.0)) return false;
   Eigen::Matrix3d si;
-  si(0, 0) = c00;
-  si(0, 1) = si(1, 0) = c01;
-  si(0, 2) = si(2, 0) = c02;
-  si(1, 1) = sm(0, 0) * sm(2, 2) - sm(0, 2) * sm(0, 2);
-  si(1, 2) = si(2, 1) = sm(0, 1) * sm(0, 2) - sm(0, 0) * sm(1, 2);
-  si(2, 2) = sm(0, 0) * sm(1, 1) - sm(0, 1) * sm(0, 1);
-  si /= det;
+  double det = 0.0;
+  if (!InverseSpd3(sm, &si, &det)) return false;
   const Eigen::Matrix3d sw = Skew(w);
   const Eigen::Matrix3d w12 = -(sw * si) / a;
   wm->bottomRightCorner<3, 3>() = si;
@@ -770,8 +799,11 @@ HandEyeResult RefineOnPoses(std::span<const HandEyePose> poses, const HandEyeRes
     return list;
   };
 
-  std::vector<PoseLinear> lin;
-  PosePass pass, trial;
+  // lin and pass: the current fit's last linearisation and full pass; lin_aux, trial: scratch;
+  // lin_saved, pass_saved: the isotropic fit's while another model is fitted (swapped, not copied:
+  // at thousands of poses fresh buffers cost more in page faults than the passes themselves).
+  std::vector<PoseLinear> lin, lin_aux, lin_saved;
+  PosePass pass, trial, pass_saved;
   int iterations = 0;
   const int max_iter = std::max(options.max_iterations, 1);
   struct Fit {
@@ -862,11 +894,10 @@ HandEyeResult RefineOnPoses(std::span<const HandEyePose> poses, const HandEyeRes
   };
   // REML log-likelihood of `model` at the current state.
   auto reml_at = [&](RotationModel model) {
-    std::vector<PoseLinear> l;
-    Linearise(poses, x, z, eth, RotationAxisGroups(model), &l);
+    Linearise(poses, x, z, eth, RotationAxisGroups(model), &lin_aux);
     double th_eff[kNumPoseComponents];
     effective(theta, th_eff);
-    RunPosePass(l, th_eff, floor_diag, false, &trial);
+    RunPosePass(lin_aux, th_eff, floor_diag, false, &trial);
     return trial.ok ? trial.ll : -std::numeric_limits<double>::infinity();
   };
 
@@ -889,12 +920,11 @@ HandEyeResult RefineOnPoses(std::span<const HandEyePose> poses, const HandEyeRes
     if (wanted == HandEyeRobotRotationModel::kVerticalSeparate) tries = {RotationModel::kVertical};
     if (wanted == HandEyeRobotRotationModel::kPerBaseAxis) tries = {RotationModel::kPerAxis};
     if (wanted == HandEyeRobotRotationModel::kSelect) {
-      std::vector<PoseLinear> l;
-      Linearise(poses, x, z, eth, RotationAxisGroups(RotationModel::kVertical), &l);
+      Linearise(poses, x, z, eth, RotationAxisGroups(RotationModel::kVertical), &lin_aux);
       theta[kRobotRot2] = theta[kRobotRot];
       double th_eff[kNumPoseComponents];
       effective(theta, th_eff);
-      RunPosePass(l, th_eff, floor_diag, true, &trial);
+      RunPosePass(lin_aux, th_eff, floor_diag, true, &trial);
       theta[kRobotRot2] = 0.0;
       std::vector<int> active;
       for (int k : free_components(RotationModel::kVertical))
@@ -914,8 +944,8 @@ HandEyeResult RefineOnPoses(std::span<const HandEyePose> poses, const HandEyeRes
       const Rigid3 x0 = x, z0 = z;
       double theta0[kNumPoseComponents];
       std::copy(theta, theta + kNumPoseComponents, theta0);
-      const std::vector<PoseLinear> lin0 = lin;
-      const PosePass pass0 = pass;
+      std::swap(lin, lin_saved);
+      std::swap(pass, pass_saved);
       const Fit fit0 = fit;
       for (int a = 1; a < static_cast<int>(RotationAxisGroups(m).size()); ++a) theta[RobotComponent(a)] = theta[kRobotRot];
       const Fit fm = iterate(m);
@@ -931,8 +961,8 @@ HandEyeResult RefineOnPoses(std::span<const HandEyePose> poses, const HandEyeRes
         x = x0;
         z = z0;
         std::copy(theta0, theta0 + kNumPoseComponents, theta);
-        lin = lin0;
-        pass = pass0;
+        std::swap(lin, lin_saved);
+        std::swap(pass, pass_saved);
         fit = fit0;
       }
     }

@@ -128,9 +128,9 @@ struct HandEyeOptions {
   double min_condition = 1e-2;
 
   HandEyeNoise noise;  // pose-based refinement; robot_* also the prior of the points refinement
-  // Points refinement with the robot rotation noise estimated: kSelect fits the isotropic model and,
-  // when a score test at its solution points to a difference between the vertical and the
-  // horizontal axes, kVerticalSeparate, kept when its REML likelihood exceeds the isotropic one's
+  // Refinement (points and poses) with the robot rotation noise estimated: kSelect fits the
+  // isotropic model and, when a score test at its solution points to a difference between the
+  // vertical and the horizontal axes, kVerticalSeparate, kept when its REML likelihood exceeds the isotropic one's
   // by more than its one extra variance component (Akaike's criterion). kPerBaseAxis is fitted only
   // when asked for.
   HandEyeRobotRotationModel robot_rotation_model = HandEyeRobotRotationModel::kSelect;
@@ -165,7 +165,7 @@ struct HandEyeNoiseEstimate {
   // combined sd (sqrt(robot^2 + camera^2)) when either was estimated.
   double translation = 0.0;
   std::optional<double> pixel;  // points refinement: pixel sd
-  // Points refinement, when a robot rotation model other than the isotropic one was kept: the robot
+  // When a robot rotation model other than the isotropic one was kept: the robot
   // rotation sd about the base axes x, y, z (robot_rotation is then their RMS).
   std::optional<Eigen::Vector3d> robot_rotation_base_axes;
   bool estimated = false;       // some component came from the residuals
