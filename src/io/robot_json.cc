@@ -78,8 +78,8 @@ RobotModel RobotFromJson(const JsonField& root) {
       r.AllowOnly({"a", "d", "alpha_deg", "offset_deg", "type"}, "a DH row");
       table[i].a = r.Find("a") ? r["a"].Number() : 0.0;
       table[i].d = r.Find("d") ? r["d"].Number() : 0.0;
-      table[i].alpha = (r.Find("alpha_deg") ? r["alpha_deg"].Number() : 0.0) * kPi / 180.0;
-      table[i].theta_offset = (r.Find("offset_deg") ? r["offset_deg"].Number() : 0.0) * kPi / 180.0;
+      table[i].alpha = (r.Find("alpha_deg") ? r["alpha_deg"].Number() : 0.0) * (kPi / 180.0);
+      table[i].theta_offset = (r.Find("offset_deg") ? r["offset_deg"].Number() : 0.0) * (kPi / 180.0);
       if (auto t = r.Find("type")) table[i].type = JointTypeField(*t);
     }
     if (kind == "standard") {
@@ -111,7 +111,7 @@ RobotModel RobotFromJson(const JsonField& root) {
     if (auto z = j.Find(prismatic ? "zero_deg" : "zero"))
       z->Fail(prismatic ? "a prismatic joint's zero is a length: use 'zero'" : "a revolute joint's zero is an angle: use 'zero_deg'");
     if (prismatic) js[i].zero = j.Find("zero") ? j["zero"].Number() : 0.0;
-    else js[i].zero = (j.Find("zero_deg") ? j["zero_deg"].Number() : 0.0) * kPi / 180.0;
+    else js[i].zero = (j.Find("zero_deg") ? j["zero_deg"].Number() : 0.0) * (kPi / 180.0);
   }
   Rigid3 last;
   if (auto l = root.Find("last_from_wrist")) last = TransformFromJson(*l);
@@ -148,7 +148,7 @@ nlohmann::json RobotToJson(const RobotModel& robot) {
       o["zero"] = JsonNumber(jt.zero);
     } else {
       o["type"] = "revolute";
-      o["zero_deg"] = JsonNumber(jt.zero * 180.0 / kPi);
+      o["zero_deg"] = JsonNumber(jt.zero * (180.0 / kPi));
     }
     j["joints"].push_back(o);
   }

@@ -65,6 +65,19 @@ TEST(RobotJson, PrismaticPerJointRoundTrip) {
   EXPECT_LT((a.BaseFromWrist(q).ToMatrix() - b.BaseFromWrist(q).ToMatrix()).norm(), 1e-12);
 }
 
+TEST(RobotJson, AnglesOfAnyFiniteSizeGiveFiniteKinematics) {
+  // Degrees times pi overflow past 5.7e307: the conversion must not (1e308 deg is a finite angle).
+  for (const char* text :
+       {R"({"name": "a", "joints": [{"axis": [0, 0, 1], "zero_deg": 1e308}, {"translation": [0, 0, 300], "axis": [0, 1, 0], "zero_deg": -1.7e308}]})",
+        R"({"name": "b", "dh": "standard", "rows": [{"a": 25, "alpha_deg": 1e308, "d": 400}, {"a": 455, "offset_deg": -1e308}]})"}) {
+    SCOPED_TRACE(text);
+    const RobotModel m = RobotFromJson(JsonField(nlohmann::json::parse(text), "r.json"));
+    EXPECT_TRUE(m.BaseFromWrist(m.Zeros()).ToMatrix().allFinite());
+    const RobotModel back = RobotFromJson(JsonField(RobotToJson(m), "mem.json"));
+    EXPECT_TRUE(back.BaseFromWrist(back.Zeros()).ToMatrix().allFinite());
+  }
+}
+
 TEST(RobotJson, ErrorsNameTheField) {
   auto msg = [](const std::string& text) {
     try {
