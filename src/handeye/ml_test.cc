@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
 
 #include "eyeinhand/geometry/rotation.h"
 #include "eyeinhand/handeye/handeye.h"
@@ -270,27 +271,36 @@ TEST(HandEyeML, PointsAnisotropicRobotRotation) {
   ExpectHonestAndBest(mc, "points, anisotropic robot rotation");
 }
 
-// Robot rotation errors of an upright robot deflecting under gravity: 0.3 degree about the base's
-// horizontal axes, 0.03 about its vertical, 10 stations on points.
-TEST(HandEyeML, PointsVerticalRobotRotation) {
-  std::mt19937 rng(47);
-  const Scene s = MakeViewingScene(rng, 10, 35.0, true);
+// Robot rotation errors of an upright robot deflecting under gravity on points: 0.3 degree about the
+// base's horizontal axes, 0.03 about its vertical, 10 stations; the isotropic and the selected model
+// on the same trials (printed; both asserted honest and at or below the best closed form).
+struct ModelPair {
+  MonteCarlo iso, sel;
+};
+ModelPair ExpectBothModelsHonest(const Scene& s, HandEyeMount mount, int trials, uint32_t seed, const char* what) {
   NoiseSpec robot{0.0, 0.5, 0.0, 0.0, CameraNoise::kAboutTarget};
   robot.robot_rot_base_deg = Eigen::Vector3d(0.3, 0.3, 0.03);
-  const MonteCarlo iso = RunTrials(s, robot, HandEyeMount::kEyeInHand, 100, true, 0.3, 9, HandEyeRobotRotationModel::kIsotropic);
-  const MonteCarlo sel = RunTrials(s, robot, HandEyeMount::kEyeInHand, 100, true, 0.3, 9);
-  std::printf("isotropic model: chi2 / 6 %.3f, median %.4f deg %.3f mm\n", iso.mean_chi2 / 6, Median(iso.rot_deg),
-              Median(iso.trans));
-  std::printf("selected model: chi2 / 6 %.3f, median %.4f deg %.3f mm, vertical kept in %d of 100\n",
-              sel.mean_chi2 / 6, Median(sel.rot_deg), Median(sel.trans), sel.vertical_selected);
-  ExpectHonestAndBest(sel, "points, vertical robot rotation");
-  ExpectHonestAndBest(iso, "points, vertical robot rotation, isotropic model");
+  ModelPair r{RunTrials(s, robot, mount, trials, true, 0.3, seed, HandEyeRobotRotationModel::kIsotropic),
+              RunTrials(s, robot, mount, trials, true, 0.3, seed)};
+  std::printf("isotropic model: chi2 / 6 %.3f, median %.4f deg %.3f mm\n", r.iso.mean_chi2 / 6,
+              Median(r.iso.rot_deg), Median(r.iso.trans));
+  std::printf("selected model: chi2 / 6 %.3f, median %.4f deg %.3f mm, vertical kept in %d of %d\n",
+              r.sel.mean_chi2 / 6, Median(r.sel.rot_deg), Median(r.sel.trans), r.sel.vertical_selected, trials);
+  ExpectHonestAndBest(r.sel, what);
+  ExpectHonestAndBest(r.iso, (std::string(what) + ", isotropic model").c_str());
+  return r;
+}
+
+TEST(HandEyeML, PointsVerticalRobotRotation) {
+  std::mt19937 rng(47);
+  const ModelPair r = ExpectBothModelsHonest(MakeViewingScene(rng, 10, 35.0, true), HandEyeMount::kEyeInHand, 100, 9,
+                                             "points, vertical robot rotation");
   // A tenfold sd ratio with 10 stations: the vertical model is kept in most trials, and it makes X
   // more accurate than the isotropic model on the same trials (medians of paired trials: the
   // vertical model's error is below the isotropic one's in more than half of them).
-  EXPECT_GT(sel.vertical_selected, 50);
+  EXPECT_GT(r.sel.vertical_selected, 50);
   int better = 0;
-  for (size_t t = 0; t < sel.rot_deg.size(); ++t) better += sel.rot_deg[t] < iso.rot_deg[t];
+  for (size_t t = 0; t < r.sel.rot_deg.size(); ++t) better += r.sel.rot_deg[t] < r.iso.rot_deg[t];
   EXPECT_GT(better, 50 + 3 * 5) << "trials where the selected model's rotation error is smaller";
 }
 
@@ -298,20 +308,11 @@ TEST(HandEyeML, PointsVerticalRobotRotation) {
 // corrections are taken there too.
 TEST(HandEyeML, EyeToHandPointsVerticalRobotRotation) {
   std::mt19937 rng(53);
-  const Scene s = MakeEyeToHandScene(rng, 10, 35.0, true);
-  NoiseSpec robot{0.0, 0.5, 0.0, 0.0, CameraNoise::kAboutTarget};
-  robot.robot_rot_base_deg = Eigen::Vector3d(0.3, 0.3, 0.03);
-  const MonteCarlo iso = RunTrials(s, robot, HandEyeMount::kEyeToHand, 60, true, 0.3, 13, HandEyeRobotRotationModel::kIsotropic);
-  const MonteCarlo sel = RunTrials(s, robot, HandEyeMount::kEyeToHand, 60, true, 0.3, 13);
-  std::printf("isotropic model: chi2 / 6 %.3f, median %.4f deg %.3f mm\n", iso.mean_chi2 / 6, Median(iso.rot_deg),
-              Median(iso.trans));
-  std::printf("selected model: chi2 / 6 %.3f, median %.4f deg %.3f mm, vertical kept in %d of 60\n",
-              sel.mean_chi2 / 6, Median(sel.rot_deg), Median(sel.trans), sel.vertical_selected);
-  ExpectHonestAndBest(sel, "eye-to-hand points, vertical robot rotation");
-  ExpectHonestAndBest(iso, "eye-to-hand points, vertical robot rotation, isotropic model");
+  const ModelPair r = ExpectBothModelsHonest(MakeEyeToHandScene(rng, 10, 35.0, true), HandEyeMount::kEyeToHand, 60,
+                                             13, "eye-to-hand points, vertical robot rotation");
   // The tenfold ratio about the base axes is seen (with the corrections' axes taken in the flange
   // frame it is kept in about a third of the trials).
-  EXPECT_GT(sel.vertical_selected, 45);
+  EXPECT_GT(r.sel.vertical_selected, 45);
 }
 
 TEST(HandEyeML, EyeToHandPoints) {

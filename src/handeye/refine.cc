@@ -156,6 +156,21 @@ const char* ModelName(RotationModel m) {
   }
   return "per base axis";
 }
+
+// Whether a fit of the robot rotation model m (REML log-likelihood ll_m) replaces the current model
+// (ll): a model the options name is kept when its fit converged; under kSelect it must also gain more
+// than its extra variance components (Akaike), and the gain is appended to `selection`, the list of
+// models tried for the result's message.
+bool KeepRotationModel(HandEyeRobotRotationModel wanted, RotationModel current, RotationModel m, bool converged,
+                       double ll, double ll_m, std::ostringstream* selection) {
+  const int extra = static_cast<int>(RotationAxisGroups(m).size() - RotationAxisGroups(current).size());
+  const bool keep = converged && (wanted != HandEyeRobotRotationModel::kSelect || ll_m - ll > extra);
+  if (wanted == HandEyeRobotRotationModel::kSelect)
+    *selection << (selection->tellp() > 0 ? ", " : "") << ModelName(m) << " " << std::showpos << ll_m - ll
+               << std::noshowpos << (keep ? " (kept)" : "");
+  return keep;
+}
+
 // Matrices and vectors over a subset of the components (no heap).
 using ComponentMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kNumPoseComponents, kNumPoseComponents>;
 using ComponentVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kNumPoseComponents, 1>;
@@ -950,11 +965,7 @@ HandEyeResult RefineOnPoses(std::span<const HandEyePose> poses, const HandEyeRes
       for (int a = 1; a < static_cast<int>(RotationAxisGroups(m).size()); ++a) theta[RobotComponent(a)] = theta[kRobotRot];
       const Fit fm = iterate(m);
       const double ll_m = fm.converged ? reml_at(m) : -std::numeric_limits<double>::infinity();
-      const int extra = static_cast<int>(RotationAxisGroups(m).size() - RotationAxisGroups(model).size());
-      const bool keep = fm.converged && (wanted != HandEyeRobotRotationModel::kSelect || ll_m - ll > extra);
-      if (wanted == HandEyeRobotRotationModel::kSelect)
-        selection << ModelName(m) << " " << std::showpos << ll_m - ll << std::noshowpos << (keep ? " (kept)" : "");
-      if (keep) {
+      if (KeepRotationModel(wanted, model, m, fm.converged, ll, ll_m, &selection)) {
         model = m;
         fit = fm;
       } else {
@@ -1577,12 +1588,7 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
       final_built = false;
       const bool conv = iterate(m);
       const double ll_m = conv ? reml_now() : -std::numeric_limits<double>::infinity();
-      const int extra = static_cast<int>(RotationAxisGroups(m).size() - RotationAxisGroups(model).size());
-      const bool keep = conv && (wanted != HandEyeRobotRotationModel::kSelect || ll_m - ll > extra);
-      if (wanted == HandEyeRobotRotationModel::kSelect)
-        selection << (selection.tellp() > 0 ? ", " : "") << ModelName(m) << " " << std::showpos << ll_m - ll
-                  << std::noshowpos << (keep ? " (kept)" : "");
-      if (keep) {
+      if (KeepRotationModel(wanted, model, m, conv, ll, ll_m, &selection)) {
         model = m;
         ll = ll_m;
       } else {
