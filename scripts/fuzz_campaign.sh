@@ -3,7 +3,7 @@
 # every one in build-asan/fuzz) one after the other through scripts/fuzz.sh, each in chunks of CHUNK s
 # (default 1200) wall clock at idle priority (FUZZ_NICE, default 19) until it has TARGET s (default
 # 3600) of CPU time (user + system, the harness and its children) that counts at the current commit;
-# stops early when the file STOP beside the ledger exists, and moves to the next harness after a
+# stops early when the file build-asan/STOP exists, and moves to the next harness after a
 # finding. A chunk run at an earlier commit counts when the harness runs the same code now: the
 # fingerprint of the code it can reach (scripts/fuzz_closure.py --fingerprint: the bytes of every
 # reachable function and datum in build-asan, relocations by what they point at), recorded in
@@ -11,7 +11,8 @@
 # without one, when none of the files of the harness's closure changed since. A change to code the
 # harness cannot reach (a solver, a function beside a reader, a line number) keeps its hours; build
 # build-asan at HEAD before a campaign or a summary.
-# Each chunk is one line of the ledger (LEDGER, default build-asan/fuzz-ledger.tsv):
+# Each chunk is one line of the ledger (LEDGER, default fuzz/ledger/chunks.tsv, kept in git so that
+# hours survive a new machine or a fresh clone: commit it after a campaign):
 #   harness  commit  start(UTC)  cpu_s  wall_s  runs  ok|FAILED  worker
 # A failed chunk (a finding: see scripts/fuzz.sh) is not counted and its output is appended to
 # LEDGER.failures. Run two workers with disjoint harness lists to use two cores:
@@ -20,7 +21,7 @@
 #                                           whether those hours count at the current commit
 set -uo pipefail
 cd "$(dirname "$0")/.."
-ledger=${LEDGER:-$PWD/build-asan/fuzz-ledger.tsv}
+ledger=${LEDGER:-$PWD/fuzz/ledger/chunks.tsv}
 commit=$(git rev-parse --short HEAD)
 fingerprints=$ledger.fingerprints
 # fingerprint_of HARNESS: the digest of the code the harness can reach in build-asan (computed once).
@@ -77,7 +78,7 @@ cpu_of() {
   done < <(awk -F'\t' -v h="$h" '$1 == h && $7 == "ok" {s[$2] += $4} END {for (c in s) printf "%s\t%d\n", c, s[c]}' "$ledger")
   echo "$total"
 }
-stop=$(dirname "$ledger")/STOP
+stop=$PWD/build-asan/STOP
 for h in "${harnesses[@]}"; do
   unchanged_since "$h" none 2>/dev/null  # computes the closure once, before the first chunk
   # What this build of the harness runs, recorded beside the ledger for later commits to compare.

@@ -103,7 +103,7 @@ def sources_of(obj, root):
 SKIPPED_SECTIONS = (".rela.debug", ".rela.eh_frame", ".rela.gcc_except_table", ".rela__sancov",
                     ".rela.init_array", ".rela.fini_array", ".rela.data.rel.ro..L__unnamed")
 RUNTIME_PREFIXES = ("__sancov", "__asan", "__ubsan", "__sanitizer", "__odr_asan", "___asan")
-FINGERPRINT_VERSION = 1
+FINGERPRINT_VERSION = 2
 PC_RELATIVE = ("R_X86_64_PC32", "R_X86_64_PLT32", "R_X86_64_GOTPCREL", "R_X86_64_GOTPCRELX",
                "R_X86_64_REX_GOTPCRELX", "R_X86_64_PC64")
 
@@ -262,6 +262,18 @@ def masked_location(elf, section, at, data):
     return data
 
 
+# The build and source directories, as the compiler may have written them into strings (__FILE__,
+# the sanitizers' source locations): replaced by a fixed name, so that the same commit built in
+# another checkout or on another machine has the same fingerprint.
+CHECKOUT_PATHS = []
+
+
+def checkout_independent(text):
+    for path, name in CHECKOUT_PATHS:
+        text = text.replace(path.encode() + b"/", name)
+    return text
+
+
 def literal(elf, section, at):
     """What an unsized datum is (a string, a constant, the compiler's data for a sanitizer check):
     its section's kind, the 16 bytes at it (the widest constant), a string up to its NUL (read-only
@@ -269,12 +281,13 @@ def literal(elf, section, at):
     sname = elf.section_name.get(section, "")
     window = masked_location(elf, section, at, elf.read(section, at, 16))
     text = b"" if sname.startswith(".data") else elf.read(section, at, 4096).split(b"\0", 1)[0]
+    text = checkout_independent(text)
     pointers = []
     for offset, rtype, target, addend in elf.relocs.get(sname, ()):
         if at <= offset < at + 16:
             t = target_of(elf, rtype, target, addend)
             if t[0] == "at":
-                pointed = elf.read(t[1], t[2], 4096).split(b"\0", 1)[0].hex()
+                pointed = checkout_independent(elf.read(t[1], t[2], 4096).split(b"\0", 1)[0]).hex()
             elif t[0] == "local":
                 pointed = re.sub(r"\d+$", "", elf.symbols[t[1]][0])
             else:
@@ -347,6 +360,7 @@ def main():
         fail("usage: fuzz_closure.py [--fingerprint] BUILD_DIR HARNESS")
     build, harness = os.path.realpath(args[0]), args[1]
     root = source_dir(build)
+    CHECKOUT_PATHS.extend([(build, b"BUILD/"), (root, b"SOURCE/")])
     start = harness_object(harness)
     if start is None:
         fail(f"unknown harness '{harness}'")

@@ -2,7 +2,7 @@
 """scripts/fuzz_closure.py on a small tree compiled the way the fuzz build compiles (clang, ASan,
 UBSan, libFuzzer coverage): what a harness can reach is in its closure, what a reached file's
 unreached functions call is not; the fingerprint of the reachable code stays the same when only
-unreached code or line numbers change, and changes with any reached instruction, constant, string
+unreached code or line numbers change or the tree is built in another directory, and changes with any reached instruction, constant, string
 or structure layout.
 
     scripts/fuzz_closure_test.py CLANGXX      (ctest: tools.fuzz_closure)
@@ -61,11 +61,11 @@ OBJECTS["fuzz/json_reader_fuzzer.cc"] = "fuzz/CMakeFiles/fuzz_json_x.dir/json_re
 class FuzzClosureTest(unittest.TestCase):
     clang = "clang++"
 
-    def build(self, tmp, edits=None):
-        """Writes SOURCES (with `edits`: path -> (old, new)) and compiles them, always in the same
-        place (as a fuzzing campaign rebuilds its tree: file names are part of the code); returns the
-        build dir."""
-        tree = os.path.join(tmp, "tree")
+    def build(self, tmp, edits=None, where="tree"):
+        """Writes SOURCES (with `edits`: path -> (old, new)) into tmp/where and compiles them there
+        with absolute paths (as CMake does: the compiler writes them into the sanitizers' source
+        locations); returns the build dir."""
+        tree = os.path.join(tmp, where)
         shutil.rmtree(tree, ignore_errors=True)
         repo, build = os.path.join(tree, "repo"), os.path.join(tree, "build")
         for path, text in SOURCES.items():
@@ -113,6 +113,8 @@ class FuzzClosureTest(unittest.TestCase):
             same = fingerprint({"src/m/c.cc": ("+ kF", "- kF * 7"),
                                 "src/m/a.cc": ('#include "e.h"\n', '#include "e.h"\n\n\nint Spare(int x) { return x / 3; }\n')})
             self.assertEqual(same, base)
+            # The same sources in another checkout (a fresh clone, another machine's path).
+            self.assertEqual(self.run_script("--fingerprint", self.build(tmp, where="another/checkout")).strip(), base)
             changed = {
                 "an instruction of a reached function": {"src/m/b.cc": ("* 3 + 1", "* 3 + 2")},
                 "a string a reached function passes on, past its 16th byte": {"src/m/a.cc": ("bytes", "bytez")},
