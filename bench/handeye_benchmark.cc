@@ -15,7 +15,8 @@
 // Part 2, time (median of repeated calls, CPU time of the thread) for 10, 100, 1,000, 10,000 poses, pose-only,
 // about-camera noise; and the points refinement of 10 poses x 54 corners.
 //
-// Run: handeye_benchmark [trials]   (a plain main(); trials 0: timing only).
+// Run: handeye_benchmark [trials [max_poses]]   (a plain main(); trials 0: timing only; max_poses:
+// the largest pose count timed, default 10000, e.g. 10 under a profiler).
 // OpenCV is timed up to 1,000 poses (it solves on all pairs).
 #include <algorithm>
 #include <cstdio>
@@ -188,12 +189,13 @@ void Accuracy(int trials) {
   PrintRow("eye-in-hand", "joint-noise", entries, rot, tr);
 }
 
-void Timing() {
+void Timing(int max_poses) {
   std::printf("\npart 2: time per call (us), pose-only, about-camera noise\n");
   std::printf("%8s %14s %14s %14s %14s %14s %14s\n", "poses", "refine", "tsai", "park", "shah", "opencv TSAI",
               "opencv PARK");
   const NoiseSpec noise{0.05, 0.1, 0.1, 0.5, CameraNoise::kAboutCamera};
   for (int n : {10, 100, 1000, 10000}) {
+    if (n > max_poses) break;
     std::mt19937 rng(7);
     Scene s = MakeViewingScene(rng, n, 40.0, false);
     AddNoise(&s.poses, noise, rng);
@@ -250,7 +252,7 @@ int main(int argc, char** argv) {
   std::printf("(OpenCV not found: eyeinhand only)\n");
 #endif
   if (trials > 0) Accuracy(trials);
-  Timing();
+  Timing(argc > 2 ? std::atoi(argv[2]) : 10000);
   TimingPoints();
   return 0;
 }

@@ -215,6 +215,23 @@ void SimulateFitted(const std::vector<HandEyePose>& poses, const Camera& camera,
               100.0 * above / used);
 }
 
+// Paired comparison of a method with the default over the held-out stations: d_i = (its squared
+// error) - (the default's) at station i; the mean of d is the difference of the mean squares, and
+// t = mean / (sd / sqrt(n)) says whether it is more than the stations' scatter (|t| < 2: not
+// distinguishable with these stations; positive: the method predicts worse). Empty for the default
+// itself.
+std::string PairedT(const std::vector<double>& sq, const std::vector<double>& sq_default) {
+  if (sq.size() != sq_default.size() || sq.size() < 2 || sq == sq_default) return "";
+  const double n = static_cast<double>(sq.size());
+  double mean = 0.0, m2 = 0.0;
+  for (size_t i = 0; i < sq.size(); ++i) mean += (sq[i] - sq_default[i]) / n;
+  for (size_t i = 0; i < sq.size(); ++i) m2 += std::pow(sq[i] - sq_default[i] - mean, 2);
+  const double se = std::sqrt(m2 / (n - 1) / n);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%+.2f", se > 0.0 ? mean / se : 0.0);
+  return buf;
+}
+
 // Part 2: ViSP 2018 pose pairs, leave-one-out prediction of each station's target pose.
 int Visp2018(const std::filesystem::path& data) {
   const std::filesystem::path dir = data / "visp_handeye_2018_poses";
@@ -228,7 +245,8 @@ int Visp2018(const std::filesystem::path& data) {
   }
   const int n = static_cast<int>(poses.size());
   std::printf("\nViSP 2018 pose pairs: leave-one-out prediction of the held-out target pose, %d stations\n", n);
-  std::printf("%-22s %12s %12s %12s %12s\n", "method", "RMS deg", "median deg", "RMS mm", "median mm");
+  std::printf("%-22s %12s %12s %12s %12s %8s %8s\n", "method", "RMS deg", "median deg", "RMS mm", "median mm", "t deg",
+              "t mm");
   const Camera none;
   std::vector<Entry> entries = Entries(HandEyeMount::kEyeInHand);
   // The default selects the robot rotation model; the two models forced, for comparison.
@@ -236,6 +254,7 @@ int Visp2018(const std::filesystem::path& data) {
                                                                     HandEyeRobotRotationModel::kIsotropic)},
                                        {"  refine, vertical", Ours(HandEyeMethod::kRefine, HandEyeMount::kEyeInHand,
                                                                    HandEyeRobotRotationModel::kVerticalSeparate)}});
+  std::vector<double> rot_default, trans_default;  // squared errors of the default, per station
   for (const Entry& e : entries) {
     std::vector<double> rot, trans;
     for (int i = 0; i < n; ++i) {
@@ -253,12 +272,19 @@ int Visp2018(const std::filesystem::path& data) {
       continue;
     }
     double sr = 0.0, st = 0.0;
+    std::vector<double> rot2, trans2;
     for (int i = 0; i < n; ++i) {
       sr += rot[i] * rot[i];
       st += trans[i] * trans[i];
+      rot2.push_back(rot[i] * rot[i]);
+      trans2.push_back(trans[i] * trans[i]);
     }
-    std::printf("%-22s %12.4f %12.4f %12.3f %12.3f\n", e.name, std::sqrt(sr / n), MedianOf(rot), std::sqrt(st / n),
-                MedianOf(trans));
+    if (rot_default.empty()) {
+      rot_default = rot2;
+      trans_default = trans2;
+    }
+    std::printf("%-22s %12.4f %12.4f %12.3f %12.3f %8s %8s\n", e.name, std::sqrt(sr / n), MedianOf(rot), std::sqrt(st / n),
+                MedianOf(trans), PairedT(rot2, rot_default).c_str(), PairedT(trans2, trans_default).c_str());
   }
   return 0;
 }
@@ -341,12 +367,13 @@ int main(int argc, char** argv) {
 #endif
   const int n = static_cast<int>(poses.size());
   std::printf("leave-one-out corner prediction, %d stations x %d corners (px)\n", n, target.NumCorners());
-  std::printf("%-22s %10s %12s %10s\n", "method", "RMS", "median img", "worst img");
+  std::printf("%-22s %10s %12s %10s %8s\n", "method", "RMS", "median img", "worst img", "t");
   std::vector<Rigid3> loo_refine;
+  std::vector<double> ms_default;  // mean square per held-out image of the default
   for (const Entry& e : entries) {
     double s2 = 0.0;
     int count = 0;
-    std::vector<double> per_image;
+    std::vector<double> per_image, ms;
     bool ok = true;
     for (int i = 0; i < n && ok; ++i) {
       std::vector<HandEyePose> train;
@@ -368,6 +395,7 @@ int main(int argc, char** argv) {
       s2 += si;
       count += static_cast<int>(poses[i].points.size());
       per_image.push_back(std::sqrt(si / poses[i].points.size()));
+      ms.push_back(si / poses[i].points.size());
     }
     if (!ok) {
       std::printf("%-22s %10s\n", e.name, "failed");
@@ -375,8 +403,9 @@ int main(int argc, char** argv) {
     }
     std::vector<double> sorted = per_image;
     std::sort(sorted.begin(), sorted.end());
-    std::printf("%-22s %10.3f %12.3f %10.3f\n", e.name, std::sqrt(s2 / count),
-                0.5 * (sorted[n / 2 - 1] + sorted[n / 2]), sorted.back());
+    if (ms_default.empty()) ms_default = ms;
+    std::printf("%-22s %10.3f %12.3f %10.3f %8s\n", e.name, std::sqrt(s2 / count),
+                0.5 * (sorted[n / 2 - 1] + sorted[n / 2]), sorted.back(), PairedT(ms, ms_default).c_str());
   }
 
   // Uncertainty: reported sd on all stations vs the jackknife sd of the leave-one-out solutions.
