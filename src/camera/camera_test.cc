@@ -192,6 +192,35 @@ TEST(Camera, PointsBeyondTheFoldAreRefused) {
     EXPECT_TRUE(std::isinf(c.MaxValidRadius2())) << CameraModelName(c.model());
 }
 
+// A radial map whose derivative dips below zero only between two close roots (1e-6 apart in s),
+// placed between two field angles of MaxValidRadius2's grid: the map folds there by a hair, which no
+// grid of radii sees; the polynomial models' regions come from the derivative's roots and end at
+// the first one.
+TEST(Camera, NarrowFoldOfThePolynomialModelsIsFound) {
+  const double pi = 3.141592653589793;
+  auto dip = [](double s1, double* c1, double* c2) {  // 1 + 3 c1 s + 5 c2 s^2 = (1 - s/s1)(1 - s/s2)
+    const double s2 = s1 * (1.0 + 1e-6);
+    *c1 = -(1.0 / s1 + 1.0 / s2) / 3.0;
+    *c2 = 1.0 / (s1 * s2) / 5.0;
+  };
+  Eigen::Vector2d pixel;
+  // OpenCV: r (1 + k1 s + k2 s^2), the fold at r between the grid's 100th and 101st angles.
+  const double r1 = std::tan(pi / 2 * 100.5 / 257.0);
+  double k1, k2;
+  dip(r1 * r1, &k1, &k2);
+  const Camera cv = Camera::OpenCv({.fx = 500, .fy = 500, .cx = 320, .cy = 240, .k1 = k1, .k2 = k2,
+                                    .width = 640, .height = 480});
+  EXPECT_NEAR(std::sqrt(cv.MaxValidRadius2()), r1, 1e-9 * r1);
+  EXPECT_TRUE(cv.Project(Eigen::Vector3d(0.999 * r1, 0, 1), &pixel));
+  EXPECT_FALSE(cv.Project(Eigen::Vector3d(1.001 * r1, 0, 1), &pixel));
+  // Fisheye: theta (1 + k1 t + k2 t^2), t = theta^2, the fold at the same field angle.
+  const double th1 = pi / 2 * 100.5 / 257.0;
+  dip(th1 * th1, &k1, &k2);
+  const Camera fe(CameraModelId::kFisheye, 640, 480, {300, 300, 320, 240, k1, k2, 0, 0});
+  EXPECT_NEAR(std::sqrt(fe.MaxValidRadius2()), std::tan(th1), 1e-9 * std::tan(th1));
+  EXPECT_FALSE(fe.Project(Eigen::Vector3d(1.001 * std::tan(th1), 0, 1), &pixel));
+}
+
 // The rational model with a numerator and denominator nearly sharing a root (what a calibration
 // drifts to when the views do not determine the denominator): here the denominator is negative
 // (a pole pair) only for r^2 within 1e-5 of s0, where the numerator has a double root, so that the

@@ -153,6 +153,15 @@ inline int RealRoots(const double* c, int n, double a, double b, double* roots) 
   }
   return count;
 }
+// The first root in (0, max_s] of the derivative of the radial map x N(x^2) with respect to x,
+// N(s) = c[0] + c[1] s + ... + c[n] s^n: d/dx (x N(x^2)) = N(s) + 2 s N'(s) = sum (1 + 2i) c[i] s^i;
+// infinity when it has none (the map increases on the whole range).
+inline double FirstFoldOfOddPolynomial(const double* c, int n, double max_s) {
+  double derivative[kMaxRootDegree + 1] = {};
+  for (int i = 0; i <= n; ++i) derivative[i] = (1.0 + 2.0 * i) * c[i];
+  double roots[kMaxRootDegree];
+  return RealRoots(derivative, n, 0.0, max_s, roots) > 0 ? roots[0] : std::numeric_limits<double>::infinity();
+}
 }  // namespace camera_math
 
 // The pinhole start of the inverse: m with fx m_x + skew m_y + cx = u, fy m_y + cy = v.
@@ -195,6 +204,12 @@ struct Rr0994Model {
   }
   static double RadialProfile(const double* p, double r) { return r * (1.0 + p[kKd] * r * r); }
   static double RadialScale(const double* p) { return std::max(p[kFx], p[kFy]); }
+  // The validity region exactly (MaxValidRadius2 uses it instead of its grid): r (1 + Kd s),
+  // s = r^2 in pixels^2, stops increasing at 1 + 3 Kd s = 0.
+  static double FoldRadius2(const double* p, double max_r2) {
+    const double n[2] = {1.0, p[kKd]};
+    return camera_math::FirstFoldOfOddPolynomial(n, 1, max_r2);
+  }
 
   template <typename T>
   static void ParamRows(const double* p, const T& x, const T& y, T* ju, T* jv) {
@@ -251,6 +266,13 @@ struct OpenCvModel {
     return r * (1.0 + r2 * (p[kK1] + r2 * (p[kK2] + r2 * p[kK3])));
   }
   static double RadialScale(const double*) { return 1.0; }
+  // The validity region exactly (MaxValidRadius2 uses it instead of its grid): r N(r^2),
+  // N(s) = 1 + k1 s + k2 s^2 + k3 s^3, stops increasing at the first positive root of
+  // 1 + 3 k1 s + 5 k2 s^2 + 7 k3 s^3 (a narrow dip between two close roots included).
+  static double FoldRadius2(const double* p, double max_r2) {
+    const double n[4] = {1.0, p[kK1], p[kK2], p[kK3]};
+    return camera_math::FirstFoldOfOddPolynomial(n, 3, max_r2);
+  }
 
   template <typename T>
   static void ParamRows(const double* p, const T& x, const T& y, T* ju, T* jv) {
@@ -445,6 +467,17 @@ struct FisheyeModel {
     return th * (1.0 + t2 * (p[kK1] + t2 * (p[kK2] + t2 * (p[kK3] + t2 * p[kK4]))));
   }
   static double RadialScale(const double*) { return 1.0; }
+  // The validity region exactly (MaxValidRadius2 uses it instead of its grid): theta_d =
+  // theta N(theta^2), N(t) = 1 + k1 t + ... + k4 t^4, stops increasing in theta (and so in
+  // r = tan(theta)) at the first positive root t of 1 + 3 k1 t + 5 k2 t^2 + 7 k3 t^3 + 9 k4 t^4.
+  static double FoldRadius2(const double* p, double max_r2) {
+    const double n[5] = {1.0, p[kK1], p[kK2], p[kK3], p[kK4]};
+    const double max_theta = std::atan(std::sqrt(max_r2));
+    const double t = camera_math::FirstFoldOfOddPolynomial(n, 4, max_theta * max_theta);
+    if (!std::isfinite(t)) return t;
+    const double r = std::tan(std::sqrt(t));
+    return r * r;
+  }
 
   template <typename T>
   static void ParamRows(const double* p, const T& x, const T& y, T* ju, T* jv) {
@@ -634,8 +667,9 @@ struct EucmModel {
 // Squared radius (in the model's radial variable, Model::Radius2) of the validity region: the
 // ball around the axis in which the radial map Model::RadialProfile increases, found on a grid of
 // 256 field angles up to 90 degrees and refined by bisection on the sign of its derivative
-// (to 1e-12 relative); a model with FoldRadius2 (the rational one) gives it exactly up to that
-// field angle. Infinity when the map increases everywhere.
+// (to 1e-12 relative); a model with FoldRadius2 (rr0994, opencv, opencv-rational, fisheye: the
+// roots of a polynomial) gives it exactly up to that field angle. Infinity when the map increases
+// everywhere.
 namespace camera_math {
 // tan(pi/2 i / 257), i = 0..256: the field-angle grid of MaxValidRadius2 (computed once).
 inline const std::array<double, 257>& TanGrid() {
