@@ -31,6 +31,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <numeric>
 #include <random>
 #include <span>
 #include <string>
@@ -219,7 +220,7 @@ void SimulateFitted(const std::vector<HandEyePose>& poses, const Camera& camera,
 // error) - (the default's) at station i; the mean of d is the difference of the mean squares, and
 // t = mean / (sd / sqrt(n)) says whether it is more than the stations' scatter (|t| < 2: not
 // distinguishable with these stations; positive: the method predicts worse). Empty for the default
-// itself.
+// itself and for a method whose errors equal the default's at every station.
 std::string PairedT(const std::vector<double>& sq, const std::vector<double>& sq_default) {
   if (sq.size() != sq_default.size() || sq.size() < 2 || sq == sq_default) return "";
   const double n = static_cast<double>(sq.size());
@@ -271,14 +272,13 @@ int Visp2018(const std::filesystem::path& data) {
       std::printf("%-22s %12s\n", e.name, "failed");
       continue;
     }
-    double sr = 0.0, st = 0.0;
     std::vector<double> rot2, trans2;
     for (int i = 0; i < n; ++i) {
-      sr += rot[i] * rot[i];
-      st += trans[i] * trans[i];
       rot2.push_back(rot[i] * rot[i]);
       trans2.push_back(trans[i] * trans[i]);
     }
+    const double sr = std::accumulate(rot2.begin(), rot2.end(), 0.0);
+    const double st = std::accumulate(trans2.begin(), trans2.end(), 0.0);
     if (rot_default.empty()) {
       rot_default = rot2;
       trans_default = trans2;
@@ -373,7 +373,7 @@ int main(int argc, char** argv) {
   for (const Entry& e : entries) {
     double s2 = 0.0;
     int count = 0;
-    std::vector<double> per_image, ms;
+    std::vector<double> ms;  // mean square per held-out image
     bool ok = true;
     for (int i = 0; i < n && ok; ++i) {
       std::vector<HandEyePose> train;
@@ -394,14 +394,14 @@ int main(int argc, char** argv) {
       }
       s2 += si;
       count += static_cast<int>(poses[i].points.size());
-      per_image.push_back(std::sqrt(si / poses[i].points.size()));
       ms.push_back(si / poses[i].points.size());
     }
     if (!ok) {
       std::printf("%-22s %10s\n", e.name, "failed");
       continue;
     }
-    std::vector<double> sorted = per_image;
+    std::vector<double> sorted;  // RMS per held-out image
+    for (double m : ms) sorted.push_back(std::sqrt(m));
     std::sort(sorted.begin(), sorted.end());
     if (ms_default.empty()) ms_default = ms;
     std::printf("%-22s %10.3f %12.3f %10.3f %8s\n", e.name, std::sqrt(s2 / count),

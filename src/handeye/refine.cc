@@ -133,16 +133,19 @@ using ComponentColumn = Eigen::Matrix<double, kNumPoseComponents, 1>;
 // Robot rotation models: the groups of base axes sharing one variance.
 enum class RotationModel { kIsotropic, kVertical, kPerAxis };
 
-std::vector<std::vector<int>> RotationAxisGroups(RotationModel m) {
+// Static tables: the refinement asks for them on every iteration.
+const std::vector<std::vector<int>>& RotationAxisGroups(RotationModel m) {
+  static const std::vector<std::vector<int>> isotropic = {{0, 1, 2}}, vertical = {{0, 1}, {2}},
+                                             per_axis = {{0}, {1}, {2}};
   switch (m) {
     case RotationModel::kIsotropic:
-      return {{0, 1, 2}};
+      return isotropic;
     case RotationModel::kVertical:
-      return {{0, 1}, {2}};
+      return vertical;
     case RotationModel::kPerAxis:
       break;
   }
-  return {{0}, {1}, {2}};
+  return per_axis;
 }
 
 const char* ModelName(RotationModel m) {
@@ -829,7 +832,7 @@ HandEyeResult RefineOnPoses(std::span<const HandEyePose> poses, const HandEyeRes
   // from the current state (x, z, theta) until both settle; lin and pass hold the last
   // linearisation.
   auto iterate = [&](RotationModel model) {
-    const std::vector<std::vector<int>> groups = RotationAxisGroups(model);
+    const std::vector<std::vector<int>>& groups = RotationAxisGroups(model);
     const std::vector<int> free_list = free_components(model);
     Fit fit;
     for (int it = 0; it < max_iter; ++it) {
@@ -978,7 +981,7 @@ HandEyeResult RefineOnPoses(std::span<const HandEyePose> poses, const HandEyeRes
       }
     }
   }
-  const std::vector<std::vector<int>> groups = RotationAxisGroups(model);
+  const std::vector<std::vector<int>>& groups = RotationAxisGroups(model);
   const std::vector<int> free_list = free_components(model);
   const bool converged = fit.converged;
   // The estimate has converged when its last step is far below its sd (0.01 sd) even if the
@@ -1435,7 +1438,7 @@ HandEyeResult RefineOnPoints(std::span<const HandEyePose> poses, const HandEyeRe
   // state, until both settle, with the robot rotation variance pooled over the groups of base axes
   // of `model` (RotationAxisGroups). True when converged.
   auto iterate = [&](RotationModel model) {
-    const std::vector<std::vector<int>> groups = RotationAxisGroups(model);
+    const std::vector<std::vector<int>>& groups = RotationAxisGroups(model);
     bool converged = false;
     double last_step_sd2 = 1e300;
     VarianceHistory history;

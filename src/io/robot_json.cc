@@ -78,8 +78,8 @@ RobotModel RobotFromJson(const JsonField& root) {
       r.AllowOnly({"a", "d", "alpha_deg", "offset_deg", "type"}, "a DH row");
       table[i].a = r.Find("a") ? r["a"].Number() : 0.0;
       table[i].d = r.Find("d") ? r["d"].Number() : 0.0;
-      table[i].alpha = (r.Find("alpha_deg") ? r["alpha_deg"].Number() : 0.0) * (kPi / 180.0);
-      table[i].theta_offset = (r.Find("offset_deg") ? r["offset_deg"].Number() : 0.0) * (kPi / 180.0);
+      table[i].alpha = RadFromDeg(r.Find("alpha_deg") ? r["alpha_deg"].Number() : 0.0);
+      table[i].theta_offset = RadFromDeg(r.Find("offset_deg") ? r["offset_deg"].Number() : 0.0);
       if (auto t = r.Find("type")) table[i].type = JointTypeField(*t);
     }
     if (kind == "standard") {
@@ -111,7 +111,7 @@ RobotModel RobotFromJson(const JsonField& root) {
     if (auto z = j.Find(prismatic ? "zero_deg" : "zero"))
       z->Fail(prismatic ? "a prismatic joint's zero is a length: use 'zero'" : "a revolute joint's zero is an angle: use 'zero_deg'");
     if (prismatic) js[i].zero = j.Find("zero") ? j["zero"].Number() : 0.0;
-    else js[i].zero = (j.Find("zero_deg") ? j["zero_deg"].Number() : 0.0) * (kPi / 180.0);
+    else js[i].zero = RadFromDeg(j.Find("zero_deg") ? j["zero_deg"].Number() : 0.0);
   }
   Rigid3 last;
   if (auto l = root.Find("last_from_wrist")) last = TransformFromJson(*l);
@@ -148,7 +148,7 @@ nlohmann::json RobotToJson(const RobotModel& robot) {
       o["zero"] = JsonNumber(jt.zero);
     } else {
       o["type"] = "revolute";
-      o["zero_deg"] = JsonNumber(jt.zero * (180.0 / kPi));
+      o["zero_deg"] = JsonNumber(DegFromRad(jt.zero));
     }
     j["joints"].push_back(o);
   }
@@ -192,7 +192,7 @@ IdentifyData ReadIdentifyData(const std::string& path) {
     const std::vector<double> qd = jd.Numbers();
     cfg.q.resize(n);
     for (int k = 0; k < n; ++k)  // prismatic joints in length units
-      cfg.q[k] = p.robot.joint(k).type == JointType::kPrismatic ? qd[k] : qd[k] * (kPi / 180.0);
+      cfg.q[k] = p.robot.joint(k).type == JointType::kPrismatic ? qd[k] : RadFromDeg(qd[k]);
     if (auto ip = c.Find("image_points")) {
       ip->RequireArray();
       if (ip->Size() != p.object_points.size())
@@ -236,7 +236,7 @@ nlohmann::json IdentifyDataToJson(const IdentificationProblem& p, double pixel_s
     nlohmann::json o;
     Eigen::VectorXd qd = c.q;
     for (int k = 0; k < qd.size(); ++k)
-      if (p.robot.joint(k).type == JointType::kRevolute) qd[k] *= 180.0 / kPi;
+      if (p.robot.joint(k).type == JointType::kRevolute) qd[k] = DegFromRad(qd[k]);
     o["joints_deg"] = JsonArray(qd);
     if (!c.image_points.empty() && std::any_of(c.image_points.begin(), c.image_points.end(), [](auto& u) { return u.has_value(); })) {
       o["image_points"] = nlohmann::json::array();
