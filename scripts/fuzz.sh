@@ -22,8 +22,20 @@ if ((${#harnesses[@]} == 0)); then
   echo "no harnesses in $bin: run scripts/sanitize.sh --build first" >&2
   exit 2
 fi
-mkdir -p build-asan/fuzz-artifacts build-asan/fuzz-tmp
-export EYEINHAND_FUZZ_TMP=$PWD/build-asan/fuzz-tmp
+mkdir -p build-asan/fuzz-artifacts
+# The harnesses write each input to a file for the reader: on a tmpfs (/dev/shm) writing and
+# reading it cost far less system time than on a disk file system, so more inputs run per CPU second
+# (compare the runs of EYEINHAND_FUZZ_TMP=build-asan/fuzz-tmp with the default). One directory per
+# invocation, removed at exit.
+if [[ -z "${EYEINHAND_FUZZ_TMP:-}" ]]; then
+  if [[ -d /dev/shm && -w /dev/shm ]] && tmp=$(mktemp -d /dev/shm/eyeinhand-fuzz.XXXXXX 2>/dev/null); then
+    trap 'rm -rf "$tmp"' EXIT
+  else
+    tmp=$PWD/build-asan/fuzz-tmp
+    mkdir -p "$tmp"
+  fi
+  export EYEINHAND_FUZZ_TMP=$tmp
+fi
 
 run_one() {
   local h=$1 seconds=$2 kind corpus seeds dict log rc runs
