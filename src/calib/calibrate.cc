@@ -240,6 +240,7 @@ SolveOutcome SolveStructured(const StructuredSolver<Model>& solver, const Intrin
   lm.zero_c2 = 1e-26 * static_cast<double>(std::max<size_t>(1, solver.NumPoints()));
   lm.initial_lambda = 1e-6;
   lm.min_lambda = kMinLambda;
+  lm.confirm_stop = true;
   lm.progress = progress;
   typename CalibrationProblem<Model>::State state{std::move(*params), std::move(*poses)};
   const LevenbergMarquardtOutcome lmo = RunLevenbergMarquardt(problem, &state, &out.lin, lm);

@@ -960,5 +960,73 @@ TEST(CalibrateCamera, SaysWhenTheStopIsNotAtTheMinimum) {
   EXPECT_GT(unflagged, 0);
 }
 
+// A converged result is at the minimum. On random opencv-rational cameras (with thin prism, 15-24
+// planar views) the flat valley of numerator and denominator nearly sharing a factor makes the
+// damped step short; a stop on that step alone ended up to ~10 sigma^2 above the minimum while it
+// reported convergence (LevenbergMarquardtOptions::confirm_stop). Every result with status ok must
+// lie within 0.01 sigma^2 of the minimum found by a long run from it (the statistical stop's own
+// tolerance is (0.01 sigma)^2 per last step); the others say they did not converge.
+TEST(CalibrateCamera, ConvergedRationalResultsAreAtTheMinimum) {
+  std::mt19937 rng(2024);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::normal_distribution<double> noise(0.0, 0.2);
+  const auto board = Grid(16, 16, 17.78, {0.0});
+  const double half = 0.5 * 15 * 17.78;
+  int converged = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    Camera truth;
+    do {
+      std::vector<double> p(17, 0.0);
+      p[0] = 600.0 + 100.0 * u(rng);
+      p[1] = p[0] * (1.0 + 0.002 * u(rng));
+      p[2] = 640.0 + 10.0 * u(rng);
+      p[3] = 480.0 + 10.0 * u(rng);
+      const double scale[8] = {0.3, 0.1, 5e-4, 5e-4, 0.01, 0.5, 0.2, 0.02};  // k1 k2 p1 p2 k3 k4 k5 k6
+      for (int k = 0; k < 8; ++k) p[4 + k] = scale[k] * u(rng);
+      p[9] += 0.5;
+      for (int k = 0; k < 4; ++k) p[12 + k] = (k % 2 ? 4e-4 : 2e-3) * u(rng);
+      truth = Camera(CameraModelId::kRational, 1280, 960, p);
+    } while (!truth.RayFromImage({0, 0}) || !truth.RayFromImage({1279, 0}) || !truth.RayFromImage({0, 959}) ||
+             !truth.RayFromImage({1279, 959}));
+    const double depth = 350.0 + 150.0 * (1.0 + u(rng));
+    const int num_views = 15 + trial % 10;
+    std::vector<View> views;
+    for (int tries = 0; static_cast<int>(views.size()) < num_views; ++tries) {
+      ASSERT_LT(tries, 100000) << "trial " << trial << ": the board does not fit in the image";
+      const double angle = 0.35 * (1.0 + u(rng));
+      const Eigen::Vector3d axis(u(rng), u(rng), u(rng));
+      const double cx = 0.15 * depth * u(rng), cy = 0.15 * depth * u(rng), cz = depth * (1.0 + 0.2 * u(rng));
+      const Eigen::Matrix3d R = RotationFromAxisAngle(axis.normalized(), angle);
+      const Rigid3 pose(R, Eigen::Vector3d(cx, cy, cz) - R * Eigen::Vector3d(half, half, 0.0));
+      auto obs = Observe(truth, pose, board);
+      bool inside = obs.size() == board.size();
+      for (const auto& o : obs) inside = inside && o.image.x() > 0 && o.image.y() > 0 && o.image.x() < 1279 && o.image.y() < 959;
+      if (!inside) continue;
+      for (auto& o : obs) {
+        const double ex = noise(rng), ey = noise(rng);
+        o.image += Eigen::Vector2d(ex, ey);
+      }
+      views.push_back(View{"v" + std::to_string(views.size()), obs});
+    }
+    CalibrationOptions options;
+    options.model = CameraModelId::kRational;
+    options.freed = {"s1", "s2", "s3", "s4"};
+    const CalibrationResult r = CalibrateCamera(views, 1280, 960, options);
+    if (r.status != Status::kOk) continue;  // no_convergence or degenerate: said so
+    ++converged;
+    CalibrationOptions long_run = options;
+    long_run.last_step_sd = 0.0;
+    long_run.function_tolerance = long_run.parameter_tolerance = 1e-15;
+    long_run.max_iterations = 3000;  // from the same start: the same path, past the default's stop
+    const CalibrationResult m = CalibrateCamera(views, 1280, 960, long_run);
+    ASSERT_GT(m.c2, 0.0) << "trial " << trial << ": " << m.message;
+    const double sigma2 = r.sigma_px * r.sigma_px;
+    EXPECT_LE(r.c2 - m.c2, 0.01 * sigma2) << "trial " << trial << ": " << (r.c2 - m.c2) / sigma2
+                                          << " sigma^2 above the minimum; " << r.message << " | long run: "
+                                          << StatusName(m.status) << " " << m.c2 << " " << m.message;
+  }
+  EXPECT_GE(converged, 4);  // the assertion above is exercised
+}
+
 }  // namespace
 }  // namespace eyeinhand

@@ -54,6 +54,10 @@ struct LevenbergMarquardtOptions {
   double zero_c2 = 0.0;                // C2 at or below this: an exact fit, stop
   double initial_lambda = 1e-4;        // dimensionless (it scales the problem's diagonal D)
   double min_lambda = 0.0;             // floor of lambda after a successful step
+  // A decrease-rule stop taken with lambda above min_lambda is first confirmed: if the step at
+  // min_lambda still predicts more than the tolerance, lambda drops to min_lambda and the iteration
+  // goes on (once per accepted state; a damped step can be short from the damping alone).
+  bool confirm_stop = false;
   // Called once per iteration with (iteration, max_iterations), from the calling thread.
   ProgressCallback progress;
 
@@ -105,6 +109,19 @@ LevenbergMarquardtOutcome RunLevenbergMarquardt(const Problem& problem, typename
   typename Problem::Step step;
   double lambda = options.initial_lambda, nu = 2.0;
   bool converged = false;
+  bool confirmed = false;  // the stop was confirmed at this state (confirm_stop)
+  // Whether a stop of the decrease rules at the current state is premature (see confirm_stop).
+  auto premature = [&]() {
+    if (!options.confirm_stop || confirmed || !(lambda > options.min_lambda)) return false;
+    confirmed = true;
+    typename Problem::Step undamped;
+    if (!problem.Solve(*lin, options.min_lambda, &undamped) ||
+        !(problem.PredictedDecrease(*lin, undamped) > ftol * problem.C2(*lin)))
+      return false;
+    lambda = options.min_lambda;
+    nu = 2.0;
+    return true;
+  };
   if (problem.C2(*lin) <= options.zero_c2) {
     converged = true;
     out.message = "C2 is zero";
@@ -127,6 +144,7 @@ LevenbergMarquardtOutcome RunLevenbergMarquardt(const Problem& problem, typename
     const double rel_step = problem.Apply(*state, step, &trial);
     const double predicted = problem.PredictedDecrease(*lin, step);
     if (predicted >= 0.0 && (predicted <= ftol * c2 || rel_step <= ptol)) {
+      if (predicted <= ftol * c2 && premature()) return 0;
       // Last step: the model predicts a decrease below the tolerance, so it is taken after
       // checking C2 alone (no new derivatives).
       if (problem.AcceptWithoutDerivatives(trial, lin)) std::swap(*state, trial);
@@ -145,7 +163,8 @@ LevenbergMarquardtOutcome RunLevenbergMarquardt(const Problem& problem, typename
       lambda *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
       lambda = std::max(lambda, options.min_lambda);
       nu = 2.0;
-      if (rel_decrease <= ftol) {
+      confirmed = false;
+      if (rel_decrease <= ftol && !premature()) {
         converged = true;
         out.message = "relative decrease of C2 below tolerance";
       } else if (rel_step <= ptol) {
