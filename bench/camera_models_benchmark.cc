@@ -14,8 +14,10 @@
 // common optimum (each solver started at the other's answer, against ours with tight tolerances).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cfloat>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <random>
 #include <string>
@@ -307,6 +309,90 @@ void PrintSameOptimumRow(const Set& s, const CalibrationResult& ours, const CvRe
 }
 #endif
 
+// Random opencv-rational cameras (with and without thin prism): is the benchmark's one set typical?
+// Cameras whose rational map has a ray at every image corner; 15-24 views of the 16 x 16 board at
+// 350-650 mm (MakeViews); our default run against a tight run (statistical stop off, tolerances
+// 1e-15, 3000 iterations) and, with OpenCV, the time of its plain calibrateCamera and its C2 above
+// that tight run (through our projection).
+void PrintRandomRational() {
+  constexpr int kTrials = 12;
+  std::printf("\n== Random opencv-rational cameras (%d per row; 15-24 views, 256 points each, noise 0.2 px) ==\n",
+              kTrials);
+  std::printf("%-11s %9s %9s %11s %13s %13s %14s %11s %13s\n", "model", "converged", "med_iter", "max_iter",
+              "max_c2_above", "med_ours_us", "med_opencv_us", "med_ratio", "cv_c2_above");
+  for (const bool prism : {false, true}) {
+    Noise rng{std::mt19937_64(prism ? 2024 : 2023)};
+    auto u = [&] { return 2.0 * rng.Uniform01() - 1.0; };
+    std::vector<int> iterations;
+    std::vector<double> t_ours, t_cv, ratio, cv_above;
+    int converged = 0;
+    double max_above = 0.0;
+    for (int t = 0; t < kTrials; ++t) {
+      Camera truth;
+      do {
+        const double f = 600.0 + 100.0 * u();
+        std::vector<double> p = {f, f * (1.0 + 0.002 * u()), 640.0 + 10.0 * u(), 480.0 + 10.0 * u(),
+                                 0.3 * u(), 0.1 * u(), 5e-4 * u(), 5e-4 * u(), 0.01 * u(), 0.5 + 0.5 * u(),
+                                 0.2 * u(), 0.02 * u(), 0, 0, 0, 0, 0};
+        if (prism) {
+          p[12] = 2e-3 * u();
+          p[13] = 4e-4 * u();
+          p[14] = 2e-3 * u();
+          p[15] = 4e-4 * u();
+        }
+        truth = Camera(CameraModelId::kRational, 1280, 960, p);
+      } while (!truth.RayFromImage({0, 0}) || !truth.RayFromImage({1279, 0}) || !truth.RayFromImage({0, 959}) ||
+               !truth.RayFromImage({1279, 959}));
+      Set s{"random", truth, {}, {}, 0, false};
+      s.options.model = CameraModelId::kRational;
+      if (prism) s.options.freed = {"s1", "s2", "s3", "s4"};
+      s.views = MakeViews(truth, 15 + t % 10, 350.0 + 300.0 * rng.Uniform01(), 0.7, M_PI / 2,
+                          (prism ? 7000 : 6000) + t);
+      const CalibrationResult ours = Ours(s, true);
+      CalibrationOptions tight_options = s.options;
+      tight_options.last_step_sd = 0.0;
+      tight_options.function_tolerance = tight_options.parameter_tolerance = 1e-15;
+      tight_options.max_iterations = 3000;
+      const CalibrationResult tight = CalibrateCamera(s.views, 1280, 960, tight_options);
+      iterations.push_back(ours.iterations);
+      if (ours.status == Status::kOk) ++converged;
+      const double sigma2 = ours.sigma_px * ours.sigma_px;
+      if (ours.status == Status::kOk && tight.c2 > 0.0) max_above = std::max(max_above, (ours.c2 - tight.c2) / sigma2);
+      t_ours.push_back(MedianSeconds([&] { Ours(s, true); }, 5));
+      if (std::getenv("EYEINHAND_BENCH_TRIALS"))
+        std::printf("  %2d %2zu views: %-15s %3d it, %8.4f sigma^2 above the tight run (%s, %d it), %zu nearly undetermined\n",
+                    t, s.views.size(), std::string(StatusName(ours.status)).c_str(), ours.iterations,
+                    (ours.c2 - tight.c2) / sigma2, std::string(StatusName(tight.status)).c_str(), tight.iterations,
+                    ours.nearly_undetermined.size());
+      if (std::getenv("EYEINHAND_BENCH_TRIALS") && ours.status != Status::kOk) std::printf("     %s\n", ours.message.c_str());
+#ifdef EYEINHAND_HAVE_OPENCV
+      s.cv_flags = cv::CALIB_RATIONAL_MODEL | (prism ? cv::CALIB_THIN_PRISM_MODEL : 0);
+      const CvResult cv = CvCalibrate(s);
+      if (cv.ok) {
+        t_cv.push_back(MedianSeconds([&] { CvCalibrate(s); }, 3));
+        ratio.push_back(t_cv.back() / t_ours.back());
+        const double rms_cv = Rms(s, Camera(CameraModelId::kRational, 1280, 960, cv.params), cv.poses);
+        int n = 0;
+        for (const View& v : s.views) n += static_cast<int>(v.points.size());
+        cv_above.push_back((n * rms_cv * rms_cv - tight.c2) / sigma2);
+      }
+#endif
+    }
+    auto median = [](auto v) -> double {
+      if (v.empty()) return NAN;
+      std::sort(v.begin(), v.end());
+      const size_t m = v.size() / 2;
+      return v.size() % 2 ? static_cast<double>(v[m]) : 0.5 * (v[m - 1] + v[m]);
+    };
+    std::printf("%-11s %6d/%-2d %9.1f %11d %13.4f %13.1f %14.1f %10.1fx %13.3g\n", prism ? "thin-prism" : "rational",
+                converged, kTrials, median(iterations), *std::max_element(iterations.begin(), iterations.end()),
+                max_above, median(t_ours) * 1e6, median(t_cv) * 1e6, median(ratio), median(cv_above));
+  }
+  std::printf("converged = status ok; max_c2_above = the largest C2 of a converged default run above the tight run, "
+              "in sigma^2; med_ratio = median over the trials of opencv_us / ours_us (ours with sd); cv_c2_above = "
+              "median C2 of OpenCV's result above the tight run, in sigma^2 (inf: a point beyond its fold).\n");
+}
+
 void PrintSummary() {
   std::printf("\n== Summary (median thread CPU time of own timing loop, 1 core; 256 points per view, "
               "noise 0.2 px) ==\n");
@@ -344,9 +430,13 @@ void PrintSummary() {
     }
     const double t_cv = MedianSeconds([&] { CvCalibrate(s); }, reps);
     const Camera cv_cam(s.truth.model(), s.truth.width(), s.truth.height(), cv.params);
-    const ParamDiff d = MaxParamDiff(cv.params, ours.camera.params(), ours.stddev);
-    std::printf(" %12.1f %7.1fx %10.4f %10.4f %12.2e %12.2e%s\n", t_cv * 1e6, t_cv / t_ours, ours.rms_px,
-                Rms(s, cv_cam, cv.poses), d.rel, d.z, note.c_str());
+    std::printf(" %12.1f %7.1fx %10.4f %10.4f", t_cv * 1e6, t_cv / t_ours, ours.rms_px, Rms(s, cv_cam, cv.poses));
+    if (ours.IsUsable()) {  // the sd exist
+      const ParamDiff d = MaxParamDiff(cv.params, ours.camera.params(), ours.stddev);
+      std::printf(" %12.2e %12.2e%s\n", d.rel, d.z, note.c_str());
+    } else {
+      std::printf(" %12s %12s%s\n", "-", "-", note.c_str());
+    }
     compared.push_back({&s, ours, std::move(cv)});
 #else
     std::printf("%s  (OpenCV not found)\n", note.c_str());
@@ -365,7 +455,9 @@ void PrintSummary() {
               "projection); cv_from_ours = OpenCV started at that optimum (CALIB_USE_INTRINSIC_GUESS, 1000 "
               "iterations); ours_from_cv = ours started at OpenCV's result.\n");
 #endif
+  PrintRandomRational();
 }
+
 
 }  // namespace
 
