@@ -123,6 +123,41 @@ double StoppingTolerance(double floor, double last_step_sd, int dof) {
 // The floor of the damping (relative to diag H) after a successful step.
 constexpr double kMinLambda = 1e-12;
 
+// The free parameters of a direction (|entry| per free parameter, any common scale): those of at
+// least a tenth of the largest.
+std::vector<int> MovedParams(const std::vector<double>& weight) {
+  std::vector<int> moved;  // free indices
+  const double w_max = weight.empty() ? 0.0 : *std::max_element(weight.begin(), weight.end());
+  for (int f = 0; f < static_cast<int>(weight.size()); ++f)
+    if (weight[f] >= 0.1 * w_max && w_max > 0.0) moved.push_back(f);
+  return moved;
+}
+
+// The names of free parameters (equal_focal: fx names the shared focal length).
+std::vector<std::string> NamesOfFree(const std::vector<int>& free_indices, const IntrinsicsMap& map,
+                                     const Camera& camera) {
+  std::vector<std::string> out;
+  const auto names = camera.ParamNames();
+  for (int f : free_indices)
+    for (int i = 0; i < static_cast<int>(names.size()); ++i)
+      if (map.free_of_full[i] == f) {
+        out.emplace_back(names[i]);
+        break;
+      }
+  return out;
+}
+
+// "; fix some of them (the rational denominator: fix k4,k5) or add views that fill the image".
+std::string FixSuggestion(const std::vector<std::string>& undetermined) {
+  std::string msg = "; fix some of them";
+  std::string denominator;
+  for (const char* name : {"k4", "k5", "k6"})
+    if (std::find(undetermined.begin(), undetermined.end(), name) != undetermined.end())
+      denominator += (denominator.empty() ? "" : ",") + std::string(name);
+  if (!denominator.empty()) msg += " (the rational denominator: fix " + denominator + ")";
+  return msg + " or add views that fill the image";
+}
+
 // Whether the stop can be trusted to be at the minimum. Levenberg-Marquardt stops on a step damped
 // by the current lambda (>= kMinLambda diag H); along a combination of parameters that the views
 // barely determine (the rational model's numerator and denominator nearly sharing a factor) the
@@ -174,23 +209,13 @@ void DiagnoseStop(const StructuredSolver<Model>& solver, const IntrinsicsMap& ma
     }
   }
   if (!flat) return;
-  const double w_max = *std::max_element(weight.begin(), weight.end());
-  std::vector<int> moved;  // free indices
-  for (int f = 0; f < nf; ++f)
-    if (weight[f] >= 0.1 * w_max && w_max > 0.0) moved.push_back(f);
+  const std::vector<int> moved = MovedParams(weight);
   double max_corr = 0.0;
   for (int a : moved)
     for (int b : moved)
       if (a < b) max_corr = std::max(max_corr, std::abs(corr(a, b)));
   result->remaining_decrease_c2 = predicted;
-  result->nearly_undetermined.clear();
-  const auto names = result->camera.ParamNames();
-  for (int f : moved)
-    for (int i = 0; i < static_cast<int>(names.size()); ++i)
-      if (map.free_of_full[i] == f) {
-        result->nearly_undetermined.emplace_back(names[i]);
-        break;  // equal_focal: fx names the shared focal length
-      }
+  result->nearly_undetermined = NamesOfFree(moved, map, result->camera);
   std::ostringstream msg;
   msg.precision(3);
   msg << "; ";
@@ -210,18 +235,7 @@ void DiagnoseStop(const StructuredSolver<Model>& solver, const IntrinsicsMap& ma
         << predicted << " px^2 (" << predicted / sigma2 << " sigma^2)";
   else
     msg << ": along them C2 is so flat that the stop may lie sigma^2 above its minimum";
-  msg << "; fix some of them";
-  std::vector<std::string> suggestion;
-  for (const char* name : {"k4", "k5", "k6"})
-    if (std::find(result->nearly_undetermined.begin(), result->nearly_undetermined.end(), name) !=
-        result->nearly_undetermined.end())
-      suggestion.emplace_back(name);
-  if (!suggestion.empty()) {
-    msg << " (the rational denominator: fix ";
-    for (size_t k = 0; k < suggestion.size(); ++k) msg << (k ? "," : "") << suggestion[k];
-    msg << ")";
-  }
-  msg << " or add views that fill the image";
+  msg << FixSuggestion(result->nearly_undetermined);
   result->message += msg.str();
 }
 
@@ -451,9 +465,20 @@ CalibrationResult CalibrateWithModel(const std::vector<View>& views, int width, 
   MatC cov_c;
   std::vector<Matrix6d> cov_p, cov_p_given_c;
   std::vector<Eigen::Matrix<double, 6, Eigen::Dynamic>> pose_from_c;
-  if (!solver.Covariance(outcome.lin, &cov_c, &cov_p, &why, &pose_from_c, &cov_p_given_c)) {
+  VecC flat;
+  if (!solver.Covariance(outcome.lin, &cov_c, &cov_p, &why, &pose_from_c, &cov_p_given_c, &flat)) {
     result.status = Status::kDegenerate;
     result.message = why;
+    if (flat.size() == map.num_free && map.num_free > 0) {
+      std::vector<double> weight(map.num_free);
+      for (int f = 0; f < map.num_free; ++f) weight[f] = std::abs(flat(f));
+      result.nearly_undetermined = NamesOfFree(MovedParams(weight), map, result.camera);
+      result.message += ": ";
+      for (size_t k = 0; k < result.nearly_undetermined.size(); ++k)
+        result.message += (k ? ", " : "") + result.nearly_undetermined[k];
+      result.message += result.nearly_undetermined.size() > 1 ? " move together" : " is free";
+      result.message += FixSuggestion(result.nearly_undetermined);
+    }
     return result;
   }
   if (options.compute_covariance) {

@@ -960,20 +960,21 @@ TEST(CalibrateCamera, SaysWhenTheStopIsNotAtTheMinimum) {
   EXPECT_GT(unflagged, 0);
 }
 
-// A converged result is at the minimum. On random opencv-rational cameras (with thin prism, 15-24
+// A converged result is at the minimum. On 24 random opencv-rational cameras (with thin prism, 15-24
 // planar views) the flat valley of numerator and denominator nearly sharing a factor makes the
 // damped step short; a stop on that step alone ended up to ~10 sigma^2 above the minimum while it
 // reported convergence (LevenbergMarquardtOptions::confirm_stop). Every result with status ok must
 // lie within 0.01 sigma^2 of the minimum found by a long run from it (the statistical stop's own
-// tolerance is (0.01 sigma)^2 per last step); the others say they did not converge.
+// tolerance is (0.01 sigma)^2 per last step); the others say they did not converge, or, degenerate
+// at a minimum whose intrinsics are rank deficient, name the parameters that move together.
 TEST(CalibrateCamera, ConvergedRationalResultsAreAtTheMinimum) {
   std::mt19937 rng(2024);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::normal_distribution<double> noise(0.0, 0.2);
   const auto board = Grid(16, 16, 17.78, {0.0});
   const double half = 0.5 * 15 * 17.78;
-  int converged = 0;
-  for (int trial = 0; trial < 12; ++trial) {
+  int converged = 0, degenerate = 0;
+  for (int trial = 0; trial < 24; ++trial) {
     Camera truth;
     do {
       std::vector<double> p(17, 0.0);
@@ -1012,6 +1013,13 @@ TEST(CalibrateCamera, ConvergedRationalResultsAreAtTheMinimum) {
     options.model = CameraModelId::kRational;
     options.freed = {"s1", "s2", "s3", "s4"};
     const CalibrationResult r = CalibrateCamera(views, 1280, 960, options);
+    if (r.status == Status::kDegenerate) {  // at a minimum whose intrinsics are rank deficient
+      ++degenerate;
+      EXPECT_FALSE(r.nearly_undetermined.empty()) << "trial " << trial << ": " << r.message;
+      for (const std::string& p : r.nearly_undetermined)
+        EXPECT_NE(r.message.find(p), std::string::npos) << "trial " << trial << ": " << r.message;
+      EXPECT_NE(r.message.find("fix"), std::string::npos) << "trial " << trial << ": " << r.message;
+    }
     if (r.status != Status::kOk) continue;  // no_convergence or degenerate: said so
     ++converged;
     CalibrationOptions long_run = options;
@@ -1025,7 +1033,8 @@ TEST(CalibrateCamera, ConvergedRationalResultsAreAtTheMinimum) {
                                           << " sigma^2 above the minimum; " << r.message << " | long run: "
                                           << StatusName(m.status) << " " << m.c2 << " " << m.message;
   }
-  EXPECT_GE(converged, 4);  // the assertion above is exercised
+  EXPECT_GE(converged, 4);  // the assertions above are exercised
+  EXPECT_GE(degenerate, 1);
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <Eigen/Core>
 #include <algorithm>
 #include <array>
@@ -170,9 +171,12 @@ class StructuredSolver {
   // covariance: per view, the sensitivity of its pose to the free intrinsics at the conditional
   // optimum, dp_j/dc = -V_j^-1 W_j^T (6 x K), and its conditional covariance V_j^-1, so that
   //   Cov(c, p_j) = -S^-1 W_j V_j^-1,  Cov(p_i, p_j) = delta_ij V_j^-1 + V_i^-1 W_i^T S^-1 W_j V_j^-1.
+  // When the intrinsics are rank deficient, `flat` (if given) receives the unit eigenvector of the
+  // smallest eigenvalue of the Jacobi-scaled Schur complement: the combination the views leave
+  // undetermined, each entry in units of its parameter's own scale.
   bool Covariance(const Linearization& lin, MatC* cov_c, std::vector<Matrix6d>* cov_p,
                   std::string* why, std::vector<Eigen::Matrix<double, 6, Eigen::Dynamic>>* pose_from_c = nullptr,
-                  std::vector<Matrix6d>* cov_p_given_c = nullptr) const {
+                  std::vector<Matrix6d>* cov_p_given_c = nullptr, VecC* flat = nullptr) const {
     const int nf = map_.num_free;
     MatC S = lin.U;
     std::vector<Matrix6d> V_inv(lin.views.size());
@@ -197,6 +201,10 @@ class StructuredSolver {
       Eigen::LDLT<MatC> ldlt(Ss);
       if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-12)) {
         *why = "the intrinsics are not all determined by the data (rank-deficient normal equations)";
+        if (flat != nullptr) {
+          const Eigen::SelfAdjointEigenSolver<MatC> eig(Ss);
+          if (eig.info() == Eigen::Success) *flat = eig.eigenvectors().col(0);
+        }
         return false;
       }
       S_inv = d.asDiagonal() * ldlt.solve(MatC::Identity(nf, nf)) * d.asDiagonal();

@@ -123,8 +123,9 @@ struct CalibrationResult : ResultStatus {
   // parameters of that direction (entries of at least a tenth of the largest, in units of their
   // sd), remaining_decrease_c2 is that predicted decrease (0 when only the correlation flags it),
   // and the message says so and suggests what to fix. Set for a converged result and for
-  // kNoConvergence; empty and 0 otherwise. A result that names none ends within a small
-  // fraction of sigma^2 of C2's minimum.
+  // kNoConvergence, and for kDegenerate at a minimum whose intrinsics are rank deficient (the
+  // combination of the Schur complement's smallest eigenvalue); empty and 0 otherwise. A result
+  // that names none ends within a small fraction of sigma^2 of C2's minimum.
   double remaining_decrease_c2 = 0.0;
   std::vector<std::string> nearly_undetermined;
 };
