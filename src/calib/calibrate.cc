@@ -158,6 +158,20 @@ std::string FixSuggestion(const std::vector<std::string>& undetermined) {
   return msg + " or add views that fill the image";
 }
 
+// The parameters of a rank-deficient direction of the intrinsics (StructuredSolver::Covariance's
+// `flat`) into result->nearly_undetermined; returns ": k1, k2 move together; fix some of them ...".
+std::string NameFlatDirection(const VecC& flat, const IntrinsicsMap& map, CalibrationResult* result) {
+  if (flat.size() != map.num_free || map.num_free == 0) return "";
+  std::vector<double> weight(map.num_free);
+  for (int f = 0; f < map.num_free; ++f) weight[f] = std::abs(flat(f));
+  result->nearly_undetermined = NamesOfFree(MovedParams(weight), map, result->camera);
+  std::string msg = ": ";
+  for (size_t k = 0; k < result->nearly_undetermined.size(); ++k)
+    msg += (k ? ", " : "") + result->nearly_undetermined[k];
+  msg += result->nearly_undetermined.size() > 1 ? " move together" : " is free";
+  return msg + FixSuggestion(result->nearly_undetermined);
+}
+
 // Whether the stop can be trusted to be at the minimum. Levenberg-Marquardt stops on a step damped
 // by the current lambda (>= kMinLambda diag H); along a combination of parameters that the views
 // barely determine (the rational model's numerator and denominator nearly sharing a factor) the
@@ -183,7 +197,13 @@ void DiagnoseStop(const StructuredSolver<Model>& solver, const IntrinsicsMap& ma
   if (nf == 0) return;
   std::vector<Matrix6d> cov_p;
   std::string why;
-  if (cov_c.size() == 0 && !solver.Covariance(last, &cov_c, &cov_p, &why)) return;
+  VecC null_direction;
+  if (cov_c.size() == 0 && !solver.Covariance(last, &cov_c, &cov_p, &why, nullptr, nullptr, &null_direction)) {
+    // Rank deficient (e.g. on the validity region's boundary): name the flat direction.
+    const std::string named = NameFlatDirection(null_direction, map, result);
+    if (!named.empty()) result->message += "; the normal equations are rank deficient" + named;
+    return;
+  }
   Eigen::VectorXd scale(nf);
   for (int f = 0; f < nf; ++f) scale(f) = cov_c(f, f) > 0.0 ? 1.0 / std::sqrt(cov_c(f, f)) : 0.0;
   const Eigen::MatrixXd corr = scale.asDiagonal() * cov_c * scale.asDiagonal();
@@ -468,17 +488,7 @@ CalibrationResult CalibrateWithModel(const std::vector<View>& views, int width, 
   VecC flat;
   if (!solver.Covariance(outcome.lin, &cov_c, &cov_p, &why, &pose_from_c, &cov_p_given_c, &flat)) {
     result.status = Status::kDegenerate;
-    result.message = why;
-    if (flat.size() == map.num_free && map.num_free > 0) {
-      std::vector<double> weight(map.num_free);
-      for (int f = 0; f < map.num_free; ++f) weight[f] = std::abs(flat(f));
-      result.nearly_undetermined = NamesOfFree(MovedParams(weight), map, result.camera);
-      result.message += ": ";
-      for (size_t k = 0; k < result.nearly_undetermined.size(); ++k)
-        result.message += (k ? ", " : "") + result.nearly_undetermined[k];
-      result.message += result.nearly_undetermined.size() > 1 ? " move together" : " is free";
-      result.message += FixSuggestion(result.nearly_undetermined);
-    }
+    result.message = why + NameFlatDirection(flat, map, &result);
     return result;
   }
   if (options.compute_covariance) {

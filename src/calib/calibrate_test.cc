@@ -965,15 +965,15 @@ TEST(CalibrateCamera, SaysWhenTheStopIsNotAtTheMinimum) {
 // damped step short; a stop on that step alone ended up to ~10 sigma^2 above the minimum while it
 // reported convergence (LevenbergMarquardtOptions::confirm_stop). Every result with status ok must
 // lie within 0.01 sigma^2 of the minimum found by a long run from it (the statistical stop's own
-// tolerance is (0.01 sigma)^2 per last step); the others say they did not converge, or, degenerate
-// at a minimum whose intrinsics are rank deficient, name the parameters that move together.
+// tolerance is (0.01 sigma)^2 per last step); the others say they did not converge or are degenerate
+// at a minimum whose intrinsics are rank deficient, and name the parameters that move together.
 TEST(CalibrateCamera, ConvergedRationalResultsAreAtTheMinimum) {
   std::mt19937 rng(2024);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::normal_distribution<double> noise(0.0, 0.2);
   const auto board = Grid(16, 16, 17.78, {0.0});
   const double half = 0.5 * 15 * 17.78;
-  int converged = 0, degenerate = 0;
+  int converged = 0, degenerate = 0, unconverged = 0;
   for (int trial = 0; trial < 24; ++trial) {
     Camera truth;
     do {
@@ -1020,6 +1020,10 @@ TEST(CalibrateCamera, ConvergedRationalResultsAreAtTheMinimum) {
         EXPECT_NE(r.message.find(p), std::string::npos) << "trial " << trial << ": " << r.message;
       EXPECT_NE(r.message.find("fix"), std::string::npos) << "trial " << trial << ": " << r.message;
     }
+    if (r.status == Status::kNoConvergence) {  // says along which parameters
+      ++unconverged;
+      EXPECT_FALSE(r.nearly_undetermined.empty()) << "trial " << trial << ": " << r.message;
+    }
     if (r.status != Status::kOk) continue;  // no_convergence or degenerate: said so
     ++converged;
     CalibrationOptions long_run = options;
@@ -1035,6 +1039,7 @@ TEST(CalibrateCamera, ConvergedRationalResultsAreAtTheMinimum) {
   }
   EXPECT_GE(converged, 4);  // the assertions above are exercised
   EXPECT_GE(degenerate, 1);
+  EXPECT_GE(unconverged, 1);
 }
 
 }  // namespace
