@@ -256,6 +256,21 @@ double Rms(const Set& s, const Camera& cam, const std::vector<Rigid3>& poses) {
 }
 #endif
 
+int NumPoints(const Set& s) {
+  int n = 0;
+  for (const View& v : s.views) n += static_cast<int>(v.points.size());
+  return n;
+}
+
+// The set's options with the statistical stop off and tight tolerances: the reference minimum.
+CalibrationOptions TightOptions(const Set& s, int max_iterations) {
+  CalibrationOptions o = s.options;
+  o.last_step_sd = 0.0;
+  o.function_tolerance = o.parameter_tolerance = 1e-15;
+  o.max_iterations = max_iterations;
+  return o;
+}
+
 #ifdef EYEINHAND_HAVE_OPENCV
 // The largest difference of `p` from `ref` over the free parameters (sd > 0): relative to ref, and
 // in units of sd.
@@ -276,10 +291,7 @@ ParamDiff MaxParamDiff(const std::vector<double>& p, const std::vector<double>& 
 // Which side stops short of the common optimum: each solver started at the other's answer, against
 // ours with the statistical stop off. `ours` and `cv` are the default results of the summary.
 void PrintSameOptimumRow(const Set& s, const CalibrationResult& ours, const CvResult& cv) {
-  CalibrationOptions tight_options = s.options;
-  tight_options.last_step_sd = 0.0;
-  tight_options.function_tolerance = tight_options.parameter_tolerance = 1e-15;
-  tight_options.max_iterations = 1000;
+  const CalibrationOptions tight_options = TightOptions(s, 1000);
   const CalibrationResult tight = CalibrateCamera(s.views, s.truth.width(), s.truth.height(), tight_options);
   const bool reference = tight.IsUsable() && tight.stddev.size() == static_cast<size_t>(tight.camera.NumParams());
   const std::vector<double>& optimum = tight.camera.params();
@@ -297,10 +309,8 @@ void PrintSameOptimumRow(const Set& s, const CalibrationResult& ours, const CvRe
   const CalibrationResult ours_from_cv = CalibrateCamera(s.views, s.truth.width(), s.truth.height(), from_cv_options);
   char dc2[32] = "-";
   if (reference) {
-    int n = 0;
-    for (const View& v : s.views) n += static_cast<int>(v.points.size());
     const double rms_cv = Rms(s, *from_cv_options.initial_camera, cv.poses);
-    std::snprintf(dc2, sizeof dc2, "%.2e", n * (rms_cv * rms_cv - tight.rms_px * tight.rms_px));
+    std::snprintf(dc2, sizeof dc2, "%.2e", NumPoints(s) * (rms_cv * rms_cv - tight.rms_px * tight.rms_px));
   }
   std::printf("%-14s %6zu %16s %16s %18s %18s%s\n", s.name.c_str(), s.views.size(), diff(ours.camera.params()).c_str(),
               dc2, cv_from_ours.ok ? diff(cv_from_ours.params).c_str() : "failed",
@@ -316,6 +326,7 @@ void PrintSameOptimumRow(const Set& s, const CalibrationResult& ours, const CvRe
 // that tight run (through our projection).
 void PrintRandomRational() {
   constexpr int kTrials = 12;
+  const bool print_trials = std::getenv("EYEINHAND_BENCH_TRIALS") != nullptr;
   std::printf("\n== Random opencv-rational cameras (%d per row; 15-24 views, 256 points each, noise 0.2 px) ==\n",
               kTrials);
   std::printf("%-11s %9s %9s %11s %13s %13s %14s %11s %13s\n", "model", "converged", "med_iter", "max_iter",
@@ -349,22 +360,19 @@ void PrintRandomRational() {
       s.views = MakeViews(truth, 15 + t % 10, 350.0 + 300.0 * rng.Uniform01(), 0.7, M_PI / 2,
                           (prism ? 7000 : 6000) + t);
       const CalibrationResult ours = Ours(s, true);
-      CalibrationOptions tight_options = s.options;
-      tight_options.last_step_sd = 0.0;
-      tight_options.function_tolerance = tight_options.parameter_tolerance = 1e-15;
-      tight_options.max_iterations = 3000;
-      const CalibrationResult tight = CalibrateCamera(s.views, 1280, 960, tight_options);
+      const CalibrationResult tight = CalibrateCamera(s.views, 1280, 960, TightOptions(s, 3000));
       iterations.push_back(ours.iterations);
       if (ours.status == Status::kOk) ++converged;
       const double sigma2 = ours.sigma_px * ours.sigma_px;
       if (ours.status == Status::kOk && tight.c2 > 0.0) max_above = std::max(max_above, (ours.c2 - tight.c2) / sigma2);
       t_ours.push_back(MedianSeconds([&] { Ours(s, true); }, 5));
-      if (std::getenv("EYEINHAND_BENCH_TRIALS"))
+      if (print_trials) {
         std::printf("  %2d %2zu views: %-15s %3d it, %8.4f sigma^2 above the tight run (%s, %d it), %zu nearly undetermined\n",
                     t, s.views.size(), std::string(StatusName(ours.status)).c_str(), ours.iterations,
                     (ours.c2 - tight.c2) / sigma2, std::string(StatusName(tight.status)).c_str(), tight.iterations,
                     ours.nearly_undetermined.size());
-      if (std::getenv("EYEINHAND_BENCH_TRIALS") && ours.status != Status::kOk) std::printf("     %s\n", ours.message.c_str());
+        if (ours.status != Status::kOk) std::printf("     %s\n", ours.message.c_str());
+      }
 #ifdef EYEINHAND_HAVE_OPENCV
       s.cv_flags = cv::CALIB_RATIONAL_MODEL | (prism ? cv::CALIB_THIN_PRISM_MODEL : 0);
       const CvResult cv = CvCalibrate(s);
@@ -372,9 +380,7 @@ void PrintRandomRational() {
         t_cv.push_back(MedianSeconds([&] { CvCalibrate(s); }, 3));
         ratio.push_back(t_cv.back() / t_ours.back());
         const double rms_cv = Rms(s, Camera(CameraModelId::kRational, 1280, 960, cv.params), cv.poses);
-        int n = 0;
-        for (const View& v : s.views) n += static_cast<int>(v.points.size());
-        cv_above.push_back((n * rms_cv * rms_cv - tight.c2) / sigma2);
+        cv_above.push_back((NumPoints(s) * rms_cv * rms_cv - tight.c2) / sigma2);
       }
 #endif
     }
@@ -457,7 +463,6 @@ void PrintSummary() {
 #endif
   PrintRandomRational();
 }
-
 
 }  // namespace
 

@@ -147,6 +147,13 @@ std::vector<std::string> NamesOfFree(const std::vector<int>& free_indices, const
   return out;
 }
 
+// "k1, k2, k4".
+std::string JoinNames(const std::vector<std::string>& names) {
+  std::string out;
+  for (size_t k = 0; k < names.size(); ++k) out += (k ? ", " : "") + names[k];
+  return out;
+}
+
 // "; fix some of them (the rational denominator: fix k4,k5) or add views that fill the image".
 std::string FixSuggestion(const std::vector<std::string>& undetermined) {
   std::string msg = "; fix some of them";
@@ -165,9 +172,7 @@ std::string NameFlatDirection(const VecC& flat, const IntrinsicsMap& map, Calibr
   std::vector<double> weight(map.num_free);
   for (int f = 0; f < map.num_free; ++f) weight[f] = std::abs(flat(f));
   result->nearly_undetermined = NamesOfFree(MovedParams(weight), map, result->camera);
-  std::string msg = ": ";
-  for (size_t k = 0; k < result->nearly_undetermined.size(); ++k)
-    msg += (k ? ", " : "") + result->nearly_undetermined[k];
+  std::string msg = ": " + JoinNames(result->nearly_undetermined);
   msg += result->nearly_undetermined.size() > 1 ? " move together" : " is free";
   return msg + FixSuggestion(result->nearly_undetermined);
 }
@@ -238,10 +243,7 @@ void DiagnoseStop(const StructuredSolver<Model>& solver, const IntrinsicsMap& ma
   result->nearly_undetermined = NamesOfFree(moved, map, result->camera);
   std::ostringstream msg;
   msg.precision(3);
-  msg << "; ";
-  for (size_t k = 0; k < result->nearly_undetermined.size(); ++k)
-    msg << (k ? ", " : "") << result->nearly_undetermined[k];
-  msg << " are nearly undetermined by these views";
+  msg << "; " << JoinNames(result->nearly_undetermined) << " are nearly undetermined by these views";
   if (result->nearly_undetermined.size() > 1) {
     msg << " (correlation up to ";
     if (max_corr > 0.9999)
